@@ -1,0 +1,18 @@
+//! Obstacles and the queries on them: convex polyhedra (half-spaces, inflation, Eq. 2-3),
+//! segment tests and distances, and the [`Scene`] that holds many obstacles behind a BVH.
+//!
+//! One file per operation and shape pair, after parry's layout.
+
+mod distance_segment_polyhedron;
+mod intersection_test_segment_polyhedron;
+mod polyhedron;
+mod scene;
+
+pub use distance_segment_polyhedron::{
+    distance_point_polyhedron, distance_segment_polyhedron, SignedDistance,
+};
+pub use intersection_test_segment_polyhedron::{
+    intersection_test_segment_polyhedron, segment_polyhedron_interval,
+};
+pub use polyhedron::{ConvexPolyhedron, Plane};
+pub use scene::{Obstacle, Scene, SegmentHit};

@@ -1,0 +1,401 @@
+//! Convex polyhedra as intersections of half-spaces (paper §2.2, Eq. 2-3).
+//!
+//! A polyhedron keeps both views of itself: the face planes with outward unit normals, which
+//! the node test and the improved A* read, and parry's vertex/edge/face topology, which the
+//! distance queries and the key-node search read.
+
+use parry3d_f64::shape::ConvexPolyhedron as ParryPolyhedron;
+
+use crate::error::{CoreError, CoreResult};
+use crate::math::{is_finite_point, Point3, Rotation3, Vector3, PLANE_EPS};
+
+/// A face plane `{x : normal · x = offset}` with outward unit normal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plane {
+    pub normal: Vector3,
+    pub offset: f64,
+}
+
+impl Plane {
+    /// The paper's `T(Ω_j, x) = n · (x − p)`: positive in front of the face, negative behind.
+    #[inline]
+    #[must_use]
+    pub fn signed_distance(&self, x: &Point3) -> f64 {
+        self.normal.dot(&x.coords) - self.offset
+    }
+}
+
+/// A bounded convex polyhedron.
+#[derive(Debug, Clone)]
+pub struct ConvexPolyhedron {
+    planes: Vec<Plane>,
+    /// Vertex indices of each face, counter-clockwise seen from outside; parallel to `planes`.
+    face_vertices: Vec<Vec<u32>>,
+    /// Each edge once, as a pair of vertex indices.
+    edges: Vec<[u32; 2]>,
+    /// Axis-aligned bounds.
+    mins: Point3,
+    maxs: Point3,
+    shape: ParryPolyhedron,
+}
+
+impl ConvexPolyhedron {
+    /// The convex hull of `points`. Fewer than 4 points, NaN, or a flat set is an error.
+    pub fn from_points(points: &[Point3]) -> CoreResult<Self> {
+        if points.len() < 4 {
+            return Err(CoreError::degenerate(
+                "vertices",
+                format!("a polyhedron needs at least 4 points, got {}", points.len()),
+            ));
+        }
+        if let Some(i) = points.iter().position(|p| !is_finite_point(p)) {
+            return Err(CoreError::invalid(
+                format!("vertices[{i}]"),
+                points[i],
+                "must be finite",
+            ));
+        }
+        check_not_flat(points)?;
+        let shape = ParryPolyhedron::from_convex_hull(points).ok_or_else(|| {
+            CoreError::degenerate("vertices", "the convex hull could not be built (flat set?)")
+        })?;
+        Self::from_parry(shape)
+    }
+
+    /// An oriented box: `world_from_box` rotation, centre and full edge lengths `size`.
+    pub fn from_box(center: &Point3, size: &Vector3, rotation: &Rotation3) -> CoreResult<Self> {
+        if !is_finite_point(center) {
+            return Err(CoreError::invalid("center", center, "must be finite"));
+        }
+        if size.iter().any(|s| !s.is_finite() || *s <= 0.0) {
+            return Err(CoreError::invalid("size", size, "every edge must be finite and > 0"));
+        }
+        if rotation.matrix().iter().any(|v| !v.is_finite()) {
+            return Err(CoreError::invalid("rotation", rotation, "must be finite"));
+        }
+        let half = size / 2.0;
+        let corners: Vec<Point3> = (0..8)
+            .map(|k| {
+                let sign = Vector3::new(
+                    if k & 1 == 0 { -1.0 } else { 1.0 },
+                    if k & 2 == 0 { -1.0 } else { 1.0 },
+                    if k & 4 == 0 { -1.0 } else { 1.0 },
+                );
+                center + rotation * half.component_mul(&sign)
+            })
+            .collect();
+        Self::from_points(&corners)
+    }
+
+    fn from_parry(shape: ParryPolyhedron) -> CoreResult<Self> {
+        let points = shape.points();
+        let adj = shape.vertices_adj_to_face();
+        let mut planes = Vec::with_capacity(shape.faces().len());
+        let mut face_vertices = Vec::with_capacity(shape.faces().len());
+        for face in shape.faces() {
+            let first = face.first_vertex_or_edge as usize;
+            let ids: Vec<u32> = adj[first..first + face.num_vertices_or_edges as usize].to_vec();
+            let normal = face.normal.into_inner();
+            // The offset is averaged over the face's vertices, which are coplanar up to rounding.
+            let offset = ids
+                .iter()
+                .map(|&i| normal.dot(&points[i as usize].coords))
+                .sum::<f64>()
+                / ids.len() as f64;
+            planes.push(Plane { normal, offset });
+            face_vertices.push(ids);
+        }
+        // parry keeps the diagonals of merged coplanar triangles as deleted edges; the face
+        // loops give the true edges.
+        let mut edges: Vec<[u32; 2]> = face_vertices
+            .iter()
+            .flat_map(|ids| {
+                (0..ids.len()).map(move |k| {
+                    let (a, b) = (ids[k], ids[(k + 1) % ids.len()]);
+                    [a.min(b), a.max(b)]
+                })
+            })
+            .collect();
+        edges.sort_unstable();
+        edges.dedup();
+        let (mins, maxs) = bounds(points);
+        Ok(Self {
+            planes,
+            face_vertices,
+            edges,
+            mins,
+            maxs,
+            shape,
+        })
+    }
+
+    /// This polyhedron with every face plane moved outward by `margin` (the paper's
+    /// "expansion"). For a box that is the box with each half-size grown by `margin`.
+    pub fn inflated(&self, margin: f64) -> CoreResult<Self> {
+        if !margin.is_finite() || margin < 0.0 {
+            return Err(CoreError::invalid("inflation", margin, "must be finite and >= 0"));
+        }
+        if margin == 0.0 {
+            return Ok(self.clone());
+        }
+        let planes: Vec<Plane> = self
+            .planes
+            .iter()
+            .map(|p| Plane {
+                normal: p.normal,
+                offset: p.offset + margin,
+            })
+            .collect();
+        Self::from_points(&half_space_vertices(&planes, margin))
+    }
+
+    /// Eq. 3: `x` is inside when it is strictly behind every face plane.
+    #[inline]
+    #[must_use]
+    pub fn contains_point(&self, x: &Point3) -> bool {
+        self.planes.iter().all(|p| p.signed_distance(x) < 0.0)
+    }
+
+    /// The largest `T(Ω_j, x)` over the faces: negative inside, and a lower bound on the
+    /// Euclidean distance outside.
+    #[must_use]
+    pub fn max_plane_distance(&self, x: &Point3) -> f64 {
+        self.planes
+            .iter()
+            .map(|p| p.signed_distance(x))
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// Indices of the faces whose front area holds `x` (`T(Ω_j, x) > 0`, Eq. 2).
+    pub fn front_faces<'a>(&'a self, x: &'a Point3) -> impl Iterator<Item = usize> + 'a {
+        self.planes
+            .iter()
+            .enumerate()
+            .filter(move |(_, p)| p.signed_distance(x) > PLANE_EPS)
+            .map(|(j, _)| j)
+    }
+
+    /// The face planes, outward unit normals.
+    #[must_use]
+    pub fn planes(&self) -> &[Plane] {
+        &self.planes
+    }
+
+    /// The vertices.
+    #[must_use]
+    pub fn vertices(&self) -> &[Point3] {
+        self.shape.points()
+    }
+
+    /// Vertex indices of face `j`, counter-clockwise seen from outside.
+    #[must_use]
+    pub fn face_vertices(&self, j: usize) -> &[u32] {
+        &self.face_vertices[j]
+    }
+
+    /// Edges as vertex index pairs, each once.
+    #[must_use]
+    pub fn edges(&self) -> &[[u32; 2]] {
+        &self.edges
+    }
+
+    /// Axis-aligned bounds `(mins, maxs)`.
+    #[must_use]
+    pub fn aabb(&self) -> (Point3, Point3) {
+        (self.mins, self.maxs)
+    }
+
+    /// The parry shape, for distance queries.
+    #[must_use]
+    pub fn parry_shape(&self) -> &ParryPolyhedron {
+        &self.shape
+    }
+}
+
+fn bounds(points: &[Point3]) -> (Point3, Point3) {
+    let mut mins = points[0];
+    let mut maxs = points[0];
+    for p in points {
+        mins = mins.inf(p);
+        maxs = maxs.sup(p);
+    }
+    (mins, maxs)
+}
+
+/// Rejects point sets that span no volume (all on a plane, a line or a point).
+fn check_not_flat(points: &[Point3]) -> CoreResult<()> {
+    let (mins, maxs) = bounds(points);
+    let scale = (maxs - mins).norm().max(f64::MIN_POSITIVE);
+    let origin = points[0];
+    // Pick the farthest point, then the point farthest from that line, then the plane test.
+    let far = points
+        .iter()
+        .max_by(|a, b| (*a - origin).norm().total_cmp(&(*b - origin).norm()))
+        .copied()
+        .unwrap_or(origin);
+    let axis = far - origin;
+    if axis.norm() <= 1e-12 * scale.max(1.0) {
+        return Err(CoreError::degenerate("vertices", "all points coincide"));
+    }
+    let line_dist = |p: &Point3| axis.cross(&(p - origin)).norm() / axis.norm();
+    let third = points
+        .iter()
+        .max_by(|a, b| line_dist(a).total_cmp(&line_dist(b)))
+        .copied()
+        .unwrap_or(origin);
+    let normal = axis.cross(&(third - origin));
+    if normal.norm() <= 1e-12 * scale * scale {
+        return Err(CoreError::degenerate("vertices", "all points lie on one line"));
+    }
+    let normal = normal.normalize();
+    let thickness = points
+        .iter()
+        .map(|p| normal.dot(&(p - origin)).abs())
+        .fold(0.0, f64::max);
+    if thickness <= 1e-9 * scale {
+        return Err(CoreError::degenerate("vertices", "all points lie on one plane"));
+    }
+    Ok(())
+}
+
+/// The vertices of `{x : n_i · x ≤ o_i}`: every triple of planes meeting in one point that
+/// satisfies all the others. Cubic in the face count, which stays small for obstacles.
+fn half_space_vertices(planes: &[Plane], margin: f64) -> Vec<Point3> {
+    let tol = 1e-9 * (1.0 + margin);
+    let mut out: Vec<Point3> = Vec::new();
+    let n = planes.len();
+    for i in 0..n {
+        for j in i + 1..n {
+            let nij = planes[i].normal.cross(&planes[j].normal);
+            if nij.norm_squared() < 1e-20 {
+                continue;
+            }
+            for k in j + 1..n {
+                let (a, b, c) = (&planes[i], &planes[j], &planes[k]);
+                let det = a.normal.dot(&b.normal.cross(&c.normal));
+                if det.abs() < 1e-12 {
+                    continue;
+                }
+                let x = (b.normal.cross(&c.normal) * a.offset
+                    + c.normal.cross(&a.normal) * b.offset
+                    + a.normal.cross(&b.normal) * c.offset)
+                    / det;
+                let x = Point3::from(x);
+                if planes.iter().all(|p| p.signed_distance(&x) <= tol)
+                    && !out.iter().any(|q| (q - x).norm() <= tol)
+                {
+                    out.push(x);
+                }
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn unit_box() -> ConvexPolyhedron {
+        ConvexPolyhedron::from_box(
+            &Point3::new(1.0, 2.0, 3.0),
+            &Vector3::new(2.0, 4.0, 6.0),
+            &Rotation3::identity(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn box_has_six_faces_twelve_edges_eight_vertices() {
+        let b = unit_box();
+        assert_eq!(b.planes().len(), 6);
+        assert_eq!(b.edges().len(), 12);
+        assert_eq!(b.vertices().len(), 8);
+        for j in 0..6 {
+            assert_eq!(b.face_vertices(j).len(), 4);
+        }
+    }
+
+    #[test]
+    fn contains_point_is_strict_half_space_test() {
+        let b = unit_box();
+        assert!(b.contains_point(&Point3::new(1.0, 2.0, 3.0)));
+        assert!(b.contains_point(&Point3::new(1.99, 3.99, 5.99)));
+        assert!(!b.contains_point(&Point3::new(2.0, 2.0, 3.0)), "on a face is outside");
+        assert!(!b.contains_point(&Point3::new(2.01, 2.0, 3.0)));
+    }
+
+    #[test]
+    fn inflating_a_box_grows_each_half_size() {
+        let b = unit_box().inflated(0.5).unwrap();
+        let (mins, maxs) = b.aabb();
+        assert_relative_eq!(mins, Point3::new(-0.5, -0.5, -0.5), epsilon = 1e-12);
+        assert_relative_eq!(maxs, Point3::new(2.5, 4.5, 6.5), epsilon = 1e-12);
+        assert_eq!(b.planes().len(), 6);
+    }
+
+    #[test]
+    fn inflating_a_pyramid_moves_every_plane() {
+        let pts = [
+            Point3::new(0.0, 0.0, 0.0),
+            Point3::new(1.0, 0.0, 0.0),
+            Point3::new(0.0, 1.0, 0.0),
+            Point3::new(0.0, 0.0, 1.0),
+        ];
+        let t = ConvexPolyhedron::from_points(&pts).unwrap();
+        let inflated = t.inflated(0.1).unwrap();
+        assert_eq!(inflated.planes().len(), 4);
+        for (p, q) in t.planes().iter().zip(inflated.planes()) {
+            let matching = inflated
+                .planes()
+                .iter()
+                .find(|r| (r.normal - p.normal).norm() < 1e-9)
+                .expect("same normals");
+            assert_relative_eq!(matching.offset, p.offset + 0.1, epsilon = 1e-9);
+            let _ = q;
+        }
+    }
+
+    #[test]
+    fn degenerate_sets_are_errors() {
+        let flat = [
+            Point3::new(0.0, 0.0, 0.0),
+            Point3::new(1.0, 0.0, 0.0),
+            Point3::new(0.0, 1.0, 0.0),
+            Point3::new(1.0, 1.0, 0.0),
+        ];
+        assert!(matches!(
+            ConvexPolyhedron::from_points(&flat),
+            Err(CoreError::DegenerateGeometry { .. })
+        ));
+        assert!(ConvexPolyhedron::from_points(&flat[..3]).is_err());
+        let nan = [
+            Point3::new(f64::NAN, 0.0, 0.0),
+            Point3::new(1.0, 0.0, 0.0),
+            Point3::new(0.0, 1.0, 0.0),
+            Point3::new(0.0, 0.0, 1.0),
+        ];
+        assert!(matches!(
+            ConvexPolyhedron::from_points(&nan),
+            Err(CoreError::InvalidInput { .. })
+        ));
+        let zero = ConvexPolyhedron::from_box(
+            &Point3::origin(),
+            &Vector3::new(1.0, 0.0, 1.0),
+            &Rotation3::identity(),
+        );
+        assert!(matches!(zero, Err(CoreError::InvalidInput { .. })));
+    }
+
+    #[test]
+    fn front_faces_of_a_point_beside_a_box() {
+        let b = unit_box();
+        let x = Point3::new(5.0, 2.0, 10.0);
+        let fronts: Vec<_> = b.front_faces(&x).collect();
+        assert_eq!(fronts.len(), 2);
+        for j in fronts {
+            assert!(b.planes()[j].signed_distance(&x) > 0.0);
+        }
+    }
+}
