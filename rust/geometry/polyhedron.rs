@@ -68,7 +68,11 @@ impl ConvexPolyhedron {
             return Err(CoreError::invalid("center", center, "must be finite"));
         }
         if size.iter().any(|s| !s.is_finite() || *s <= 0.0) {
-            return Err(CoreError::invalid("size", size, "every edge must be finite and > 0"));
+            return Err(CoreError::invalid(
+                "size",
+                size,
+                "every edge must be finite and > 0",
+            ));
         }
         if rotation.matrix().iter().any(|v| !v.is_finite()) {
             return Err(CoreError::invalid("rotation", rotation, "must be finite"));
@@ -133,7 +137,11 @@ impl ConvexPolyhedron {
     /// "expansion"). For a box that is the box with each half-size grown by `margin`.
     pub fn inflated(&self, margin: f64) -> CoreResult<Self> {
         if !margin.is_finite() || margin < 0.0 {
-            return Err(CoreError::invalid("inflation", margin, "must be finite and >= 0"));
+            return Err(CoreError::invalid(
+                "inflation",
+                margin,
+                "must be finite and >= 0",
+            ));
         }
         if margin == 0.0 {
             return Ok(self.clone());
@@ -245,7 +253,10 @@ fn check_not_flat(points: &[Point3]) -> CoreResult<()> {
         .unwrap_or(origin);
     let normal = axis.cross(&(third - origin));
     if normal.norm() <= 1e-12 * scale * scale {
-        return Err(CoreError::degenerate("vertices", "all points lie on one line"));
+        return Err(CoreError::degenerate(
+            "vertices",
+            "all points lie on one line",
+        ));
     }
     let normal = normal.normalize();
     let thickness = points
@@ -253,7 +264,10 @@ fn check_not_flat(points: &[Point3]) -> CoreResult<()> {
         .map(|p| normal.dot(&(p - origin)).abs())
         .fold(0.0, f64::max);
     if thickness <= 1e-9 * scale {
-        return Err(CoreError::degenerate("vertices", "all points lie on one plane"));
+        return Err(CoreError::degenerate(
+            "vertices",
+            "all points lie on one plane",
+        ));
     }
     Ok(())
 }
@@ -322,7 +336,10 @@ mod tests {
         let b = unit_box();
         assert!(b.contains_point(&Point3::new(1.0, 2.0, 3.0)));
         assert!(b.contains_point(&Point3::new(1.99, 3.99, 5.99)));
-        assert!(!b.contains_point(&Point3::new(2.0, 2.0, 3.0)), "on a face is outside");
+        assert!(
+            !b.contains_point(&Point3::new(2.0, 2.0, 3.0)),
+            "on a face is outside"
+        );
         assert!(!b.contains_point(&Point3::new(2.01, 2.0, 3.0)));
     }
 

@@ -11,7 +11,7 @@ use super::distance_segment_polyhedron::{
 use super::intersection_test_segment_polyhedron::segment_polyhedron_interval;
 use super::polyhedron::ConvexPolyhedron;
 use crate::error::{CoreError, CoreResult};
-use crate::math::{is_finite_point, Point3};
+use crate::math::Point3;
 
 /// One obstacle: the shape as given and the same shape grown by the scene's inflation.
 #[derive(Debug, Clone)]
@@ -136,7 +136,8 @@ impl Scene {
     pub fn first_segment_hit(&self, p0: &Point3, p1: &Point3) -> Option<SegmentHit> {
         let mut best: Option<SegmentHit> = None;
         let mut consider = |i: usize| {
-            if let Some((t_in, _)) = segment_polyhedron_interval(p0, p1, &self.obstacles[i].inflated)
+            if let Some((t_in, _)) =
+                segment_polyhedron_interval(p0, p1, &self.obstacles[i].inflated)
             {
                 if best.is_none_or(|b| t_in < b.t_enter) {
                     best = Some(SegmentHit {
@@ -176,7 +177,9 @@ impl Scene {
         }
         self.inflated_bvh
             .leaves(|node: &BvhNode| segment_meets_box(p0, p1, &node.mins(), &node.maxs()))
-            .any(|i| segment_polyhedron_interval(p0, p1, &self.obstacles[i as usize].inflated).is_some())
+            .any(|i| {
+                segment_polyhedron_interval(p0, p1, &self.obstacles[i as usize].inflated).is_some()
+            })
     }
 
     /// The nearest raw obstacle to the segment `p0 p1` (a point when `p0 == p1`), with its
@@ -237,15 +240,6 @@ impl Scene {
     #[must_use]
     pub fn distance_to_point(&self, x: &Point3) -> f64 {
         self.distance_to_segment(x, x)
-    }
-}
-
-/// Checks a user point, naming it in the error.
-pub(crate) fn check_point(field: &str, p: &Point3) -> CoreResult<()> {
-    if is_finite_point(p) {
-        Ok(())
-    } else {
-        Err(CoreError::invalid(field, p, "must be finite"))
     }
 }
 

@@ -1,0 +1,33 @@
+"""armplan: collision-free motion planning for 6-DOF robotic arms.
+
+The method of Tang, Zhou and Xu (Robotica 2023) — an improved A* for the tool path among
+inflated convex polyhedra, and an artificial potential field on the tool orientation that keeps
+the links clear — with a Rust core, validation of every returned trajectory, and more.
+"""
+
+from __future__ import annotations
+
+from . import errors, paper
+from ._core import __version__
+from .errors import ArmplanError, GeometryError, InvalidInputError, RobotModelError, SceneError
+from .scene import Box, ConvexPolyhedron, Cylinder, Scene, Sphere
+from .transforms import pose_from_xyz_rpy, rotation_from_rpy, xyz_rpy_from_pose
+
+__all__ = [
+    "__version__",
+    "errors",
+    "paper",
+    "ArmplanError",
+    "GeometryError",
+    "InvalidInputError",
+    "RobotModelError",
+    "SceneError",
+    "Box",
+    "ConvexPolyhedron",
+    "Cylinder",
+    "Scene",
+    "Sphere",
+    "pose_from_xyz_rpy",
+    "rotation_from_rpy",
+    "xyz_rpy_from_pose",
+]

@@ -1,0 +1,221 @@
+//! Bindings for obstacles and scenes.
+
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::prelude::*;
+
+use super::convert::{point_from, points_from, points_to, vec_to};
+use super::errors::{invalid, PyCoreResult};
+use crate::geometry::{ConvexPolyhedron, Scene};
+
+/// An immutable set of convex obstacles, raw and inflated, behind a BVH.
+#[pyclass(frozen, module = "armplan._core", name = "Scene")]
+pub struct PyScene {
+    pub(crate) inner: Scene,
+}
+
+#[pymethods]
+impl PyScene {
+    /// Builds a scene from the vertex sets of convex obstacles (each `(N, 3)`, N ≥ 4): the
+    /// obstacle is their convex hull, inflated by `inflation` for the searches.
+    #[new]
+    fn new(
+        py: Python<'_>,
+        vertex_sets: Vec<PyReadonlyArray2<'_, f64>>,
+        inflation: f64,
+    ) -> PyCoreResult<Self> {
+        let sets = vertex_sets
+            .iter()
+            .enumerate()
+            .map(|(i, a)| points_from(&format!("obstacles[{i}].vertices"), a))
+            .collect::<PyCoreResult<Vec<_>>>()?;
+        let inner = py.detach(|| -> PyCoreResult<Scene> {
+            let polys = sets
+                .iter()
+                .enumerate()
+                .map(|(i, pts)| {
+                    ConvexPolyhedron::from_points(pts).map_err(|e| {
+                        super::errors::CoreErr(prefix_field(e, &format!("obstacles[{i}]")))
+                    })
+                })
+                .collect::<PyCoreResult<Vec<_>>>()?;
+            Ok(Scene::new(polys, inflation)?)
+        })?;
+        Ok(Self { inner })
+    }
+
+    /// Number of obstacles.
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+
+    /// The inflation margin.
+    #[getter]
+    fn inflation(&self) -> f64 {
+        self.inner.inflation()
+    }
+
+    /// `(N,)` bool: inside some inflated obstacle (Eq. 3).
+    fn contains_points<'py>(
+        &self,
+        py: Python<'py>,
+        points: PyReadonlyArray2<'py, f64>,
+    ) -> PyCoreResult<Bound<'py, PyArray1<bool>>> {
+        let pts = points_from("points", &points)?;
+        let out: Vec<bool> =
+            py.detach(|| pts.iter().map(|p| self.inner.contains_point(p)).collect());
+        Ok(vec_to(py, out))
+    }
+
+    /// True when the segment passes through an inflated obstacle's interior (exact).
+    fn segment_collides(
+        &self,
+        p0: PyReadonlyArray1<'_, f64>,
+        p1: PyReadonlyArray1<'_, f64>,
+    ) -> PyCoreResult<bool> {
+        let (a, b) = (point_from("p0", &p0)?, point_from("p1", &p1)?);
+        Ok(self.inner.segment_collides(&a, &b))
+    }
+
+    /// `(N,)` bool for `(N, 3)` segment starts and ends.
+    fn segments_collide<'py>(
+        &self,
+        py: Python<'py>,
+        p0: PyReadonlyArray2<'py, f64>,
+        p1: PyReadonlyArray2<'py, f64>,
+    ) -> PyCoreResult<Bound<'py, PyArray1<bool>>> {
+        let (a, b) = (points_from("p0", &p0)?, points_from("p1", &p1)?);
+        if a.len() != b.len() {
+            return Err(invalid(
+                "p1",
+                b.len(),
+                &format!("must have as many rows as p0 ({})", a.len()),
+            ));
+        }
+        let out: Vec<bool> = py.detach(|| {
+            a.iter()
+                .zip(&b)
+                .map(|(x, y)| self.inner.segment_collides(x, y))
+                .collect()
+        });
+        Ok(vec_to(py, out))
+    }
+
+    /// Signed distance from the segment to the nearest raw obstacle, its index and the two
+    /// closest points; index −1 and +inf for an empty scene.
+    fn nearest_to_segment<'py>(
+        &self,
+        py: Python<'py>,
+        p0: PyReadonlyArray1<'py, f64>,
+        p1: PyReadonlyArray1<'py, f64>,
+    ) -> PyCoreResult<(f64, i64, Bound<'py, PyArray2<f64>>)> {
+        let (a, b) = (point_from("p0", &p0)?, point_from("p1", &p1)?);
+        Ok(match self.inner.nearest_to_segment(&a, &b, f64::INFINITY) {
+            Some((i, d)) => (
+                d.distance,
+                i as i64,
+                points_to(py, &[d.point_on_query, d.point_on_obstacle]),
+            ),
+            None => (f64::INFINITY, -1, points_to(py, &[a, a])),
+        })
+    }
+
+    /// `(N,)` signed distances from points to the nearest raw obstacle.
+    fn distance_to_points<'py>(
+        &self,
+        py: Python<'py>,
+        points: PyReadonlyArray2<'py, f64>,
+    ) -> PyCoreResult<Bound<'py, PyArray1<f64>>> {
+        let pts = points_from("points", &points)?;
+        let out: Vec<f64> = py.detach(|| {
+            pts.iter()
+                .map(|p| self.inner.distance_to_point(p))
+                .collect()
+        });
+        Ok(vec_to(py, out))
+    }
+
+    /// `(N,)` signed distances from segments to the nearest raw obstacle.
+    fn distance_to_segments<'py>(
+        &self,
+        py: Python<'py>,
+        p0: PyReadonlyArray2<'py, f64>,
+        p1: PyReadonlyArray2<'py, f64>,
+    ) -> PyCoreResult<Bound<'py, PyArray1<f64>>> {
+        let (a, b) = (points_from("p0", &p0)?, points_from("p1", &p1)?);
+        if a.len() != b.len() {
+            return Err(invalid(
+                "p1",
+                b.len(),
+                &format!("must have as many rows as p0 ({})", a.len()),
+            ));
+        }
+        let out: Vec<f64> = py.detach(|| {
+            a.iter()
+                .zip(&b)
+                .map(|(x, y)| self.inner.distance_to_segment(x, y))
+                .collect()
+        });
+        Ok(vec_to(py, out))
+    }
+
+    /// Vertices `(V, 3)` of obstacle `index`, raw or inflated.
+    #[pyo3(signature = (index, inflated=false))]
+    fn obstacle_vertices<'py>(
+        &self,
+        py: Python<'py>,
+        index: usize,
+        inflated: bool,
+    ) -> PyCoreResult<Bound<'py, PyArray2<f64>>> {
+        let o =
+            self.inner.obstacles().get(index).ok_or_else(|| {
+                invalid("index", index, &format!("must be < {}", self.inner.len()))
+            })?;
+        let poly = if inflated { &o.inflated } else { &o.raw };
+        Ok(points_to(py, poly.vertices()))
+    }
+
+    /// Face loops of obstacle `index` as lists of vertex indices (counter-clockwise from outside).
+    #[pyo3(signature = (index, inflated=false))]
+    fn obstacle_faces(&self, index: usize, inflated: bool) -> PyCoreResult<Vec<Vec<u32>>> {
+        let o =
+            self.inner.obstacles().get(index).ok_or_else(|| {
+                invalid("index", index, &format!("must be < {}", self.inner.len()))
+            })?;
+        let poly = if inflated { &o.inflated } else { &o.raw };
+        Ok((0..poly.planes().len())
+            .map(|j| poly.face_vertices(j).to_vec())
+            .collect())
+    }
+
+    /// Bounds `(2, 3)` of the inflated obstacles, or None for an empty scene.
+    fn inflated_bounds<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.inner
+            .inflated_bounds()
+            .map(|(lo, hi)| points_to(py, &[lo, hi]))
+    }
+}
+
+fn prefix_field(e: crate::error::CoreError, prefix: &str) -> crate::error::CoreError {
+    use crate::error::CoreError;
+    match e {
+        CoreError::InvalidInput {
+            field,
+            value,
+            reason,
+        } => CoreError::InvalidInput {
+            field: format!("{prefix}.{field}"),
+            value,
+            reason,
+        },
+        CoreError::DegenerateGeometry { field, reason } => CoreError::DegenerateGeometry {
+            field: format!("{prefix}.{field}"),
+            reason,
+        },
+        other => other,
+    }
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyScene>()?;
+    Ok(())
+}

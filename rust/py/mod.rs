@@ -1,0 +1,16 @@
+//! The only PyO3 code: the `armplan._core` extension module. Bindings convert arrays, release
+//! the GIL around real work and call the core; they hold no logic of their own.
+
+mod convert;
+mod errors;
+mod geometry;
+
+use pyo3::prelude::*;
+
+/// The compiled core of armplan. Users import `armplan`, never this module.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    geometry::register(m)?;
+    Ok(())
+}
