@@ -1,0 +1,165 @@
+//! Criterion benches of the end-effector searches: both algorithms on the four Table I
+//! environments, and the improved A* on seeded random box worlds of 10, 100 and 1000 boxes at
+//! constant density with queries of the same length (scaling).
+//!
+//! `cargo bench --bench search -- --warm-up-time 0.5 --measurement-time 2`
+
+use armplan::geometry::{ConvexPolyhedron, Scene};
+use armplan::math::{Point3, Rotation3, Vector3};
+use armplan::search::{grid_astar, improved_astar, SearchSettings};
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+type Env = ([f64; 3], [f64; 3], Vec<([f64; 3], [f64; 3])>);
+
+/// Table I (from `paper_table1.json`).
+fn table1() -> Vec<(&'static str, Env)> {
+    let wall = [19.0, 3.0, 11.0];
+    let small = [11.0, 3.0, 9.0];
+    let big = [15.0, 3.0, 15.0];
+    let s = [30.0, 15.0, 34.0];
+    vec![
+        (
+            "env1",
+            (s, [30.0, 35.0, 34.0], vec![([30.0, 25.0, 34.0], wall)]),
+        ),
+        (
+            "env2",
+            (
+                s,
+                [30.0, 42.0, 35.0],
+                vec![([30.0, 24.0, 34.25], wall), ([30.0, 33.0, 34.75], wall)],
+            ),
+        ),
+        (
+            "env3",
+            (
+                s,
+                [28.0, 50.0, 34.0],
+                vec![
+                    ([29.5, 23.75, 34.0], wall),
+                    ([29.0, 32.5, 34.0], wall),
+                    ([28.5, 41.25, 34.0], small),
+                ],
+            ),
+        ),
+        (
+            "env4",
+            (
+                s,
+                [31.0, 50.0, 32.0],
+                vec![
+                    ([30.25, 22.0, 33.5], wall),
+                    ([30.5, 29.0, 33.25], wall),
+                    ([30.5, 36.0, 32.75], small),
+                    ([30.75, 43.0, 32.5], big),
+                ],
+            ),
+        ),
+    ]
+}
+
+fn boxes_scene(boxes: &[([f64; 3], [f64; 3])]) -> Scene {
+    let polys = boxes
+        .iter()
+        .map(|(c, s)| {
+            ConvexPolyhedron::from_box(
+                &Point3::from(*c),
+                &Vector3::from(*s),
+                &Rotation3::identity(),
+            )
+            .expect("valid box")
+        })
+        .collect();
+    Scene::new(polys, 0.5).expect("valid scene")
+}
+
+/// `n` boxes (sizes 1..4) in a cube whose side grows as n^(1/3) (constant density, ~10 boxes
+/// per 20³), and a 20-long query through its centre with free ends whose straight segment
+/// is blocked (so every world asks for a detour of similar length).
+pub fn random_world(n: usize, seed: u64) -> (Scene, Point3, Point3) {
+    let side = 20.0 * (n as f64 / 10.0).cbrt();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let boxes: Vec<_> = (0..n)
+        .map(|_| {
+            (
+                [
+                    rng.gen_range(0.0..side),
+                    rng.gen_range(0.0..side),
+                    rng.gen_range(0.0..side),
+                ],
+                [
+                    rng.gen_range(1.0..4.0),
+                    rng.gen_range(1.0..4.0),
+                    rng.gen_range(1.0..4.0),
+                ],
+            )
+        })
+        .collect();
+    let scene = boxes_scene(&boxes);
+    let c = side / 2.0;
+    let mut dz = 0.0;
+    loop {
+        let (s, g) = (
+            Point3::new(c - 10.0, c, c + dz),
+            Point3::new(c + 10.0, c, c + dz),
+        );
+        if !scene.contains_point(&s) && !scene.contains_point(&g) && scene.segment_collides(&s, &g)
+        {
+            return (scene, s, g);
+        }
+        dz += 0.37;
+    }
+}
+
+fn bench_table1(c: &mut Criterion) {
+    let settings = SearchSettings::default();
+    let mut group = c.benchmark_group("table1");
+    for (name, (s, g, boxes)) in table1() {
+        let scene = boxes_scene(&boxes);
+        let (s, g) = (Point3::from(s), Point3::from(g));
+        let imp = improved_astar(&scene, &s, &g, &settings).expect("valid");
+        let grid = grid_astar(&scene, &s, &g, &settings).expect("valid");
+        eprintln!(
+            "{name}: improved {} nodes, length {:.3}; grid {} nodes, length {:.3}",
+            imp.nodes_expanded, imp.length, grid.nodes_expanded, grid.length
+        );
+        group.bench_function(format!("improved/{name}"), |b| {
+            b.iter(|| improved_astar(black_box(&scene), &s, &g, &settings))
+        });
+        group.bench_function(format!("grid/{name}"), |b| {
+            b.iter(|| grid_astar(black_box(&scene), &s, &g, &settings))
+        });
+    }
+    group.finish();
+}
+
+fn bench_scaling(c: &mut Criterion) {
+    let settings = SearchSettings::default();
+    let mut group = c.benchmark_group("scaling");
+    for n in [10usize, 100, 1000] {
+        let (scene, s, g) = random_world(n, 7);
+        let imp = improved_astar(&scene, &s, &g, &settings).expect("valid");
+        let grid = grid_astar(&scene, &s, &g, &settings).expect("valid");
+        eprintln!(
+            "{n} boxes: improved {:?} {} nodes length {:.3}; grid {:?} {} nodes length {:.3}",
+            imp.status,
+            imp.nodes_expanded,
+            imp.length,
+            grid.status,
+            grid.nodes_expanded,
+            grid.length
+        );
+        group.bench_function(format!("improved/{n}"), |b| {
+            b.iter(|| improved_astar(black_box(&scene), &s, &g, &settings))
+        });
+        group.bench_function(format!("grid/{n}"), |b| {
+            b.iter(|| grid_astar(black_box(&scene), &s, &g, &settings))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_table1, bench_scaling);
+criterion_main!(benches);
