@@ -7,7 +7,7 @@ the links clear — with a Rust core, validation of every returned trajectory, a
 
 from __future__ import annotations
 
-from . import errors, paper
+from . import errors, paper, search
 from ._core import __version__
 from .errors import ArmplanError, GeometryError, InvalidInputError, RobotModelError, SceneError
 from .scene import Box, ConvexPolyhedron, Cylinder, Scene, Sphere
@@ -17,6 +17,7 @@ __all__ = [
     "__version__",
     "errors",
     "paper",
+    "search",
     "ArmplanError",
     "GeometryError",
     "InvalidInputError",

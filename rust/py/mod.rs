@@ -4,6 +4,7 @@
 mod convert;
 mod errors;
 mod geometry;
+mod search;
 
 use pyo3::prelude::*;
 
@@ -12,5 +13,6 @@ use pyo3::prelude::*;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     geometry::register(m)?;
+    search::register(m)?;
     Ok(())
 }
