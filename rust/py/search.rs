@@ -54,8 +54,12 @@ impl PySearchResult {
     }
 }
 
-type CoreSearch =
-    fn(&crate::geometry::Scene, &Point3, &Point3, &SearchSettings) -> crate::CoreResult<SearchResult>;
+type CoreSearch = fn(
+    &crate::geometry::Scene,
+    &Point3,
+    &Point3,
+    &SearchSettings,
+) -> crate::CoreResult<SearchResult>;
 
 #[allow(clippy::too_many_arguments)]
 fn run(
@@ -101,7 +105,15 @@ fn improved_astar(
         max_nodes,
         time_limit_secs,
     };
-    run(py, search::improved_astar, scene, start, goal, settings, false)
+    run(
+        py,
+        search::improved_astar,
+        scene,
+        start,
+        goal,
+        settings,
+        false,
+    )
 }
 
 /// The traditional 26-connected grid A*; `shortcut` applies the line-of-sight shortcut.
@@ -125,7 +137,15 @@ fn grid_astar(
         max_nodes,
         time_limit_secs,
     };
-    run(py, search::grid_astar, scene, start, goal, settings, shortcut)
+    run(
+        py,
+        search::grid_astar,
+        scene,
+        start,
+        goal,
+        settings,
+        shortcut,
+    )
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
