@@ -162,8 +162,8 @@ def test_hypothesis_box_point_distance(center, size, rpy, point):
         (lambda: ap.Box(center=[0, np.nan, 0], size=[1, 1, 1]), r"Box.center"),
         (lambda: ap.Box(center=[0, 0], size=[1, 1, 1]), r"Box.center must have shape \(3,\)"),
         (lambda: ap.ConvexPolyhedron(vertices=np.zeros((3, 3))), r"at least 4"),
-        (lambda: ap.Scene([ap.ConvexPolyhedron(vertices=[[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]])]), r"plane"),
-        (lambda: ap.Scene([ap.ConvexPolyhedron(vertices=[[0, 0, 0]] * 5)]), r"coincide"),
+        (lambda: ap.Scene([ap.ConvexPolyhedron(vertices=[[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]])]), r"span no volume"),
+        (lambda: ap.Scene([ap.ConvexPolyhedron(vertices=[[0, 0, 0]] * 5)]), r"span no volume"),
         (lambda: ap.Cylinder(center=[0, 0, 0], radius=-1, height=1), r"Cylinder.radius"),
         (lambda: ap.Sphere(center=[0, 0, 0], radius=0), r"Sphere.radius"),
         (lambda: ap.Scene([], inflation=-0.1), r"inflation"),
@@ -192,3 +192,14 @@ def test_huge_coordinates_do_not_break_queries():
     assert scene.contains_point([1e12, 1e12, 1e12])
     assert not scene.contains_point([0, 0, 0])
     assert np.isfinite(scene.distance_to_points(np.zeros((1, 3))))[0]
+
+
+def test_thin_tilted_plate_is_a_solid():
+    """Regression (hypothesis): a 1 cm plate of 7 x 10, tilted, once collapsed to a flat hull."""
+    plate = ap.Box(center=[0, 0, 0], size=[7.0, 0.01, 10.0], rpy=[0.0, 1.0, 0.0])
+    scene = ap.Scene([plate])
+    assert scene.contains_point([0, 0, 0])
+    np.testing.assert_allclose(scene.distance_to_points(np.zeros((1, 3))), [-0.005], atol=1e-12)
+    corners = ap.Scene([plate])._core.obstacle_vertices(0, False)
+    hull = ap.Scene([ap.ConvexPolyhedron(vertices=corners)])
+    assert hull.contains_point([0, 0, 0])

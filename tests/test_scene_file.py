@@ -54,7 +54,7 @@ BROKEN = [
     ({"units": "inch", "obstacles": []}, r"units.*got 'inch'"),
     ({"obstacles": [{"type": "sphere", "center": [0, 0], "radius": 1}]}, r"obstacles\[0\]\.center"),
     ({"obstacles": [{"type": "polyhedron", "vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0]]}]}, r"obstacles\[0\]\.vertices"),
-    ({"obstacles": [{"type": "polyhedron", "vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]]}]}, r"obstacles\[0\].*plane"),
+    ({"obstacles": [{"type": "polyhedron", "vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]]}]}, r"obstacles\[0\].*span no volume"),
     ({"obstacles": [{"type": "box", "center": [0, 0, 0], "size": [1, 1, 1], "colour": "red"}]}, r"obstacles\[0\]\.colour"),
     ({"start": {"q": [0, 0, 0]}}, r"start\.q"),
     ({"goal": {"q": [0] * 6, "xyz": [0, 0, 0]}}, r"goal.*exactly one"),

@@ -56,10 +56,10 @@ class Box:
         _freeze(self, "size", _tuple(size))
         _freeze(self, "rpy", _tuple(as_array("Box.rpy", self.rpy, (3,))))
 
-    def polyhedron_vertices(self) -> FloatArray:
-        """The 8 corners, (8, 3)."""
-        signs = np.array([[sx, sy, sz] for sz in (-1, 1) for sy in (-1, 1) for sx in (-1, 1)], dtype=np.float64)
-        return np.asarray(self.center) + (signs * (np.asarray(self.size) / 2.0)) @ rotation_from_rpy(self.rpy).T
+    def half_spaces(self) -> FloatArray:
+        """(6, 4) rows [nx, ny, nz, d]: the box is {x : n · x ≤ d} for every row."""
+        rot = rotation_from_rpy(self.rpy)
+        return _planes_around(np.asarray(self.center), np.concatenate([rot.T, -rot.T]), np.tile(np.asarray(self.size) / 2.0, 2))
 
 
 @dataclass(frozen=True)
@@ -74,9 +74,24 @@ class ConvexPolyhedron:
         if len(pts) < 4:
             raise GeometryError(f"ConvexPolyhedron.vertices needs at least 4 points, got {len(pts)}")
         _freeze(self, "vertices", _tuple(pts))
+        _freeze(self, "_planes", self._hull_planes(pts))
 
-    def polyhedron_vertices(self) -> FloatArray:
-        return np.asarray(self.vertices, dtype=np.float64)
+    def half_spaces(self) -> FloatArray:
+        """(F, 4) face planes of the hull (Qhull), coplanar facets merged."""
+        return np.array(self._planes)  # type: ignore[attr-defined]
+
+    @staticmethod
+    def _hull_planes(pts: FloatArray) -> FloatArray:
+        try:
+            eq = ConvexHull(pts).equations
+        except (QhullError, ValueError) as exc:
+            raise GeometryError(f"ConvexPolyhedron.vertices span no volume (flat, collinear or coincident): {str(exc).splitlines()[0]}") from None
+        planes = np.c_[eq[:, :3], -eq[:, 3]]
+        keep: list[np.ndarray] = []
+        for p in planes:
+            if not any(np.allclose(p, q, atol=1e-9 * (1 + abs(p[3]))) for q in keep):
+                keep.append(p)
+        return np.asarray(keep)
 
 
 @dataclass(frozen=True)
@@ -99,15 +114,13 @@ class Cylinder:
         if isinstance(self.facets, bool) or not isinstance(self.facets, (int, np.integer)) or self.facets < 3:
             raise InvalidInputError(f"Cylinder.facets must be an integer >= 3, got {self.facets!r}")
 
-    def polyhedron_vertices(self) -> FloatArray:
+    def half_spaces(self) -> FloatArray:
+        """(facets + 2, 4): side planes tangent to the cylinder, and the two caps."""
         n = int(self.facets)
-        # Circumradius r / cos(π/n): the polygon's edges are tangent to the circle.
-        rc = self.radius / np.cos(np.pi / n)
-        ang = 2 * np.pi * np.arange(n) / n
-        ring = np.stack([rc * np.cos(ang), rc * np.sin(ang)], axis=1)
-        h = self.height / 2.0
-        local = np.concatenate([np.c_[ring, np.full(n, -h)], np.c_[ring, np.full(n, h)]])
-        return np.asarray(self.center) + local @ rotation_from_rpy(self.rpy).T
+        ang = 2 * np.pi * (np.arange(n) + 0.5) / n
+        local = np.concatenate([np.c_[np.cos(ang), np.sin(ang), np.zeros(n)], [[0, 0, 1], [0, 0, -1]]])
+        reach = np.r_[np.full(n, self.radius), self.height / 2.0, self.height / 2.0]
+        return _planes_around(np.asarray(self.center), local @ rotation_from_rpy(self.rpy).T, reach)
 
 
 @dataclass(frozen=True)
@@ -122,11 +135,16 @@ class Sphere:
         _freeze(self, "center", _tuple(as_point("Sphere.center", self.center)))
         _freeze(self, "radius", as_positive("Sphere.radius", self.radius))
 
-    def polyhedron_vertices(self) -> FloatArray:
-        unit = _icosphere(SPHERE_SUBDIVISIONS)
-        # Scale so that the hull's inscribed radius (nearest face plane) equals the radius.
-        inradius = float(np.min(-ConvexHull(unit).equations[:, 3]))
-        return np.asarray(self.center) + unit * (self.radius / inradius)
+    def half_spaces(self) -> FloatArray:
+        """(80, 4): planes tangent to the sphere along the facet normals of an icosphere."""
+        normals = ConvexHull(_icosphere(SPHERE_SUBDIVISIONS)).equations[:, :3]
+        return _planes_around(np.asarray(self.center), normals, np.full(len(normals), self.radius))
+
+
+def _planes_around(center: FloatArray, normals: FloatArray, reach: FloatArray) -> FloatArray:
+    """Rows [n, n · center + reach]: planes at distance `reach` from `center` along unit `normals`."""
+    normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
+    return np.c_[normals, normals @ center + reach]
 
 
 Obstacle = Union[Box, ConvexPolyhedron, Cylinder, Sphere]
@@ -147,12 +165,15 @@ class Scene:
     def __init__(self, obstacles: Iterable[Obstacle] = (), *, inflation: float = 0.0) -> None:
         self._obstacles: tuple[Obstacle, ...] = tuple(obstacles)
         self._inflation = as_positive("inflation", inflation, allow_zero=True)
-        vertex_sets = []
+        half_spaces = []
         for i, ob in enumerate(self._obstacles):
             if not isinstance(ob, (Box, ConvexPolyhedron, Cylinder, Sphere)):
                 raise InvalidInputError(f"obstacles[{i}] must be a Box, ConvexPolyhedron, Cylinder or Sphere, got {type(ob).__name__}")
-            vertex_sets.append(ob.polyhedron_vertices())
-        self._core = _core.Scene(vertex_sets, self._inflation)
+            try:
+                half_spaces.append(ob.half_spaces())
+            except InvalidInputError as exc:
+                raise type(exc)(f"obstacles[{i}]: {exc}") from None
+        self._core = _core.Scene(half_spaces, self._inflation)
 
     # ----------------------------------------------------------------- construction
     @classmethod
@@ -193,10 +214,10 @@ class Scene:
         return np.asarray(self._core.obstacle_vertices(int(index), inflated)), self._core.obstacle_faces(int(index), inflated)
 
     def digest(self) -> str:
-        """SHA-256 of the obstacle vertices and inflation: identifies a scene in result files."""
+        """SHA-256 of the obstacle half-spaces and inflation: identifies a scene in result files."""
         h = hashlib.sha256(json.dumps({"inflation": self._inflation}).encode())
         for ob in self._obstacles:
-            h.update(np.ascontiguousarray(ob.polyhedron_vertices()).tobytes())
+            h.update(np.ascontiguousarray(ob.half_spaces()).tobytes())
         return h.hexdigest()
 
     # ----------------------------------------------------------------- queries

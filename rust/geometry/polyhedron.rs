@@ -34,6 +34,7 @@ pub struct ConvexPolyhedron {
     /// Each edge once, as a pair of vertex indices.
     edges: Vec<[u32; 2]>,
     /// Axis-aligned bounds.
+    vertices: Vec<Point3>,
     mins: Point3,
     maxs: Point3,
     shape: ParryPolyhedron,
@@ -41,6 +42,11 @@ pub struct ConvexPolyhedron {
 
 impl ConvexPolyhedron {
     /// The convex hull of `points`. Fewer than 4 points, NaN, or a flat set is an error.
+    ///
+    /// The hull comes from parry; it is then rebuilt from its face planes and checked to
+    /// enclose every input point, because parry's hull collapses very thin sets (a 1 cm plate
+    /// of 10 m, tilted) to a flat polygon. Such a set is an error here, never a wrong shape:
+    /// give those obstacles as planes ([`ConvexPolyhedron::from_planes`]) or as a box.
     pub fn from_points(points: &[Point3]) -> CoreResult<Self> {
         if points.len() < 4 {
             return Err(CoreError::degenerate(
@@ -56,10 +62,121 @@ impl ConvexPolyhedron {
             ));
         }
         check_not_flat(points)?;
-        let shape = ParryPolyhedron::from_convex_hull(points).ok_or_else(|| {
+        let hull = ParryPolyhedron::from_convex_hull(points).ok_or_else(|| {
             CoreError::degenerate("vertices", "the convex hull could not be built (flat set?)")
         })?;
-        Self::from_parry(shape)
+        let hull_points = hull.points();
+        let adj = hull.vertices_adj_to_face();
+        let planes: Vec<Plane> = hull
+            .faces()
+            .iter()
+            .map(|face| {
+                let normal = face.normal.into_inner();
+                let first = face.first_vertex_or_edge as usize;
+                let offset = normal.dot(&hull_points[adj[first] as usize].coords);
+                Plane { normal, offset }
+            })
+            .collect();
+        let poly = Self::from_planes(&planes)?;
+        let tol = 1e-7 * poly.scale();
+        if let Some(i) = points.iter().position(|p| poly.max_plane_distance(p) > tol) {
+            return Err(CoreError::degenerate(
+                "vertices",
+                format!(
+                    "the convex hull lost vertices[{i}] = {:?}: the set is too thin for a stable hull; give the obstacle as planes or as a box",
+                    points[i]
+                ),
+            ));
+        }
+        Ok(poly)
+    }
+
+    /// The bounded intersection of the half-spaces `{x : normal · x ≤ offset}`. Normals need
+    /// not be unit (they are normalised); redundant planes are dropped. An unbounded, empty or
+    /// flat intersection is an error.
+    pub fn from_planes(planes: &[Plane]) -> CoreResult<Self> {
+        let mut unit = Vec::with_capacity(planes.len());
+        for (j, p) in planes.iter().enumerate() {
+            let n = p.normal.norm();
+            if !n.is_finite() || n < 1e-12 || !p.offset.is_finite() {
+                return Err(CoreError::invalid(
+                    format!("planes[{j}]"),
+                    (p.normal, p.offset),
+                    "needs a finite non-zero normal and a finite offset",
+                ));
+            }
+            unit.push(Plane {
+                normal: p.normal / n,
+                offset: p.offset / n,
+            });
+        }
+        if unit.len() < 4 {
+            return Err(CoreError::degenerate(
+                "planes",
+                format!(
+                    "a bounded polyhedron needs at least 4 planes, got {}",
+                    unit.len()
+                ),
+            ));
+        }
+        let tol = 1e-9 * unit.iter().map(|p| p.offset.abs()).fold(1.0, f64::max);
+        let vertices = half_space_vertices(&unit, tol);
+        // Faces: the planes that hold at least three vertices; the others are redundant.
+        let mut kept = Vec::new();
+        let mut face_vertices = Vec::new();
+        for plane in &unit {
+            let on: Vec<u32> = (0..vertices.len() as u32)
+                .filter(|&i| plane.signed_distance(&vertices[i as usize]).abs() <= 10.0 * tol)
+                .collect();
+            let duplicate = kept
+                .iter()
+                .any(|q: &Plane| (q.normal - plane.normal).norm() < 1e-9);
+            if on.len() >= 3 && !duplicate {
+                face_vertices.push(sort_ccw(&on, &vertices, &plane.normal));
+                kept.push(*plane);
+            }
+        }
+        let mut edges: Vec<[u32; 2]> = face_vertices
+            .iter()
+            .flat_map(|ids| {
+                (0..ids.len()).map(move |k| {
+                    let (a, b) = (ids[k], ids[(k + 1) % ids.len()]);
+                    [a.min(b), a.max(b)]
+                })
+            })
+            .collect();
+        edges.sort_unstable();
+        edges.dedup();
+        // Euler's formula V − E + F = 2 holds only for a closed polyhedron.
+        let euler = vertices.len() as i64 - edges.len() as i64 + kept.len() as i64;
+        if vertices.len() < 4 || kept.len() < 4 || euler != 2 {
+            return Err(CoreError::degenerate(
+                "planes",
+                format!(
+                    "the half-spaces do not bound a solid polyhedron ({} vertices, {} edges, {} faces)",
+                    vertices.len(),
+                    edges.len(),
+                    kept.len()
+                ),
+            ));
+        }
+        check_not_flat(&vertices)?;
+        let triangles: Vec<[u32; 3]> = face_vertices
+            .iter()
+            .flat_map(|ids| (1..ids.len() - 1).map(move |k| [ids[0], ids[k], ids[k + 1]]))
+            .collect();
+        let shape = ParryPolyhedron::from_convex_mesh(vertices.clone(), &triangles)
+            .ok_or_else(|| CoreError::degenerate("planes", "parry rejected the polyhedron mesh"))?;
+        let (mins, maxs) = bounds(&vertices);
+        Ok(Self {
+            planes: kept,
+            face_vertices,
+            edges,
+            vertices,
+            mins,
+            maxs,
+            shape,
+        })
     }
 
     /// An oriented box: `world_from_box` rotation, centre and full edge lengths `size`.
@@ -77,60 +194,23 @@ impl ConvexPolyhedron {
         if rotation.matrix().iter().any(|v| !v.is_finite()) {
             return Err(CoreError::invalid("rotation", rotation, "must be finite"));
         }
-        let half = size / 2.0;
-        let corners: Vec<Point3> = (0..8)
-            .map(|k| {
-                let sign = Vector3::new(
-                    if k & 1 == 0 { -1.0 } else { 1.0 },
-                    if k & 2 == 0 { -1.0 } else { 1.0 },
-                    if k & 4 == 0 { -1.0 } else { 1.0 },
-                );
-                center + rotation * half.component_mul(&sign)
-            })
-            .collect();
-        Self::from_points(&corners)
+        let mut planes = Vec::with_capacity(6);
+        for axis in 0..3 {
+            let n = rotation.matrix().column(axis).into_owned();
+            for sign in [1.0, -1.0] {
+                let normal = n * sign;
+                planes.push(Plane {
+                    normal,
+                    offset: normal.dot(&center.coords) + size[axis] / 2.0,
+                });
+            }
+        }
+        Self::from_planes(&planes)
     }
 
-    fn from_parry(shape: ParryPolyhedron) -> CoreResult<Self> {
-        let points = shape.points();
-        let adj = shape.vertices_adj_to_face();
-        let mut planes = Vec::with_capacity(shape.faces().len());
-        let mut face_vertices = Vec::with_capacity(shape.faces().len());
-        for face in shape.faces() {
-            let first = face.first_vertex_or_edge as usize;
-            let ids: Vec<u32> = adj[first..first + face.num_vertices_or_edges as usize].to_vec();
-            let normal = face.normal.into_inner();
-            // The offset is averaged over the face's vertices, which are coplanar up to rounding.
-            let offset = ids
-                .iter()
-                .map(|&i| normal.dot(&points[i as usize].coords))
-                .sum::<f64>()
-                / ids.len() as f64;
-            planes.push(Plane { normal, offset });
-            face_vertices.push(ids);
-        }
-        // parry keeps the diagonals of merged coplanar triangles as deleted edges; the face
-        // loops give the true edges.
-        let mut edges: Vec<[u32; 2]> = face_vertices
-            .iter()
-            .flat_map(|ids| {
-                (0..ids.len()).map(move |k| {
-                    let (a, b) = (ids[k], ids[(k + 1) % ids.len()]);
-                    [a.min(b), a.max(b)]
-                })
-            })
-            .collect();
-        edges.sort_unstable();
-        edges.dedup();
-        let (mins, maxs) = bounds(points);
-        Ok(Self {
-            planes,
-            face_vertices,
-            edges,
-            mins,
-            maxs,
-            shape,
-        })
+    /// A length that sets the scale of tolerances: the bounding-box diagonal (at least 1).
+    fn scale(&self) -> f64 {
+        (self.maxs - self.mins).norm().max(1.0)
     }
 
     /// This polyhedron with every face plane moved outward by `margin` (the paper's
@@ -154,7 +234,7 @@ impl ConvexPolyhedron {
                 offset: p.offset + margin,
             })
             .collect();
-        Self::from_points(&half_space_vertices(&planes, margin))
+        Self::from_planes(&planes)
     }
 
     /// Eq. 3: `x` is inside when it is strictly behind every face plane.
@@ -192,7 +272,7 @@ impl ConvexPolyhedron {
     /// The vertices.
     #[must_use]
     pub fn vertices(&self) -> &[Point3] {
-        self.shape.points()
+        &self.vertices
     }
 
     /// Vertex indices of face `j`, counter-clockwise seen from outside.
@@ -273,9 +353,9 @@ fn check_not_flat(points: &[Point3]) -> CoreResult<()> {
 }
 
 /// The vertices of `{x : n_i · x ≤ o_i}`: every triple of planes meeting in one point that
-/// satisfies all the others. Cubic in the face count, which stays small for obstacles.
-fn half_space_vertices(planes: &[Plane], margin: f64) -> Vec<Point3> {
-    let tol = 1e-9 * (1.0 + margin);
+/// satisfies all the others (within `tol`). Cubic in the face count, which stays small for
+/// obstacles; near-duplicates (several planes through one vertex) are merged.
+fn half_space_vertices(planes: &[Plane], tol: f64) -> Vec<Point3> {
     let mut out: Vec<Point3> = Vec::new();
     let n = planes.len();
     for i in 0..n {
@@ -296,7 +376,7 @@ fn half_space_vertices(planes: &[Plane], margin: f64) -> Vec<Point3> {
                     / det;
                 let x = Point3::from(x);
                 if planes.iter().all(|p| p.signed_distance(&x) <= tol)
-                    && !out.iter().any(|q| (q - x).norm() <= tol)
+                    && !out.iter().any(|q| (q - x).norm() <= 10.0 * tol)
                 {
                     out.push(x);
                 }
@@ -304,6 +384,24 @@ fn half_space_vertices(planes: &[Plane], margin: f64) -> Vec<Point3> {
         }
     }
     out
+}
+
+/// Orders the vertex ids of one face counter-clockwise seen from outside (along `normal`).
+fn sort_ccw(ids: &[u32], vertices: &[Point3], normal: &Vector3) -> Vec<u32> {
+    let centroid = ids.iter().fold(Vector3::zeros(), |acc, &i| {
+        acc + vertices[i as usize].coords
+    }) / ids.len() as f64;
+    let u = (vertices[ids[0] as usize].coords - centroid).normalize();
+    let v = normal.cross(&u);
+    let mut keyed: Vec<(f64, u32)> = ids
+        .iter()
+        .map(|&i| {
+            let d = vertices[i as usize].coords - centroid;
+            (d.dot(&v).atan2(d.dot(&u)), i)
+        })
+        .collect();
+    keyed.sort_by(|a, b| a.0.total_cmp(&b.0));
+    keyed.into_iter().map(|(_, i)| i).collect()
 }
 
 #[cfg(test)]
@@ -403,6 +501,66 @@ mod tests {
             &Rotation3::identity(),
         );
         assert!(matches!(zero, Err(CoreError::InvalidInput { .. })));
+    }
+
+    /// A 1 cm plate of 7 × 10 m, tilted: parry's hull alone collapses it to a flat polygon.
+    #[test]
+    fn thin_tilted_plate_keeps_its_volume() {
+        let rot = Rotation3::from_euler_angles(0.0, 1.0, 0.0);
+        let plate =
+            ConvexPolyhedron::from_box(&Point3::origin(), &Vector3::new(7.0, 0.01, 10.0), &rot)
+                .unwrap();
+        assert_eq!(plate.planes().len(), 6);
+        assert!(plate.contains_point(&Point3::origin()));
+        assert_relative_eq!(
+            plate.max_plane_distance(&Point3::origin()),
+            -0.005,
+            epsilon = 1e-12
+        );
+        // From its corners, the hull is either right or an error, never a flat shape.
+        match ConvexPolyhedron::from_points(plate.vertices()) {
+            Ok(p) => assert!(p.contains_point(&Point3::origin())),
+            Err(e) => assert!(matches!(e, CoreError::DegenerateGeometry { .. })),
+        }
+    }
+
+    #[test]
+    fn unbounded_or_empty_half_spaces_are_errors() {
+        let open_box: Vec<Plane> = [
+            Vector3::x(),
+            -Vector3::x(),
+            Vector3::y(),
+            -Vector3::y(),
+            Vector3::z(),
+        ]
+        .iter()
+        .map(|n| Plane {
+            normal: *n,
+            offset: 1.0,
+        })
+        .collect();
+        assert!(ConvexPolyhedron::from_planes(&open_box).is_err());
+        let mut empty = open_box.clone();
+        empty.push(Plane {
+            normal: -Vector3::z(),
+            offset: -2.0,
+        });
+        assert!(ConvexPolyhedron::from_planes(&empty).is_err());
+        let mut closed = open_box;
+        closed.push(Plane {
+            normal: -Vector3::z() * 3.0,
+            offset: 3.0,
+        });
+        let cube = ConvexPolyhedron::from_planes(&closed).unwrap();
+        assert_eq!(cube.vertices().len(), 8);
+        let nan = [Plane {
+            normal: Vector3::new(f64::NAN, 0.0, 0.0),
+            offset: 1.0,
+        }; 4];
+        assert!(matches!(
+            ConvexPolyhedron::from_planes(&nan),
+            Err(CoreError::InvalidInput { .. })
+        ));
     }
 
     #[test]

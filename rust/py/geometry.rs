@@ -4,8 +4,9 @@ use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 
 use super::convert::{point_from, points_from, points_to, vec_to};
-use super::errors::{invalid, PyCoreResult};
-use crate::geometry::{ConvexPolyhedron, Scene};
+use super::errors::{invalid, CoreErr, PyCoreResult};
+use crate::geometry::{ConvexPolyhedron, Plane, Scene};
+use crate::math::Vector3;
 
 /// An immutable set of convex obstacles, raw and inflated, behind a BVH.
 #[pyclass(frozen, module = "armplan._core", name = "Scene")]
@@ -15,27 +16,27 @@ pub struct PyScene {
 
 #[pymethods]
 impl PyScene {
-    /// Builds a scene from the vertex sets of convex obstacles (each `(N, 3)`, N ≥ 4): the
-    /// obstacle is their convex hull, inflated by `inflation` for the searches.
+    /// Builds a scene from convex obstacles given as half-spaces: each obstacle is an `(F, 4)`
+    /// array of rows `[nx, ny, nz, d]` meaning `n · x ≤ d` inside. Every obstacle is inflated by
+    /// `inflation` (each plane moved out) for the searches.
     #[new]
     fn new(
         py: Python<'_>,
-        vertex_sets: Vec<PyReadonlyArray2<'_, f64>>,
+        half_spaces: Vec<PyReadonlyArray2<'_, f64>>,
         inflation: f64,
     ) -> PyCoreResult<Self> {
-        let sets = vertex_sets
+        let sets = half_spaces
             .iter()
             .enumerate()
-            .map(|(i, a)| points_from(&format!("obstacles[{i}].vertices"), a))
+            .map(|(i, a)| planes_from(&format!("obstacles[{i}].half_spaces"), a))
             .collect::<PyCoreResult<Vec<_>>>()?;
         let inner = py.detach(|| -> PyCoreResult<Scene> {
             let polys = sets
                 .iter()
                 .enumerate()
-                .map(|(i, pts)| {
-                    ConvexPolyhedron::from_points(pts).map_err(|e| {
-                        super::errors::CoreErr(prefix_field(e, &format!("obstacles[{i}]")))
-                    })
+                .map(|(i, planes)| {
+                    ConvexPolyhedron::from_planes(planes)
+                        .map_err(|e| CoreErr(prefix_field(e, &format!("obstacles[{i}]"))))
                 })
                 .collect::<PyCoreResult<Vec<_>>>()?;
             Ok(Scene::new(polys, inflation)?)
@@ -213,6 +214,36 @@ fn prefix_field(e: crate::error::CoreError, prefix: &str) -> crate::error::CoreE
         },
         other => other,
     }
+}
+
+/// `(F, 4)` rows `[nx, ny, nz, d]` → planes; every entry finite.
+fn planes_from(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyCoreResult<Vec<Plane>> {
+    let view = a.as_array();
+    if view.ncols() != 4 {
+        return Err(invalid(
+            name,
+            view.shape(),
+            "must have shape (F, 4): rows [nx, ny, nz, d]",
+        ));
+    }
+    view.rows()
+        .into_iter()
+        .enumerate()
+        .map(|(j, r)| {
+            if r.iter().all(|v| v.is_finite()) {
+                Ok(Plane {
+                    normal: Vector3::new(r[0], r[1], r[2]),
+                    offset: r[3],
+                })
+            } else {
+                Err(invalid(
+                    &format!("{name}[{j}]"),
+                    r.to_vec(),
+                    "must be finite",
+                ))
+            }
+        })
+        .collect()
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
