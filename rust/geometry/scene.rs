@@ -3,7 +3,7 @@
 //! obstacles touches only the few whose bounds it meets.
 
 use parry3d_f64::bounding_volume::Aabb;
-use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy, BvhNode, TraversalAction};
+use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy, BvhLeafCost, BvhNode};
 
 use super::distance_segment_polyhedron::{
     distance_point_polyhedron, distance_segment_polyhedron, SignedDistance,
@@ -34,6 +34,15 @@ pub struct Scene {
     inflation: f64,
     raw_bvh: Bvh,
     inflated_bvh: Bvh,
+}
+
+/// A leaf of the nearest-obstacle search: the obstacle and its signed distance.
+struct Candidate(usize, SignedDistance);
+
+impl BvhLeafCost for Candidate {
+    fn cost(&self) -> f64 {
+        self.1.distance
+    }
 }
 
 /// Below this many obstacles a linear scan beats walking the tree.
@@ -192,41 +201,57 @@ impl Scene {
         p1: &Point3,
         cutoff: f64,
     ) -> Option<(usize, SignedDistance)> {
-        let mut best: Option<(usize, SignedDistance)> = None;
-        let mut bound = cutoff;
         let seg_lo = p0.inf(p1);
         let seg_hi = p0.sup(p1);
-        let mut visit = |i: usize, bound: &mut f64| {
-            let d = if p0 == p1 {
-                distance_point_polyhedron(p0, &self.obstacles[i].raw)
-            } else {
-                distance_segment_polyhedron(p0, p1, &self.obstacles[i].raw)
-            };
-            if d.distance <= *bound && best.as_ref().is_none_or(|b| d.distance < b.1.distance) {
-                *bound = d.distance;
-                best = Some((i, d));
-            }
-        };
         if self.obstacles.len() <= LINEAR_SCAN_MAX {
+            let mut best: Option<(usize, SignedDistance)> = None;
+            let mut bound = cutoff;
             for (i, o) in self.obstacles.iter().enumerate() {
                 let (lo, hi) = o.raw.aabb();
+                // Overlapping bounds are always visited: the deepest penetration must be found.
                 if box_box_distance(&seg_lo, &seg_hi, &lo, &hi) <= bound.max(0.0) {
-                    visit(i, &mut bound);
+                    let d = self.distance_to_obstacle(p0, p1, i);
+                    if d.distance <= bound
+                        && best.as_ref().is_none_or(|b| d.distance < b.1.distance)
+                    {
+                        bound = d.distance;
+                        best = Some((i, d));
+                    }
                 }
             }
+            best
         } else {
-            self.raw_bvh.traverse(|node: &BvhNode| {
-                // Overlapping bounds are always visited: the deepest penetration must be found.
-                if box_box_distance(&seg_lo, &seg_hi, &node.mins(), &node.maxs()) > bound.max(0.0) {
-                    return TraversalAction::Prune;
-                }
-                if let Some(i) = node.leaf_data() {
-                    visit(i as usize, &mut bound);
-                }
-                TraversalAction::Continue
-            });
+            // Best-first descent (nearer child first) so the bound tightens early. Boxes that
+            // overlap the segment's bounds cost −∞ so the deepest penetration is always found.
+            self.raw_bvh
+                .find_best(
+                    cutoff,
+                    |node: &BvhNode, _| {
+                        let d = box_box_distance(&seg_lo, &seg_hi, &node.mins(), &node.maxs());
+                        if d == 0.0 {
+                            f64::MIN
+                        } else {
+                            d
+                        }
+                    },
+                    |leaf, _| {
+                        Some(Candidate(
+                            leaf as usize,
+                            self.distance_to_obstacle(p0, p1, leaf as usize),
+                        ))
+                    },
+                )
+                .map(|(_, Candidate(i, d))| (i, d))
+                .filter(|(_, d)| d.distance <= cutoff)
         }
-        best
+    }
+
+    fn distance_to_obstacle(&self, p0: &Point3, p1: &Point3, i: usize) -> SignedDistance {
+        if p0 == p1 {
+            distance_point_polyhedron(p0, &self.obstacles[i].raw)
+        } else {
+            distance_segment_polyhedron(p0, p1, &self.obstacles[i].raw)
+        }
     }
 
     /// Signed distance from the segment to the nearest raw obstacle (+∞ for an empty scene).
