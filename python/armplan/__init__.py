@@ -7,9 +7,10 @@ the links clear — with a Rust core, validation of every returned trajectory, a
 
 from __future__ import annotations
 
-from . import errors, paper, search
+from . import errors, paper, robots, search
 from ._core import __version__
 from .errors import ArmplanError, GeometryError, InvalidInputError, RobotModelError, SceneError
+from .robot import Capsule, Robot
 from .scene import Box, ConvexPolyhedron, Cylinder, Scene, Sphere
 from .transforms import pose_from_xyz_rpy, rotation_from_rpy, xyz_rpy_from_pose
 
@@ -18,12 +19,15 @@ __all__ = [
     "errors",
     "paper",
     "search",
+    "robots",
     "ArmplanError",
     "GeometryError",
     "InvalidInputError",
     "RobotModelError",
     "SceneError",
     "Box",
+    "Capsule",
+    "Robot",
     "ConvexPolyhedron",
     "Cylinder",
     "Scene",

@@ -5,6 +5,7 @@ mod convert;
 mod errors;
 mod geometry;
 mod search;
+mod kinematics;
 
 use pyo3::prelude::*;
 
@@ -14,5 +15,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     geometry::register(m)?;
     search::register(m)?;
+    kinematics::register(m)?;
     Ok(())
 }

@@ -1,0 +1,402 @@
+"""Robots: a 6R serial chain from a URDF, its link capsules and limits, FK, Jacobians and IK.
+
+Conventions: joint vectors ``q`` are in URDF joint order and radians, shape ``(6,)``, batches
+``(M, 6)``; poses are 4×4 homogeneous matrices ``world_from_<frame>``; lengths in metres; all
+arrays float64, C-order. The numeric work runs in the Rust core.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from os import PathLike
+from pathlib import Path
+from typing import Any, Mapping, Sequence, Union
+
+import numpy as np
+
+from . import _core
+from ._validate import FloatArray, as_array, as_point, as_pose, as_positive
+from .errors import InvalidInputError
+
+__all__ = ["Capsule", "Robot"]
+
+UrdfSource = Union[str, "PathLike[str]"]
+CapsuleSpec = Union["Capsule", Mapping[str, Any]]
+
+
+@dataclass(frozen=True)
+class Capsule:
+    """A capsule rigidly attached to a link: the segment ``p0``–``p1`` (each ``(3,)``, metres,
+    in the link's own URDF frame) swept by a sphere of ``radius`` (m). ``p0 == p1`` is a sphere."""
+
+    link: str
+    p0: tuple[float, float, float]
+    p1: tuple[float, float, float]
+    radius: float
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.link, str) or not self.link:
+            raise InvalidInputError(f"Capsule.link must be a link name, got {self.link!r}")
+        object.__setattr__(self, "p0", tuple(float(v) for v in as_point("Capsule.p0", self.p0)))
+        object.__setattr__(self, "p1", tuple(float(v) for v in as_point("Capsule.p1", self.p1)))
+        object.__setattr__(self, "radius", as_positive("Capsule.radius", self.radius))
+
+
+def _read_urdf(source: UrdfSource) -> str:
+    if isinstance(source, PathLike):
+        path = Path(source)
+    elif isinstance(source, str):
+        if source.lstrip().startswith("<"):
+            return source
+        path = Path(source)
+    else:
+        raise InvalidInputError(f"urdf must be URDF text or a path, got {type(source).__name__}")
+    try:
+        return path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InvalidInputError(f"urdf: cannot read file {str(path)!r}: {exc.strerror}") from exc
+
+
+def _capsule(name: str, spec: Any, default_link: str | None = None) -> Capsule:
+    if isinstance(spec, Capsule):
+        return spec
+    if isinstance(spec, Mapping):
+        try:
+            link = spec.get("link", default_link)
+            return Capsule(link=link, p0=spec["p0"], p1=spec["p1"], radius=spec["radius"])
+        except KeyError as exc:
+            raise InvalidInputError(f"{name} is missing key {exc.args[0]!r}: {dict(spec)!r}") from exc
+    if default_link is not None and isinstance(spec, (tuple, list)) and len(spec) == 3:
+        return Capsule(link=default_link, p0=spec[0], p1=spec[1], radius=spec[2])
+    raise InvalidInputError(
+        f"{name} must be a Capsule or a mapping with link, p0, p1, radius"
+        + (" (or a (p0, p1, radius) tuple)" if default_link is not None else "")
+        + f", got {spec!r}"
+    )
+
+
+class Robot:
+    """A 6-DOF serial arm: kinematic chain, link capsules and joint limits.
+
+    Build one with :meth:`Robot.from_urdf` or take a built-in from :mod:`armplan.robots`.
+    Immutable and safe to share between threads.
+    """
+
+    __slots__ = ("_core", "_name", "_capsules")
+
+    def __init__(self, core: _core.Robot, *, name: str = "", capsules: Sequence[Capsule] = ()) -> None:
+        self._core = core
+        self._name = name
+        self._capsules = tuple(capsules)
+
+    # --- construction -------------------------------------------------------------------
+
+    @classmethod
+    def from_urdf(
+        cls,
+        urdf: UrdfSource,
+        *,
+        base_link: str,
+        flange_link: str,
+        capsules: Any = None,
+        tool_capsules: Any = None,
+        world_from_base: Any = None,
+        velocity_limits: Any = None,
+        acceleration_limits: Any = None,
+        disabled_collision_pairs: Sequence[tuple[str, str]] | None = None,
+        name: str = "",
+    ) -> Robot:
+        """Reads the chain ``base_link → flange_link`` from a URDF.
+
+        Parameters
+        ----------
+        urdf : str or path-like
+            URDF text (starting with ``<``) or the path of a URDF file. Meshes are never loaded.
+        base_link, flange_link : str
+            End links of the chain; it must hold exactly six revolute/continuous joints
+            (fixed joints are folded in).
+        capsules : sequence of Capsule or mappings, or mapping, or path, optional
+            Link capsules, each in its link's URDF frame (metres). A mapping or a JSON file in
+            the format of the shipped ``*_capsules.json`` (keys ``capsules``, optionally
+            ``disabled_self_collision_pairs``, ``joint_velocity_limits_rad_s``,
+            ``joint_acceleration_limits_rad_s2``) also supplies those.
+        tool_capsules : sequence of Capsule, mappings or ``(p0, p1, radius)``, optional
+            Extra capsules in the flange frame (a tool or gripper).
+        world_from_base : (4, 4) array_like, optional
+            Pose of the base link in the world; identity by default.
+        velocity_limits, acceleration_limits : (6,) array_like, optional
+            Joint limits in rad/s and rad/s²; default from the capsule file, else the URDF.
+        disabled_collision_pairs : sequence of (str, str), optional
+            Link pairs never checked against each other (adjacent links never are).
+
+        Raises
+        ------
+        RobotModelError
+            The URDF is malformed or not a 6R chain between the links; the message names the
+            joint, its type or the missing link.
+        InvalidInputError
+            An argument has the wrong shape, a NaN, or names an unknown link.
+        """
+        xml = _read_urdf(urdf)
+        for arg, value in (("base_link", base_link), ("flange_link", flange_link)):
+            if not isinstance(value, str) or not value:
+                raise InvalidInputError(f"{arg} must be a link name, got {value!r}")
+        caps: list[Capsule] = []
+        pairs: list[tuple[str, str]] = []
+        vel = velocity_limits
+        acc = acceleration_limits
+        if capsules is not None:
+            spec: Any = capsules
+            if isinstance(spec, (str, PathLike)):
+                try:
+                    spec = json.loads(Path(spec).read_text(encoding="utf-8"))
+                except (OSError, json.JSONDecodeError) as exc:
+                    raise InvalidInputError(f"capsules: cannot read capsule file {str(capsules)!r}: {exc}") from exc
+            if isinstance(spec, Mapping):
+                if "capsules" not in spec:
+                    raise InvalidInputError("capsules mapping must have a 'capsules' list")
+                pairs = [tuple(p) for p in spec.get("disabled_self_collision_pairs", [])]  # type: ignore[misc]
+                if vel is None:
+                    vel = spec.get("joint_velocity_limits_rad_s")
+                if acc is None:
+                    acc = spec.get("joint_acceleration_limits_rad_s2")
+                spec = spec["capsules"]
+            caps = [_capsule(f"capsules[{i}]", c) for i, c in enumerate(spec)]
+        if tool_capsules is not None:
+            caps += [_capsule(f"tool_capsules[{i}]", c, flange_link) for i, c in enumerate(tool_capsules)]
+        if disabled_collision_pairs is not None:
+            pairs += [tuple(p) for p in disabled_collision_pairs]  # type: ignore[misc]
+        for i, p in enumerate(pairs):
+            if len(p) != 2 or not all(isinstance(n, str) for n in p):
+                raise InvalidInputError(f"disabled_collision_pairs[{i}] must be a pair of link names, got {p!r}")
+        p0 = np.array([c.p0 for c in caps], dtype=np.float64).reshape(-1, 3)
+        p1 = np.array([c.p1 for c in caps], dtype=np.float64).reshape(-1, 3)
+        radii = np.array([c.radius for c in caps], dtype=np.float64)
+        core = _core.Robot(
+            xml,
+            base_link,
+            flange_link,
+            [c.link for c in caps],
+            p0,
+            p1,
+            radii,
+            [(a, b) for a, b in pairs],
+            None if vel is None else as_array("velocity_limits", vel, (6,)),
+            None if acc is None else as_array("acceleration_limits", acc, (6,)),
+            None if world_from_base is None else as_pose("world_from_base", world_from_base),
+        )
+        return cls(core, name=name, capsules=caps)
+
+    # --- properties ---------------------------------------------------------------------
+
+    @property
+    def name(self) -> str:
+        """A display name ("aubo_i10", "ur5", or what was given)."""
+        return self._name
+
+    @property
+    def dof(self) -> int:
+        """Number of joints: always 6."""
+        return 6
+
+    @property
+    def joint_names(self) -> list[str]:
+        """URDF names of the six joints, base first."""
+        return self._core.joint_names
+
+    @property
+    def link_names(self) -> list[str]:
+        """URDF names of the chain links, base first, flange last (what ``link_frames`` returns)."""
+        return self._core.link_names
+
+    @property
+    def joint_limits(self) -> FloatArray:
+        """``(6, 2)`` lower and upper position limits, rad (±inf for a continuous joint)."""
+        return self._core.joint_limits
+
+    @property
+    def velocity_limits(self) -> FloatArray:
+        """``(6,)`` joint speed limits, rad/s."""
+        return self._core.velocity_limits
+
+    @property
+    def acceleration_limits(self) -> FloatArray | None:
+        """``(6,)`` joint acceleration limits, rad/s², or None when unknown."""
+        return self._core.acceleration_limits
+
+    @property
+    def capsules(self) -> tuple[Capsule, ...]:
+        """The capsules, link and tool, in link frames (the order of ``link_capsules``)."""
+        return self._capsules
+
+    @property
+    def capsule_radii(self) -> FloatArray:
+        """``(K,)`` capsule radii, m."""
+        return self._core.capsule_radii
+
+    @property
+    def capsule_links(self) -> list[int]:
+        """``K`` indices into ``link_names``: the link each capsule rides on."""
+        return self._core.capsule_links
+
+    @property
+    def self_collision_ignore(self) -> list[tuple[int, int]]:
+        """Capsule index pairs ``(i, j)``, ``i < j``, never checked for self collision."""
+        return self._core.self_collision_ignore
+
+    @property
+    def world_from_base(self) -> FloatArray:
+        """``(4, 4)`` pose of the base link in the world."""
+        return self._core.world_from_base
+
+    @property
+    def ik_solver(self) -> str:
+        """``"analytic"`` (closed form, UR-type arms) or ``"numeric"`` (damped least squares)."""
+        return self._core.ik_solver
+
+    @property
+    def dh_parameters(self) -> tuple[float, float, float, float, float, float] | None:
+        """Fitted UR-style standard-DH lengths ``(d1, a2, a3, d4, d5, d6)`` in m, or None."""
+        return self._core.dh_parameters
+
+    # --- kinematics -----------------------------------------------------------------------
+
+    def fk(self, q: Any) -> FloatArray:
+        """Flange pose(s) ``world_from_flange``.
+
+        Parameters
+        ----------
+        q : (6,) or (M, 6) array_like
+            Joint angles, rad (outside the limits is allowed).
+
+        Returns
+        -------
+        (4, 4) or (M, 4, 4) ndarray
+        """
+        arr = _q_or_batch("q", q)
+        return self._core.fk(arr) if arr.ndim == 1 else self._core.fk_batch(arr)
+
+    def link_frames(self, q: Any) -> FloatArray:
+        """``(L, 4, 4)`` poses ``world_from_link`` of every chain link (``link_names``) at q ``(6,)``."""
+        return self._core.link_frames(as_array("q", q, (6,)))
+
+    def link_capsules(self, q: Any) -> FloatArray:
+        """Capsule end points in the world frame.
+
+        Parameters
+        ----------
+        q : (6,) or (M, 6) array_like
+            Joint angles, rad.
+
+        Returns
+        -------
+        (K, 2, 3) or (M, K, 2, 3) ndarray
+            ``[..., k, 0, :]`` and ``[..., k, 1, :]`` are the ends of capsule ``k`` (m); its
+            radius is ``capsule_radii[k]``.
+        """
+        arr = _q_or_batch("q", q)
+        return self._core.link_capsules(arr) if arr.ndim == 1 else self._core.link_capsules_batch(arr)
+
+    def jacobian(self, q: Any, link: int | str | None = None, point: Any = None) -> FloatArray:
+        """Geometric Jacobian, world frame.
+
+        Parameters
+        ----------
+        q : (6,) array_like
+            Joint angles, rad.
+        link : int or str, optional
+            A chain link (index into ``link_names`` or its name). With ``link`` or ``point``
+            the result is the ``(3, 6)`` linear-velocity Jacobian of a point on that link
+            (the flange when only ``point`` is given); columns of later joints are zero.
+        point : (3,) array_like, optional
+            The point, world frame (m); the link's origin by default.
+
+        Returns
+        -------
+        (6, 6) ndarray
+            At the flange origin: rows 0-2 linear (m/rad), rows 3-5 angular (rad/rad), when
+            neither ``link`` nor ``point`` is given.
+        (3, 6) ndarray
+            The point Jacobian otherwise.
+        """
+        qa = as_array("q", q, (6,))
+        if link is None and point is None:
+            return self._core.jacobian(qa)
+        index = self._link_index(link)
+        if point is None:
+            p = self._core.link_frames(qa)[index, :3, 3].copy()
+        else:
+            p = as_point("point", point)
+        return self._core.point_jacobian(qa, index, p)
+
+    def manipulability(self, q: Any) -> float:
+        """Yoshikawa manipulability ``sqrt(det(J Jᵀ))`` at q ``(6,)``; 0 at a singularity."""
+        return self._core.manipulability(as_array("q", q, (6,)))
+
+    def min_singular_value(self, q: Any) -> float:
+        """Smallest singular value of the flange Jacobian at q ``(6,)``; 0 at a singularity."""
+        return self._core.min_singular_value(as_array("q", q, (6,)))
+
+    def ik(self, world_from_flange: Any, q_near: Any = None) -> FloatArray:
+        """All joint solutions for a flange pose, within the joint limits.
+
+        Parameters
+        ----------
+        world_from_flange : (4, 4) array_like
+            Target pose of the flange in the world (rigid: rotation block orthonormal).
+        q_near : (6,) array_like, optional
+            Solutions are sorted by Euclidean distance to it (to 0 when omitted); it may be
+            outside the limits. At a wrist singularity its q6 is kept.
+
+        Returns
+        -------
+        (S, 6) ndarray
+            Up to 8 branches plus their ±2π copies inside the limits, nearest first;
+            ``(0, 6)`` when the pose is out of reach.
+        """
+        t = as_pose("world_from_flange", world_from_flange)
+        qn = None if q_near is None else as_array("q_near", q_near, (6,))
+        return self._core.ik(t, qn)
+
+    def ik_branches(self, world_from_flange: Any, q_near: Any = None) -> FloatArray:
+        """Like :meth:`ik` but one solution per branch: the ±2π copy nearest ``q_near``.
+
+        Returns
+        -------
+        (S, 6) ndarray
+            ``S ≤ 8`` for UR-type arms, nearest first; ``(0, 6)`` when out of reach.
+        """
+        t = as_pose("world_from_flange", world_from_flange)
+        qn = None if q_near is None else as_array("q_near", q_near, (6,))
+        return self._core.ik_branches(t, qn)
+
+    # --- helpers ----------------------------------------------------------------------------
+
+    def _link_index(self, link: int | str | None) -> int:
+        names = self.link_names
+        if link is None:
+            return len(names) - 1
+        if isinstance(link, str):
+            if link not in names:
+                raise InvalidInputError(f"link must name a chain link ({', '.join(names)}), got {link!r}")
+            return names.index(link)
+        if isinstance(link, (int, np.integer)) and not isinstance(link, bool) and 0 <= int(link) < len(names):
+            return int(link)
+        raise InvalidInputError(f"link must be a link name or an index in [0, {len(names)}), got {link!r}")
+
+    def __repr__(self) -> str:
+        label = self._name or "Robot"
+        return (
+            f"<{label}: {self.link_names[0]} → {self.link_names[-1]}, {len(self._capsules)} capsules, "
+            f"{self.ik_solver} IK>"
+        )
+
+
+def _q_or_batch(name: str, q: Any) -> FloatArray:
+    try:
+        ndim = np.ndim(q)
+    except (TypeError, ValueError):
+        ndim = 1  # ragged input: let as_array report it against the (6,) shape
+    return as_array(name, q, (None, 6) if ndim == 2 else (6,))
+
