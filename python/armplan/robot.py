@@ -47,7 +47,7 @@ def _read_urdf(source: UrdfSource) -> str:
     if isinstance(source, PathLike):
         path = Path(source)
     elif isinstance(source, str):
-        if source.lstrip().startswith("<"):
+        if "<" in source:  # XML text; a file path never holds "<"
             return source
         path = Path(source)
     else:
@@ -112,7 +112,7 @@ class Robot:
         Parameters
         ----------
         urdf : str or path-like
-            URDF text (starting with ``<``) or the path of a URDF file. Meshes are never loaded.
+            URDF text (anything containing ``<``) or the path of a URDF file. Meshes are never loaded.
         base_link, flange_link : str
             End links of the chain; it must hold exactly six revolute/continuous joints
             (fixed joints are folded in).

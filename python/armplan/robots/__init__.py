@@ -19,7 +19,7 @@ __all__ = ["aubo_i10", "ur5", "data_text"]
 
 def data_text(name: str) -> str:
     """The text of a shipped data file (e.g. ``"aubo_i10.urdf"``)."""
-    return resources.files(__name__).joinpath("data", name).read_text(encoding="utf-8")
+    return resources.files(__name__).joinpath("data").joinpath(name).read_text(encoding="utf-8")
 
 
 def _builtin(urdf: str, capsules: str, base_link: str, flange_link: str, name: str, **kwargs: Any) -> Robot:
