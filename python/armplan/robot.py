@@ -279,7 +279,7 @@ class Robot:
 
     def link_frames(self, q: Any) -> FloatArray:
         """``(L, 4, 4)`` poses ``world_from_link`` of every chain link (``link_names``) at q ``(6,)``."""
-        return self._core.link_frames(as_array("q", q, (6,)))
+        return self._core.link_frames(_arr("q", q, (6,)))
 
     def link_capsules(self, q: Any) -> FloatArray:
         """Capsule end points in the world frame.
@@ -320,23 +320,23 @@ class Robot:
         (3, 6) ndarray
             The point Jacobian otherwise.
         """
-        qa = as_array("q", q, (6,))
+        qa = _arr("q", q, (6,))
         if link is None and point is None:
             return self._core.jacobian(qa)
         index = self._link_index(link)
         if point is None:
             p = self._core.link_frames(qa)[index, :3, 3].copy()
         else:
-            p = as_point("point", point)
+            p = _arr("point", point, (3,))
         return self._core.point_jacobian(qa, index, p)
 
     def manipulability(self, q: Any) -> float:
         """Yoshikawa manipulability ``sqrt(det(J Jᵀ))`` at q ``(6,)``; 0 at a singularity."""
-        return self._core.manipulability(as_array("q", q, (6,)))
+        return self._core.manipulability(_arr("q", q, (6,)))
 
     def min_singular_value(self, q: Any) -> float:
         """Smallest singular value of the flange Jacobian at q ``(6,)``; 0 at a singularity."""
-        return self._core.min_singular_value(as_array("q", q, (6,)))
+        return self._core.min_singular_value(_arr("q", q, (6,)))
 
     def ik(self, world_from_flange: Any, q_near: Any = None) -> FloatArray:
         """All joint solutions for a flange pose, within the joint limits.
@@ -355,8 +355,8 @@ class Robot:
             Up to 8 branches plus their ±2π copies inside the limits, nearest first;
             ``(0, 6)`` when the pose is out of reach.
         """
-        t = as_pose("world_from_flange", world_from_flange)
-        qn = None if q_near is None else as_array("q_near", q_near, (6,))
+        t = _arr("world_from_flange", world_from_flange, (4, 4))
+        qn = None if q_near is None else _arr("q_near", q_near, (6,))
         return self._core.ik(t, qn)
 
     def ik_branches(self, world_from_flange: Any, q_near: Any = None) -> FloatArray:
@@ -367,8 +367,8 @@ class Robot:
         (S, 6) ndarray
             ``S ≤ 8`` for UR-type arms, nearest first; ``(0, 6)`` when out of reach.
         """
-        t = as_pose("world_from_flange", world_from_flange)
-        qn = None if q_near is None else as_array("q_near", q_near, (6,))
+        t = _arr("world_from_flange", world_from_flange, (4, 4))
+        qn = None if q_near is None else _arr("q_near", q_near, (6,))
         return self._core.ik_branches(t, qn)
 
     # --- helpers ----------------------------------------------------------------------------
@@ -393,10 +393,26 @@ class Robot:
         )
 
 
+def _arr(name: str, value: Any, shape: tuple[int | None, ...]) -> FloatArray:
+    """A float64 C-order view/copy of `value` with `shape`'s number of dimensions.
+
+    The fast path for the hot methods: the core checks the exact shape, finiteness and (for
+    poses) rigidity itself and names `name` in its InvalidInputError; anything that is not
+    even a numeric array of the right rank goes through :func:`as_array` for the same error.
+    """
+    try:
+        arr = np.ascontiguousarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        return as_array(name, value, shape)
+    if arr.ndim != len(shape):
+        return as_array(name, value, shape)
+    return arr
+
+
 def _q_or_batch(name: str, q: Any) -> FloatArray:
     try:
         ndim = np.ndim(q)
     except (TypeError, ValueError):
         ndim = 1  # ragged input: let as_array report it against the (6,) shape
-    return as_array(name, q, (None, 6) if ndim == 2 else (6,))
+    return _arr(name, q, (None, 6) if ndim == 2 else (6,))
 
