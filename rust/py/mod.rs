@@ -4,8 +4,8 @@
 mod convert;
 mod errors;
 mod geometry;
-mod search;
 mod kinematics;
+mod search;
 
 use pyo3::prelude::*;
 
