@@ -57,6 +57,10 @@ pub struct UrFamily {
     pub base_from_dh0: Isometry3,
     /// The flange in the DH frame 6.
     pub dh6_from_flange: Isometry3,
+    /// Inverse of `base_from_dh0`, kept for the solver.
+    dh0_from_base: Isometry3,
+    /// Inverse of `dh6_from_flange`, kept for the solver.
+    flange_from_dh6: Isometry3,
 }
 
 #[inline]
@@ -238,6 +242,8 @@ impl UrFamily {
             offset,
             base_from_dh0,
             dh6_from_flange,
+            dh0_from_base: base_from_dh0.inverse(),
+            flange_from_dh6: dh6_from_flange.inverse(),
         };
         // Check the fit on a few fixed configurations.
         let probes: [JointVector; 5] = [
@@ -302,7 +308,21 @@ impl UrFamily {
         base_from_flange: &Isometry3,
         q_near: Option<&JointVector>,
     ) -> Vec<JointVector> {
-        let t = self.base_from_dh0.inverse() * base_from_flange * self.dh6_from_flange.inverse();
+        let (sols, n) = self.solve_fixed(base_from_flange, q_near);
+        sols[..n].to_vec()
+    }
+
+    /// Allocation-free [`UrFamily::solve`]: the first `n` entries of the array are the
+    /// solutions.
+    #[must_use]
+    pub fn solve_fixed(
+        &self,
+        base_from_flange: &Isometry3,
+        q_near: Option<&JointVector>,
+    ) -> ([JointVector; 8], usize) {
+        let mut out = [[0.0; DOF]; 8];
+        let mut n = 0usize;
+        let t = self.dh0_from_base * base_from_flange * self.flange_from_dh6;
         let r = t.rotation.to_rotation_matrix().into_inner();
         let p = t.translation.vector;
         let DhParams {
@@ -314,32 +334,48 @@ impl UrFamily {
             d6,
         } = self.dh;
         let theta_near = q_near.map(|qn| self.theta_from_q(qn));
-        let mut out: Vec<JointVector> = Vec::with_capacity(8);
 
         // θ1: wrist centre p5 = p − d6·z6 lies on the plane at distance d4 from J1.
+        // Each candidate is (θ1, sin θ1, cos θ1), the sine and cosine found algebraically.
         let p5 = p - r.column(2) * d6;
         let rho = p5.x.hypot(p5.y);
-        let mut theta1s = [0.0; 2];
+        let mut theta1s = [(0.0, 0.0, 1.0); 2];
         let n1;
         if rho < 1e-12 {
             if d4.abs() > 1e-12 {
-                return out; // inside the |d4| cylinder
+                return (out, 0); // inside the |d4| cylinder
             }
-            theta1s[0] = theta_near.map_or(0.0, |t| t[0]);
+            let th1 = theta_near.map_or(0.0, |t| t[0]);
+            let (s1, c1) = th1.sin_cos();
+            theta1s[0] = (th1, s1, c1);
             n1 = 1;
         } else {
             let ratio = d4 / rho;
             if ratio.abs() > 1.0 + CLAMP_SLACK {
-                return out;
+                return (out, 0);
             }
             let psi = p5.y.atan2(p5.x);
-            let phi = ratio.clamp(-1.0, 1.0).acos();
-            theta1s = [psi + phi + FRAC_PI_2, psi - phi + FRAC_PI_2];
+            let (c_psi, s_psi) = (p5.x / rho, p5.y / rho);
+            let c_phi = ratio.clamp(-1.0, 1.0);
+            let s_phi = (1.0 - c_phi * c_phi).max(0.0).sqrt();
+            let phi = s_phi.atan2(c_phi);
+            // θ1 = ψ ± φ + π/2: sin θ1 = cos(ψ ± φ), cos θ1 = −sin(ψ ± φ).
+            theta1s = [
+                (
+                    psi + phi + FRAC_PI_2,
+                    c_psi * c_phi - s_psi * s_phi,
+                    -(s_psi * c_phi + c_psi * s_phi),
+                ),
+                (
+                    psi - phi + FRAC_PI_2,
+                    c_psi * c_phi + s_psi * s_phi,
+                    -(s_psi * c_phi - c_psi * s_phi),
+                ),
+            ];
             n1 = if phi.abs() < 1e-12 { 1 } else { 2 };
         }
 
-        for &th1 in &theta1s[..n1] {
-            let (s1, c1) = th1.sin_cos();
+        for &(th1, s1, c1) in &theta1s[..n1] {
             // θ5 from w = R06ᵀ·z1 = (s5·c6, −s5·s6, c5); w_z equals the position form
             // (p·z1 − d4)/d6 once θ1 holds, but |s5| = |(w_x, w_y)| has no cancellation near
             // the wrist singularity, unlike sqrt(1 − c5²).
@@ -349,19 +385,25 @@ impl UrFamily {
             let s5_abs = wx.hypot(wy);
             let wrist_singular = s5_abs < WRIST_SINGULAR;
             let n5 = if wrist_singular { 1 } else { 2 };
+            let th5_abs = s5_abs.atan2(c5);
+            // θ6 for s5 > 0; the s5 < 0 branch is θ6 + π ((wx, wy) = s5·(c6, −s6)).
+            let th6_pos = if wrist_singular {
+                theta_near.map_or(self.offset[5], |t| t[5])
+            } else {
+                (-wy).atan2(wx)
+            };
+            let (s6_pos, c6_pos) = if wrist_singular {
+                th6_pos.sin_cos()
+            } else {
+                (-wy / s5_abs, wx / s5_abs)
+            };
             // (c5, s5) normalised without a sin/cos round trip.
             let n5_norm = s5_abs.hypot(c5);
             for k5 in 0..n5 {
-                let s5 = if k5 == 0 { s5_abs } else { -s5_abs };
-                let th5 = s5.atan2(c5);
-                let (th6, s6, c6) = if wrist_singular {
-                    let th6 = theta_near.map_or(self.offset[5], |t| t[5]);
-                    let (s6, c6) = th6.sin_cos();
-                    (th6, s6, c6)
+                let (th5, s5, th6, s6, c6) = if k5 == 0 {
+                    (th5_abs, s5_abs, th6_pos, s6_pos, c6_pos)
                 } else {
-                    // (wx, wy) = s5·(c6, −s6) and |(wx, wy)| = |s5|: already unit.
-                    let (s6, c6) = (-wy / s5, wx / s5);
-                    (s6.atan2(c6), s6, c6)
+                    (-th5_abs, -s5_abs, th6_pos + PI, -s6_pos, -c6_pos)
                 };
                 let (s5, c5) = (s5 / n5_norm, c5 / n5_norm);
                 // T14 = T01⁻¹ · T06 · (T45·T56)⁻¹
@@ -384,19 +426,28 @@ impl UrFamily {
                 let n3 = if s3_abs < 1e-12 { 1 } else { 2 };
                 let th234 = r14[(1, 0)].atan2(r14[(0, 0)]);
                 let psi14 = y.atan2(x);
+                let th3_abs = s3_abs.atan2(c3);
+                let beta = (a3 * s3_abs).atan2(a2 + a3 * c3);
                 for k3 in 0..n3 {
-                    let s3 = if k3 == 0 { s3_abs } else { -s3_abs };
-                    let th3 = s3.atan2(c3);
-                    let th2 = psi14 - (a3 * s3).atan2(a2 + a3 * c3);
+                    // θ3 → −θ3 flips the sign of β = atan2(a3·s3, a2 + a3·c3).
+                    let (th3, th2) = if k3 == 0 {
+                        (th3_abs, psi14 - beta)
+                    } else {
+                        (-th3_abs, psi14 + beta)
+                    };
                     let th4 = th234 - th2 - th3;
                     let q = self.q_from_theta(&[th1, th2, th3, th4, th5, th6]);
-                    if q.iter().all(|v| v.is_finite()) && !out.iter().any(|o| same_wrapped(o, &q)) {
-                        out.push(q);
+                    if q.iter().all(|v| v.is_finite())
+                        && !out[..n].iter().any(|o| same_wrapped(o, &q))
+                        && n < 8
+                    {
+                        out[n] = q;
+                        n += 1;
                     }
                 }
             }
         }
-        out
+        (out, n)
     }
 }
 

@@ -243,7 +243,10 @@ impl RobotModel {
     pub fn capsules_world_from_frames(&self, f: &[Isometry3; DOF + 1], out: &mut [WorldCapsule]) {
         let links = self.chain.links();
         for (c, o) in self.capsules.iter().zip(out.iter_mut()) {
-            let l = &links[c.link];
+            // `new` checked the index; a caller who edited the pub field gets no panic either.
+            let Some(l) = links.get(c.link) else {
+                continue;
+            };
             let w = f[l.frame] * l.frame_from_link;
             *o = (w * c.p0, w * c.p1, c.radius);
         }

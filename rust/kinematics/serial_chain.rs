@@ -261,6 +261,9 @@ impl SerialChain {
                 joints.len()
             )));
         }
+        if links.is_empty() {
+            return Err(robot_err("a chain needs at least its base link"));
+        }
         if let Some(l) = links.iter().find(|l| l.frame > DOF) {
             return Err(robot_err(format!(
                 "link '{}' rides on frame {} (> 6)",
@@ -508,9 +511,9 @@ impl SerialChain {
         let mut sols = match &self.ik_solver {
             IkSolver::Analytic(ur) => {
                 let base_from_flange = self.world_from_base.inverse() * world_from_flange;
-                let branches = ur.solve(&base_from_flange, q_near);
-                let mut all = Vec::with_capacity(branches.len() * 2);
-                for q in &branches {
+                let (branches, n) = ur.solve_fixed(&base_from_flange, q_near);
+                let mut all = Vec::with_capacity(n * 2);
+                for q in &branches[..n] {
                     push_limit_copies(self, q, &mut all);
                 }
                 all
@@ -537,20 +540,28 @@ impl SerialChain {
             check_joint_vector("q_near", qn)?;
         }
         let near = q_near.copied().unwrap_or([0.0; DOF]);
-        let mut sols = match &self.ik_solver {
-            IkSolver::Analytic(ur) => {
-                let base_from_flange = self.world_from_base.inverse() * world_from_flange;
-                ur.solve(&base_from_flange, q_near)
-            }
-            IkSolver::Numeric(settings) => {
-                ik_numeric::solve(self, world_from_flange, q_near, settings)
+        let mut out: Vec<JointVector> = Vec::with_capacity(8);
+        let keep = |mut q: JointVector, out: &mut Vec<JointVector>| {
+            if nearest_copy_within_limits(self, &mut q, &near)
+                && !out
+                    .iter()
+                    .any(|o| o.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-9))
+            {
+                out.push(q);
             }
         };
-        sols.retain_mut(|q| nearest_copy_within_limits(self, q, &near));
-        let mut out: Vec<JointVector> = Vec::with_capacity(sols.len());
-        for q in sols {
-            if !out.iter().any(|o| o == &q) {
-                out.push(q);
+        match &self.ik_solver {
+            IkSolver::Analytic(ur) => {
+                let base_from_flange = self.world_from_base.inverse() * world_from_flange;
+                let (sols, n) = ur.solve_fixed(&base_from_flange, q_near);
+                for q in &sols[..n] {
+                    keep(*q, &mut out);
+                }
+            }
+            IkSolver::Numeric(settings) => {
+                for q in ik_numeric::solve(self, world_from_flange, q_near, settings) {
+                    keep(q, &mut out);
+                }
             }
         }
         sort_by_distance(&mut out, q_near);
@@ -569,34 +580,37 @@ fn nearest_copy_within_limits(
     const TOL: f64 = 1e-9;
     for i in 0..DOF {
         let lim = &chain.joints[i].limits;
-        let k0 = ((near[i] - q[i]) / TAU).round();
-        let mut best: Option<f64> = None;
-        for dk in [0.0, -1.0, 1.0, -2.0, 2.0] {
+        let inside = |v: f64| v >= lim.lower - TOL && v <= lim.upper + TOL;
+        // The copy nearest `near`, then its neighbours (nearest first), then any copy.
+        // `round` is a libm call on baseline x86-64; the common case needs none.
+        let gap = near[i] - q[i];
+        let k0 = if gap.abs() <= std::f64::consts::PI {
+            0.0
+        } else {
+            (gap / TAU).round()
+        };
+        let v0 = q[i] + k0 * TAU;
+        let (first, second) = if near[i] > v0 {
+            (1.0, -1.0)
+        } else {
+            (-1.0, 1.0)
+        };
+        let mut pick = None;
+        for dk in [0.0, first, second] {
             let v = q[i] + (k0 + dk) * TAU;
-            if v >= lim.lower - TOL && v <= lim.upper + TOL {
-                let v = v.clamp(lim.lower, lim.upper);
-                if best.is_none_or(|b| (v - near[i]).abs() < (b - near[i]).abs()) {
-                    best = Some(v);
-                }
+            if inside(v) {
+                pick = Some(v);
+                break;
             }
         }
-        match best {
-            Some(v) => q[i] = v,
-            None => {
-                // Limits far from `near`: fall back to the copies nearest the limit band.
-                let mut found = None;
-                for k in -2i32..=2 {
-                    let v = q[i] + f64::from(k) * TAU;
-                    if v >= lim.lower - TOL && v <= lim.upper + TOL {
-                        found = Some(v.clamp(lim.lower, lim.upper));
-                        break;
-                    }
-                }
-                match found {
-                    Some(v) => q[i] = v,
-                    None => return false,
-                }
-            }
+        if pick.is_none() {
+            pick = (-2i32..=2)
+                .map(|k| q[i] + f64::from(k) * TAU)
+                .find(|&v| inside(v));
+        }
+        match pick {
+            Some(v) => q[i] = v.clamp(lim.lower, lim.upper),
+            None => return false,
         }
     }
     true
@@ -606,6 +620,12 @@ fn nearest_copy_within_limits(
 /// keep their order.
 pub fn sort_by_distance(sols: &mut [JointVector], q_near: Option<&JointVector>) {
     let near = q_near.copied().unwrap_or([0.0; DOF]);
+    let d2 = |q: &JointVector| -> f64 { q.iter().zip(&near).map(|(a, b)| (a - b) * (a - b)).sum() };
+    if sols.len() <= 20 {
+        // Small slices: an insertion sort that allocates nothing.
+        sols.sort_by(|a, b| d2(a).total_cmp(&d2(b)));
+        return;
+    }
     // Squared distances are ≥ 0, so their bit patterns order like the values.
     sols.sort_by_cached_key(|q| {
         q.iter()
