@@ -348,15 +348,20 @@ impl PyRobot {
         let qs = qs_from("q", &q)?;
         let k = self.inner.capsules.len();
         let mut out = vec![0.0f64; qs.len() * k * 6];
+        let per_q = (k * 6).max(1);
         py.detach(|| {
-            let mut caps = vec![(Point3::origin(), Point3::origin(), 0.0); k];
-            for (q, slot) in qs.iter().zip(out.chunks_exact_mut((k * 6).max(1))) {
-                self.inner.capsules_world_into(q, &mut caps);
-                for (c, s) in caps.iter().zip(slot.chunks_exact_mut(6)) {
-                    s[..3].copy_from_slice(c.0.coords.as_slice());
-                    s[3..].copy_from_slice(c.1.coords.as_slice());
-                }
-            }
+            out.par_chunks_mut(per_q * 256)
+                .zip(qs.par_chunks(256))
+                .for_each(|(o, qc)| {
+                    let mut caps = vec![(Point3::origin(), Point3::origin(), 0.0); k];
+                    for (q, slot) in qc.iter().zip(o.chunks_exact_mut(per_q)) {
+                        self.inner.capsules_world_into(q, &mut caps);
+                        for (c, s) in caps.iter().zip(slot.chunks_exact_mut(6)) {
+                            s[..3].copy_from_slice(c.0.coords.as_slice());
+                            s[3..].copy_from_slice(c.1.coords.as_slice());
+                        }
+                    }
+                });
         });
         let a = numpy::ndarray::Array4::from_shape_vec((qs.len(), k, 2, 3), out)
             .map_err(|e| invalid("q", e.to_string(), "internal shape error"))?;
