@@ -1,0 +1,177 @@
+"""The outcome of a whole-arm plan: status, waypoints, the validated dense trajectory, statistics.
+
+Planning outcomes are statuses, never exceptions: ``bool(result)`` is true only for a
+``SUCCESS`` whose final trajectory passed validation (every link capsule against every raw
+obstacle with the required clearance, self-collision, joint limits, at the stated resolution).
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+if TYPE_CHECKING:  # pragma: no cover
+    from pathlib import Path
+
+__all__ = ["PlanStatus", "PlanStats", "PlanResult"]
+
+FloatArray = NDArray[np.float64]
+
+
+class PlanStatus(enum.Enum):
+    """How a plan ended (OMPL style: outcomes, not exceptions). Members are only ever added."""
+
+    SUCCESS = "SUCCESS"
+    START_IN_COLLISION = "START_IN_COLLISION"
+    GOAL_IN_COLLISION = "GOAL_IN_COLLISION"
+    START_OUT_OF_LIMITS = "START_OUT_OF_LIMITS"
+    GOAL_OUT_OF_LIMITS = "GOAL_OUT_OF_LIMITS"
+    IK_NO_SOLUTION = "IK_NO_SOLUTION"
+    GOAL_UNREACHABLE = "GOAL_UNREACHABLE"
+    NO_PATH = "NO_PATH"
+    NODE_LIMIT = "NODE_LIMIT"
+    TIME_LIMIT = "TIME_LIMIT"
+    VALIDATION_FAILED = "VALIDATION_FAILED"
+
+
+STAGES = ("search", "ik", "posture", "fallback", "smoothing", "validation")
+
+
+def _empty_stage_times() -> dict[str, float]:
+    return {k: 0.0 for k in STAGES}
+
+
+@dataclass(frozen=True)
+class PlanStats:
+    """Counters, lengths and timings of one plan.
+
+    Attributes
+    ----------
+    nodes_expanded, nodes_generated : int
+        Nodes of the tool-path search (plus joint-space nodes of the fallback / Jia's A*).
+    tool_path_length_m : float
+        Length of the flange path of the final trajectory, world frame, metres.
+    joint_path_length_rad : float
+        Sum over the final trajectory of the Euclidean joint step, radians.
+    min_clearance_m : float
+        Smallest signed distance between any link capsule and any raw obstacle over the
+        validated trajectory (``inf`` without obstacles, ``nan`` when not validated).
+    posture_adjustments : int
+        APF orientation steps applied (Eq. 27-31).
+    fallback_stretches : tuple of (int, int)
+        Waypoint index pairs ``(i, j)`` of the tool path repaired in joint space.
+    time_per_stage_secs : dict
+        Wall time of ``search``, ``ik``, ``posture``, ``fallback``, ``smoothing``, ``validation``.
+    total_time_secs : float
+        Wall time of the whole call.
+    validation_joint_step_rad, validation_tool_step_m : float
+        The resolution the trajectory was validated at.
+    """
+
+    nodes_expanded: int = 0
+    nodes_generated: int = 0
+    tool_path_length_m: float = 0.0
+    joint_path_length_rad: float = 0.0
+    min_clearance_m: float = float("nan")
+    posture_adjustments: int = 0
+    fallback_stretches: tuple[tuple[int, int], ...] = ()
+    time_per_stage_secs: dict[str, float] = field(default_factory=_empty_stage_times)
+    total_time_secs: float = 0.0
+    validation_joint_step_rad: float = 0.005
+    validation_tool_step_m: float = 0.002
+
+
+def _empty(shape: tuple[int, ...]) -> FloatArray:
+    return np.zeros(shape, dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """The result of :func:`armplan.plan` (and of the baselines).
+
+    Attributes
+    ----------
+    status : PlanStatus
+    message : str
+        Human-readable reason, naming the culprit on failure.
+    robot : armplan.Robot
+    scene : armplan.Scene
+    q_path : (N, 6) float64
+        Joint waypoints, radians, URDF joint order.
+    tool_points : (N, 3) float64
+        Flange positions at the waypoints, world frame, metres.
+    waypoints : (N, 4, 4) float64
+        ``world_from_flange`` at the waypoints.
+    trajectory : (M, 6) float64
+        Dense, smoothed, validated joint trajectory; ``(0, 6)`` on failure.
+    trajectory_s : (M,) float64
+        Normalised path parameter in [0, 1] of each trajectory sample.
+    tool_trajectory : (M, 3) float64
+        Flange positions along ``trajectory``, world frame, metres.
+    stats : PlanStats
+    """
+
+    status: PlanStatus
+    message: str
+    robot: Any
+    scene: Any
+    q_path: FloatArray = field(default_factory=lambda: _empty((0, 6)))
+    tool_points: FloatArray = field(default_factory=lambda: _empty((0, 3)))
+    waypoints: FloatArray = field(default_factory=lambda: _empty((0, 4, 4)))
+    trajectory: FloatArray = field(default_factory=lambda: _empty((0, 6)))
+    trajectory_s: FloatArray = field(default_factory=lambda: _empty((0,)))
+    tool_trajectory: FloatArray = field(default_factory=lambda: _empty((0, 3)))
+    stats: PlanStats = field(default_factory=PlanStats)
+
+    def __bool__(self) -> bool:
+        return self.status is PlanStatus.SUCCESS and len(self.trajectory) > 0
+
+    def __repr__(self) -> str:
+        return (
+            f"PlanResult(status={self.status.name}, waypoints={len(self.q_path)}, "
+            f"trajectory={len(self.trajectory)}, time={self.stats.total_time_secs * 1e3:.2f} ms, "
+            f"message={self.message!r})"
+        )
+
+    # Thin delegates; the implementations live in their own modules (imported lazily).
+    def plot(self, path: str | Path, **kw: Any) -> Any:
+        """Write a figure of the plan (see :func:`armplan.plot.plot_result`)."""
+        from . import plot
+
+        return plot.plot_result(self, path, **kw)
+
+    def to_html(self, path: str | Path, **kw: Any) -> Any:
+        """Write an interactive HTML view (see :func:`armplan.html.write_html`)."""
+        from . import html
+
+        return html.write_html(self, path, **kw)
+
+    def to_json(self, path: str | Path) -> Any:
+        """Write the result as JSON (see :mod:`armplan.trajectory_io`)."""
+        from . import trajectory_io
+
+        return trajectory_io.to_json(self, path)
+
+    @classmethod
+    def from_json(cls, path: str | Path) -> PlanResult:
+        """Read a result written by :meth:`to_json`."""
+        from . import trajectory_io
+
+        out: PlanResult = trajectory_io.from_json(path)
+        return out
+
+    def to_csv(self, path: str | Path) -> Any:
+        """Write the dense trajectory as CSV (see :mod:`armplan.trajectory_io`)."""
+        from . import trajectory_io
+
+        return trajectory_io.to_csv(self, path)
+
+    def timed(self, dt: float = 0.01) -> Any:
+        """Time-parameterise the trajectory under the robot's limits (see :mod:`armplan.timing`)."""
+        from . import timing
+
+        return timing.time_parameterize(self, dt)
