@@ -1,0 +1,395 @@
+//! Link–obstacle and link–link distances (§3.1, Eq. 6-20) for the capsule model of an arm.
+//!
+//! Each link is a capsule (segment swept by a sphere); its distance to a convex obstacle is
+//! the exact segment–polyhedron distance (GJK/EPA through parry, which covers the paper's
+//! edge–edge / edge–face case analysis) minus the radius, signed (negative = penetration).
+//! A cheap AABB lower bound skips GJK whenever it already exceeds the cutoff of interest.
+
+use crate::geometry::{distance_segment_polyhedron, ConvexPolyhedron, Scene};
+use crate::kinematics::{JointVector, RobotModel, WorldCapsule, DOF};
+use crate::math::{Point3, Vector3};
+
+/// Capsules on frames closer than this are never checked against each other. The coarse
+/// one-capsule-per-link models overlap there at ordinary configurations (AUBO-i10: forearm
+/// and wrist-2 capsules by 5 mm at the paper's case-1 goal), so checking them would reject
+/// feasible motions; the pairs that can really meet (upper arm, base, shoulder against wrist
+/// and tool) are 3+ frames apart.
+pub const SELF_CHECK_MIN_FRAME_GAP: usize = 3;
+
+/// The closest approach between one link capsule and one obstacle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkObstacleDistance {
+    /// Index into [`RobotModel::capsules`].
+    pub capsule: usize,
+    /// Index into [`Scene::obstacles`].
+    pub obstacle: usize,
+    /// Capsule surface to obstacle distance (m), negative for penetration.
+    pub distance: f64,
+    /// Closest point on the capsule axis (world).
+    pub point_on_link: Point3,
+    /// Closest point on the raw obstacle (world).
+    pub point_on_obstacle: Point3,
+}
+
+/// Robot + scene with the precomputed bounds every check needs. Borrowed, `Send + Sync`.
+#[derive(Debug, Clone)]
+pub struct ArmWorld<'a> {
+    /// The robot.
+    pub robot: &'a RobotModel,
+    /// The scene; distances use the raw obstacles.
+    pub scene: &'a Scene,
+    /// `reach[c][i]`: an upper bound on the distance from joint `i`'s axis to any point of the
+    /// axis segment of capsule `c`, over all configurations (0 when the joint does not move
+    /// it). A joint motion `Δq` moves capsule `c` by at most `Σ_i |Δq_i| reach[c][i]`.
+    pub reach: Vec<[f64; DOF]>,
+    /// Capsule pairs checked for self-collision: not in the robot's ignore list (same or
+    /// adjacent frames, disabled pairs) and at least [`SELF_CHECK_MIN_FRAME_GAP`] joint frames
+    /// apart.
+    pub self_pairs: Vec<(usize, usize)>,
+    /// AABBs of the raw obstacles.
+    obstacle_boxes: Vec<(Point3, Point3)>,
+}
+
+impl<'a> ArmWorld<'a> {
+    /// Precomputes reach bounds, self-collision pairs and obstacle bounds.
+    #[must_use]
+    pub fn new(robot: &'a RobotModel, scene: &'a Scene) -> Self {
+        let chain = &robot.chain;
+        let joints = chain.joints();
+        let links = chain.links();
+        let reach = robot
+            .capsules
+            .iter()
+            .map(|c| {
+                let link = &links[c.link];
+                let k = link.frame; // capsule rides on joint frame k (0 = base)
+                let local = (link.frame_from_link * c.p0)
+                    .coords
+                    .norm()
+                    .max((link.frame_from_link * c.p1).coords.norm());
+                let mut r = [0.0; DOF];
+                // Joint i (0-based) rotates frame i+1 and everything after it. The axis passes
+                // through the origin of frame i+1; frame k's origin is at most
+                // Σ_{m=i+1}^{k-1} |origin_m| away from it.
+                for (i, ri) in r.iter_mut().enumerate() {
+                    if i < k {
+                        let chain_len: f64 = joints[i + 1..k]
+                            .iter()
+                            .map(|j| j.origin.translation.vector.norm())
+                            .sum();
+                        *ri = chain_len + local;
+                    }
+                }
+                r
+            })
+            .collect();
+        let n = robot.capsules.len();
+        let mut self_pairs = Vec::new();
+        for i in 0..n {
+            for j in i + 1..n {
+                let gap = links[robot.capsules[i].link]
+                    .frame
+                    .abs_diff(links[robot.capsules[j].link].frame);
+                if gap >= SELF_CHECK_MIN_FRAME_GAP && !robot.self_collision_ignore.contains(&(i, j))
+                {
+                    self_pairs.push((i, j));
+                }
+            }
+        }
+        let obstacle_boxes = scene.obstacles().iter().map(|o| o.raw.aabb()).collect();
+        ArmWorld {
+            robot,
+            scene,
+            reach,
+            self_pairs,
+            obstacle_boxes,
+        }
+    }
+
+    /// Number of capsules.
+    #[must_use]
+    pub fn n_capsules(&self) -> usize {
+        self.robot.capsules.len()
+    }
+
+    /// Upper bound on how far capsule `c` moves when the joints move from `qa` to `qb` in a
+    /// straight line.
+    #[must_use]
+    #[inline]
+    pub fn motion_bound(&self, c: usize, qa: &JointVector, qb: &JointVector) -> f64 {
+        let r = &self.reach[c];
+        (0..DOF).map(|i| (qb[i] - qa[i]).abs() * r[i]).sum()
+    }
+
+    /// World capsules at `q` into `out` (resized to the number of capsules).
+    pub fn capsules_at(&self, q: &JointVector, out: &mut Vec<WorldCapsule>) {
+        out.resize(
+            self.robot.capsules.len(),
+            (Point3::origin(), Point3::origin(), 0.0),
+        );
+        self.robot.capsules_world_into(q, out);
+    }
+
+    /// Distance lower bound between capsule `cap` and obstacle `j` from bounding boxes.
+    #[must_use]
+    #[inline]
+    pub fn aabb_lower_bound(&self, cap: &WorldCapsule, j: usize) -> f64 {
+        let (lo, hi) = &self.obstacle_boxes[j];
+        let slo = cap.0.inf(&cap.1);
+        let shi = cap.0.sup(&cap.1);
+        box_box_distance(&slo, &shi, lo, hi) - cap.2
+    }
+
+    /// Exact capsule–obstacle distance when the AABB bound is ≤ `cutoff`, else the bound
+    /// itself (still a valid lower bound, flagged by `exact = false`).
+    #[must_use]
+    pub fn capsule_obstacle(
+        &self,
+        c: usize,
+        cap: &WorldCapsule,
+        j: usize,
+        cutoff: f64,
+    ) -> (LinkObstacleDistance, bool) {
+        let lb = self.aabb_lower_bound(cap, j);
+        // Only a positive box gap bounds the signed distance from below.
+        if lb > cutoff && lb > -cap.2 {
+            return (
+                LinkObstacleDistance {
+                    capsule: c,
+                    obstacle: j,
+                    distance: lb,
+                    point_on_link: cap.0,
+                    point_on_obstacle: cap.0,
+                },
+                false,
+            );
+        }
+        let raw: &ConvexPolyhedron = &self.scene.obstacles()[j].raw;
+        let d = distance_segment_polyhedron(&cap.0, &cap.1, raw);
+        (
+            LinkObstacleDistance {
+                capsule: c,
+                obstacle: j,
+                distance: d.distance - cap.2,
+                point_on_link: d.point_on_query,
+                point_on_obstacle: d.point_on_obstacle,
+            },
+            true,
+        )
+    }
+
+    /// Per obstacle `j`, the closest link (Eq. 19: `d_j^X = min_i d_ij`) when it is within
+    /// `cutoff`; appended to `out` (cleared first). `caps` are the world capsules at the
+    /// configuration of interest.
+    pub fn per_obstacle_nearest(
+        &self,
+        caps: &[WorldCapsule],
+        cutoff: f64,
+        out: &mut Vec<LinkObstacleDistance>,
+    ) {
+        out.clear();
+        for j in 0..self.scene.len() {
+            let mut best: Option<LinkObstacleDistance> = None;
+            for (c, cap) in caps.iter().enumerate() {
+                let bound = best.map_or(cutoff, |b| b.distance.min(cutoff));
+                let (d, exact) = self.capsule_obstacle(c, cap, j, bound);
+                if exact && d.distance <= bound && best.is_none_or(|b| d.distance < b.distance) {
+                    best = Some(d);
+                }
+            }
+            if let Some(b) = best {
+                out.push(b);
+            }
+        }
+    }
+
+    /// Smallest capsule–obstacle distance at `caps`, exact up to `cutoff` (values above it are
+    /// lower bounds), or `+inf` without obstacles.
+    #[must_use]
+    pub fn min_obstacle_distance(&self, caps: &[WorldCapsule], cutoff: f64) -> f64 {
+        let mut best = f64::INFINITY;
+        for j in 0..self.scene.len() {
+            for (c, cap) in caps.iter().enumerate() {
+                let (d, _) = self.capsule_obstacle(c, cap, j, best.min(cutoff));
+                best = best.min(d.distance);
+            }
+        }
+        best
+    }
+
+    /// Smallest self-collision distance (capsule surface to surface) over the checked pairs,
+    /// `+inf` when none are checked.
+    #[must_use]
+    pub fn min_self_distance(&self, caps: &[WorldCapsule]) -> f64 {
+        self.self_pairs
+            .iter()
+            .map(|&(a, b)| capsule_capsule_distance(&caps[a], &caps[b]))
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// Surface distance between two capsules (negative when they overlap).
+#[must_use]
+pub fn capsule_capsule_distance(a: &WorldCapsule, b: &WorldCapsule) -> f64 {
+    segment_segment_distance(&a.0, &a.1, &b.0, &b.1) - a.2 - b.2
+}
+
+/// Distance between segments `p0 p1` and `q0 q1` (clamped closest points; degenerate
+/// segments handled as points).
+#[must_use]
+pub fn segment_segment_distance(p0: &Point3, p1: &Point3, q0: &Point3, q1: &Point3) -> f64 {
+    let d1: Vector3 = p1 - p0;
+    let d2: Vector3 = q1 - q0;
+    let r: Vector3 = p0 - q0;
+    let a = d1.dot(&d1);
+    let e = d2.dot(&d2);
+    let f = d2.dot(&r);
+    const EPS: f64 = 1e-18;
+    let (s, t);
+    if a <= EPS && e <= EPS {
+        return r.norm();
+    }
+    if a <= EPS {
+        s = 0.0;
+        t = (f / e).clamp(0.0, 1.0);
+    } else {
+        let c = d1.dot(&r);
+        if e <= EPS {
+            t = 0.0;
+            s = (-c / a).clamp(0.0, 1.0);
+        } else {
+            let b = d1.dot(&d2);
+            let denom = a * e - b * b;
+            let mut s0 = if denom > EPS {
+                ((b * f - c * e) / denom).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let mut t0 = (b * s0 + f) / e;
+            if t0 < 0.0 {
+                t0 = 0.0;
+                s0 = (-c / a).clamp(0.0, 1.0);
+            } else if t0 > 1.0 {
+                t0 = 1.0;
+                s0 = ((b - c) / a).clamp(0.0, 1.0);
+            }
+            s = s0;
+            t = t0;
+        }
+    }
+    let cp = p0 + d1 * s;
+    let cq = q0 + d2 * t;
+    (cp - cq).norm()
+}
+
+/// Euclidean distance between two axis-aligned boxes (0 when they overlap).
+#[must_use]
+#[inline]
+pub fn box_box_distance(alo: &Point3, ahi: &Point3, blo: &Point3, bhi: &Point3) -> f64 {
+    let mut s = 0.0;
+    for k in 0..3 {
+        let gap = (blo[k] - ahi[k]).max(alo[k] - bhi[k]).max(0.0);
+        s += gap * gap;
+    }
+    s.sqrt()
+}
+
+/// Signed capsule–box distance by brute force (dense sampling of the axis): a test oracle.
+#[cfg(test)]
+pub(crate) fn brute_capsule_distance(cap: &WorldCapsule, poly: &ConvexPolyhedron) -> f64 {
+    let n = 400;
+    (0..=n)
+        .map(|k| {
+            let t = f64::from(k) / f64::from(n);
+            let p = cap.0 + (cap.1 - cap.0) * t;
+            crate::geometry::distance_point_polyhedron(&p, poly).distance
+        })
+        .fold(f64::INFINITY, f64::min)
+        - cap.2
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Rotation3;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn boxes() -> Vec<ConvexPolyhedron> {
+        vec![
+            ConvexPolyhedron::from_box(
+                &Point3::new(-0.72, 0.12, 0.225),
+                &Vector3::new(0.5, 0.1, 0.45),
+                &Rotation3::identity(),
+            )
+            .unwrap(),
+            ConvexPolyhedron::from_box(
+                &Point3::new(-0.95, 0.5, 0.16),
+                &Vector3::new(0.3, 0.3, 0.32),
+                &Rotation3::identity(),
+            )
+            .unwrap(),
+        ]
+    }
+
+    #[test]
+    fn capsule_distance_matches_brute_force() {
+        let robot = RobotModel::aubo_i10();
+        let scene = Scene::new(boxes(), 0.0).unwrap();
+        let w = ArmWorld::new(&robot, &scene);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut caps = Vec::new();
+        for _ in 0..50 {
+            let q: JointVector = std::array::from_fn(|_| rng.gen_range(-2.5..2.5));
+            w.capsules_at(&q, &mut caps);
+            for (c, cap) in caps.iter().enumerate() {
+                for j in 0..scene.len() {
+                    let (d, exact) = w.capsule_obstacle(c, cap, j, f64::INFINITY);
+                    assert!(exact);
+                    let b = brute_capsule_distance(cap, &scene.obstacles()[j].raw);
+                    if b > 0.0 {
+                        assert!((d.distance - b).abs() < 2e-3, "{} vs {}", d.distance, b);
+                    } else {
+                        assert!(d.distance <= 1e-9);
+                    }
+                    // the AABB bound never exceeds the true distance
+                    let lb = w.aabb_lower_bound(cap, j);
+                    assert!(lb <= -cap.2 || lb <= d.distance + 1e-9);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn motion_bound_is_an_upper_bound() {
+        let robot = RobotModel::aubo_i10();
+        let scene = Scene::new(vec![], 0.0).unwrap();
+        let w = ArmWorld::new(&robot, &scene);
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let (mut ca, mut cb) = (Vec::new(), Vec::new());
+        for _ in 0..500 {
+            let qa: JointVector = std::array::from_fn(|_| rng.gen_range(-3.0..3.0));
+            let qb: JointVector = std::array::from_fn(|i| qa[i] + rng.gen_range(-0.3..0.3));
+            w.capsules_at(&qa, &mut ca);
+            w.capsules_at(&qb, &mut cb);
+            for c in 0..w.n_capsules() {
+                let moved = (ca[c].0 - cb[c].0).norm().max((ca[c].1 - cb[c].1).norm());
+                assert!(moved <= w.motion_bound(c, &qa, &qb) + 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn segment_segment_known_values() {
+        let o = Point3::origin();
+        let x = Point3::new(1.0, 0.0, 0.0);
+        let a = Point3::new(0.5, 1.0, -1.0);
+        let b = Point3::new(0.5, 1.0, 1.0);
+        assert!((segment_segment_distance(&o, &x, &a, &b) - 1.0).abs() < 1e-12);
+        assert!((segment_segment_distance(&o, &o, &x, &x) - 1.0).abs() < 1e-12);
+        let c = Point3::new(2.0, 0.0, 0.0);
+        assert!(
+            (segment_segment_distance(&o, &x, &c, &Point3::new(3.0, 0.0, 0.0)) - 1.0).abs() < 1e-12
+        );
+    }
+}

@@ -1,0 +1,9 @@
+//! Whole-arm planning (§3, Fig. 8): link distances, APF posture adjustment on the tool
+//! orientation, a joint-space fallback where the potential field is stuck, and validation of
+//! every returned path; plus Jia's joint-space A* baseline (§4.2).
+
+pub mod link_distance;
+pub mod validate;
+
+pub use link_distance::{ArmWorld, LinkObstacleDistance};
+pub use validate::{PathReport, StateFault, ValidationSettings, Validator};

@@ -1,0 +1,410 @@
+//! Validation of joint paths: "is this state free" and "is this motion free at resolution r".
+//!
+//! A state is valid when it is within the joint limits, every link capsule keeps
+//! `clearance_m` from every raw obstacle and no two checked capsules (non-adjacent, not
+//! disabled) overlap. A motion (straight line in joint space) is checked by bisection:
+//! a sub-segment is *certified* free when the clearances at its two ends exceed what the
+//! capsules can move in between (the per-capsule bound of [`ArmWorld::motion_bound`]), and
+//! otherwise split until its joint step is ≤ `joint_step_rad` and its tool step ≤
+//! `tool_step_m`, where both ends must be valid. So every motion is checked at least as
+//! densely as uniform sampling at the stated resolution would check it, and exactly wherever
+//! the bound certifies it.
+
+use super::link_distance::ArmWorld;
+use crate::kinematics::{JointVector, WorldCapsule, DOF};
+
+/// Resolution and margins of validation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ValidationSettings {
+    /// Largest joint step (rad, per joint) between checked configurations.
+    pub joint_step_rad: f64,
+    /// Largest flange step (m) between checked configurations.
+    pub tool_step_m: f64,
+    /// Required capsule–obstacle clearance (m, ≥ 0).
+    pub clearance_m: f64,
+    /// Required capsule–capsule clearance for self-collision (m, ≥ 0).
+    pub self_clearance_m: f64,
+}
+
+impl Default for ValidationSettings {
+    fn default() -> Self {
+        Self {
+            joint_step_rad: 0.005,
+            tool_step_m: 0.002,
+            clearance_m: 0.0,
+            self_clearance_m: 0.0,
+        }
+    }
+}
+
+/// Why a state is invalid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StateFault {
+    /// A joint is outside its limits.
+    OutOfLimits { joint: usize },
+    /// A capsule is closer than the clearance to an obstacle.
+    Obstacle,
+    /// Two capsules overlap.
+    SelfCollision,
+}
+
+/// The clearances of one configuration, per capsule.
+#[derive(Debug, Clone)]
+pub struct StateClearance {
+    /// Per capsule, the (lower bound of the) obstacle distance minus the clearance.
+    pub obstacle_slack: Vec<f64>,
+    /// Per checked self pair, distance minus the self clearance.
+    pub self_slack: Vec<f64>,
+    /// The flange position.
+    pub tool: crate::math::Point3,
+    /// Smallest exact obstacle distance (m), `+inf` when no obstacle is near.
+    pub min_distance: f64,
+}
+
+impl StateClearance {
+    fn is_free(&self) -> bool {
+        self.obstacle_slack.iter().all(|&s| s >= 0.0) && self.self_slack.iter().all(|&s| s >= 0.0)
+    }
+}
+
+/// The outcome of validating a path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PathReport {
+    /// True when every state and motion is valid.
+    pub valid: bool,
+    /// Index of the first invalid segment (`i` means `path[i] → path[i+1]`; for a path of one
+    /// state, 0), when invalid.
+    pub first_bad_segment: Option<usize>,
+    /// Smallest capsule–obstacle distance seen at the checked states (m).
+    pub min_clearance_m: f64,
+    /// Configurations evaluated.
+    pub states_checked: usize,
+    /// What failed first.
+    pub fault: Option<StateFault>,
+}
+
+/// A reusable checker (buffers are kept between calls).
+#[derive(Debug, Clone)]
+pub struct Validator<'a> {
+    /// Robot and scene.
+    pub world: ArmWorld<'a>,
+    /// Resolution and margins.
+    pub settings: ValidationSettings,
+    caps: Vec<WorldCapsule>,
+    /// Configurations evaluated since construction.
+    pub states_checked: usize,
+    /// Exact GJK evaluations above this slack are skipped (the AABB bound is used instead).
+    lookahead: f64,
+}
+
+impl<'a> Validator<'a> {
+    /// A validator for `world` at `settings`.
+    #[must_use]
+    pub fn new(world: ArmWorld<'a>, settings: ValidationSettings) -> Self {
+        Self {
+            world,
+            settings,
+            caps: Vec::new(),
+            states_checked: 0,
+            lookahead: 0.25,
+        }
+    }
+
+    /// Joint-limit check with 1e-9 rad slack.
+    #[must_use]
+    pub fn limit_fault(&self, q: &JointVector) -> Option<StateFault> {
+        let lim = self.world.robot.chain.position_limits();
+        (0..DOF)
+            .find(|&i| !(q[i] >= lim[i].0 - 1e-9 && q[i] <= lim[i].1 + 1e-9))
+            .map(|joint| StateFault::OutOfLimits { joint })
+    }
+
+    /// Clearances at `q` (no limit check).
+    pub fn clearance(&mut self, q: &JointVector) -> StateClearance {
+        self.states_checked += 1;
+        let f = self.world.robot.chain.joint_frames(q);
+        self.caps.resize(
+            self.world.n_capsules(),
+            (
+                crate::math::Point3::origin(),
+                crate::math::Point3::origin(),
+                0.0,
+            ),
+        );
+        self.world
+            .robot
+            .capsules_world_from_frames(&f, &mut self.caps);
+        let tool = (f[DOF] * self.world.robot.chain.joint6_from_flange())
+            .translation
+            .vector
+            .into();
+        let c = self.settings.clearance_m;
+        let mut min_distance = f64::INFINITY;
+        let mut obstacle_slack = vec![f64::INFINITY; self.caps.len()];
+        for (ci, cap) in self.caps.iter().enumerate() {
+            for j in 0..self.world.scene.len() {
+                let (d, exact) = self.world.capsule_obstacle(ci, cap, j, c + self.lookahead);
+                obstacle_slack[ci] = obstacle_slack[ci].min(d.distance - c);
+                if exact {
+                    min_distance = min_distance.min(d.distance);
+                }
+            }
+        }
+        let sc = self.settings.self_clearance_m;
+        let self_slack = self
+            .world
+            .self_pairs
+            .iter()
+            .map(|&(a, b)| {
+                super::link_distance::capsule_capsule_distance(&self.caps[a], &self.caps[b]) - sc
+            })
+            .collect();
+        StateClearance {
+            obstacle_slack,
+            self_slack,
+            tool,
+            min_distance,
+        }
+    }
+
+    /// Why `q` is invalid, or `None` when it is a valid state.
+    pub fn state_fault(&mut self, q: &JointVector) -> Option<StateFault> {
+        if let Some(f) = self.limit_fault(q) {
+            return Some(f);
+        }
+        let c = self.clearance(q);
+        if c.obstacle_slack.iter().any(|&s| s < 0.0) {
+            Some(StateFault::Obstacle)
+        } else if c.self_slack.iter().any(|&s| s < 0.0) {
+            Some(StateFault::SelfCollision)
+        } else {
+            None
+        }
+    }
+
+    /// True when `q` is a valid state.
+    pub fn state_valid(&mut self, q: &JointVector) -> bool {
+        self.state_fault(q).is_none()
+    }
+
+    fn certified(
+        &self,
+        qa: &JointVector,
+        qb: &JointVector,
+        a: &StateClearance,
+        b: &StateClearance,
+    ) -> bool {
+        let n = self.world.n_capsules();
+        let mut moves = [0.0f64; 32];
+        for (c, m) in moves.iter_mut().enumerate().take(n.min(32)) {
+            *m = self.world.motion_bound(c, qa, qb);
+        }
+        for c in 0..n {
+            let m = if c < 32 {
+                moves[c]
+            } else {
+                self.world.motion_bound(c, qa, qb)
+            };
+            if a.obstacle_slack[c] + b.obstacle_slack[c] < m {
+                return false;
+            }
+        }
+        for (k, &(p, q)) in self.world.self_pairs.iter().enumerate() {
+            let m = if p < 32 && q < 32 {
+                moves[p] + moves[q]
+            } else {
+                self.world.motion_bound(p, qa, qb) + self.world.motion_bound(q, qa, qb)
+            };
+            if a.self_slack[k] + b.self_slack[k] < m {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// Validates the straight joint motion `qa → qb` (ends assumed within limits, which makes
+    /// the whole motion within limits). `ca`, `cb` are the ends' clearances. Returns
+    /// `Ok(min_distance)` or `Err(fault)`.
+    fn motion(
+        &mut self,
+        qa: &JointVector,
+        qb: &JointVector,
+        ca: StateClearance,
+        cb: StateClearance,
+        min_d: &mut f64,
+    ) -> Result<(), StateFault> {
+        // Explicit stack of (qa, qb, ca, cb); depth is bounded by the resolution.
+        let mut stack: Vec<(JointVector, JointVector, StateClearance, StateClearance)> =
+            vec![(*qa, *qb, ca, cb)];
+        let mut guard = 0usize;
+        while let Some((a, b, sa, sb)) = stack.pop() {
+            guard += 1;
+            if guard > 2_000_000 {
+                return Err(StateFault::Obstacle);
+            }
+            if self.certified(&a, &b, &sa, &sb) {
+                continue;
+            }
+            let max_dq = (0..DOF).map(|i| (b[i] - a[i]).abs()).fold(0.0, f64::max);
+            let tool_step = (sb.tool - sa.tool).norm();
+            if max_dq <= self.settings.joint_step_rad && tool_step <= self.settings.tool_step_m {
+                // At resolution: both ends were checked valid before being pushed.
+                continue;
+            }
+            let m: JointVector = std::array::from_fn(|i| 0.5 * (a[i] + b[i]));
+            let sm = self.clearance(&m);
+            *min_d = min_d.min(sm.min_distance);
+            if !sm.is_free() {
+                return Err(if sm.obstacle_slack.iter().any(|&s| s < 0.0) {
+                    StateFault::Obstacle
+                } else {
+                    StateFault::SelfCollision
+                });
+            }
+            stack.push((m, b, sm.clone(), sb));
+            stack.push((a, m, sa, sm));
+        }
+        Ok(())
+    }
+
+    /// Validates a piecewise-linear joint path (every state and every motion).
+    pub fn path(&mut self, path: &[JointVector]) -> PathReport {
+        let start_count = self.states_checked;
+        let mut min_d = f64::INFINITY;
+        let fail = |seg: usize, fault: StateFault, min_d: f64, n: usize| PathReport {
+            valid: false,
+            first_bad_segment: Some(seg),
+            min_clearance_m: min_d,
+            states_checked: n,
+            fault: Some(fault),
+        };
+        let Some(first) = path.first() else {
+            return PathReport {
+                valid: false,
+                first_bad_segment: Some(0),
+                min_clearance_m: f64::NAN,
+                states_checked: 0,
+                fault: None,
+            };
+        };
+        if let Some(f) = self.limit_fault(first) {
+            return fail(0, f, min_d, 0);
+        }
+        let mut prev = self.clearance(first);
+        min_d = min_d.min(prev.min_distance);
+        if !prev.is_free() {
+            let f = self.state_fault(first).unwrap_or(StateFault::Obstacle);
+            return fail(0, f, min_d, self.states_checked - start_count);
+        }
+        for (i, w) in path.windows(2).enumerate() {
+            if let Some(f) = self.limit_fault(&w[1]) {
+                return fail(i, f, min_d, self.states_checked - start_count);
+            }
+            let next = self.clearance(&w[1]);
+            min_d = min_d.min(next.min_distance);
+            if !next.is_free() {
+                let f = if next.obstacle_slack.iter().any(|&s| s < 0.0) {
+                    StateFault::Obstacle
+                } else {
+                    StateFault::SelfCollision
+                };
+                return fail(i, f, min_d, self.states_checked - start_count);
+            }
+            if let Err(f) = self.motion(&w[0], &w[1], prev, next.clone(), &mut min_d) {
+                return fail(i, f, min_d, self.states_checked - start_count);
+            }
+            prev = next;
+        }
+        PathReport {
+            valid: true,
+            first_bad_segment: None,
+            min_clearance_m: min_d,
+            states_checked: self.states_checked - start_count,
+            fault: None,
+        }
+    }
+
+    /// True when the straight motion `qa → qb` is valid, ends included.
+    pub fn motion_valid(&mut self, qa: &JointVector, qb: &JointVector) -> bool {
+        self.path(&[*qa, *qb]).valid
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{ConvexPolyhedron, Scene};
+    use crate::kinematics::RobotModel;
+    use crate::math::{Point3, Rotation3, Vector3};
+
+    fn case1() -> Scene {
+        let b = |c: [f64; 3], s: [f64; 3]| {
+            ConvexPolyhedron::from_box(&Point3::from(c), &Vector3::from(s), &Rotation3::identity())
+                .unwrap()
+        };
+        Scene::new(
+            vec![
+                b([-0.72, 0.12, 0.225], [0.5, 0.1, 0.45]),
+                b([-0.95, 0.5, 0.16], [0.3, 0.3, 0.32]),
+            ],
+            0.0,
+        )
+        .unwrap()
+    }
+
+    const START: JointVector = [
+        0.11606810254028366,
+        0.06480116445468731,
+        -2.3692110114874025,
+        0.7075804776477028,
+        1.6868644293351789,
+        0.0,
+    ];
+    const GOAL: JointVector = [
+        -0.7290359175048113,
+        0.49239686686325834,
+        -1.2134270293821388,
+        1.4357687573443956,
+        0.8417604092900781,
+        0.0,
+    ];
+
+    /// The straight joint segment of case 1 collides (the scene file says so); the
+    /// validator agrees with uniform dense sampling on it.
+    #[test]
+    fn agrees_with_dense_sampling() {
+        let robot = RobotModel::aubo_i10();
+        let scene = case1();
+        let mut v = Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
+        assert!(v.state_valid(&START));
+        assert!(v.state_valid(&GOAL));
+        let n = 2000;
+        let dense_free = (0..=n).all(|k| {
+            let t = f64::from(k) / f64::from(n);
+            let q: JointVector = std::array::from_fn(|i| START[i] + t * (GOAL[i] - START[i]));
+            v.state_valid(&q)
+        });
+        assert!(!dense_free);
+        assert!(!v.motion_valid(&START, &GOAL));
+        // A short, free motion is certified with few states.
+        let mut near = START;
+        near[0] += 0.01;
+        let r = v.path(&[START, near]);
+        assert!(r.valid);
+        assert!(r.states_checked < 10, "{}", r.states_checked);
+    }
+
+    #[test]
+    fn out_of_limits_is_invalid() {
+        let robot = RobotModel::aubo_i10();
+        let scene = case1();
+        let mut v = Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
+        let mut q = START;
+        q[1] = 4.0;
+        assert_eq!(
+            v.state_fault(&q),
+            Some(StateFault::OutOfLimits { joint: 1 })
+        );
+        assert!(!v.path(&[]).valid);
+    }
+}
