@@ -14,6 +14,7 @@ pub mod error;
 pub mod geometry;
 pub mod kinematics;
 pub mod math;
+pub mod search;
 
 #[cfg(feature = "python")]
 mod py;
