@@ -11,6 +11,7 @@
 
 pub mod error;
 pub mod geometry;
+pub mod kinematics;
 pub mod math;
 
 #[cfg(feature = "python")]

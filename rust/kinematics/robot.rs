@@ -1,0 +1,257 @@
+//! A robot for planning: the serial chain plus its link capsules, self-collision filter and
+//! joint speed limits. Immutable and `Send + Sync`, shared read-only across threads.
+
+use serde::Deserialize;
+
+use super::serial_chain::{JointVector, SerialChain, DOF};
+use crate::error::{CoreError, CoreResult};
+use crate::math::{Isometry3, Point3};
+
+/// A capsule (segment `p0`–`p1` swept by a sphere of `radius`) rigidly attached to a link.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinkCapsule {
+    /// Index into [`SerialChain::links`].
+    pub link: usize,
+    /// Segment end in the link's URDF frame (m).
+    pub p0: Point3,
+    /// Segment end in the link's URDF frame (m); equal to `p0` for a sphere.
+    pub p1: Point3,
+    /// Radius (m, > 0).
+    pub radius: f64,
+}
+
+/// A world-frame capsule: `(p0, p1, radius)`.
+pub type WorldCapsule = (Point3, Point3, f64);
+
+/// Chain, collision capsules and limits of one arm.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotModel {
+    /// The kinematic chain.
+    pub chain: SerialChain,
+    /// Link capsules (tool capsules ride on the flange link).
+    pub capsules: Vec<LinkCapsule>,
+    /// Pairs `(i, j)`, `i < j`, of capsule indices never checked against each other: capsules
+    /// on the same or adjacent joint frames, and the disabled link pairs given.
+    pub self_collision_ignore: Vec<(usize, usize)>,
+    /// Joint speed limits (rad/s).
+    pub velocity_limits: [f64; DOF],
+    /// Joint acceleration limits (rad/s²) when known.
+    pub acceleration_limits: Option<[f64; DOF]>,
+}
+
+#[derive(Deserialize)]
+struct CapsuleJson {
+    link: String,
+    p0: [f64; 3],
+    p1: [f64; 3],
+    radius: f64,
+}
+
+#[derive(Deserialize)]
+struct CapsuleFileJson {
+    capsules: Vec<CapsuleJson>,
+    #[serde(default)]
+    disabled_self_collision_pairs: Vec<(String, String)>,
+    joint_velocity_limits_rad_s: Option<[f64; DOF]>,
+    joint_acceleration_limits_rad_s2: Option<[f64; DOF]>,
+}
+
+const AUBO_I10_URDF: &str = include_str!("../../python/armplan/robots/data/aubo_i10.urdf");
+const AUBO_I10_CAPSULES: &str =
+    include_str!("../../python/armplan/robots/data/aubo_i10_capsules.json");
+const UR5_URDF: &str = include_str!("../../python/armplan/robots/data/ur5.urdf");
+const UR5_CAPSULES: &str = include_str!("../../python/armplan/robots/data/ur5_capsules.json");
+
+fn check_limits(field: &str, v: &[f64; DOF]) -> CoreResult<()> {
+    match v.iter().position(|x| !(x.is_finite() && *x > 0.0)) {
+        None => Ok(()),
+        Some(i) => Err(CoreError::invalid(
+            field,
+            v,
+            format!("entry {i} must be finite and > 0"),
+        )),
+    }
+}
+
+impl RobotModel {
+    /// Assembles a model. `disabled_link_pairs` are link-index pairs (into
+    /// [`SerialChain::links`]) whose capsules are never checked against each other, in
+    /// addition to the automatic same/adjacent-frame pairs. `velocity_limits` defaults to the
+    /// URDF's. Errors name the capsule or limit that is wrong.
+    pub fn new(
+        chain: SerialChain,
+        capsules: Vec<LinkCapsule>,
+        disabled_link_pairs: &[(usize, usize)],
+        velocity_limits: Option<[f64; DOF]>,
+        acceleration_limits: Option<[f64; DOF]>,
+    ) -> CoreResult<Self> {
+        let n_links = chain.links().len();
+        for (k, c) in capsules.iter().enumerate() {
+            if c.link >= n_links {
+                return Err(CoreError::invalid(
+                    format!("capsules[{k}].link"),
+                    c.link,
+                    format!("must be < {n_links} (the number of chain links)"),
+                ));
+            }
+            if !(crate::math::is_finite_point(&c.p0) && crate::math::is_finite_point(&c.p1)) {
+                return Err(CoreError::invalid(
+                    format!("capsules[{k}]"),
+                    (c.p0, c.p1),
+                    "end points must be finite",
+                ));
+            }
+            crate::error::check_positive(&format!("capsules[{k}].radius"), c.radius)?;
+        }
+        for (k, &(a, b)) in disabled_link_pairs.iter().enumerate() {
+            if a >= n_links || b >= n_links {
+                return Err(CoreError::invalid(
+                    format!("disabled_link_pairs[{k}]"),
+                    (a, b),
+                    format!("link indices must be < {n_links}"),
+                ));
+            }
+        }
+        let velocity_limits = match velocity_limits {
+            Some(v) => v,
+            None => std::array::from_fn(|i| chain.joints()[i].limits.velocity),
+        };
+        check_limits("velocity_limits", &velocity_limits)?;
+        let acceleration_limits = match acceleration_limits {
+            Some(a) => Some(a),
+            None => {
+                let from_urdf: Vec<f64> = chain
+                    .joints()
+                    .iter()
+                    .filter_map(|j| j.limits.acceleration)
+                    .collect();
+                <[f64; DOF]>::try_from(from_urdf).ok()
+            }
+        };
+        if let Some(a) = &acceleration_limits {
+            check_limits("acceleration_limits", a)?;
+        }
+        let links = chain.links();
+        let mut ignore = Vec::new();
+        for i in 0..capsules.len() {
+            for j in i + 1..capsules.len() {
+                let (la, lb) = (capsules[i].link, capsules[j].link);
+                let (fa, fb) = (links[la].frame, links[lb].frame);
+                let adjacent = fa.abs_diff(fb) <= 1;
+                let disabled = disabled_link_pairs
+                    .iter()
+                    .any(|&(a, b)| (a == la && b == lb) || (a == lb && b == la));
+                if adjacent || disabled {
+                    ignore.push((i, j));
+                }
+            }
+        }
+        Ok(RobotModel {
+            chain,
+            capsules,
+            self_collision_ignore: ignore,
+            velocity_limits,
+            acceleration_limits,
+        })
+    }
+
+    /// Builds a model from URDF text and a capsule file in the format of the shipped
+    /// `*_capsules.json` (capsules by link name in link frames, optional disabled pairs and
+    /// limits). `tool_capsules` (flange frame) are appended.
+    pub fn from_urdf_and_capsule_json(
+        urdf: &str,
+        base_link: &str,
+        flange_link: &str,
+        capsule_json: &str,
+    ) -> CoreResult<Self> {
+        let chain = SerialChain::from_urdf_str(urdf, base_link, flange_link)?;
+        let file: CapsuleFileJson = serde_json::from_str(capsule_json).map_err(|e| {
+            CoreError::invalid("capsule_json", e.to_string(), "malformed capsule file")
+        })?;
+        let link_of = |name: &str, field: String| -> CoreResult<usize> {
+            chain
+                .link_index(name)
+                .ok_or_else(|| CoreError::invalid(field, name, "names no link of the chain"))
+        };
+        let mut capsules = Vec::with_capacity(file.capsules.len());
+        for (k, c) in file.capsules.iter().enumerate() {
+            capsules.push(LinkCapsule {
+                link: link_of(&c.link, format!("capsules[{k}].link"))?,
+                p0: Point3::from(c.p0),
+                p1: Point3::from(c.p1),
+                radius: c.radius,
+            });
+        }
+        let mut pairs = Vec::new();
+        for (k, (a, b)) in file.disabled_self_collision_pairs.iter().enumerate() {
+            pairs.push((
+                link_of(a, format!("disabled_self_collision_pairs[{k}]"))?,
+                link_of(b, format!("disabled_self_collision_pairs[{k}]"))?,
+            ));
+        }
+        RobotModel::new(
+            chain,
+            capsules,
+            &pairs,
+            file.joint_velocity_limits_rad_s,
+            file.joint_acceleration_limits_rad_s2,
+        )
+    }
+
+    /// The built-in AUBO-i10 (base `base_link`, flange `wrist3_Link`), the paper's arm.
+    ///
+    /// # Panics
+    /// Never in practice: the data is compiled in and checked by the tests.
+    #[must_use]
+    #[allow(clippy::missing_panics_doc)]
+    pub fn aubo_i10() -> Self {
+        #[allow(clippy::expect_used)]
+        Self::from_urdf_and_capsule_json(
+            AUBO_I10_URDF,
+            "base_link",
+            "wrist3_Link",
+            AUBO_I10_CAPSULES,
+        )
+        .expect("built-in AUBO-i10 data is valid")
+    }
+
+    /// The built-in UR5 (base `base_link`, flange `tool0`, joint limits ±2π, elbow ±π).
+    #[must_use]
+    #[allow(clippy::missing_panics_doc)]
+    pub fn ur5() -> Self {
+        #[allow(clippy::expect_used)]
+        Self::from_urdf_and_capsule_json(UR5_URDF, "base_link", "tool0", UR5_CAPSULES)
+            .expect("built-in UR5 data is valid")
+    }
+
+    /// World-frame capsules at `q`, in the order of [`RobotModel::capsules`].
+    #[must_use]
+    pub fn capsules_world(&self, q: &JointVector) -> Vec<WorldCapsule> {
+        let mut out = vec![(Point3::origin(), Point3::origin(), 0.0); self.capsules.len()];
+        self.capsules_world_into(q, &mut out);
+        out
+    }
+
+    /// Allocation-free [`RobotModel::capsules_world`]: writes the first
+    /// `min(out.len(), capsules.len())` capsules into `out`.
+    pub fn capsules_world_into(&self, q: &JointVector, out: &mut [WorldCapsule]) {
+        let f = self.chain.joint_frames(q);
+        self.capsules_world_from_frames(&f, out);
+    }
+
+    /// [`RobotModel::capsules_world_into`] from frames of [`SerialChain::joint_frames`].
+    pub fn capsules_world_from_frames(&self, f: &[Isometry3; DOF + 1], out: &mut [WorldCapsule]) {
+        let links = self.chain.links();
+        for (c, o) in self.capsules.iter().zip(out.iter_mut()) {
+            let l = &links[c.link];
+            let w = f[l.frame] * l.frame_from_link;
+            *o = (w * c.p0, w * c.p1, c.radius);
+        }
+    }
+
+    /// The radii of [`RobotModel::capsules`] (m).
+    #[must_use]
+    pub fn capsule_radii(&self) -> Vec<f64> {
+        self.capsules.iter().map(|c| c.radius).collect()
+    }
+}
