@@ -60,9 +60,17 @@ pub struct UrFamily {
 }
 
 #[inline]
-fn wrap(x: f64) -> f64 {
-    // to [−π, π)
-    (x + PI).rem_euclid(TAU) - PI
+pub(crate) fn wrap(x: f64) -> f64 {
+    // to [−π, π); floor instead of rem_euclid (fmod) keeps this a few cycles.
+    if (-PI..PI).contains(&x) {
+        return x;
+    }
+    let y = x - TAU * ((x + PI) / TAU).floor();
+    if y >= PI {
+        y - TAU
+    } else {
+        y
+    }
 }
 
 /// Angle from `a` to `b` about `axis` (all unit, `a`, `b` ⟂ `axis`).
@@ -341,16 +349,21 @@ impl UrFamily {
             let s5_abs = wx.hypot(wy);
             let wrist_singular = s5_abs < WRIST_SINGULAR;
             let n5 = if wrist_singular { 1 } else { 2 };
+            // (c5, s5) normalised without a sin/cos round trip.
+            let n5_norm = s5_abs.hypot(c5);
             for k5 in 0..n5 {
                 let s5 = if k5 == 0 { s5_abs } else { -s5_abs };
                 let th5 = s5.atan2(c5);
-                let th6 = if wrist_singular {
-                    theta_near.map_or(self.offset[5], |t| t[5])
+                let (th6, s6, c6) = if wrist_singular {
+                    let th6 = theta_near.map_or(self.offset[5], |t| t[5]);
+                    let (s6, c6) = th6.sin_cos();
+                    (th6, s6, c6)
                 } else {
-                    (-wy / s5).atan2(wx / s5)
+                    // (wx, wy) = s5·(c6, −s6) and |(wx, wy)| = |s5|: already unit.
+                    let (s6, c6) = (-wy / s5, wx / s5);
+                    (s6.atan2(c6), s6, c6)
                 };
-                let (s5, c5) = th5.sin_cos();
-                let (s6, c6) = th6.sin_cos();
+                let (s5, c5) = (s5 / n5_norm, c5 / n5_norm);
                 // T14 = T01⁻¹ · T06 · (T45·T56)⁻¹
                 let r01 = Matrix3::new(c1, 0.0, s1, s1, 0.0, -c1, 0.0, 1.0, 0.0);
                 let r45 = Matrix3::new(c5, 0.0, -s5, s5, 0.0, c5, 0.0, -1.0, 0.0);
@@ -370,10 +383,11 @@ impl UrFamily {
                 let s3_abs = (1.0 - c3 * c3).max(0.0).sqrt();
                 let n3 = if s3_abs < 1e-12 { 1 } else { 2 };
                 let th234 = r14[(1, 0)].atan2(r14[(0, 0)]);
+                let psi14 = y.atan2(x);
                 for k3 in 0..n3 {
                     let s3 = if k3 == 0 { s3_abs } else { -s3_abs };
                     let th3 = s3.atan2(c3);
-                    let th2 = y.atan2(x) - (a3 * s3).atan2(a2 + a3 * c3);
+                    let th2 = psi14 - (a3 * s3).atan2(a2 + a3 * c3);
                     let th4 = th234 - th2 - th3;
                     let q = self.q_from_theta(&[th1, th2, th3, th4, th5, th6]);
                     if q.iter().all(|v| v.is_finite()) && !out.iter().any(|o| same_wrapped(o, &q)) {
@@ -386,6 +400,10 @@ impl UrFamily {
     }
 }
 
+/// Equal modulo 2π (both wrapped to [−π, π), so the difference is near 0 or near ±2π).
 fn same_wrapped(a: &JointVector, b: &JointVector) -> bool {
-    a.iter().zip(b).all(|(x, y)| wrap(x - y).abs() < 1e-9)
+    a.iter().zip(b).all(|(x, y)| {
+        let d = (x - y).abs();
+        d < 1e-9 || (d - TAU).abs() < 1e-9
+    })
 }

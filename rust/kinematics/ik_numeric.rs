@@ -6,6 +6,7 @@
 
 use nalgebra::{Matrix6, Vector6};
 
+use super::ik_analytic::wrap;
 use super::serial_chain::{push_limit_copies, JointVector, SerialChain, DOF};
 use crate::math::Isometry3;
 
@@ -98,10 +99,6 @@ fn descend(
         }
     }
     converged(&e, s.tol).then_some(q)
-}
-
-fn wrap(x: f64) -> f64 {
-    (x + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
 }
 
 /// All distinct converged solutions within limits (with their 2π copies), unsorted.

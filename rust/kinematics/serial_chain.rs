@@ -522,14 +522,98 @@ impl SerialChain {
         sort_by_distance(&mut sols, q_near);
         Ok(sols)
     }
+
+    /// One solution per IK branch (≤ 8 for UR-type arms): each joint shifted by the multiple
+    /// of 2π that brings it nearest `q_near` (0 without it) within limits; branches with no
+    /// in-limit copy are dropped. Sorted nearest first. This is the path-following form of
+    /// [`SerialChain::ik`]: same validation, without the combinatorial ±2π copies.
+    pub fn ik_branches(
+        &self,
+        world_from_flange: &Isometry3,
+        q_near: Option<&JointVector>,
+    ) -> CoreResult<Vec<JointVector>> {
+        check_isometry("world_from_flange", world_from_flange)?;
+        if let Some(qn) = q_near {
+            check_joint_vector("q_near", qn)?;
+        }
+        let near = q_near.copied().unwrap_or([0.0; DOF]);
+        let mut sols = match &self.ik_solver {
+            IkSolver::Analytic(ur) => {
+                let base_from_flange = self.world_from_base.inverse() * world_from_flange;
+                ur.solve(&base_from_flange, q_near)
+            }
+            IkSolver::Numeric(settings) => {
+                ik_numeric::solve(self, world_from_flange, q_near, settings)
+            }
+        };
+        sols.retain_mut(|q| nearest_copy_within_limits(self, q, &near));
+        let mut out: Vec<JointVector> = Vec::with_capacity(sols.len());
+        for q in sols {
+            if !out.iter().any(|o| o == &q) {
+                out.push(q);
+            }
+        }
+        sort_by_distance(&mut out, q_near);
+        Ok(out)
+    }
+}
+
+/// Shifts each joint of `q` by the multiple of 2π nearest `near` that lies within limits
+/// (clamping within 1e-9 rad); false when some joint has no in-limit copy.
+fn nearest_copy_within_limits(
+    chain: &SerialChain,
+    q: &mut JointVector,
+    near: &JointVector,
+) -> bool {
+    const TAU: f64 = std::f64::consts::TAU;
+    const TOL: f64 = 1e-9;
+    for i in 0..DOF {
+        let lim = &chain.joints[i].limits;
+        let k0 = ((near[i] - q[i]) / TAU).round();
+        let mut best: Option<f64> = None;
+        for dk in [0.0, -1.0, 1.0, -2.0, 2.0] {
+            let v = q[i] + (k0 + dk) * TAU;
+            if v >= lim.lower - TOL && v <= lim.upper + TOL {
+                let v = v.clamp(lim.lower, lim.upper);
+                if best.is_none_or(|b| (v - near[i]).abs() < (b - near[i]).abs()) {
+                    best = Some(v);
+                }
+            }
+        }
+        match best {
+            Some(v) => q[i] = v,
+            None => {
+                // Limits far from `near`: fall back to the copies nearest the limit band.
+                let mut found = None;
+                for k in -2i32..=2 {
+                    let v = q[i] + f64::from(k) * TAU;
+                    if v >= lim.lower - TOL && v <= lim.upper + TOL {
+                        found = Some(v.clamp(lim.lower, lim.upper));
+                        break;
+                    }
+                }
+                match found {
+                    Some(v) => q[i] = v,
+                    None => return false,
+                }
+            }
+        }
+    }
+    true
 }
 
 /// Sorts joint vectors by Euclidean distance to `q_near` (to 0 when `None`); stable, so ties
 /// keep their order.
 pub fn sort_by_distance(sols: &mut [JointVector], q_near: Option<&JointVector>) {
     let near = q_near.copied().unwrap_or([0.0; DOF]);
-    let d2 = |q: &JointVector| -> f64 { q.iter().zip(&near).map(|(a, b)| (a - b) * (a - b)).sum() };
-    sols.sort_by(|a, b| d2(a).total_cmp(&d2(b)));
+    // Squared distances are ≥ 0, so their bit patterns order like the values.
+    sols.sort_by_cached_key(|q| {
+        q.iter()
+            .zip(&near)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>()
+            .to_bits()
+    });
 }
 
 /// Pushes every 2π-copy of `q` (each joint wrapped by multiples of 2π) that lies within the

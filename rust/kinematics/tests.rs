@@ -320,6 +320,11 @@ fn ik_round_trip(chain: &SerialChain, n: usize, seed: u64) {
         // Sorted nearest q_near first; q itself comes first.
         let near = chain.ik(&t, Some(&q)).unwrap();
         assert!(max_abs_diff(&near[0], &q) < 1e-7);
+        let branches = chain.ik_branches(&t, Some(&q)).unwrap();
+        assert!(branches.len() <= 8 && max_abs_diff(&branches[0], &q) < 1e-7);
+        for b in &branches {
+            assert!(chain.within_limits(b, 0.0) && sols.contains(b));
+        }
     }
     assert!(total >= n);
 }
