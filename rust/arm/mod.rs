@@ -2,7 +2,10 @@
 //! orientation, a joint-space fallback where the potential field is stuck, and validation of
 //! every returned path; plus Jia's joint-space A* baseline (§4.2).
 
+pub mod fallback;
 pub mod link_distance;
+pub mod planner;
+pub mod posture_apf;
 pub mod validate;
 
 pub use link_distance::{ArmWorld, LinkObstacleDistance};
