@@ -13,9 +13,18 @@ from .errors import ArmplanError, GeometryError, InvalidInputError, RobotModelEr
 from .robot import Capsule, Robot
 from .scene import Box, ConvexPolyhedron, Cylinder, Scene, Sphere
 from .transforms import pose_from_xyz_rpy, rotation_from_rpy, xyz_rpy_from_pose
+from . import baselines
+from .planner import PlannerSettings, plan
+from .result import PlanResult, PlanStats, PlanStatus
 
 __all__ = [
     "__version__",
+    "baselines",
+    "plan",
+    "PlannerSettings",
+    "PlanResult",
+    "PlanStats",
+    "PlanStatus",
     "errors",
     "paper",
     "search",

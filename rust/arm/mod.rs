@@ -3,6 +3,7 @@
 //! every returned path; plus Jia's joint-space A* baseline (§4.2).
 
 pub mod fallback;
+pub mod jia_astar;
 pub mod link_distance;
 pub mod planner;
 pub mod posture_apf;

@@ -1,11 +1,12 @@
 //! The only PyO3 code: the `armplan._core` extension module. Bindings convert arrays, release
 //! the GIL around real work and call the core; they hold no logic of their own.
 
+mod arm;
 mod convert;
 mod errors;
 mod geometry;
-mod search;
 mod kinematics;
+mod search;
 
 use pyo3::prelude::*;
 
@@ -16,5 +17,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     geometry::register(m)?;
     search::register(m)?;
     kinematics::register(m)?;
+    arm::register(m)?;
     Ok(())
 }
