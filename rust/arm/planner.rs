@@ -150,7 +150,7 @@ impl PlannerSettings {
                 "must be >= 1",
             ));
         }
-        if !(self.time_limit_secs > 0.0) {
+        if self.time_limit_secs.is_nan() || self.time_limit_secs <= 0.0 {
             return Err(CoreError::invalid(
                 "time_limit_secs",
                 self.time_limit_secs,
@@ -496,7 +496,7 @@ pub fn plan(
                     let near = last_good;
                     let sols = chain.ik_branches(&target, Some(&near))?;
                     times.ik += ti.elapsed().as_secs_f64();
-                    let jump_ok = |q: &JointVector| (0..DOF).all(|i| (q[i] - near[i]).abs() <= 0.8);
+                    let jump_ok = |q: &JointVector| (0..DOF).all(|i| (q[i] - near[i]).abs() <= 1.5);
                     if let Some(q) = sols.into_iter().find(|q| jump_ok(q)) {
                         let mut q = q;
                         if settings.use_posture_adjustment {
@@ -510,6 +510,9 @@ pub fn plan(
                                 &mut buf,
                             );
                             adjustments += o.steps;
+                            if std::env::var("ARMPLAN_DEBUG").is_ok() {
+                                eprintln!("node {k}: steps {} dmin {:.4}", o.steps, o.min_distance);
+                            }
                             q = o.q;
                             if o.min_distance > settings.d0_m {
                                 // Clear of every obstacle: let the orientation relax back.

@@ -142,8 +142,8 @@ pub fn adjust_posture(
                 continue;
             }
             n /= len;
-            if d.distance < 0.0 {
-                n = -n; // the link's point is inside: push it back out
+            if d.distance + world.robot.capsules[d.capsule].radius < 0.0 {
+                n = -n; // the link's axis itself is inside: push it back out
             }
             let coef = settings.k_r * (1.0 / settings.d0_m - 1.0 / dj) / (dj * dj);
             let link = world.robot.capsules[d.capsule].link;

@@ -187,6 +187,7 @@ impl<'a> Validator<'a> {
         self.state_fault(q).is_none()
     }
 
+    #[allow(clippy::needless_range_loop)]
     fn certified(
         &self,
         qa: &JointVector,

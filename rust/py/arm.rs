@@ -181,7 +181,11 @@ fn validate_q_path<'py>(
 
 /// Jia's joint-space A*: (status, q_path, nodes_expanded, nodes_generated, time_secs).
 #[pyfunction]
-#[allow(clippy::needless_pass_by_value, clippy::too_many_arguments)]
+#[allow(
+    clippy::needless_pass_by_value,
+    clippy::too_many_arguments,
+    clippy::type_complexity
+)]
 fn jia_astar_q<'py>(
     py: Python<'py>,
     robot: PyRef<'py, PyRobot>,
