@@ -548,10 +548,21 @@ pub fn plan(
                         let tf = Instant::now();
                         let from = q_path.len() - 1;
                         #[allow(clippy::cast_possible_truncation)]
-                        let r = rrt_connect(&mut v, &last_good, &q, &rrt(k as u64), Some(deadline));
+                        let mut rs = rrt(k as u64);
+                        if !is_last {
+                            rs.max_samples = rs.max_samples.min(1500);
+                        }
+                        let r = rrt_connect(&mut v, &last_good, &q, &rs, Some(deadline));
                         times.fallback += tf.elapsed().as_secs_f64();
                         out.nodes_generated += r.nodes;
                         let Some(p) = r.path else {
+                            if !is_last {
+                                // Keep scanning: a later node may be easier to reach.
+                                if pending_from.is_none() {
+                                    pending_from = Some(from);
+                                }
+                                continue;
+                            }
                             out.status = if Instant::now() > deadline {
                                 PlanStatus::TimeLimit
                             } else {

@@ -1,0 +1,194 @@
+"""ap.plan: statuses, determinism, and an independent dense re-check of every success."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+import armplan as ap
+
+ROBOT = ap.robots.aubo_i10()
+CASES = ap.paper.arm_cases()
+
+
+def _point_box_distance(p: np.ndarray, box: ap.Box) -> np.ndarray:
+    """Signed distance from points (K, 3) to a (possibly rotated) box: numpy, no library code."""
+    r = Rotation.from_euler("xyz", np.asarray(box.rpy, float)).as_matrix()
+    local = (p - np.asarray(box.center, float)) @ r
+    half = np.asarray(box.size, float) / 2
+    d = np.abs(local) - half
+    outside = np.linalg.norm(np.maximum(d, 0.0), axis=-1)
+    inside = np.minimum(np.max(d, axis=-1), 0.0)
+    return outside + inside
+
+
+def independent_min_clearance(robot: ap.Robot, boxes: tuple[ap.Box, ...], trajectory: np.ndarray) -> float:
+    """Dense re-check: joints interpolated at <= 0.005 rad, capsule axes sampled every <= 5 mm,
+    capsule-vs-box distance = min point-box distance minus radius."""
+    q = np.asarray(trajectory, float)
+    dense = [q[:1]]
+    for a, b in zip(q[:-1], q[1:]):
+        n = max(1, int(np.ceil(np.max(np.abs(b - a)) / 0.005)))
+        t = np.arange(1, n + 1)[:, None] / n
+        dense.append(a + t * (b - a))
+    qs = np.vstack(dense)
+    lo, hi = robot.joint_limits[:, 0], robot.joint_limits[:, 1]
+    assert np.all(qs >= lo - 1e-9) and np.all(qs <= hi + 1e-9), "joint limits"
+    caps = robot.link_capsules(qs)  # (M, K, 2, 3)
+    radii = robot.capsule_radii
+    best = np.inf
+    for k in range(caps.shape[1]):
+        seg = caps[:, k]
+        length = np.max(np.linalg.norm(seg[:, 1] - seg[:, 0], axis=-1))
+        n = max(2, int(np.ceil(length / 0.005)) + 1)
+        t = np.linspace(0.0, 1.0, n)[None, :, None]
+        pts = seg[:, :1] + t * (seg[:, 1:] - seg[:, :1])  # (M, n, 3)
+        for box in boxes:
+            d = _point_box_distance(pts.reshape(-1, 3), box).min() - radii[k]
+            best = min(best, float(d))
+    return best
+
+
+def assert_valid_success(result: ap.PlanResult, boxes: tuple[ap.Box, ...], clearance: float) -> None:
+    assert result, result
+    assert result.trajectory.shape[1] == 6 and len(result.trajectory) >= 2
+    assert len(result.trajectory_s) == len(result.trajectory)
+    assert result.tool_trajectory.shape == (len(result.trajectory), 3)
+    clr = independent_min_clearance(result.robot, boxes, result.trajectory)
+    # Axis sampling at 5 mm can over-estimate the distance by < 1 mm at these sizes.
+    assert clr >= clearance - 2e-3, clr
+    assert clr > 0.0, clr
+
+
+@pytest.mark.parametrize("case", ["case1", "case2"])
+def test_paper_case_full_plan_is_independently_valid(case: str) -> None:
+    c = CASES[case]
+    s = ap.PlannerSettings()
+    r = ap.plan(ROBOT, c.scene(), start=c.start_q, goal=c.goal_pose, settings=s)
+    assert_valid_success(r, c.obstacles, s.clearance_m)
+    np.testing.assert_allclose(r.trajectory[0], c.start_q, atol=1e-12)
+    np.testing.assert_allclose(ROBOT.fk(r.trajectory[-1]), c.goal_pose, atol=1e-6)
+    assert set(r.stats.time_per_stage_secs) == {"search", "ik", "posture", "fallback", "smoothing", "validation"}
+    assert r.stats.tool_path_length_m > 0 and r.stats.joint_path_length_rad > 0
+
+
+def test_straight_line_free_case() -> None:
+    c = CASES["case1"]
+    far = (ap.Box(center=[2.0, 2.0, 2.0], size=[0.1, 0.1, 0.1]),)
+    goal = c.start_pose.copy()
+    goal[:3, 3] += [0.0, 0.1, 0.05]
+    r = ap.plan(ROBOT, ap.Scene(far), start=c.start_q, goal=goal)
+    assert_valid_success(r, far, 0.015)
+    assert r.stats.fallback_stretches == ()
+    assert r.stats.posture_adjustments == 0
+    assert r.stats.tool_path_length_m == pytest.approx(np.hypot(0.1, 0.05), rel=0.05)
+
+
+def test_fixed_orientation_collides_so_adjustment_or_fallback_is_needed() -> None:
+    """Paper case 1: holding the orientation along the tool path brings a link into the wall
+    (the scene file's fixed_orientation_tool_path_min_link_clearance_m < 0)."""
+    c = CASES["case1"]
+    assert c.meta["fixed_orientation_tool_path_min_link_clearance_m"] < 0
+    r_fixed = ap.plan(ROBOT, c.scene(), start=c.start_q, goal=c.goal_pose,
+                      settings=ap.PlannerSettings(use_posture_adjustment=False, use_fallback=False))
+    assert not r_fixed
+    r = ap.plan(ROBOT, c.scene(), start=c.start_q, goal=c.goal_pose,
+                settings=ap.PlannerSettings(use_posture_adjustment=True, use_fallback=True))
+    assert_valid_success(r, c.obstacles, 0.015)
+    assert r.stats.posture_adjustments > 0
+
+
+def test_case_that_needs_the_fallback() -> None:
+    c = CASES["case2"]
+    no_fb = ap.plan(ROBOT, c.scene(), start=c.start_q, goal=c.goal_q, settings=ap.PlannerSettings(use_fallback=False))
+    assert not no_fb and no_fb.status is ap.PlanStatus.NO_PATH
+    assert "stuck" in no_fb.message
+    r = ap.plan(ROBOT, c.scene(), start=c.start_q, goal=c.goal_q)
+    assert_valid_success(r, c.obstacles, 0.015)
+    assert len(r.stats.fallback_stretches) >= 1
+    for i, j in r.stats.fallback_stretches:
+        assert 0 <= i < j < len(r.q_path)
+
+
+def test_unreachable_goal() -> None:
+    c = CASES["case1"]
+    goal = c.goal_pose.copy()
+    goal[:3, 3] = [3.0, 0.0, 0.5]
+    r = ap.plan(ROBOT, c.scene(), start=c.start_q, goal=goal)
+    assert r.status is ap.PlanStatus.GOAL_UNREACHABLE and not r
+    assert "reach" in r.message
+    assert r.trajectory.shape == (0, 6)
+
+
+def test_ik_without_solution_inside_reach() -> None:
+    c = CASES["case1"]
+    goal = c.goal_pose.copy()
+    goal[:3, 3] = [0.0, 0.0, 0.3]  # inside the |d4| cylinder around J1: no IK
+    r = ap.plan(ROBOT, c.scene(), start=c.start_q, goal=goal)
+    assert r.status is ap.PlanStatus.IK_NO_SOLUTION, r
+
+
+def test_start_in_collision_and_out_of_limits() -> None:
+    c = CASES["case1"]
+    q = c.start_q
+    pos = ROBOT.fk(q)[:3, 3]
+    blocker = (ap.Box(center=pos, size=[0.2, 0.2, 0.2]),)
+    r = ap.plan(ROBOT, ap.Scene(blocker), start=q, goal=c.goal_pose)
+    assert r.status is ap.PlanStatus.START_IN_COLLISION and not r
+    bad = q.copy()
+    bad[1] = 3.2
+    r = ap.plan(ROBOT, c.scene(), start=bad, goal=c.goal_pose)
+    assert r.status is ap.PlanStatus.START_OUT_OF_LIMITS
+    assert "joint 1" in r.message
+    r = ap.plan(ROBOT, c.scene(), start=q, goal=bad)
+    assert r.status is ap.PlanStatus.GOAL_OUT_OF_LIMITS
+
+
+def test_goal_in_collision() -> None:
+    c = CASES["case1"]
+    pos = c.goal_pose[:3, 3]
+    blocker = (ap.Box(center=pos, size=[0.3, 0.3, 0.3]),)
+    r = ap.plan(ROBOT, ap.Scene(blocker), start=c.start_q, goal=c.goal_pose)
+    assert r.status is ap.PlanStatus.GOAL_IN_COLLISION
+
+
+def test_deterministic_with_seed() -> None:
+    c = CASES["case2"]
+    s = ap.PlannerSettings(seed=7)
+    a = ap.plan(ROBOT, c.scene(), start=c.start_q, goal=c.goal_q, settings=s)
+    b = ap.plan(ROBOT, c.scene(), start=c.start_q, goal=c.goal_q, settings=s)
+    assert a.status is b.status
+    np.testing.assert_array_equal(a.q_path, b.q_path)
+    np.testing.assert_array_equal(a.trajectory, b.trajectory)
+
+
+def test_ur5_scene() -> None:
+    ur5 = ap.robots.ur5()
+    q0 = np.array([0.0, -1.2, 1.2, -1.5, -1.5, 0.0])
+    p0 = ur5.fk(q0)
+    goal = p0.copy()
+    goal[:3, 3] += [0.0, 0.3, 0.0]
+    mid = (p0[:3, 3] + goal[:3, 3]) / 2
+    boxes = (ap.Box(center=mid + [0.0, 0.0, -0.05], size=[0.06, 0.03, 0.06]),)
+    r = ap.plan(ur5, ap.Scene(boxes), start=q0, goal=goal)
+    assert_valid_success(r, boxes, 0.015)
+
+
+def test_bad_settings_raise() -> None:
+    c = CASES["case1"]
+    with pytest.raises(ap.InvalidInputError):
+        ap.plan(ROBOT, c.scene(), start=c.start_q, goal=c.goal_pose, settings=ap.PlannerSettings(d0_m=-1.0))
+    with pytest.raises(ap.InvalidInputError):
+        ap.plan(ROBOT, c.scene(), start=np.zeros(5), goal=c.goal_pose)
+    with pytest.raises(ap.InvalidInputError):
+        ap.plan(ROBOT, c.scene(), start=np.full(6, np.nan), goal=c.goal_pose)
+
+
+def test_table7_queries_all_succeed_and_validate() -> None:
+    c = CASES["case1"]
+    starts, goals = ap.paper.table7_queries("case1", 0.05, 10)
+    for s, g in zip(starts, goals):
+        q = ROBOT.ik(s, q_near=c.start_q)[0]
+        r = ap.plan(ROBOT, c.scene(), start=q, goal=g)
+        assert_valid_success(r, c.obstacles, 0.015)
