@@ -496,7 +496,7 @@ pub fn plan(
                     let near = last_good;
                     let sols = chain.ik_branches(&target, Some(&near))?;
                     times.ik += ti.elapsed().as_secs_f64();
-                    let jump_ok = |q: &JointVector| (0..DOF).all(|i| (q[i] - near[i]).abs() <= 1.5);
+                    let jump_ok = |q: &JointVector| (0..DOF).all(|i| (q[i] - near[i]).abs() <= 0.8);
                     if let Some(q) = sols.into_iter().find(|q| jump_ok(q)) {
                         let mut q = q;
                         if settings.use_posture_adjustment {
