@@ -116,3 +116,23 @@ class Robot:
     def ik_branches(
         self, world_from_flange: NDArray[np.float64], q_near: NDArray[np.float64] | None = None
     ) -> NDArray[np.float64]: ...
+
+# Whole-arm planning (issue 5).
+def plan_arm(
+    robot: Robot, scene: Scene, start: NDArray[np.float64], goal: NDArray[np.float64], settings: dict[str, object]
+) -> dict[str, object]: ...
+def validate_q_path(
+    robot: Robot, scene: Scene, q_path: NDArray[np.float64], clearance_m: float, joint_step_rad: float, tool_step_m: float
+) -> tuple[bool, int | None, float, int, str]: ...
+def jia_astar_q(
+    robot: Robot,
+    scene: Scene,
+    q_start: NDArray[np.float64],
+    q_goal: NDArray[np.float64],
+    step_rad: float,
+    clearance_m: float,
+    joint_step_rad: float,
+    tool_step_m: float,
+    max_nodes: int,
+    time_limit_secs: float,
+) -> tuple[str, NDArray[np.float64], int, int, float]: ...
