@@ -510,9 +510,6 @@ pub fn plan(
                                 &mut buf,
                             );
                             adjustments += o.steps;
-                            if std::env::var("ARMPLAN_DEBUG").is_ok() {
-                                eprintln!("node {k}: steps {} dmin {:.4}", o.steps, o.min_distance);
-                            }
                             q = o.q;
                             if o.min_distance > settings.d0_m {
                                 // Clear of every obstacle: let the orientation relax back.
