@@ -382,3 +382,47 @@ def test_capsule_file_path_round_trip(tmp_path) -> None:  # type: ignore[no-unty
     assert np.array_equal(r.capsule_radii, b.capsule_radii)
     assert r.self_collision_ignore == b.self_collision_ignore
     assert np.array_equal(r.velocity_limits, b.velocity_limits)
+
+
+# --- properties ------------------------------------------------------------------------------
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+_ROBOTS = {"aubo_i10": ap.robots.aubo_i10(), "ur5": ap.robots.ur5()}
+_coord = st.floats(-1.6, 1.6, allow_nan=False)
+_angle = st.floats(-np.pi, np.pi, allow_nan=False)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.sampled_from(sorted(_ROBOTS)), _coord, _coord, _coord, _angle, _angle, _angle)
+def test_ik_of_any_pose_is_finite_and_exact(name: str, x: float, y: float, z: float, r: float, p: float, w: float) -> None:
+    robot = _ROBOTS[name]
+    t = ap.pose_from_xyz_rpy([x, y, z], [r, p, w])
+    sols = robot.ik(t)
+    assert sols.ndim == 2 and sols.shape[1] == 6 and np.all(np.isfinite(sols))
+    if len(sols):
+        assert _pose_err(robot.fk(sols), np.broadcast_to(t, (len(sols), 4, 4))) < 1e-8
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    st.sampled_from(sorted(_ROBOTS)),
+    st.lists(st.floats(-7, 7, allow_nan=False), min_size=6, max_size=6),
+    st.booleans(),
+)
+def test_ik_branches_track_q_near(name: str, q: list[float], use_near: bool) -> None:
+    robot = _ROBOTS[name]
+    qa = np.clip(np.array(q), robot.joint_limits[:, 0], robot.joint_limits[:, 1])
+    t = robot.fk(qa)
+    br = robot.ik_branches(t, q_near=qa if use_near else None)
+    # Every answer is exact, singular or not.
+    for b in br:
+        assert _pose_err(robot.fk(b), t) < 1e-7
+    # Away from singularities the original is found, first when it is q_near. (Within ~1e-8
+    # of a wrist singularity with the elbow stretched, joints are only known to ~1e-5 and a
+    # q on a joint limit can land just outside it; documented in ik_analytic.rs.)
+    if robot.min_singular_value(qa) > 1e-3:
+        assert len(br) >= 1
+        if use_near:
+            assert np.abs(br[0] - qa).max() < 1e-6, (qa, br[0])

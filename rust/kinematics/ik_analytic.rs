@@ -11,12 +11,17 @@
 //! (2), then θ2 and θ4: at most 8 branches.
 //!
 //! Singular poses, documented behaviour (never NaN):
-//! - wrist (sin θ5 ≈ 0): only θ4 + θ6 is fixed; θ6 is taken from `q_near` (0 without it),
-//!   the two θ5 branches merge and are deduplicated;
+//! - wrist (sin θ5 ≈ 0): only θ4 ± θ6 is fixed; θ6 is taken from `q_near` (q6 = 0 without
+//!   it) when the elbow can then reach, else the nearest θ6 for which it can; the two θ5
+//!   branches merge and are deduplicated;
 //! - shoulder (wrist centre on the J1 axis, possible only when d4 = 0): θ1 from `q_near`;
 //!   with d4 ≠ 0, a wrist centre inside the cylinder of radius |d4| has no solution;
 //! - elbow (arm stretched or folded, cos θ3 = ±1): the two θ3 branches merge and are
-//!   deduplicated; slightly out of reach (|cos θ3| − 1 ≤ 1e-9) is clamped, beyond is empty.
+//!   deduplicated; |cos θ3| − 1 ≤ 1e-9 is clamped as rounding noise; up to 1e-6 it is
+//!   clamped and the branch kept only if it still reproduces the pose to 1e-8 (needed when
+//!   the wrist is also within ~1e-8 rad of singular: there the J4 origin is only known to
+//!   ~1e-8 m); beyond, the branch is out of reach. Near a stretched elbow the joints are
+//!   only known to ~sqrt(noise), ~1e-5 rad in that double corner.
 
 use nalgebra::{Matrix3, UnitQuaternion};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
@@ -32,6 +37,13 @@ const FIT_TOL: f64 = 1e-9;
 const WRIST_SINGULAR: f64 = 1e-10;
 /// Acos arguments this far beyond ±1 are clamped (numerical noise); further is out of reach.
 const CLAMP_SLACK: f64 = 1e-9;
+/// The same for the elbow, wider: near the wrist singularity the direction of J5 (and so the
+/// J4 origin) is ill-conditioned, and an arm that is also stretched would lose its real
+/// branch to noise of ~1e-8 in cos θ3. A pose at most ~0.3 µm beyond reach is clamped.
+const ELBOW_CLAMP_SLACK: f64 = 1e-6;
+/// A branch clamped by more than [`CLAMP_SLACK`] is kept when it reproduces the pose to this
+/// (m + rad); otherwise the pose is really out of reach for it.
+const VERIFY_TOL: f64 = 1e-8;
 
 /// UR-style standard DH lengths (m).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -261,6 +273,36 @@ impl UrFamily {
         Some(fam)
     }
 
+    /// θ6 at a wrist singularity. Only θ4 + θ6 is fixed by the orientation, but θ6 still
+    /// moves the J4 origin on a circle of radius d5, so the planar 3R sub-chain may reach it
+    /// for some θ6 and not others (at AUBO's home, straight up, for exactly one). Keeps
+    /// `th6_pref` when the elbow can reach, else the θ6 nearest it that brings the squared
+    /// reach `f(θ6) = |p14|²` (a sinusoid in θ6) onto the reachable band.
+    fn singular_theta6(&self, th6_pref: f64, f: impl Fn(f64) -> f64) -> f64 {
+        let (a2, a3) = (self.dh.a2.abs(), self.dh.a3.abs());
+        let (lo, hi) = ((a2 - a3) * (a2 - a3), (a2 + a3) * (a2 + a3));
+        let f_pref = f(th6_pref);
+        if f_pref >= lo && f_pref <= hi {
+            return th6_pref;
+        }
+        let (f0, f90, f180) = (f(0.0), f(FRAC_PI_2), f(PI));
+        let mean = 0.5 * (f0 + f180);
+        let (b, d) = (0.5 * (f0 - f180), f90 - mean);
+        let amp = b.hypot(d);
+        if amp < 1e-15 {
+            return th6_pref;
+        }
+        let phase = d.atan2(b);
+        let target = if f_pref > hi { hi } else { lo };
+        let delta = ((target - mean) / amp).clamp(-1.0, 1.0).acos();
+        let (c1, c2) = (phase + delta, phase - delta);
+        if wrap(c1 - th6_pref).abs() <= wrap(c2 - th6_pref).abs() {
+            th6_pref + wrap(c1 - th6_pref)
+        } else {
+            th6_pref + wrap(c2 - th6_pref)
+        }
+    }
+
     /// DH angles of a joint vector.
     #[must_use]
     #[inline]
@@ -356,8 +398,16 @@ impl UrFamily {
             }
             let psi = p5.y.atan2(p5.x);
             let (c_psi, s_psi) = (p5.x / rho, p5.y / rho);
-            let c_phi = ratio.clamp(-1.0, 1.0);
-            let s_phi = (1.0 - c_phi * c_phi).max(0.0).sqrt();
+            let mut c_phi = ratio.clamp(-1.0, 1.0);
+            let mut s_phi = (1.0 - c_phi * c_phi).max(0.0).sqrt();
+            // On the |d4| cylinder (e.g. AUBO's home, arm straight up) the two θ1 merge, and
+            // rounding noise of 1e-16 in ρ becomes ~1e-8 in φ (square root); it would also tip
+            // the wrist off its singularity and scatter θ4/θ6. Below 1e-7 (ρ − |d4| ≲ 5e-15·ρ)
+            // snap to the merged branch.
+            if s_phi < 1e-7 {
+                s_phi = 0.0;
+                c_phi = c_phi.signum();
+            }
             let phi = s_phi.atan2(c_phi);
             // θ1 = ψ ± φ + π/2: sin θ1 = cos(ψ ± φ), cos θ1 = −sin(ψ ± φ).
             theta1s = [
@@ -372,7 +422,7 @@ impl UrFamily {
                     -(s_psi * c_phi - c_psi * s_phi),
                 ),
             ];
-            n1 = if phi.abs() < 1e-12 { 1 } else { 2 };
+            n1 = if s_phi == 0.0 { 1 } else { 2 };
         }
 
         for &(th1, s1, c1) in &theta1s[..n1] {
@@ -387,40 +437,48 @@ impl UrFamily {
             let n5 = if wrist_singular { 1 } else { 2 };
             let th5_abs = s5_abs.atan2(c5);
             // θ6 for s5 > 0; the s5 < 0 branch is θ6 + π ((wx, wy) = s5·(c6, −s6)).
-            let th6_pos = if wrist_singular {
-                theta_near.map_or(self.offset[5], |t| t[5])
-            } else {
-                (-wy).atan2(wx)
-            };
-            let (s6_pos, c6_pos) = if wrist_singular {
-                th6_pos.sin_cos()
-            } else {
-                (-wy / s5_abs, wx / s5_abs)
-            };
             // (c5, s5) normalised without a sin/cos round trip.
             let n5_norm = s5_abs.hypot(c5);
-            for k5 in 0..n5 {
-                let (th5, s5, th6, s6, c6) = if k5 == 0 {
-                    (th5_abs, s5_abs, th6_pos, s6_pos, c6_pos)
-                } else {
-                    (-th5_abs, -s5_abs, th6_pos + PI, -s6_pos, -c6_pos)
-                };
-                let (s5, c5) = (s5 / n5_norm, c5 / n5_norm);
-                // T14 = T01⁻¹ · T06 · (T45·T56)⁻¹
-                let r01 = Matrix3::new(c1, 0.0, s1, s1, 0.0, -c1, 0.0, 1.0, 0.0);
+            let r01t = Matrix3::new(c1, s1, 0.0, 0.0, 0.0, 1.0, s1, -c1, 0.0);
+            // T14 = T01⁻¹ · T06 · (T45·T56)⁻¹ for unit (s5, c5), (s6, c6).
+            let t14 = |s5: f64, c5: f64, s6: f64, c6: f64| -> (Matrix3<f64>, Vector3) {
                 let r45 = Matrix3::new(c5, 0.0, -s5, s5, 0.0, c5, 0.0, -1.0, 0.0);
                 let r56 = Matrix3::new(c6, -s6, 0.0, s6, c6, 0.0, 0.0, 0.0, 1.0);
                 let r46 = r45 * r56;
                 let p46 = Vector3::new(-s5 * d6, c5 * d6, d5);
                 let r06_46t = r * r46.transpose();
                 let p04 = p - r06_46t * p46;
-                let r14 = r01.transpose() * r06_46t;
-                let p14 = r01.transpose() * (p04 - Vector3::new(0.0, 0.0, d1));
+                (r01t * r06_46t, r01t * (p04 - Vector3::new(0.0, 0.0, d1)))
+            };
+            let (th6_pos, s6_pos, c6_pos) = if wrist_singular {
+                let th6 = self.singular_theta6(
+                    theta_near.map_or(self.offset[5], |t| t[5]),
+                    |th6: f64| {
+                        let (s6, c6) = th6.sin_cos();
+                        let (_, p14) = t14(0.0, c5 / n5_norm, s6, c6);
+                        p14.x * p14.x + p14.y * p14.y
+                    },
+                );
+                let (s6, c6) = th6.sin_cos();
+                (th6, s6, c6)
+            } else {
+                ((-wy).atan2(wx), -wy / s5_abs, wx / s5_abs)
+            };
+            for k5 in 0..n5 {
+                let (th5, s5, th6, s6, c6) = if k5 == 0 {
+                    (th5_abs, s5_abs, th6_pos, s6_pos, c6_pos)
+                } else {
+                    (-th5_abs, -s5_abs, th6_pos + PI, -s6_pos, -c6_pos)
+                };
+                let (r14, p14) = t14(s5 / n5_norm, c5 / n5_norm, s6, c6);
                 let (x, y) = (p14.x, p14.y);
                 let c3 = (x * x + y * y - a2 * a2 - a3 * a3) / (2.0 * a2 * a3);
-                if c3.abs() > 1.0 + CLAMP_SLACK {
+                if c3.abs() > 1.0 + ELBOW_CLAMP_SLACK {
                     continue;
                 }
+                // Clamped beyond plain rounding noise: keep the branch only if it still
+                // reproduces the pose (checked below, rare so the FK costs nothing on average).
+                let verify = c3.abs() > 1.0 + CLAMP_SLACK;
                 let c3 = c3.clamp(-1.0, 1.0);
                 let s3_abs = (1.0 - c3 * c3).max(0.0).sqrt();
                 let n3 = if s3_abs < 1e-12 { 1 } else { 2 };
@@ -436,7 +494,11 @@ impl UrFamily {
                         (-th3_abs, psi14 + beta)
                     };
                     let th4 = th234 - th2 - th3;
-                    let q = self.q_from_theta(&[th1, th2, th3, th4, th5, th6]);
+                    let theta = [th1, th2, th3, th4, th5, th6];
+                    if verify && pose_error(&self.dh_fk(&theta), &t) > VERIFY_TOL {
+                        continue;
+                    }
+                    let q = self.q_from_theta(&theta);
                     if q.iter().all(|v| v.is_finite())
                         && !out[..n].iter().any(|o| same_wrapped(o, &q))
                         && n < 8

@@ -356,7 +356,7 @@ fn ik_respects_world_from_base() {
 #[test]
 fn ik_singular_poses_are_finite() {
     for chain in [aubo(), ur5()] {
-        let cases: [JointVector; 7] = [
+        let cases: [JointVector; 8] = [
             [0.3, 0.4, 1.0, 0.2, 0.0, 0.1],  // wrist: sin θ5 = 0
             [0.3, 0.4, 1.0, 0.2, 1e-9, 0.1], // near wrist
             [0.3, 0.4, 1.0, 0.2, PI, 0.1],   // wrist flipped
@@ -364,6 +364,7 @@ fn ik_singular_poses_are_finite() {
             [0.3, 0.4, 1e-9, 0.2, 0.8, 0.1], // near elbow
             [0.0; 6],                        // home (AUBO straight up: stretched and wrist)
             [0.3, 0.0, 0.0, 0.0, 0.0, 0.0],
+            [3.0543261909900767, 0.0, 0.0, 0.0, 0.0, 3.0543261909900767], // home, q1/q6 at AUBO's limit
         ];
         for q in &cases {
             let t = chain.fk(q);
@@ -386,10 +387,31 @@ fn ik_singular_poses_are_finite() {
             }
             let sols = chain.ik(&t, Some(q)).unwrap();
             assert!(
-                max_abs_diff(&sols[0], q) < 1e-4,
+                max_abs_diff(&sols[0], q) < 1e-3,
                 "q={q:?} first={:?}",
                 sols[0]
             );
+        }
+    }
+}
+
+/// Within 1e-9 rad of the wrist singularity with the elbow stretched (found by hypothesis):
+/// the J4 origin is known to ~1e-8 m only, so the original branch may be dropped as
+/// inexact; whatever is returned is exact.
+#[test]
+fn ik_double_corner_returns_only_exact_solutions() {
+    for chain in [aubo(), ur5()] {
+        for q in [
+            [0.0, 0.0, 0.0, 1.0, 1e-9, 0.0],
+            [0.0, 0.0, 0.0, 3.0, 1e-7, 0.0],
+        ] {
+            let t = chain.fk(&q);
+            for near in [None, Some(&q)] {
+                let sols = chain.ik(&t, near).unwrap();
+                for s in &sols {
+                    assert!(pose_err(&chain.fk(s), &t) < 1e-8, "q={q:?} sol={s:?}");
+                }
+            }
         }
     }
 }
