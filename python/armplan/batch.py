@@ -1,0 +1,289 @@
+"""Many plans at once: on all cores (threads; the Rust core releases the GIL) or on a Ray cluster.
+
+:func:`plan_many` keeps the input order and gives the same results whatever the worker count
+or backend (each query is planned independently; the planner is deterministic). A query that
+raises (a malformed start, say) becomes a :class:`QueryError` in its slot; the batch goes on.
+
+Ray (``pip install "armplan[ray]"``): ``backend="ray"`` sends chunks of queries as tasks. The
+scene and the robot are put in the object store once (as rebuildable specs: obstacle shapes +
+inflation, and the robot itself or its built-in name). If Ray is not initialised yet,
+:func:`plan_many` calls ``ray.init()``, which starts a local instance — or joins the cluster
+named by the ``RAY_ADDRESS`` environment variable. To use an existing cluster explicitly,
+call ``ray.init(address="ray://head-node:10001")`` (or ``"auto"`` on a cluster node) before
+:func:`plan_many`.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from typing import Any, Callable, Iterable, Optional, Sequence
+
+import numpy as np
+
+from .errors import InvalidInputError
+
+__all__ = ["QueryError", "plan_many", "as_queries"]
+
+
+@dataclass(frozen=True)
+class QueryError:
+    """A query that raised instead of returning a result (falsy, like a failed plan)."""
+
+    index: int
+    error_type: str
+    message: str
+
+    status = None
+
+    def __bool__(self) -> bool:
+        return False
+
+
+def as_queries(queries: Any) -> list[tuple[Any, Any]]:
+    """Normalise `queries` to a list of (start, goal) pairs.
+
+    Accepts a sequence of (start, goal) pairs, of dicts with ``start`` and ``goal`` keys, or a
+    pair of stacked arrays ``(starts, goals)`` — (n, 6) joints or (n, 4, 4) poses each.
+    """
+    if isinstance(queries, tuple) and len(queries) == 2 and all(isinstance(a, np.ndarray) and a.ndim in (2, 3) for a in queries):
+        starts, goals = queries
+        if len(starts) != len(goals):
+            raise InvalidInputError(f"queries: {len(starts)} starts for {len(goals)} goals")
+        return list(zip(starts, goals))
+    out = []
+    for i, q in enumerate(queries):
+        if isinstance(q, dict):
+            if "start" not in q or "goal" not in q:
+                raise InvalidInputError(f"queries[{i}] must have 'start' and 'goal', got keys {sorted(q)}")
+            out.append((q["start"], q["goal"]))
+        else:
+            try:
+                start, goal = q
+            except (TypeError, ValueError):
+                raise InvalidInputError(f"queries[{i}] must be a (start, goal) pair, got {type(q).__name__}") from None
+            out.append((start, goal))
+    return out
+
+
+def _default_planner() -> Callable[..., Any]:
+    from . import plan  # type: ignore[attr-defined]
+
+    return plan  # type: ignore[no-any-return]
+
+
+def _plan_one(planner: Callable[..., Any], robot: Any, scene: Any, settings: Any, index: int, start: Any, goal: Any) -> Any:
+    try:
+        if settings is None:
+            return planner(robot, scene, start=start, goal=goal)
+        return planner(robot, scene, start=start, goal=goal, settings=settings)
+    except Exception as exc:  # noqa: BLE001 - one failure never stops the batch
+        return QueryError(index, type(exc).__name__, str(exc))
+
+
+def _plan_chunk(planner: Any, robot: Any, scene: Any, settings: Any, chunk: Sequence[tuple[int, Any, Any]]) -> list[Any]:
+    return [_plan_one(planner, robot, scene, settings, i, s, g) for i, s, g in chunk]
+
+
+def _progress_bar(progress: Any, total: int, desc: str) -> Any:
+    if progress is None:
+        progress = sys.stderr.isatty()
+    if not progress:
+        return None
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, desc=desc, unit="plan", file=sys.stderr)
+
+
+def _chunks(n: int, size: int) -> list[range]:
+    return [range(i, min(n, i + size)) for i in range(0, n, size)]
+
+
+def plan_many(
+    robot: Any,
+    scene: Any,
+    queries: Any,
+    *,
+    workers: Optional[int] = None,
+    backend: str = "threads",
+    settings: Any = None,
+    progress: Optional[bool] = None,
+    chunk_size: Optional[int] = None,
+    planner: Optional[Callable[..., Any]] = None,
+) -> list[Any]:
+    """Plan every (start, goal) of `queries` in `scene`; results in input order.
+
+    Parameters
+    ----------
+    robot, scene
+        As for :func:`armplan.plan`, shared read-only by all workers.
+    queries
+        See :func:`as_queries`: (start, goal) pairs — joints (6,) or poses (4, 4).
+    workers
+        Threads (``"threads"``) or Ray tasks in flight (``"ray"``); default: all CPUs
+        (``os.cpu_count()``; for Ray, the cluster's CPUs).
+    backend
+        ``"threads"`` (this machine) or ``"ray"`` (a Ray cluster; ``armplan[ray]``).
+    settings
+        A :class:`~armplan.PlannerSettings` for every query; None: the defaults.
+    progress
+        Show a tqdm bar on stderr; default: only when stderr is a terminal.
+    chunk_size
+        Queries per task; default: about four chunks per worker, at most 64.
+    planner
+        The planning function (default :func:`armplan.plan`); any
+        ``f(robot, scene, *, start, goal[, settings])`` works, e.g. a baseline.
+
+    Returns
+    -------
+    list
+        One :class:`~armplan.PlanResult` per query, or a :class:`QueryError` where planning
+        raised. Identical for every `workers` and `backend`.
+    """
+    pairs = as_queries(queries)
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise InvalidInputError(f"workers must be an integer >= 1 or None, got {workers!r}")
+    if backend not in ("threads", "ray"):
+        raise InvalidInputError(f"backend must be 'threads' or 'ray', got {backend!r}")
+    fn = planner if planner is not None else _default_planner()
+    n = len(pairs)
+    if n == 0:
+        return []
+    if backend == "ray":
+        return _plan_many_ray(fn, robot, scene, settings, pairs, workers, progress, chunk_size)
+    nw = workers or os.cpu_count() or 1
+    size = chunk_size or max(1, min(64, -(-n // (4 * nw))))
+    chunks = _chunks(n, size)
+    out: list[Any] = [None] * n
+    bar = _progress_bar(progress, n, f"planning ({nw} threads)")
+    try:
+        if nw == 1:
+            for r in chunks:
+                for i in r:
+                    out[i] = _plan_one(fn, robot, scene, settings, i, *pairs[i])
+                if bar is not None:
+                    bar.update(len(r))
+        else:
+            with ThreadPoolExecutor(max_workers=nw, thread_name_prefix="armplan") as pool:
+                futures = [(r, pool.submit(_plan_chunk, fn, robot, scene, settings, [(i, *pairs[i]) for i in r])) for r in chunks]
+                for r, fut in futures:
+                    for i, res in zip(r, fut.result()):
+                        out[i] = res
+                    if bar is not None:
+                        bar.update(len(r))
+    finally:
+        if bar is not None:
+            bar.close()
+    return out
+
+
+# ----------------------------------------------------------------------------- Ray
+
+
+def _scene_spec(scene: Any) -> Any:
+    """Something picklable that rebuilds `scene` (the compiled core does not pickle)."""
+    return ("scene", tuple(scene.obstacles), float(scene.inflation))
+
+
+def _robot_spec(robot: Any) -> Any:
+    try:
+        pickle.dumps(robot)
+        return ("object", robot)
+    except Exception:  # noqa: BLE001 - any pickling failure: fall back to the name
+        name = getattr(robot, "name", None)
+        from . import robots  # type: ignore[attr-defined]
+
+        if name and callable(getattr(robots, str(name), None)):
+            return ("builtin", str(name))
+        raise InvalidInputError(
+            f"robot {name!r} cannot be sent to Ray workers: it does not pickle and is not a built-in model"
+        ) from None
+
+
+_REBUILT: dict[Any, Any] = {}
+
+
+def _rebuild(spec: Any) -> Any:
+    key = pickle.dumps(spec)
+    hit = _REBUILT.get(key)
+    if hit is not None:
+        return hit
+    kind = spec[0]
+    if kind == "scene":
+        from .scene import Scene
+
+        obj = Scene(spec[1], inflation=spec[2])
+    elif kind == "builtin":
+        from . import robots  # type: ignore[attr-defined]
+
+        obj = getattr(robots, spec[1])()
+    else:
+        obj = spec[1]
+    _REBUILT[key] = obj
+    return obj
+
+
+def _ray_task(planner: Any, robot_spec: Any, scene_spec: Any, settings: Any, chunk: list[tuple[int, Any, Any]]) -> list[Any]:
+    robot, scene = _rebuild(robot_spec), _rebuild(scene_spec)
+    results = _plan_chunk(planner, robot, scene, settings, chunk)
+    # Results reference the robot and scene; ship them without (re-attached by the driver).
+    return [_strip(r) for r in results]
+
+
+def _strip(result: Any) -> Any:
+    import dataclasses
+
+    if dataclasses.is_dataclass(result) and hasattr(result, "robot") and hasattr(result, "scene"):
+        return dataclasses.replace(result, robot=None, scene=None)
+    return result
+
+
+def _plan_many_ray(planner: Any, robot: Any, scene: Any, settings: Any, pairs: list[tuple[Any, Any]],
+                   workers: Optional[int], progress: Optional[bool], chunk_size: Optional[int]) -> list[Any]:
+    try:
+        import ray
+    except ImportError:
+        raise InvalidInputError('backend="ray" needs Ray: pip install "armplan[ray]"') from None
+    import dataclasses
+
+    if not ray.is_initialized():
+        ray.init(include_dashboard=False, log_to_driver=False, configure_logging=False)
+    n = len(pairs)
+    nw = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
+    size = chunk_size or max(1, min(64, -(-n // (4 * nw))))
+    robot_ref = ray.put(_robot_spec(robot))
+    scene_ref = ray.put(_scene_spec(scene))
+    planner_ref = ray.put(planner)
+    settings_ref = ray.put(settings)
+    task = ray.remote(num_cpus=1)(_ray_task)
+    chunks = _chunks(n, size)
+    out: list[Any] = [None] * n
+    bar = _progress_bar(progress, n, f"planning (ray, {nw} in flight)")
+    pending: dict[Any, range] = {}
+    todo = list(chunks)
+    try:
+        while todo or pending:
+            while todo and len(pending) < nw:
+                r = todo.pop(0)
+                ref = task.remote(planner_ref, robot_ref, scene_ref, settings_ref, [(i, *pairs[i]) for i in r])
+                pending[ref] = r
+            done, _ = ray.wait(list(pending), num_returns=1)
+            for ref in done:
+                r = pending.pop(ref)
+                for i, res in zip(r, ray.get(ref)):
+                    if dataclasses.is_dataclass(res) and hasattr(res, "robot") and hasattr(res, "scene"):
+                        res = dataclasses.replace(res, robot=robot, scene=scene)
+                    out[i] = res
+                if bar is not None:
+                    bar.update(len(r))
+    finally:
+        if bar is not None:
+            bar.close()
+    return out
+
+
+def _iter_results(results: Iterable[Any]) -> Iterable[Any]:  # pragma: no cover - convenience
+    return (r for r in results if r)
