@@ -1,16 +1,31 @@
 """The ``armplan`` command line.
 
-Errors are one line on stderr, no traceback: exit code 2 for bad input, 1 for a planning failure.
+Commands: ``plan``, ``demo``, ``validate``, ``bench paper``, ``scene check``. Errors are one
+line on stderr, no traceback: exit code 2 for bad input, 1 for a planning (or validation)
+failure, 0 otherwise.
+
+Starts and goals on the command line: six numbers ``q1,...,q6`` (joints, rad), ``q:...`` (the
+same), or a tool pose ``xyz:X,Y,Z`` with optional ``rpy:R,P,Y`` (metres, radians), e.g.
+``--goal "xyz:-0.9,0.45,0.55 rpy:-1.5708,0,1.5708"``.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
+import os
+import re
 import sys
-from typing import Sequence
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
 
 from . import __version__
-from .errors import ArmplanError
+from .errors import ArmplanError, InvalidInputError
+
+#: Exit codes.
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 
 
 def _cmd_scene_check(args: argparse.Namespace) -> int:
@@ -32,6 +47,201 @@ def _cmd_scene_check(args: argparse.Namespace) -> int:
     return 0
 
 
+def parse_target(text: str, what: str) -> np.ndarray:
+    """A start/goal from the command line: (6,) joints or a (4, 4) pose (see the module doc)."""
+    from .transforms import pose_from_xyz_rpy
+
+    def nums(chunk: str, n: int, label: str) -> list[float]:
+        try:
+            vals = [float(v) for v in re.split(r"[,\s]+", chunk.strip()) if v]
+        except ValueError:
+            raise InvalidInputError(f"--{what}: {label} must be numbers, got {chunk!r}") from None
+        if len(vals) != n or not np.all(np.isfinite(vals)):
+            raise InvalidInputError(f"--{what}: {label} needs {n} finite numbers, got {chunk!r}")
+        return vals
+
+    t = text.strip()
+    if "xyz:" in t:
+        m = re.fullmatch(r"\s*xyz:(?P<xyz>[^r]*?)\s*(rpy:(?P<rpy>.*))?", t)
+        if m is None:
+            raise InvalidInputError(f"--{what}: expected 'xyz:X,Y,Z [rpy:R,P,Y]', got {text!r}")
+        rpy = nums(m.group("rpy"), 3, "rpy") if m.group("rpy") else [0.0, 0.0, 0.0]
+        return pose_from_xyz_rpy(nums(m.group("xyz"), 3, "xyz"), rpy)
+    if t.startswith("q:"):
+        t = t[2:]
+    return np.asarray(nums(t, 6, "joints"), dtype=np.float64)
+
+
+def load_robot(spec: str) -> Any:
+    """A built-in robot by name (``aubo_i10``, ``ur5``) or a URDF file."""
+    from . import robots  # type: ignore[attr-defined]
+
+    factory = getattr(robots, spec, None)
+    if callable(factory) and not spec.startswith("_"):
+        return factory()
+    if spec.lower().endswith(".urdf"):
+        if not Path(spec).is_file():
+            raise InvalidInputError(f"--robot: no such URDF file {spec!r}")
+        from . import Robot  # type: ignore[attr-defined]
+
+        return Robot.from_urdf(spec)
+    names = [n for n in getattr(robots, "__all__", ("aubo_i10", "ur5"))]
+    raise InvalidInputError(f"--robot must be one of {names} or a .urdf path, got {spec!r}")
+
+
+def _summary(result: Any) -> str:
+    st = result.stats
+    stages = ", ".join(f"{k} {v * 1e3:.1f}" for k, v in st.time_per_stage_secs.items())
+    clear = st.min_clearance_m
+    lines = [
+        f"status: {result.status.name}" + (f" ({result.message})" if result.message else ""),
+        f"  waypoints {len(result.q_path)}, trajectory samples {len(result.trajectory)}, "
+        f"nodes expanded {st.nodes_expanded}",
+        f"  tool path {st.tool_path_length_m:.4f} m, joint path {st.joint_path_length_rad:.4f} rad, "
+        f"min clearance {clear * 1e3:.1f} mm" if np.isfinite(clear) else
+        f"  tool path {st.tool_path_length_m:.4f} m, joint path {st.joint_path_length_rad:.4f} rad, min clearance {clear}",
+        f"  time {st.total_time_secs * 1e3:.1f} ms (ms per stage: {stages})",
+    ]
+    return "\n".join(lines)
+
+
+def _write_outputs(result: Any, out_dir: Path, stem: str, *, png: bool, html: bool, json: bool, csv: bool, dt: float) -> list[Path]:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written: list[Path] = []
+    timed = None
+    if result and (json or csv):
+        from .timing import time_parameterize
+
+        timed = time_parameterize(result, dt)
+    if png:
+        from .plot import plot_result
+
+        written.append(plot_result(result, out_dir / f"{stem}.png", timed=timed if timed is not None else "auto"))
+    if html:
+        from .html import write_html
+
+        written.append(write_html(result, out_dir / f"{stem}.html"))
+    if json:
+        from .trajectory_io import to_json
+
+        written.append(to_json(result, out_dir / f"{stem}.json", timed=timed))
+    if csv and timed is not None:
+        from .trajectory_io import to_csv
+
+        written.append(to_csv(result, out_dir / f"{stem}.csv", timed=timed))
+    return written
+
+
+def _plan_from(scene_path: str, robot_spec: str | None, start: str | None, goal: str | None) -> Any:
+    from . import plan  # type: ignore[attr-defined]
+    from .scene_file import load_scene_file
+
+    loaded = load_scene_file(scene_path)
+    spec = robot_spec or loaded.robot
+    if spec is None:
+        raise InvalidInputError(f"{scene_path}: no robot: give --robot or put 'robot:' in the scene file")
+    robot = load_robot(spec)
+    q0 = parse_target(start, "start") if start else loaded.start
+    q1 = parse_target(goal, "goal") if goal else loaded.goal
+    if q0 is None or q1 is None:
+        missing = "start" if q0 is None else "goal"
+        raise InvalidInputError(f"{scene_path}: no {missing}: give --{missing} or put '{missing}:' in the scene file")
+    return plan(robot, loaded.scene, start=q0, goal=q1)
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    result = _plan_from(args.scene, args.robot, args.start, args.goal)
+    print(_summary(result))
+    wants = dict(png=args.png, html=args.html, json=args.json, csv=args.csv)
+    if not any(wants.values()) and args.out is not None:
+        wants = dict(png=True, html=True, json=True, csv=True)
+    if any(wants.values()):
+        if not result and (args.json or args.csv):
+            print("  (no trajectory: JSON and CSV not written)")
+        for p in _write_outputs(result, Path(args.out or "."), Path(args.scene).stem, dt=args.dt, **wants):
+            print(f"  wrote {p}")
+    return EXIT_OK if result else EXIT_FAILED
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    from importlib import resources
+
+    scene = str(resources.files("armplan.data").joinpath("examples", "paper_case1.yaml"))
+    print("armplan demo: the paper's AUBO-i10 Case 1 (Tang, Zhou, Xu 2023, Table VI; obstacles reconstructed)")
+    result = _plan_from(scene, None, None, None)
+    print(_summary(result))
+    for p in _write_outputs(result, Path(args.out), "paper_case1", png=True, html=True, json=bool(result), csv=bool(result), dt=0.01):
+        print(f"  wrote {p}")
+    return EXIT_OK if result else EXIT_FAILED
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from .check import check_trajectory
+    from .scene_file import load_scene_file
+    from .trajectory_io import _load, from_dict, read_timed
+
+    loaded = load_scene_file(args.scene)
+    doc = _load(args.trajectory)
+    robot = load_robot(args.robot or (doc.get("robot") or {}).get("name") or loaded.robot or "")
+    problems = []
+    digest = (doc.get("scene") or {}).get("digest")
+    if digest is not None and digest != loaded.scene.digest():
+        problems.append(f"scene digest differs: the trajectory was planned in scene {digest[:16]}…, "
+                        f"{args.scene} is {loaded.scene.digest()[:16]}…")
+    result = from_dict(doc, robot=robot, scene=None, source=args.trajectory)
+    timed = read_timed(args.trajectory)
+    if timed is not None and not np.all(np.isfinite(timed.velocity_limits)):
+        timed = None
+    rep = check_trajectory(robot, loaded.scene, result.trajectory, clearance_m=args.clearance,
+                           joint_step_rad=args.step, timed=timed)
+    problems += rep.problems
+    print(f"{args.trajectory}: {rep.samples_checked} configurations checked at {args.step} rad, "
+          f"min clearance {rep.min_clearance_m * 1e3:.2f} mm, largest joint step {rep.max_joint_step_rad:.4f} rad"
+          + (f", timed {timed.duration:.3f} s" if timed is not None else ""))
+    for p in problems:
+        print(f"  problem: {p}")
+    print("valid" if not problems else f"INVALID ({len(problems)} problem{'s' if len(problems) > 1 else ''})")
+    return EXIT_OK if not problems else EXIT_FAILED
+
+
+def _find_benches() -> Path | None:
+    for base in (Path.cwd(), Path(__file__).resolve().parents[2]):
+        if (base / "benches").is_dir():
+            return base / "benches"
+    return None
+
+
+def _cmd_bench_paper(args: argparse.Namespace) -> int:
+    benches = _find_benches()
+    if benches is None:
+        raise InvalidInputError("benches/ not found: run 'armplan bench paper' from a source checkout of armplan")
+    ran = 0
+    for script in ("paper_tables.py", "paper_table7.py"):
+        path = benches / script
+        if not path.is_file():
+            print(f"({path} not present: skipped)")
+            continue
+        spec = importlib.util.spec_from_file_location(f"armplan_bench_{path.stem}", path)
+        assert spec is not None and spec.loader is not None
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        entry = getattr(module, "main", None)
+        if entry is None:
+            raise InvalidInputError(f"{path} has no main() to run")
+        print(f"=== {script}")
+        argv = ["--quick"] if args.quick else []
+        try:
+            rc = entry(argv)
+        except TypeError:
+            rc = entry()
+        ran += 1
+        if rc not in (None, 0):
+            return EXIT_FAILED
+    if not ran:
+        raise InvalidInputError(f"no benchmark scripts in {benches}")
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="armplan", description="Collision-free motion planning for 6-DOF arms.")
     parser.add_argument("--version", action="version", version=f"armplan {__version__}")
@@ -41,6 +251,39 @@ def build_parser() -> argparse.ArgumentParser:
     check = scene_sub.add_parser("check", help="load and validate a scene file, print a summary")
     check.add_argument("scene", help="scene file (.yaml, .yml, .json; armplan or MoveIt format)")
     check.set_defaults(func=_cmd_scene_check)
+
+    p = sub.add_parser("plan", help="plan a motion in a scene file; print a summary, write pictures/trajectories",
+                       description="Plan a collision-free motion. Starts/goals: 6 joints (rad) 'q1,..,q6' or a pose "
+                                   "'xyz:X,Y,Z rpy:R,P,Y' (m, rad); default: the scene file's.")
+    p.add_argument("scene", help="scene file (.yaml/.yml/.json, armplan or MoveIt format)")
+    p.add_argument("--robot", help="aubo_i10, ur5 or a URDF path (default: the scene file's robot)")
+    p.add_argument("--start", help="start joints or pose (default: the scene file's)")
+    p.add_argument("--goal", help="goal pose or joints (default: the scene file's)")
+    p.add_argument("--out", help="output folder (default: current folder; alone, it writes everything)")
+    p.add_argument("--png", action="store_true", help="write SCENE.png (front/side views, joints over time)")
+    p.add_argument("--html", action="store_true", help="write SCENE.html (interactive 3D, works offline)")
+    p.add_argument("--json", action="store_true", help="write SCENE.json (waypoints, timed trajectory, stats)")
+    p.add_argument("--csv", action="store_true", help="write SCENE.csv (time_s + joints, every --dt)")
+    p.add_argument("--dt", type=float, default=0.01, help="time step of the timed trajectory, s (default 0.01)")
+    p.set_defaults(func=_cmd_plan)
+
+    d = sub.add_parser("demo", help="plan the paper's AUBO-i10 Case 1 and write figures + HTML to ./armplan-demo/")
+    d.add_argument("--out", default="armplan-demo", help="output folder (default ./armplan-demo)")
+    d.set_defaults(func=_cmd_demo)
+
+    v = sub.add_parser("validate", help="independently check a trajectory file against a scene")
+    v.add_argument("scene", help="scene file")
+    v.add_argument("trajectory", help="trajectory JSON written by 'armplan plan --json' or result.to_json()")
+    v.add_argument("--robot", help="aubo_i10, ur5 or a URDF path (default: the file's robot)")
+    v.add_argument("--clearance", type=float, default=0.0, help="required clearance, m (default 0)")
+    v.add_argument("--step", type=float, default=0.005, help="checking resolution, rad (default 0.005)")
+    v.set_defaults(func=_cmd_validate)
+
+    b = sub.add_parser("bench", help="benchmarks")
+    b_sub = b.add_subparsers(dest="bench_command", metavar="SUBCOMMAND")
+    bp = b_sub.add_parser("paper", help="the paper's Tables II, V, VII and the Jia comparison, beside the paper's numbers")
+    bp.add_argument("--quick", action="store_true", help="fewer repetitions / queries")
+    bp.set_defaults(func=_cmd_bench_paper)
     return parser
 
 
@@ -53,9 +296,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         return int(func(args))
-    except ArmplanError as exc:
-        print(f"armplan: error: {exc}", file=sys.stderr)
-        return 2
+    except (ArmplanError, OSError) as exc:
+        print(f"armplan: error: {exc}".replace("\n", " "), file=sys.stderr)
+        return EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -4,7 +4,7 @@ The geometric path is the plan's dense, validated trajectory (``PlanResult.traje
 (M, 6) radians). We hand it to **TOPP-RA** (Pham & Pham 2018, the ``toppra`` package: the
 time-optimal parameterisation used by MoveIt's ``TimeOptimalTrajectoryGeneration`` peers and
 Drake), which finds the fastest traversal s(t) of a C² cubic spline through the samples
-(parameterised by joint-space arc length, clamped ends so the arm starts and stops at rest)
+(parameterised by joint-space arc length; path speed zero at both ends: the arm starts and stops at rest)
 with |q̇ⱼ| ≤ v_maxⱼ and |q̈ⱼ| ≤ a_maxⱼ.
 
 Two safety measures on top of TOPP-RA:
@@ -151,7 +151,7 @@ def time_parameterize(
     import toppra.constraint as constraint
 
     logging.getLogger("toppra").setLevel(logging.WARNING)
-    spline = ta.SplineInterpolator(s, path, bc_type="clamped")
+    spline = ta.SplineInterpolator(s, path, bc_type="not-a-knot")
     shrink = 1.0 - margin
     vlim = np.stack([-vmax * shrink, vmax * shrink], axis=1)
     alim = np.stack([-amax * shrink, amax * shrink], axis=1)

@@ -324,13 +324,14 @@ def read_timed(path: str | PathLike[str]) -> Optional[TimedTrajectory]:
     )
 
 
-def to_csv(result: Any, path: str | PathLike[str], *, dt: float = 0.01) -> Path:
+def to_csv(result: Any, path: str | PathLike[str], *, dt: float = 0.01, timed: Optional[TimedTrajectory] = None) -> Path:
     """Write ``time_s`` + the six joint angles (rad), one row per sample every `dt` seconds.
 
-    `result` is a :class:`PlanResult` (timed here with :func:`armplan.timing.time_parameterize`)
-    or an already :class:`TimedTrajectory`.
+    `result` is a :class:`PlanResult`, timed here with :func:`armplan.timing.time_parameterize`
+    unless `timed` is given (or `result` is itself a :class:`TimedTrajectory`).
     """
-    timed = result if isinstance(result, TimedTrajectory) else time_parameterize(result, dt)
+    if timed is None:
+        timed = result if isinstance(result, TimedTrajectory) else time_parameterize(result, dt)
     names = list(getattr(getattr(result, "robot", None), "joint_names", None) or [f"joint{i + 1}" for i in range(6)])
     out = Path(path)
     with out.open("w", newline="", encoding="utf-8") as fh:

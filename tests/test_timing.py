@@ -1,0 +1,84 @@
+"""Time parameterisation: every sample within the joint limits, at rest at both ends, on the path."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from fakes import witness_result
+
+import armplan as ap
+from armplan.timing import TimedTrajectory, time_parameterize
+
+
+def assert_timed_ok(t: TimedTrajectory, path: np.ndarray, dt: float) -> None:
+    assert np.all(np.abs(t.qd) <= t.velocity_limits), np.max(np.abs(t.qd) / t.velocity_limits)
+    assert np.all(np.abs(t.qdd) <= t.acceleration_limits), np.max(np.abs(t.qdd) / t.acceleration_limits)
+    assert t.within_limits()
+    assert t.times[0] == 0.0 and np.all(np.diff(t.times) > 0)
+    assert np.allclose(np.diff(t.times)[:-1], dt)
+    np.testing.assert_array_equal(t.q[0], path[0])
+    np.testing.assert_array_equal(t.q[-1], path[-1])
+    assert np.all(t.qd[0] == 0) and np.all(t.qd[-1] == 0)
+    # No joint can cover its distance faster than at full speed.
+    lower = float(np.max(np.sum(np.abs(np.diff(path, axis=0)), axis=0) / t.velocity_limits))
+    assert t.duration >= lower
+
+
+@pytest.mark.parametrize("case", ["case1", "case2"])
+@pytest.mark.parametrize("dt", [0.01, 0.004])
+def test_witness_paths_are_timed_within_limits(case, dt):
+    result = witness_result(case)
+    t = result.timed(dt)
+    assert isinstance(t, TimedTrajectory) and t.method == "toppra"
+    assert_timed_ok(t, result.trajectory, dt)
+    # The timed samples stay on the geometric path (the spline through the validated samples).
+    seg_a, seg_b = result.trajectory[:-1], result.trajectory[1:]
+    d = seg_b - seg_a
+    for q in t.q[:: max(1, len(t.q) // 50)]:
+        u = np.clip(np.einsum("ij,ij->i", q - seg_a, d) / np.einsum("ij,ij->i", d, d), 0, 1)
+        dist = np.min(np.linalg.norm(seg_a + u[:, None] * d - q, axis=1))
+        assert dist <= t.path_deviation_rad + 1e-3
+
+
+def test_single_joint_rest_to_rest_is_near_the_bang_coast_bang_optimum():
+    v, a, dist = 2.0, 8.0, 1.5
+    path = np.zeros((200, 6))
+    path[:, 2] = np.linspace(0.0, dist, 200)
+    t = time_parameterize(path, 0.002, velocity_limits=np.full(6, v), acceleration_limits=np.full(6, a))
+    assert_timed_ok(t, path, 0.002)
+    optimum = dist / v + v / a  # trapezoid: accelerate to v, coast, decelerate
+    assert optimum <= t.duration <= optimum * 1.06
+    assert np.max(np.abs(t.qd[:, 2])) > 0.95 * v  # it does reach (near) full speed
+    assert np.all(t.q[:, [0, 1, 3, 4, 5]] == 0)
+
+
+def test_random_paths_stay_within_limits():
+    rng = np.random.default_rng(7)
+    vmax, amax = rng.uniform(0.5, 3, 6), rng.uniform(2, 30, 6)
+    for _ in range(5):
+        knots = np.cumsum(rng.normal(0, 0.3, (6, 6)), axis=0)
+        s = np.linspace(0, 1, 300)
+        path = np.stack([np.interp(s, np.linspace(0, 1, 6), knots[:, j]) for j in range(6)], axis=1)
+        t = time_parameterize(path, 0.01, velocity_limits=vmax, acceleration_limits=amax)
+        assert_timed_ok(t, path, 0.01)
+
+
+def test_a_static_path_is_one_sample_at_rest():
+    path = np.tile(np.linspace(0, 1, 6), (4, 1))
+    t = time_parameterize(path, 0.01, velocity_limits=np.ones(6), acceleration_limits=np.ones(6))
+    assert t.method == "static" and t.duration == 0.0 and len(t.times) == 1
+
+
+def test_bad_input_is_a_typed_error():
+    result = witness_result("case1")
+    with pytest.raises(ap.InvalidInputError, match="dt"):
+        result.timed(0.0)
+    with pytest.raises(ap.InvalidInputError, match="velocity_limits"):
+        time_parameterize(result.trajectory, 0.01, velocity_limits=[1, 1, 1, 1, 1, -1], acceleration_limits=np.ones(6))
+    with pytest.raises(ap.InvalidInputError, match="velocity_limits"):
+        time_parameterize(result.trajectory, 0.01)  # a bare path has no robot to take limits from
+    import dataclasses
+
+    failed = dataclasses.replace(result, status=ap.result.PlanStatus.NO_PATH, trajectory=np.zeros((0, 6)))
+    with pytest.raises(ap.InvalidInputError, match="NO_PATH"):
+        failed.timed()
