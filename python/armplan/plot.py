@@ -157,7 +157,7 @@ def figure_result(
             except (ArmplanError, ImportError):
                 timed = None
 
-    rows = 2 if motion and len(q_draw) else 1
+    rows = 2 if motion and len(traj) > 1 else 1
     fig = Figure(figsize=(13.0, 6.2 + 3.4 * (rows - 1)))
     gs = fig.add_gridspec(rows, 6, height_ratios=[6.2, 3.4][:rows], hspace=0.3, wspace=1.1,
                           left=0.06, right=0.985, top=0.93, bottom=0.06)
