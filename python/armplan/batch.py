@@ -20,7 +20,7 @@ import pickle
 import sys
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
-from typing import Any, Callable, Iterable, Optional, Sequence
+from typing import Any, Callable, Optional, Sequence
 
 import numpy as np
 
@@ -207,11 +207,14 @@ _REBUILT: dict[Any, Any] = {}
 
 
 def _rebuild(spec: Any) -> Any:
-    key = pickle.dumps(spec)
+    """The object of a spec; scenes and built-in robots are built once per worker process."""
+    kind = spec[0]
+    if kind == "object":
+        return spec[1]
+    key = spec  # ("scene", obstacles, inflation) and ("builtin", name) are hashable
     hit = _REBUILT.get(key)
     if hit is not None:
         return hit
-    kind = spec[0]
     if kind == "scene":
         from .scene import Scene
 
@@ -284,6 +287,3 @@ def _plan_many_ray(planner: Any, robot: Any, scene: Any, settings: Any, pairs: l
             bar.close()
     return out
 
-
-def _iter_results(results: Iterable[Any]) -> Iterable[Any]:  # pragma: no cover - convenience
-    return (r for r in results if r)

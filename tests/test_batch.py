@@ -1,0 +1,121 @@
+"""Batch planning: input order, identical results for any worker count and for Ray, one failure
+never stops the batch."""
+
+from __future__ import annotations
+
+import dataclasses
+import threading
+
+import numpy as np
+import pytest
+from fakes import FakeRobot, witness_result
+
+import armplan as ap
+from armplan.batch import QueryError, as_queries, plan_many
+from armplan.result import PlanResult, PlanStats, PlanStatus
+
+CALLS: list[str] = []
+
+
+def fake_plan(robot, scene, *, start, goal, settings=None):
+    """Deterministic stand-in for ap.plan: a straight joint path, checked against the scene."""
+    start, goal = np.asarray(start, float), np.asarray(goal, float)
+    if start.shape != (6,):
+        raise ap.InvalidInputError(f"start must be (6,), got {start.shape}")
+    CALLS.append(threading.current_thread().name)
+    traj = np.linspace(start, goal, 30)
+    tool = np.asarray([robot.fk(q)[:3, 3] for q in traj])
+    caps = np.asarray([robot.link_capsules(q) for q in traj])
+    d = scene.distance_to_segments(caps[:, :, 0].reshape(-1, 3), caps[:, :, 1].reshape(-1, 3)).reshape(len(traj), -1)
+    clearance = float(np.min(d - robot.capsule_radii))
+    ok = clearance > (0.0 if settings is None else settings)
+    return PlanResult(status=PlanStatus.SUCCESS if ok else PlanStatus.NO_PATH, message="" if ok else "straight line collides",
+                      robot=robot, scene=scene, q_path=traj[[0, -1]], tool_points=tool[[0, -1]],
+                      trajectory=traj if ok else np.zeros((0, 6)), trajectory_s=np.linspace(0, 1, 30) if ok else np.zeros(0),
+                      tool_trajectory=tool if ok else np.zeros((0, 3)),
+                      stats=PlanStats(min_clearance_m=clearance, tool_path_length_m=float(np.sum(np.linalg.norm(np.diff(tool, axis=0), axis=1)))))
+
+
+def queries(n: int, seed: int = 3):
+    case = ap.paper.arm_cases()["case1"]
+    rng = np.random.default_rng(seed)
+    return [(case.start_q + rng.normal(0, 0.3, 6), case.goal_q + rng.normal(0, 0.3, 6)) for _ in range(n)]
+
+
+def same(a, b) -> bool:
+    if isinstance(a, QueryError) or isinstance(b, QueryError):
+        return a == b
+    return (a.status is b.status and a.message == b.message and a.stats == b.stats
+            and all(np.array_equal(getattr(a, f), getattr(b, f)) for f in ("q_path", "trajectory", "tool_trajectory")))
+
+
+@pytest.fixture(scope="module")
+def setup():
+    r = witness_result("case1")
+    return r.robot, r.scene
+
+
+def test_results_in_input_order_and_equal_for_any_worker_count(setup):
+    robot, scene = setup
+    qs = queries(40)
+    one = plan_many(robot, scene, qs, workers=1, planner=fake_plan, progress=False)
+    assert len(one) == 40
+    for (s, g), res in zip(qs, one):
+        np.testing.assert_array_equal(res.q_path[0], s)
+        np.testing.assert_array_equal(res.q_path[-1], g)
+    assert {r.status for r in one} == {PlanStatus.SUCCESS, PlanStatus.NO_PATH}  # a meaningful mix
+    CALLS.clear()
+    for workers, chunk in ((2, None), (3, 1), (8, 7)):
+        many = plan_many(robot, scene, qs, workers=workers, planner=fake_plan, progress=False, chunk_size=chunk)
+        assert all(same(a, b) for a, b in zip(one, many))
+    assert len({c for c in CALLS if c.startswith("armplan")}) >= 2  # really ran on several threads
+
+
+def test_one_failure_never_stops_the_batch(setup):
+    robot, scene = setup
+    qs = queries(6)
+    qs[2] = (np.zeros(5), qs[2][1])  # malformed start: the planner raises
+    out = plan_many(robot, scene, qs, workers=2, planner=fake_plan, progress=False)
+    assert isinstance(out[2], QueryError) and not out[2]
+    assert out[2].index == 2 and out[2].error_type == "InvalidInputError" and "(5,)" in out[2].message
+    assert all(isinstance(r, PlanResult) for i, r in enumerate(out) if i != 2)
+
+
+def test_settings_and_query_forms(setup, capsys):
+    robot, scene = setup
+    qs = queries(4)
+    starts, goals = np.asarray([s for s, _ in qs]), np.asarray([g for _, g in qs])
+    a = plan_many(robot, scene, (starts, goals), workers=2, planner=fake_plan, progress=False)
+    b = plan_many(robot, scene, [{"start": s, "goal": g} for s, g in qs], workers=1, planner=fake_plan, progress=True)
+    assert all(same(x, y) for x, y in zip(a, b))
+    assert "plan" in capsys.readouterr().err  # the tqdm bar went to stderr
+    strict = plan_many(robot, scene, qs, planner=fake_plan, settings=1e9, progress=False)
+    assert all(r.status is PlanStatus.NO_PATH for r in strict)  # settings reach the planner
+    assert plan_many(robot, scene, [], planner=fake_plan) == []
+    with pytest.raises(ap.InvalidInputError, match="workers"):
+        plan_many(robot, scene, qs, workers=0, planner=fake_plan)
+    with pytest.raises(ap.InvalidInputError, match="backend"):
+        plan_many(robot, scene, qs, backend="mpi", planner=fake_plan)
+    with pytest.raises(ap.InvalidInputError, match=r"queries\[0\]"):
+        as_queries([{"start": 1}])
+
+
+def test_ray_backend_equals_threads(setup):
+    import sys
+
+    import fakes
+    import ray  # the [ray] extra: when it is installed, this test must run
+
+    ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
+    ray.cloudpickle.register_pickle_by_value(fakes)
+    robot, scene = setup
+    qs = queries(24, seed=11)
+    threads = plan_many(robot, scene, qs, workers=2, planner=fake_plan, progress=False)
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False)
+    try:
+        distributed = plan_many(robot, scene, qs, backend="ray", workers=2, planner=fake_plan, progress=False, chunk_size=5)
+    finally:
+        ray.shutdown()
+    assert len(distributed) == len(qs)
+    assert all(same(a, b) for a, b in zip(threads, distributed))
+    assert distributed[0].robot is robot and distributed[0].scene is scene  # re-attached on the driver
