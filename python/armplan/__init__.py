@@ -12,6 +12,8 @@ from ._core import __version__
 from .errors import ArmplanError, GeometryError, InvalidInputError, RobotModelError, SceneError
 from .scene import Box, ConvexPolyhedron, Cylinder, Scene, Sphere
 from .transforms import pose_from_xyz_rpy, rotation_from_rpy, xyz_rpy_from_pose
+from .batch import QueryError, plan_many
+from .timing import TimedTrajectory
 
 __all__ = [
     "__version__",
@@ -30,4 +32,7 @@ __all__ = [
     "pose_from_xyz_rpy",
     "rotation_from_rpy",
     "xyz_rpy_from_pose",
+    "plan_many",
+    "QueryError",
+    "TimedTrajectory",
 ]

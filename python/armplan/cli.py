@@ -156,8 +156,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if not any(wants.values()) and args.out is not None:
         wants = dict(png=True, html=True, json=True, csv=True)
     if any(wants.values()):
-        if not result and (args.json or args.csv):
-            print("  (no trajectory: JSON and CSV not written)")
+        if not result and args.csv:
+            print("  (no trajectory: CSV not written)")
         for p in _write_outputs(result, Path(args.out or "."), Path(args.scene).stem, dt=args.dt, **wants):
             print(f"  wrote {p}")
     return EXIT_OK if result else EXIT_FAILED
@@ -183,11 +183,13 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     loaded = load_scene_file(args.scene)
     doc = _load(args.trajectory)
     robot = load_robot(args.robot or (doc.get("robot") or {}).get("name") or loaded.robot or "")
-    problems = []
+    problems: list[str] = []
     digest = (doc.get("scene") or {}).get("digest")
     if digest is not None and digest != loaded.scene.digest():
-        problems.append(f"scene digest differs: the trajectory was planned in scene {digest[:16]}…, "
-                        f"{args.scene} is {loaded.scene.digest()[:16]}…")
+        # Not a failure by itself (a mm -> m conversion changes the last bit); the check below is
+        # against the given scene.
+        print(f"note: scene digest differs: the trajectory was planned in scene {digest[:16]}…, "
+              f"{args.scene} is {loaded.scene.digest()[:16]}…; checking against {args.scene}")
     result = from_dict(doc, robot=robot, scene=None, source=args.trajectory)
     timed = read_timed(args.trajectory)
     if timed is not None and not np.all(np.isfinite(timed.velocity_limits)):
@@ -225,15 +227,22 @@ def _cmd_bench_paper(args: argparse.Namespace) -> int:
         assert spec is not None and spec.loader is not None
         module = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(module)
+        if args.quick and callable(getattr(module, "paper_table", None)):
+            # issue 3's table function: Tables II and V with few repeats
+            module.paper_table(["env1", "env2", "env3", "env4"], "Table II (Table I environments)", 3)
+            module.paper_table(["case1", "case2", "case3", "case4"], "Table V (Table III cases)", 3)
+            ran += 1
+            continue
         entry = getattr(module, "main", None)
-        if entry is None:
+        if not callable(entry):
             raise InvalidInputError(f"{path} has no main() to run")
-        print(f"=== {script}")
-        argv = ["--quick"] if args.quick else []
+        saved, sys.argv = sys.argv, [str(path)]
         try:
-            rc = entry(argv)
-        except TypeError:
             rc = entry()
+        except SystemExit as exc:
+            rc = exc.code
+        finally:
+            sys.argv = saved
         ran += 1
         if rc not in (None, 0):
             return EXIT_FAILED
