@@ -112,7 +112,10 @@ def _write_outputs(result: Any, out_dir: Path, stem: str, *, png: bool, html: bo
     if result and (json or csv):
         from .timing import time_parameterize
 
-        timed = time_parameterize(result, dt)
+        try:
+            timed = time_parameterize(result, dt)
+        except ArmplanError as exc:  # e.g. a URDF without acceleration limits
+            print(f"  (not timed: {exc})")
     if png:
         from .plot import plot_result
 
