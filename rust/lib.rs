@@ -13,6 +13,7 @@ pub mod error;
 pub mod geometry;
 pub mod kinematics;
 pub mod math;
+pub mod search;
 
 #[cfg(feature = "python")]
 mod py;
