@@ -3,15 +3,16 @@
     python benches/plan_many.py [--n 1000] [--workers 1 2] [--planner arm|search] [--ray]
 
 `--planner arm` (default) plans whole-arm motions with ap.plan on Table VII's seeded random
-start/goal poses (Case 1 and Case 2, radius 0.05 m, n/2 pairs each). `--planner search` runs the
-end-effector search alone (ap.search.improved_astar on Table I/III points jittered by a seeded
-±1 unit) — the same batch machinery on a kernel that exists without the arm planner. The results
+start/goal poses (Case 1 and Case 2, radius 0.05 m, n/2 pairs each). `--planner search` / `grid` run the
+end-effector search alone (ap.search.improved_astar / grid_astar on Table I/III points jittered
+by a seeded ±1 unit) — the same batch machinery on a kernel that exists without the arm planner. The results
 of every worker count must be identical (checked). Prints one table row per worker count.
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import platform
 import time
@@ -30,7 +31,11 @@ def arm_batches(n: int):
     return out
 
 
-def search_batches(n: int):
+def search_planner(robot, scene, *, start, goal, step, goal_tolerance, algorithm="improved_astar"):
+    return getattr(ap.search, algorithm)(scene, start, goal, step=step, goal_tolerance=goal_tolerance)
+
+
+def search_batches(n: int, algorithm: str):
     probs = ap.paper.point_problems()
     rng = np.random.default_rng(6)
     names = ["env1", "env2", "env3", "env4", "case1", "case2", "case3", "case4"]
@@ -43,10 +48,7 @@ def search_batches(n: int):
             if not p.scene.contains_point(s) and not p.scene.contains_point(g):
                 qs.append((s, g))
 
-        def planner(robot, scene, *, start, goal, p=p):
-            return ap.search.improved_astar(scene, start, goal, step=p.step, goal_tolerance=p.goal_tolerance)
-
-        out.append((None, p.scene, qs, planner))
+        out.append((None, p.scene, qs, functools.partial(search_planner, step=p.step, goal_tolerance=p.goal_tolerance, algorithm=algorithm)))
     return out
 
 
@@ -60,12 +62,15 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--n", type=int, default=1000)
     parser.add_argument("--workers", type=int, nargs="+", default=[1, 2])
-    parser.add_argument("--planner", choices=["arm", "search"], default="arm")
+    parser.add_argument("--planner", choices=["arm", "search", "grid"], default="arm")
     parser.add_argument("--ray", action="store_true", help="also run backend='ray' with the largest worker count")
     args = parser.parse_args()
     cpu = next((ln.split(":", 1)[1].strip() for ln in open("/proc/cpuinfo") if ln.startswith("model name")), "?")
     print(f"machine: {platform.machine()} {cpu}, nproc={os.cpu_count()}, python {platform.python_version()}, armplan {ap.__version__}")
-    batches = arm_batches(args.n) if args.planner == "arm" else search_batches(args.n)
+    if args.planner == "arm":
+        batches = arm_batches(args.n)
+    else:
+        batches = search_batches(args.n, "improved_astar" if args.planner == "search" else "grid_astar")
     total = sum(len(b[2]) for b in batches)
     print(f"{total} queries, planner={args.planner}")
     print(f"{'backend':8} {'workers':>7} {'seconds':>8} {'plans/s':>8} {'speed-up':>8} {'success':>8}")

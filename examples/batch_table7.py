@@ -1,7 +1,7 @@
 """Plan many queries at once: Table VII's random starts/goals around Case 1, on all cores.
 
 Run: python examples/batch_table7.py [N]      (N query pairs, default 40)
-requires: plan, robots
+requires: plan, Robot
 """
 
 import sys

@@ -1,7 +1,7 @@
 """Bring your own robot: a URDF file plus capsules for its links (here the UR5 shipped with armplan).
 
 Run: python examples/own_urdf.py
-requires: robots
+requires: Robot
 """
 
 import json

@@ -1,7 +1,7 @@
 """The README's Python example: plan the paper's AUBO-i10 Case 1, look at it, time it, save it.
 
 Run: python examples/quickstart.py   (writes case1.png, case1.html, case1.json, case1.csv here)
-requires: plan, robots
+requires: plan, Robot
 """
 
 from importlib import resources
