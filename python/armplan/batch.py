@@ -239,7 +239,7 @@ def _ray_task(planner: Any, robot_spec: Any, scene_spec: Any, settings: Any, chu
 def _strip(result: Any) -> Any:
     import dataclasses
 
-    if dataclasses.is_dataclass(result) and hasattr(result, "robot") and hasattr(result, "scene"):
+    if dataclasses.is_dataclass(result) and not isinstance(result, type) and hasattr(result, "robot"):
         return dataclasses.replace(result, robot=None, scene=None)
     return result
 
@@ -277,7 +277,7 @@ def _plan_many_ray(planner: Any, robot: Any, scene: Any, settings: Any, pairs: l
             for ref in done:
                 r = pending.pop(ref)
                 for i, res in zip(r, ray.get(ref)):
-                    if dataclasses.is_dataclass(res) and hasattr(res, "robot") and hasattr(res, "scene"):
+                    if dataclasses.is_dataclass(res) and not isinstance(res, type) and hasattr(res, "robot"):
                         res = dataclasses.replace(res, robot=robot, scene=scene)
                     out[i] = res
                 if bar is not None:

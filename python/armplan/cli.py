@@ -169,7 +169,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 def _cmd_demo(args: argparse.Namespace) -> int:
     from importlib import resources
 
-    scene = str(resources.files("armplan.data").joinpath("examples", "paper_case1.yaml"))
+    scene = str(resources.files("armplan.data") / "examples" / "paper_case1.yaml")
     print("armplan demo: the paper's AUBO-i10 Case 1 (Tang, Zhou, Xu 2023, Table VI; obstacles reconstructed)")
     result = _plan_from(scene, None, None, None)
     print(_summary(result))

@@ -32,7 +32,9 @@ def _mesh_traces(scene: Any) -> list[Any]:
                                 hovertext=name,
                                 legendgroup="obstacles", hoverinfo="text"))
         edges = [(f[k], f[(k + 1) % len(f)]) for f in faces for k in range(len(f))]
-        ex, ey, ez = [], [], []
+        ex: list[Any] = []
+        ey: list[Any] = []
+        ez: list[Any] = []
         for a, b in edges:
             for arr, axis in ((ex, 0), (ey, 1), (ez, 2)):
                 arr += [verts[a, axis], verts[b, axis], None]

@@ -270,7 +270,7 @@ def figure_search(
     for k, (label, p) in enumerate(named.items()):
         pts = _points_of(p)
         if len(pts):
-            ax.plot(*pts.T, color=colours[k % len(colours)], linewidth=2.0, marker="o", markersize=3, label=f"{label} ({len(pts)} nodes)")
+            ax.plot(*pts.T, color=colours[k % len(colours)], linewidth=2.0, marker="o", markersize=3, label=f"{label} ({len(pts)} path points" + (f", {p.nodes_expanded} nodes expanded)" if hasattr(p, "nodes_expanded") else ")"))
             all_pts.append(pts)
     for label, pt, marker, colour in (("start", start, "o", "#2b7bba"), ("goal", goal, "*", "#2e9e44")):
         if pt is not None:
