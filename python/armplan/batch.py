@@ -196,11 +196,30 @@ def _robot_spec(robot: Any) -> Any:
         name = getattr(robot, "name", None)
         from . import robots  # type: ignore[attr-defined]
 
-        if name and callable(getattr(robots, str(name), None)):
+        factory = getattr(robots, str(name), None) if name in getattr(robots, "__all__", ()) and name != "data_text" else None
+        if callable(factory) and _same_robot(factory(), robot):
             return ("builtin", str(name))
         raise InvalidInputError(
-            f"robot {name!r} cannot be sent to Ray workers: it does not pickle and is not a built-in model"
+            f"robot {name!r} cannot be sent to Ray workers: it does not pickle and is not an unmodified built-in model"
         ) from None
+
+
+def _same_robot(a: Any, b: Any) -> bool:
+    """Same kinematics, capsules and limits (probed at a few configurations)."""
+    try:
+        if list(a.joint_names) != list(b.joint_names) or not np.array_equal(a.capsule_radii, b.capsule_radii):
+            return False
+        for attr in ("joint_limits", "velocity_limits", "acceleration_limits"):
+            x, y = getattr(a, attr, None), getattr(b, attr, None)
+            if (x is None) != (y is None) or (x is not None and not np.array_equal(x, y)):
+                return False
+        rng = np.random.default_rng(0)
+        for q in rng.uniform(-3, 3, (3, 6)):
+            if not (np.array_equal(a.fk(q), b.fk(q)) and np.array_equal(a.link_capsules(q), b.link_capsules(q))):
+                return False
+        return True
+    except Exception:  # noqa: BLE001 - anything odd: not the same
+        return False
 
 
 _REBUILT: dict[Any, Any] = {}

@@ -72,21 +72,36 @@ def parse_target(text: str, what: str) -> np.ndarray:
     return np.asarray(nums(t, 6, "joints"), dtype=np.float64)
 
 
-def load_robot(spec: str) -> Any:
-    """A built-in robot by name (``aubo_i10``, ``ur5``) or a URDF file."""
-    from . import robots  # type: ignore[attr-defined]
+def load_robot(spec: str, *, capsules: str | None = None, base_link: str | None = None, flange_link: str | None = None) -> Any:
+    """A built-in robot by name (``aubo_i10``, ``ur5``) or a URDF file (+ a capsule JSON file)."""
+    from . import robots
 
     factory = getattr(robots, spec, None)
-    if callable(factory) and not spec.startswith("_"):
+    if callable(factory) and spec in getattr(robots, "__all__", ()) and spec != "data_text":
         return factory()
     if spec.lower().endswith(".urdf"):
         if not Path(spec).is_file():
             raise InvalidInputError(f"--robot: no such URDF file {spec!r}")
-        from . import Robot  # type: ignore[attr-defined]
+        import json as _json
 
-        return Robot.from_urdf(spec)
-    names = [n for n in getattr(robots, "__all__", ("aubo_i10", "ur5"))]
+        from .robot import Robot
+
+        flange = flange_link
+        if capsules is not None:
+            try:
+                flange = flange or _json.loads(Path(capsules).read_text(encoding="utf-8")).get("flange_link")
+            except (OSError, ValueError) as exc:
+                raise InvalidInputError(f"--capsules: cannot read {capsules!r}: {exc}") from None
+        return Robot.from_urdf(spec, base_link=base_link or "base_link", flange_link=flange or "tool0",
+                               capsules=capsules, name=Path(spec).stem)
+    names = [n for n in getattr(robots, "__all__", ("aubo_i10", "ur5")) if n != "data_text"]
     raise InvalidInputError(f"--robot must be one of {names} or a .urdf path, got {spec!r}")
+
+
+def _robot_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--capsules", help="with a URDF: capsule JSON file (format of robots/data/*_capsules.json)")
+    p.add_argument("--base-link", help="with a URDF: first link of the chain (default base_link)")
+    p.add_argument("--flange-link", help="with a URDF: last link (default: the capsule file's flange_link, else tool0)")
 
 
 def _summary(result: Any) -> str:
@@ -135,7 +150,7 @@ def _write_outputs(result: Any, out_dir: Path, stem: str, *, png: bool, html: bo
     return written
 
 
-def _plan_from(scene_path: str, robot_spec: str | None, start: str | None, goal: str | None) -> Any:
+def _plan_from(scene_path: str, robot_spec: str | None, start: str | None, goal: str | None, **robot_kw: Any) -> Any:
     from . import plan  # type: ignore[attr-defined]
     from .scene_file import load_scene_file
 
@@ -143,7 +158,7 @@ def _plan_from(scene_path: str, robot_spec: str | None, start: str | None, goal:
     spec = robot_spec or loaded.robot
     if spec is None:
         raise InvalidInputError(f"{scene_path}: no robot: give --robot or put 'robot:' in the scene file")
-    robot = load_robot(spec)
+    robot = load_robot(spec, **robot_kw)
     q0 = parse_target(start, "start") if start else loaded.start
     q1 = parse_target(goal, "goal") if goal else loaded.goal
     if q0 is None or q1 is None:
@@ -153,7 +168,8 @@ def _plan_from(scene_path: str, robot_spec: str | None, start: str | None, goal:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    result = _plan_from(args.scene, args.robot, args.start, args.goal)
+    result = _plan_from(args.scene, args.robot, args.start, args.goal,
+                        capsules=args.capsules, base_link=args.base_link, flange_link=args.flange_link)
     print(_summary(result))
     wants = dict(png=args.png, html=args.html, json=args.json, csv=args.csv)
     if not any(wants.values()) and args.out is not None:
@@ -185,7 +201,8 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 
     loaded = load_scene_file(args.scene)
     doc = _load(args.trajectory)
-    robot = load_robot(args.robot or (doc.get("robot") or {}).get("name") or loaded.robot or "")
+    robot = load_robot(args.robot or (doc.get("robot") or {}).get("name") or loaded.robot or "",
+                       capsules=args.capsules, base_link=args.base_link, flange_link=args.flange_link)
     problems: list[str] = []
     digest = (doc.get("scene") or {}).get("digest")
     if digest is not None and digest != loaded.scene.digest():
@@ -277,6 +294,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="write SCENE.json (waypoints, timed trajectory, stats)")
     p.add_argument("--csv", action="store_true", help="write SCENE.csv (time_s + joints, every --dt)")
     p.add_argument("--dt", type=float, default=0.01, help="time step of the timed trajectory, s (default 0.01)")
+    _robot_args(p)
     p.set_defaults(func=_cmd_plan)
 
     d = sub.add_parser("demo", help="plan the paper's AUBO-i10 Case 1 and write figures + HTML to ./armplan-demo/")
@@ -289,6 +307,7 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--robot", help="aubo_i10, ur5 or a URDF path (default: the file's robot)")
     v.add_argument("--clearance", type=float, default=0.0, help="required clearance, m (default 0)")
     v.add_argument("--step", type=float, default=0.005, help="checking resolution, rad (default 0.005)")
+    _robot_args(v)
     v.set_defaults(func=_cmd_validate)
 
     b = sub.add_parser("bench", help="benchmarks")

@@ -223,7 +223,7 @@ def _rebuild_robot(info: dict[str, Any]) -> Any:
     try:
         from . import robots  # type: ignore[attr-defined]
 
-        factory = getattr(robots, name, None)
+        factory = getattr(robots, name, None) if name in getattr(robots, "__all__", ()) and name != "data_text" else None
         if callable(factory):
             return factory()
     except ImportError:
