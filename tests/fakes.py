@@ -96,6 +96,12 @@ class FakeRobot:
         return np.asarray(out)
 
 
+def default_robot():
+    """The real AUBO-i10 model when the kinematics are built in, else the numpy stand-in."""
+    factory = getattr(getattr(armplan, "robots", None), "aubo_i10", None)
+    return factory() if callable(factory) else FakeRobot("aubo_i10")
+
+
 def densify(q_path: np.ndarray, step_rad: float = 0.01) -> np.ndarray:
     out = [q_path[0]]
     for a, b in zip(q_path[:-1], q_path[1:]):
@@ -108,7 +114,7 @@ def densify(q_path: np.ndarray, step_rad: float = 0.01) -> np.ndarray:
 def witness_result(case: str = "case1", robot: FakeRobot | None = None) -> PlanResult:
     """A successful-looking PlanResult from the Table VI witness path of `case`."""
     c = arm_cases()[case]
-    robot = robot or FakeRobot()
+    robot = robot or default_robot()
     scene = c.scene()
     q_path = np.asarray(c.witness_q_path, float)
     waypoints = np.asarray([robot.fk(q) for q in q_path])
