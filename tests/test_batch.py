@@ -42,10 +42,18 @@ def queries(n: int, seed: int = 3):
     return [(case.start_q + rng.normal(0, 0.3, 6), case.goal_q + rng.normal(0, 0.3, 6)) for _ in range(n)]
 
 
+def untimed(stats) -> dict:
+    """Stats without the wall-clock fields (which differ run to run)."""
+    d = dataclasses.asdict(stats)
+    d.pop("time_per_stage_secs", None)
+    d.pop("total_time_secs", None)
+    return d
+
+
 def same(a, b) -> bool:
     if isinstance(a, QueryError) or isinstance(b, QueryError):
         return a == b
-    return (a.status is b.status and a.message == b.message and a.stats == b.stats
+    return (a.status is b.status and a.message == b.message and untimed(a.stats) == untimed(b.stats)
             and all(np.array_equal(getattr(a, f), getattr(b, f)) for f in ("q_path", "trajectory", "tool_trajectory")))
 
 
@@ -119,3 +127,27 @@ def test_ray_backend_equals_threads(setup):
     assert len(distributed) == len(qs)
     assert all(same(a, b) for a, b in zip(threads, distributed))
     assert distributed[0].robot is robot and distributed[0].scene is scene  # re-attached on the driver
+
+
+needs_plan = pytest.mark.skipif(not hasattr(ap, "plan"), reason="armplan.plan not in this build yet")
+
+
+@needs_plan
+def test_real_planner_is_deterministic_across_workers_and_ray():
+    import ray
+
+    robot = ap.robots.aubo_i10()
+    case = ap.paper.arm_cases()["case1"]
+    scene = case.scene()
+    starts, goals = ap.paper.table7_queries("case1", 0.05, 8)
+    one = plan_many(robot, scene, (starts, goals), workers=1, progress=False)
+    two = plan_many(robot, scene, (starts, goals), workers=2, progress=False)
+    assert all(isinstance(r, PlanResult) for r in one)
+    assert sum(bool(r) for r in one) >= 4
+    assert all(same(a, b) for a, b in zip(one, two))
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False)
+    try:
+        distributed = plan_many(robot, scene, (starts, goals), backend="ray", workers=2, progress=False, chunk_size=3)
+    finally:
+        ray.shutdown()
+    assert all(same(a, b) for a, b in zip(one, distributed))
