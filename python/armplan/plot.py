@@ -186,13 +186,14 @@ def figure_result(
         ax.set_ylim(mid[w_] - half, mid[w_] + half)
         ax.set_aspect("equal")
         bbox = ax.get_position()
-        pts_per_m = bbox.width * fig.get_figwidth() * 72.0 / (2 * half)
+        # Square data box (aspect "equal"): the smaller side of the axes sets the scale.
+        pts_per_m = min(bbox.width * fig.get_figwidth(), bbox.height * fig.get_figheight()) * 72.0 / (2 * half)
         if scene is not None:
             _draw_obstacles_2d(ax, scene, h, w_)
         n = len(caps_at)
         for j, caps in enumerate(caps_at):
             colour = "#2b7bba" if j == 0 else ("#2e9e44" if j == n - 1 else "0.5")
-            alpha = 0.85 if j in (0, n - 1) else 0.45
+            alpha = 0.8 if j in (0, n - 1) else 0.3
             for (p0, p1), r in zip(caps, radii):
                 ax.plot([p0[h], p1[h]], [p0[w_], p1[w_]], color=colour, alpha=alpha, linewidth=max(1.0, 2 * r * pts_per_m),
                         solid_capstyle="round", zorder=2)
