@@ -247,6 +247,7 @@ def _cmd_bench_paper(args: argparse.Namespace) -> int:
         assert spec is not None and spec.loader is not None
         module = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(module)
+        print(f"=== {script}", flush=True)
         if args.quick and callable(getattr(module, "paper_table", None)):
             # issue 3's table function: Tables II and V with few repeats
             module.paper_table(["env1", "env2", "env3", "env4"], "Table II (Table I environments)", 3)
