@@ -61,14 +61,13 @@ def test_plan_writes_what_was_asked(tmp_path, capsys, fake_planner):
 
 
 def test_plan_failure_exits_1_and_writes_no_trajectory(tmp_path, capsys, fake_planner):
-    if fake_planner is None:  # pragma: no cover
-        pytest.skip("real planner")
     rc = main(["plan", EXAMPLE, "--goal", "xyz:0,0,9", "--out", str(tmp_path), "--json", "--png"])
     out = capsys.readouterr().out
-    assert rc == 1 and "GOAL_UNREACHABLE" in out
+    unreachable = {"GOAL_UNREACHABLE", "IK_NO_SOLUTION"}
+    assert rc == 1 and any(s in out for s in unreachable)
     assert (tmp_path / "paper_case1.png").is_file()
     doc = json.loads((tmp_path / "paper_case1.json").read_text())  # the outcome, without a trajectory
-    assert doc["status"] == "GOAL_UNREACHABLE" and doc["trajectory"]["q"] == [] and doc["timed"] is None
+    assert doc["status"] in unreachable and doc["trajectory"]["q"] == [] and doc["timed"] is None
 
 
 def test_bad_input_is_one_line_exit_2(tmp_path, capsys, fake_planner):
