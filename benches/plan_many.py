@@ -1,6 +1,6 @@
 """Throughput of ap.plan_many: 1000 Table VII queries with 1 and 2 workers (threads backend).
 
-    python benches/plan_many.py [--n 1000] [--workers 1 2] [--planner arm|search] [--ray]
+    python benches/plan_many.py [--n 1000] [--workers 1 2] [--planner arm|search|grid] [--processes] [--ray]
 
 `--planner arm` (default) plans whole-arm motions with ap.plan on Table VII's seeded random
 start/goal poses (Case 1 and Case 2, radius 0.05 m, n/2 pairs each). `--planner search` / `grid` run the
@@ -64,6 +64,7 @@ def main() -> None:
     parser.add_argument("--workers", type=int, nargs="+", default=[1, 2])
     parser.add_argument("--planner", choices=["arm", "search", "grid"], default="arm")
     parser.add_argument("--ray", action="store_true", help="also run backend='ray' with the largest worker count")
+    parser.add_argument("--processes", action="store_true", help="also run backend='processes' with each worker count > 1")
     args = parser.parse_args()
     cpu = next((ln.split(":", 1)[1].strip() for ln in open("/proc/cpuinfo") if ln.startswith("model name")), "?")
     print(f"machine: {platform.machine()} {cpu}, nproc={os.cpu_count()}, python {platform.python_version()}, armplan {ap.__version__}")
@@ -73,10 +74,12 @@ def main() -> None:
         batches = search_batches(args.n, "improved_astar" if args.planner == "search" else "grid_astar")
     total = sum(len(b[2]) for b in batches)
     print(f"{total} queries, planner={args.planner}")
-    print(f"{'backend':8} {'workers':>7} {'seconds':>8} {'plans/s':>8} {'speed-up':>8} {'success':>8}")
+    print(f"{'backend':9} {'workers':>7} {'seconds':>8} {'plans/s':>8} {'speed-up':>8} {'success':>8}")
     base = None
     reference = None
-    runs = [("threads", w) for w in args.workers] + ([("ray", max(args.workers))] if args.ray else [])
+    runs = [("threads", w) for w in args.workers]
+    runs += [("processes", w) for w in args.workers if w > 1 and args.processes]
+    runs += [("ray", max(args.workers))] if args.ray else []
     for backend, w in runs:
         if backend == "ray":
             import ray
@@ -95,7 +98,7 @@ def main() -> None:
         assert keys == reference, f"results differ with {backend} x{w}"
         base = base or dt
         ok = sum(bool(r) for r in results)
-        print(f"{backend:8} {w:7d} {dt:8.2f} {total / dt:8.1f} {base / dt:7.2f}x {ok:4d}/{total}")
+        print(f"{backend:9} {w:7d} {dt:8.2f} {total / dt:8.1f} {base / dt:7.2f}x {ok:4d}/{total}")
     print("results identical across worker counts: yes")
 
 

@@ -77,6 +77,9 @@ def test_results_in_input_order_and_equal_for_any_worker_count(setup):
         many = plan_many(robot, scene, qs, workers=workers, planner=fake_plan, progress=False, chunk_size=chunk)
         assert all(same(a, b) for a, b in zip(one, many))
     assert len({c for c in CALLS if c.startswith("armplan")}) >= 2  # really ran on several threads
+    procs = plan_many(robot, scene, qs, workers=2, backend="processes", planner=fake_plan, progress=False, chunk_size=6)
+    assert all(same(a, b) for a, b in zip(one, procs))
+    assert procs[0].robot is robot and procs[0].scene is scene  # re-attached in this process
 
 
 def test_one_failure_never_stops_the_batch(setup):
@@ -142,6 +145,8 @@ def test_real_planner_is_deterministic_across_workers_and_ray():
     starts, goals = ap.paper.table7_queries("case1", 0.05, 8)
     one = plan_many(robot, scene, (starts, goals), workers=1, progress=False)
     two = plan_many(robot, scene, (starts, goals), workers=2, progress=False)
+    procs = plan_many(robot, scene, (starts, goals), workers=2, backend="processes", progress=False)
+    assert all(same(a, b) for a, b in zip(one, procs))
     assert all(isinstance(r, PlanResult) for r in one)
     assert sum(bool(r) for r in one) >= 4
     assert all(same(a, b) for a, b in zip(one, two))

@@ -1,4 +1,9 @@
-"""Many plans at once: on all cores (threads; the Rust core releases the GIL) or on a Ray cluster.
+"""Many plans at once: on all cores (threads or processes) or on a Ray cluster.
+
+``backend="threads"`` relies on the Rust core releasing the GIL; the Python part of a plan
+(orchestration, smoothing: about a fifth of its time for the paper's cases) still serialises, so
+``backend="processes"`` (spawned worker processes, the scene and robot sent once to each) scales
+better on many cores for large batches, at a start-up cost of about a second.
 
 :func:`plan_many` keeps the input order and gives the same results whatever the worker count
 or backend (each query is planned independently; the planner is deterministic). A query that
@@ -123,10 +128,12 @@ def plan_many(
     queries
         See :func:`as_queries`: (start, goal) pairs — joints (6,) or poses (4, 4).
     workers
-        Threads (``"threads"``) or Ray tasks in flight (``"ray"``); default: all CPUs
-        (``os.cpu_count()``; for Ray, the cluster's CPUs).
+        Threads, processes, or Ray tasks in flight; default: all CPUs (``os.cpu_count()``; for
+        Ray, the cluster's CPUs).
     backend
-        ``"threads"`` (this machine) or ``"ray"`` (a Ray cluster; ``armplan[ray]``).
+        ``"threads"`` or ``"processes"`` (this machine), or ``"ray"`` (a Ray cluster;
+        ``armplan[ray]``). Processes and Ray need a picklable `planner`, `settings` and robot (or
+        an unmodified built-in robot, rebuilt by name).
     settings
         A :class:`~armplan.PlannerSettings` for every query; None: the defaults.
     progress
@@ -146,8 +153,8 @@ def plan_many(
     pairs = as_queries(queries)
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise InvalidInputError(f"workers must be an integer >= 1 or None, got {workers!r}")
-    if backend not in ("threads", "ray"):
-        raise InvalidInputError(f"backend must be 'threads' or 'ray', got {backend!r}")
+    if backend not in ("threads", "processes", "ray"):
+        raise InvalidInputError(f"backend must be 'threads', 'processes' or 'ray', got {backend!r}")
     fn = planner if planner is not None else _default_planner()
     n = len(pairs)
     if n == 0:
@@ -158,9 +165,11 @@ def plan_many(
     size = chunk_size or max(1, min(64, -(-n // (4 * nw))))
     chunks = _chunks(n, size)
     out: list[Any] = [None] * n
-    bar = _progress_bar(progress, n, f"planning ({nw} threads)")
+    bar = _progress_bar(progress, n, f"planning ({nw} {backend})")
     try:
-        if nw == 1:
+        if backend == "processes":
+            _run_processes(fn, robot, scene, settings, pairs, chunks, nw, out, bar)
+        elif nw == 1:
             for r in chunks:
                 for i in r:
                     out[i] = _plan_one(fn, robot, scene, settings, i, *pairs[i])
@@ -178,6 +187,47 @@ def plan_many(
         if bar is not None:
             bar.close()
     return out
+
+
+# ----------------------------------------------------------------------------- processes
+
+_WORKER: Any = None
+
+
+def _process_init(robot_spec: Any, scene_spec: Any, planner: Any, settings: Any) -> None:
+    global _WORKER
+    _WORKER = (_rebuild(robot_spec), _rebuild(scene_spec), planner, settings)
+
+
+def _process_chunk(chunk: list[tuple[int, Any, Any]]) -> list[Any]:
+    robot, scene, planner, settings = _WORKER
+    return [_strip(r) for r in _plan_chunk(planner, robot, scene, settings, chunk)]
+
+
+def _reattach(res: Any, robot: Any, scene: Any) -> Any:
+    import dataclasses
+
+    if dataclasses.is_dataclass(res) and not isinstance(res, type) and hasattr(res, "robot"):
+        return dataclasses.replace(res, robot=robot, scene=scene)
+    return res
+
+
+def _run_processes(planner: Any, robot: Any, scene: Any, settings: Any, pairs: list[tuple[Any, Any]],
+                   chunks: list[range], nw: int, out: list[Any], bar: Any) -> None:
+    """Worker processes (spawned: no fork of a threaded parent); the scene and the robot are
+    sent once per process, as specs, so no query waits on the GIL of another."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    ctx = multiprocessing.get_context("spawn")
+    init = (_robot_spec(robot), _scene_spec(scene), planner, settings)
+    with ProcessPoolExecutor(max_workers=nw, mp_context=ctx, initializer=_process_init, initargs=init) as pool:
+        futures = [(r, pool.submit(_process_chunk, [(i, *pairs[i]) for i in r])) for r in chunks]
+        for r, fut in futures:
+            for i, res in zip(r, fut.result()):
+                out[i] = _reattach(res, robot, scene)
+            if bar is not None:
+                bar.update(len(r))
 
 
 # ----------------------------------------------------------------------------- Ray
@@ -269,8 +319,6 @@ def _plan_many_ray(planner: Any, robot: Any, scene: Any, settings: Any, pairs: l
         import ray
     except ImportError:
         raise InvalidInputError('backend="ray" needs Ray: pip install "armplan[ray]"') from None
-    import dataclasses
-
     if not ray.is_initialized():
         ray.init(include_dashboard=False, log_to_driver=False, configure_logging=False)
     n = len(pairs)
@@ -296,9 +344,7 @@ def _plan_many_ray(planner: Any, robot: Any, scene: Any, settings: Any, pairs: l
             for ref in done:
                 r = pending.pop(ref)
                 for i, res in zip(r, ray.get(ref)):
-                    if dataclasses.is_dataclass(res) and not isinstance(res, type) and hasattr(res, "robot"):
-                        res = dataclasses.replace(res, robot=robot, scene=scene)
-                    out[i] = res
+                    out[i] = _reattach(res, robot, scene)
                 if bar is not None:
                     bar.update(len(r))
     finally:
