@@ -73,7 +73,7 @@ def main() -> None:
     else:
         batches = search_batches(args.n, "improved_astar" if args.planner == "search" else "grid_astar")
     total = sum(len(b[2]) for b in batches)
-    print(f"{total} queries, planner={args.planner}")
+    print(f"{total} queries, planner={args.planner}, load average before: {os.getloadavg()[0]:.2f}")
     print(f"{'backend':9} {'workers':>7} {'seconds':>8} {'plans/s':>8} {'speed-up':>8} {'success':>8}")
     base = None
     reference = None
@@ -99,7 +99,7 @@ def main() -> None:
         base = base or dt
         ok = sum(bool(r) for r in results)
         print(f"{backend:9} {w:7d} {dt:8.2f} {total / dt:8.1f} {base / dt:7.2f}x {ok:4d}/{total}")
-    print("results identical across worker counts: yes")
+    print(f"results identical across worker counts: yes; load average after: {os.getloadavg()[0]:.2f}")
 
 
 if __name__ == "__main__":
