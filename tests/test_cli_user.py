@@ -123,3 +123,11 @@ def test_bench_paper_runs_the_scripts_it_finds(tmp_path, monkeypatch, capsys):
     (benches / "paper_tables.py").unlink()
     monkeypatch.setattr("armplan.cli._find_benches", lambda: None)
     assert main(["bench", "paper"]) == 2
+
+
+def test_output_flags_take_optional_paths(tmp_path, capsys, fake_planner):
+    rc = main(["plan", EXAMPLE, "--out", str(tmp_path), "--png", "fig/out.png", "--html"])
+    assert rc == 0
+    assert (tmp_path / "fig" / "out.png").stat().st_size > 10_000
+    assert (tmp_path / "paper_case1.html").is_file()
+    assert not (tmp_path / "paper_case1.json").exists()

@@ -261,7 +261,10 @@ def _same_robot(a: Any, b: Any) -> bool:
             return False
         for attr in ("joint_limits", "velocity_limits", "acceleration_limits"):
             x, y = getattr(a, attr, None), getattr(b, attr, None)
-            if (x is None) != (y is None) or (x is not None and not np.array_equal(x, y)):
+            if x is None or y is None:
+                if x is not y:
+                    return False
+            elif not np.array_equal(x, y):
                 return False
         rng = np.random.default_rng(0)
         for q in rng.uniform(-3, 3, (3, 6)):

@@ -17,7 +17,7 @@ import os
 import re
 import sys
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Sequence, Union
 
 import numpy as np
 
@@ -120,33 +120,48 @@ def _summary(result: Any) -> str:
     return "\n".join(lines)
 
 
-def _write_outputs(result: Any, out_dir: Path, stem: str, *, png: bool, html: bool, json: bool, csv: bool, dt: float) -> list[Path]:
-    out_dir.mkdir(parents=True, exist_ok=True)
+Want = Union[bool, str, None]
+
+
+def _target_path(want: Want, out_dir: Path, stem: str, ext: str) -> Path | None:
+    """None: not wanted; True or "": OUT/STEM.ext; a path: that path (relative to OUT)."""
+    if want is None or want is False:
+        return None
+    if want is True or want == "":
+        return out_dir / f"{stem}{ext}"
+    return out_dir / want
+
+
+def _write_outputs(result: Any, out_dir: Path, stem: str, *, png: Want, html: Want, json: Want, csv: Want, dt: float) -> list[Path]:
+    paths = {ext: _target_path(w, out_dir, stem, ext) for ext, w in ((".png", png), (".html", html), (".json", json), (".csv", csv))}
     written: list[Path] = []
     timed = None
-    if result and (json or csv):
+    if result and (paths[".json"] or paths[".csv"]):
         from .timing import time_parameterize
 
         try:
             timed = time_parameterize(result, dt)
         except ArmplanError as exc:  # e.g. a URDF without acceleration limits
             print(f"  (not timed: {exc})")
-    if png:
+    for p in paths.values():
+        if p is not None:
+            p.parent.mkdir(parents=True, exist_ok=True)
+    if paths[".png"]:
         from .plot import plot_result
 
-        written.append(plot_result(result, out_dir / f"{stem}.png", timed=timed if timed is not None else "auto"))
-    if html:
+        written.append(plot_result(result, paths[".png"], timed=timed if timed is not None else "auto"))
+    if paths[".html"]:
         from .html import write_html
 
-        written.append(write_html(result, out_dir / f"{stem}.html"))
-    if json:
+        written.append(write_html(result, paths[".html"]))
+    if paths[".json"]:
         from .trajectory_io import to_json
 
-        written.append(to_json(result, out_dir / f"{stem}.json", timed=timed))
-    if csv and timed is not None:
+        written.append(to_json(result, paths[".json"], timed=timed))
+    if paths[".csv"] and timed is not None:
         from .trajectory_io import to_csv
 
-        written.append(to_csv(result, out_dir / f"{stem}.csv", timed=timed))
+        written.append(to_csv(result, paths[".csv"], timed=timed))
     return written
 
 
@@ -171,11 +186,11 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     result = _plan_from(args.scene, args.robot, args.start, args.goal,
                         capsules=args.capsules, base_link=args.base_link, flange_link=args.flange_link)
     print(_summary(result))
-    wants = dict(png=args.png, html=args.html, json=args.json, csv=args.csv)
-    if not any(wants.values()) and args.out is not None:
+    wants: dict[str, Want] = dict(png=args.png, html=args.html, json=args.json, csv=args.csv)
+    if all(v is None for v in wants.values()) and args.out is not None:
         wants = dict(png=True, html=True, json=True, csv=True)
-    if any(wants.values()):
-        if not result and args.csv:
+    if any(v is not None for v in wants.values()):
+        if not result and args.csv is not None:
             print("  (no trajectory: CSV not written)")
         for p in _write_outputs(result, Path(args.out or "."), Path(args.scene).stem, dt=args.dt, **wants):
             print(f"  wrote {p}")
@@ -290,10 +305,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--start", help="start joints or pose (default: the scene file's)")
     p.add_argument("--goal", help="goal pose or joints (default: the scene file's)")
     p.add_argument("--out", help="output folder (default: current folder; alone, it writes everything)")
-    p.add_argument("--png", action="store_true", help="write SCENE.png (front/side views, joints over time)")
-    p.add_argument("--html", action="store_true", help="write SCENE.html (interactive 3D, works offline)")
-    p.add_argument("--json", action="store_true", help="write SCENE.json (waypoints, timed trajectory, stats)")
-    p.add_argument("--csv", action="store_true", help="write SCENE.csv (time_s + joints, every --dt)")
+    p.add_argument("--png", nargs="?", const=True, default=None, metavar="PATH",
+                   help="write SCENE.png (front/side views, joints over time); or to PATH (relative to --out)")
+    p.add_argument("--html", nargs="?", const=True, default=None, metavar="PATH",
+                   help="write SCENE.html (interactive 3D, works offline); or to PATH (relative to --out)")
+    p.add_argument("--json", nargs="?", const=True, default=None, metavar="PATH",
+                   help="write SCENE.json (waypoints, timed trajectory, stats); or to PATH (relative to --out)")
+    p.add_argument("--csv", nargs="?", const=True, default=None, metavar="PATH",
+                   help="write SCENE.csv (time_s + joints, every --dt); or to PATH (relative to --out)")
     p.add_argument("--dt", type=float, default=0.01, help="time step of the timed trajectory, s (default 0.01)")
     _robot_args(p)
     p.set_defaults(func=_cmd_plan)
