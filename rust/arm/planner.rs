@@ -496,7 +496,7 @@ pub fn plan(
                     let near = last_good;
                     let sols = chain.ik_branches(&target, Some(&near))?;
                     times.ik += ti.elapsed().as_secs_f64();
-                    let jump_ok = |q: &JointVector| (0..DOF).all(|i| (q[i] - near[i]).abs() <= 1.5);
+                    let jump_ok = |q: &JointVector| (0..DOF).all(|i| (q[i] - near[i]).abs() <= 0.8);
                     if let Some(q) = sols.into_iter().find(|q| jump_ok(q)) {
                         let mut q = q;
                         if settings.use_posture_adjustment {
@@ -510,9 +510,6 @@ pub fn plan(
                                 &mut buf,
                             );
                             adjustments += o.steps;
-                            if std::env::var("ARMPLAN_DEBUG").is_ok() {
-                                eprintln!("node {k}: steps {} dmin {:.4}", o.steps, o.min_distance);
-                            }
                             q = o.q;
                             if o.min_distance > settings.d0_m {
                                 // Clear of every obstacle: let the orientation relax back.
@@ -548,10 +545,21 @@ pub fn plan(
                         let tf = Instant::now();
                         let from = q_path.len() - 1;
                         #[allow(clippy::cast_possible_truncation)]
-                        let r = rrt_connect(&mut v, &last_good, &q, &rrt(k as u64), Some(deadline));
+                        let mut rs = rrt(k as u64);
+                        if !is_last {
+                            rs.max_samples = rs.max_samples.min(1500);
+                        }
+                        let r = rrt_connect(&mut v, &last_good, &q, &rs, Some(deadline));
                         times.fallback += tf.elapsed().as_secs_f64();
                         out.nodes_generated += r.nodes;
                         let Some(p) = r.path else {
+                            if !is_last {
+                                // Keep scanning: a later node may be easier to reach.
+                                if pending_from.is_none() {
+                                    pending_from = Some(from);
+                                }
+                                continue;
+                            }
                             out.status = if Instant::now() > deadline {
                                 PlanStatus::TimeLimit
                             } else {
