@@ -272,7 +272,8 @@ def _cmd_bench_paper(args: argparse.Namespace) -> int:
         entry = getattr(module, "main", None)
         if not callable(entry):
             raise InvalidInputError(f"{path} has no main() to run")
-        saved, sys.argv = sys.argv, [str(path)]
+        quick_args = ["--n", "100"] if args.quick and '"--n"' in path.read_text(encoding="utf-8") else []
+        saved, sys.argv = sys.argv, [str(path), *quick_args]
         try:
             rc = entry()
         except SystemExit as exc:
