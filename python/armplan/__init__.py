@@ -16,6 +16,8 @@ from .transforms import pose_from_xyz_rpy, rotation_from_rpy, xyz_rpy_from_pose
 from . import baselines
 from .planner import PlannerSettings, plan
 from .result import PlanResult, PlanStats, PlanStatus
+from .batch import QueryError, plan_many
+from .timing import TimedTrajectory
 
 __all__ = [
     "__version__",
@@ -44,4 +46,7 @@ __all__ = [
     "pose_from_xyz_rpy",
     "rotation_from_rpy",
     "xyz_rpy_from_pose",
+    "plan_many",
+    "QueryError",
+    "TimedTrajectory",
 ]

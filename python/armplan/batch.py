@@ -1,0 +1,357 @@
+"""Many plans at once: on all cores (threads or processes) or on a Ray cluster.
+
+``backend="threads"`` relies on the Rust core releasing the GIL; the Python part of a plan
+(orchestration, smoothing: about a fifth of its time for the paper's cases) still serialises, so
+``backend="processes"`` (spawned worker processes, the scene and robot sent once to each) scales
+better on many cores for large batches, at a start-up cost of about a second.
+
+:func:`plan_many` keeps the input order and gives the same results whatever the worker count
+or backend (each query is planned independently; the planner is deterministic). A query that
+raises (a malformed start, say) becomes a :class:`QueryError` in its slot; the batch goes on.
+
+Ray (``pip install "armplan[ray]"``): ``backend="ray"`` sends chunks of queries as tasks. The
+scene and the robot are put in the object store once (as rebuildable specs: obstacle shapes +
+inflation, and the robot itself or its built-in name). If Ray is not initialised yet,
+:func:`plan_many` calls ``ray.init()``, which starts a local instance — or joins the cluster
+named by the ``RAY_ADDRESS`` environment variable. To use an existing cluster explicitly,
+call ``ray.init(address="ray://head-node:10001")`` (or ``"auto"`` on a cluster node) before
+:func:`plan_many`.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from typing import Any, Callable, Optional, Sequence
+
+import numpy as np
+
+from .errors import InvalidInputError
+
+__all__ = ["QueryError", "plan_many", "as_queries"]
+
+
+@dataclass(frozen=True)
+class QueryError:
+    """A query that raised instead of returning a result (falsy, like a failed plan)."""
+
+    index: int
+    error_type: str
+    message: str
+
+    status = None
+
+    def __bool__(self) -> bool:
+        return False
+
+
+def as_queries(queries: Any) -> list[tuple[Any, Any]]:
+    """Normalise `queries` to a list of (start, goal) pairs.
+
+    Accepts a sequence of (start, goal) pairs, of dicts with ``start`` and ``goal`` keys, or a
+    pair of stacked arrays ``(starts, goals)`` — (n, 6) joints or (n, 4, 4) poses each.
+    """
+    if isinstance(queries, tuple) and len(queries) == 2 and all(isinstance(a, np.ndarray) and a.ndim in (2, 3) for a in queries):
+        starts, goals = queries
+        if len(starts) != len(goals):
+            raise InvalidInputError(f"queries: {len(starts)} starts for {len(goals)} goals")
+        return list(zip(starts, goals))
+    out = []
+    for i, q in enumerate(queries):
+        if isinstance(q, dict):
+            if "start" not in q or "goal" not in q:
+                raise InvalidInputError(f"queries[{i}] must have 'start' and 'goal', got keys {sorted(q)}")
+            out.append((q["start"], q["goal"]))
+        else:
+            try:
+                start, goal = q
+            except (TypeError, ValueError):
+                raise InvalidInputError(f"queries[{i}] must be a (start, goal) pair, got {type(q).__name__}") from None
+            out.append((start, goal))
+    return out
+
+
+def _default_planner() -> Callable[..., Any]:
+    from . import plan  # type: ignore[attr-defined]
+
+    return plan  # type: ignore[no-any-return]
+
+
+def _plan_one(planner: Callable[..., Any], robot: Any, scene: Any, settings: Any, index: int, start: Any, goal: Any) -> Any:
+    try:
+        if settings is None:
+            return planner(robot, scene, start=start, goal=goal)
+        return planner(robot, scene, start=start, goal=goal, settings=settings)
+    except Exception as exc:  # noqa: BLE001 - one failure never stops the batch
+        return QueryError(index, type(exc).__name__, str(exc))
+
+
+def _plan_chunk(planner: Any, robot: Any, scene: Any, settings: Any, chunk: Sequence[tuple[int, Any, Any]]) -> list[Any]:
+    return [_plan_one(planner, robot, scene, settings, i, s, g) for i, s, g in chunk]
+
+
+def _progress_bar(progress: Any, total: int, desc: str) -> Any:
+    if progress is None:
+        progress = sys.stderr.isatty()
+    if not progress:
+        return None
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, desc=desc, unit="plan", file=sys.stderr)
+
+
+def _chunks(n: int, size: int) -> list[range]:
+    return [range(i, min(n, i + size)) for i in range(0, n, size)]
+
+
+def plan_many(
+    robot: Any,
+    scene: Any,
+    queries: Any,
+    *,
+    workers: Optional[int] = None,
+    backend: str = "threads",
+    settings: Any = None,
+    progress: Optional[bool] = None,
+    chunk_size: Optional[int] = None,
+    planner: Optional[Callable[..., Any]] = None,
+) -> list[Any]:
+    """Plan every (start, goal) of `queries` in `scene`; results in input order.
+
+    Parameters
+    ----------
+    robot, scene
+        As for :func:`armplan.plan`, shared read-only by all workers.
+    queries
+        See :func:`as_queries`: (start, goal) pairs — joints (6,) or poses (4, 4).
+    workers
+        Threads, processes, or Ray tasks in flight; default: all CPUs (``os.cpu_count()``; for
+        Ray, the cluster's CPUs).
+    backend
+        ``"threads"`` or ``"processes"`` (this machine), or ``"ray"`` (a Ray cluster;
+        ``armplan[ray]``). Processes and Ray need a picklable `planner`, `settings` and robot (or
+        an unmodified built-in robot, rebuilt by name).
+    settings
+        A :class:`~armplan.PlannerSettings` for every query; None: the defaults.
+    progress
+        Show a tqdm bar on stderr; default: only when stderr is a terminal.
+    chunk_size
+        Queries per task; default: about four chunks per worker, at most 64.
+    planner
+        The planning function (default :func:`armplan.plan`); any
+        ``f(robot, scene, *, start, goal[, settings])`` works, e.g. a baseline.
+
+    Returns
+    -------
+    list
+        One :class:`~armplan.PlanResult` per query, or a :class:`QueryError` where planning
+        raised. Identical for every `workers` and `backend`.
+    """
+    pairs = as_queries(queries)
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise InvalidInputError(f"workers must be an integer >= 1 or None, got {workers!r}")
+    if backend not in ("threads", "processes", "ray"):
+        raise InvalidInputError(f"backend must be 'threads', 'processes' or 'ray', got {backend!r}")
+    fn = planner if planner is not None else _default_planner()
+    n = len(pairs)
+    if n == 0:
+        return []
+    if backend == "ray":
+        return _plan_many_ray(fn, robot, scene, settings, pairs, workers, progress, chunk_size)
+    nw = workers or os.cpu_count() or 1
+    size = chunk_size or max(1, min(64, -(-n // (4 * nw))))
+    chunks = _chunks(n, size)
+    out: list[Any] = [None] * n
+    bar = _progress_bar(progress, n, f"planning ({nw} {backend})")
+    try:
+        if backend == "processes":
+            _run_processes(fn, robot, scene, settings, pairs, chunks, nw, out, bar)
+        elif nw == 1:
+            for r in chunks:
+                for i in r:
+                    out[i] = _plan_one(fn, robot, scene, settings, i, *pairs[i])
+                if bar is not None:
+                    bar.update(len(r))
+        else:
+            with ThreadPoolExecutor(max_workers=nw, thread_name_prefix="armplan") as pool:
+                futures = [(r, pool.submit(_plan_chunk, fn, robot, scene, settings, [(i, *pairs[i]) for i in r])) for r in chunks]
+                for r, fut in futures:
+                    for i, res in zip(r, fut.result()):
+                        out[i] = res
+                    if bar is not None:
+                        bar.update(len(r))
+    finally:
+        if bar is not None:
+            bar.close()
+    return out
+
+
+# ----------------------------------------------------------------------------- processes
+
+_WORKER: Any = None
+
+
+def _process_init(robot_spec: Any, scene_spec: Any, planner: Any, settings: Any) -> None:
+    global _WORKER
+    _WORKER = (_rebuild(robot_spec), _rebuild(scene_spec), planner, settings)
+
+
+def _process_chunk(chunk: list[tuple[int, Any, Any]]) -> list[Any]:
+    robot, scene, planner, settings = _WORKER
+    return [_strip(r) for r in _plan_chunk(planner, robot, scene, settings, chunk)]
+
+
+def _reattach(res: Any, robot: Any, scene: Any) -> Any:
+    import dataclasses
+
+    if dataclasses.is_dataclass(res) and not isinstance(res, type) and hasattr(res, "robot"):
+        return dataclasses.replace(res, robot=robot, scene=scene)
+    return res
+
+
+def _run_processes(planner: Any, robot: Any, scene: Any, settings: Any, pairs: list[tuple[Any, Any]],
+                   chunks: list[range], nw: int, out: list[Any], bar: Any) -> None:
+    """Worker processes (spawned: no fork of a threaded parent); the scene and the robot are
+    sent once per process, as specs, so no query waits on the GIL of another."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    ctx = multiprocessing.get_context("spawn")
+    init = (_robot_spec(robot), _scene_spec(scene), planner, settings)
+    with ProcessPoolExecutor(max_workers=nw, mp_context=ctx, initializer=_process_init, initargs=init) as pool:
+        futures = [(r, pool.submit(_process_chunk, [(i, *pairs[i]) for i in r])) for r in chunks]
+        for r, fut in futures:
+            for i, res in zip(r, fut.result()):
+                out[i] = _reattach(res, robot, scene)
+            if bar is not None:
+                bar.update(len(r))
+
+
+# ----------------------------------------------------------------------------- Ray
+
+
+def _scene_spec(scene: Any) -> Any:
+    """Something picklable that rebuilds `scene` (the compiled core does not pickle)."""
+    return ("scene", tuple(scene.obstacles), float(scene.inflation))
+
+
+def _robot_spec(robot: Any) -> Any:
+    try:
+        pickle.dumps(robot)
+        return ("object", robot)
+    except Exception:  # noqa: BLE001 - any pickling failure: fall back to the name
+        name = getattr(robot, "name", None)
+        from . import robots  # type: ignore[attr-defined]
+
+        factory = getattr(robots, str(name), None) if name in getattr(robots, "__all__", ()) and name != "data_text" else None
+        if callable(factory) and _same_robot(factory(), robot):
+            return ("builtin", str(name))
+        raise InvalidInputError(
+            f"robot {name!r} cannot be sent to Ray workers: it does not pickle and is not an unmodified built-in model"
+        ) from None
+
+
+def _same_robot(a: Any, b: Any) -> bool:
+    """Same kinematics, capsules and limits (probed at a few configurations)."""
+    try:
+        if list(a.joint_names) != list(b.joint_names) or not np.array_equal(a.capsule_radii, b.capsule_radii):
+            return False
+        for attr in ("joint_limits", "velocity_limits", "acceleration_limits"):
+            x, y = getattr(a, attr, None), getattr(b, attr, None)
+            if x is None or y is None:
+                if x is not y:
+                    return False
+            elif not np.array_equal(x, y):
+                return False
+        rng = np.random.default_rng(0)
+        for q in rng.uniform(-3, 3, (3, 6)):
+            if not (np.array_equal(a.fk(q), b.fk(q)) and np.array_equal(a.link_capsules(q), b.link_capsules(q))):
+                return False
+        return True
+    except Exception:  # noqa: BLE001 - anything odd: not the same
+        return False
+
+
+_REBUILT: dict[Any, Any] = {}
+
+
+def _rebuild(spec: Any) -> Any:
+    """The object of a spec; scenes and built-in robots are built once per worker process."""
+    kind = spec[0]
+    if kind == "object":
+        return spec[1]
+    key = spec  # ("scene", obstacles, inflation) and ("builtin", name) are hashable
+    hit = _REBUILT.get(key)
+    if hit is not None:
+        return hit
+    if kind == "scene":
+        from .scene import Scene
+
+        obj = Scene(spec[1], inflation=spec[2])
+    elif kind == "builtin":
+        from . import robots  # type: ignore[attr-defined]
+
+        obj = getattr(robots, spec[1])()
+    else:
+        obj = spec[1]
+    _REBUILT[key] = obj
+    return obj
+
+
+def _ray_task(planner: Any, robot_spec: Any, scene_spec: Any, settings: Any, chunk: list[tuple[int, Any, Any]]) -> list[Any]:
+    robot, scene = _rebuild(robot_spec), _rebuild(scene_spec)
+    results = _plan_chunk(planner, robot, scene, settings, chunk)
+    # Results reference the robot and scene; ship them without (re-attached by the driver).
+    return [_strip(r) for r in results]
+
+
+def _strip(result: Any) -> Any:
+    import dataclasses
+
+    if dataclasses.is_dataclass(result) and not isinstance(result, type) and hasattr(result, "robot"):
+        return dataclasses.replace(result, robot=None, scene=None)
+    return result
+
+
+def _plan_many_ray(planner: Any, robot: Any, scene: Any, settings: Any, pairs: list[tuple[Any, Any]],
+                   workers: Optional[int], progress: Optional[bool], chunk_size: Optional[int]) -> list[Any]:
+    try:
+        import ray
+    except ImportError:
+        raise InvalidInputError('backend="ray" needs Ray: pip install "armplan[ray]"') from None
+    if not ray.is_initialized():
+        ray.init(include_dashboard=False, log_to_driver=False, configure_logging=False)
+    n = len(pairs)
+    nw = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
+    size = chunk_size or max(1, min(64, -(-n // (4 * nw))))
+    robot_ref = ray.put(_robot_spec(robot))
+    scene_ref = ray.put(_scene_spec(scene))
+    planner_ref = ray.put(planner)
+    settings_ref = ray.put(settings)
+    task = ray.remote(num_cpus=1)(_ray_task)
+    chunks = _chunks(n, size)
+    out: list[Any] = [None] * n
+    bar = _progress_bar(progress, n, f"planning (ray, {nw} in flight)")
+    pending: dict[Any, range] = {}
+    todo = list(chunks)
+    try:
+        while todo or pending:
+            while todo and len(pending) < nw:
+                r = todo.pop(0)
+                ref = task.remote(planner_ref, robot_ref, scene_ref, settings_ref, [(i, *pairs[i]) for i in r])
+                pending[ref] = r
+            done, _ = ray.wait(list(pending), num_returns=1)
+            for ref in done:
+                r = pending.pop(ref)
+                for i, res in zip(r, ray.get(ref)):
+                    out[i] = _reattach(res, robot, scene)
+                if bar is not None:
+                    bar.update(len(r))
+    finally:
+        if bar is not None:
+            bar.close()
+    return out
+
