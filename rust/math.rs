@@ -14,8 +14,18 @@ pub type Rotation3 = nalgebra::Rotation3<f64>;
 /// this band of zero count as "on the face" rather than in front of or behind it.
 pub const PLANE_EPS: f64 = 1e-9;
 
-/// Returns true when every coordinate is finite (no NaN, no ±inf).
+/// Largest coordinate magnitude accepted from a caller. Beyond it, sums and products inside
+/// the kernels (plane offsets, bounding boxes, GJK) overflow to ±inf; 1e15 m is still far
+/// beyond any workcell, and 1e12-sized scenes keep working.
+pub const MAX_ABS_COORD: f64 = 1e15;
+
+/// The rule [`is_valid_point`] enforces, for error messages.
+pub const POINT_RULE: &str = "must be finite and within ±1e15";
+
+/// Returns true when every coordinate is finite and within ±[`MAX_ABS_COORD`].
 #[must_use]
-pub fn is_finite_point(p: &Point3) -> bool {
-    p.coords.iter().all(|c| c.is_finite())
+pub fn is_valid_point(p: &Point3) -> bool {
+    p.coords
+        .iter()
+        .all(|c| c.is_finite() && c.abs() <= MAX_ABS_COORD)
 }

@@ -7,7 +7,7 @@
 use parry3d_f64::shape::ConvexPolyhedron as ParryPolyhedron;
 
 use crate::error::{CoreError, CoreResult};
-use crate::math::{is_finite_point, Point3, Rotation3, Vector3, PLANE_EPS};
+use crate::math::{is_valid_point, Point3, Rotation3, Vector3, PLANE_EPS};
 
 /// A face plane `{x : normal · x = offset}` with outward unit normal.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -54,11 +54,11 @@ impl ConvexPolyhedron {
                 format!("a polyhedron needs at least 4 points, got {}", points.len()),
             ));
         }
-        if let Some(i) = points.iter().position(|p| !is_finite_point(p)) {
+        if let Some(i) = points.iter().position(|p| !is_valid_point(p)) {
             return Err(CoreError::invalid(
                 format!("vertices[{i}]"),
                 points[i],
-                "must be finite",
+                crate::math::POINT_RULE,
             ));
         }
         check_not_flat(points)?;
@@ -98,11 +98,15 @@ impl ConvexPolyhedron {
         let mut unit = Vec::with_capacity(planes.len());
         for (j, p) in planes.iter().enumerate() {
             let n = p.normal.norm();
-            if !n.is_finite() || n < 1e-12 || !p.offset.is_finite() {
+            if !n.is_finite()
+                || n < 1e-12
+                || !p.offset.is_finite()
+                || (p.offset / n).abs() > crate::math::MAX_ABS_COORD
+            {
                 return Err(CoreError::invalid(
                     format!("planes[{j}]"),
                     (p.normal, p.offset),
-                    "needs a finite non-zero normal and a finite offset",
+                    "needs a finite non-zero normal and an offset within ±1e15",
                 ));
             }
             unit.push(Plane {
@@ -181,10 +185,17 @@ impl ConvexPolyhedron {
 
     /// An oriented box: `world_from_box` rotation, centre and full edge lengths `size`.
     pub fn from_box(center: &Point3, size: &Vector3, rotation: &Rotation3) -> CoreResult<Self> {
-        if !is_finite_point(center) {
-            return Err(CoreError::invalid("center", center, "must be finite"));
+        if !is_valid_point(center) {
+            return Err(CoreError::invalid(
+                "center",
+                center,
+                crate::math::POINT_RULE,
+            ));
         }
-        if size.iter().any(|s| !s.is_finite() || *s <= 0.0) {
+        if size
+            .iter()
+            .any(|s| !s.is_finite() || *s <= 0.0 || *s > crate::math::MAX_ABS_COORD)
+        {
             return Err(CoreError::invalid(
                 "size",
                 size,

@@ -94,7 +94,7 @@ impl RobotModel {
                     format!("must be < {n_links} (the number of chain links)"),
                 ));
             }
-            if !(crate::math::is_finite_point(&c.p0) && crate::math::is_finite_point(&c.p1)) {
+            if !(crate::math::is_valid_point(&c.p0) && crate::math::is_valid_point(&c.p1)) {
                 return Err(CoreError::invalid(
                     format!("capsules[{k}]"),
                     (c.p0, c.p1),

@@ -16,11 +16,11 @@ pub(crate) fn points_from(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyCoreRe
     let mut out = Vec::with_capacity(view.nrows());
     for (i, row) in view.rows().into_iter().enumerate() {
         let p = Point3::new(row[0], row[1], row[2]);
-        if !crate::math::is_finite_point(&p) {
+        if !crate::math::is_valid_point(&p) {
             return Err(invalid(
                 &format!("{name}[{i}]"),
                 [row[0], row[1], row[2]],
-                "must be finite",
+                crate::math::POINT_RULE,
             ));
         }
         out.push(p);
@@ -35,8 +35,12 @@ pub(crate) fn point_from(name: &str, a: &PyReadonlyArray1<'_, f64>) -> PyCoreRes
         return Err(invalid(name, view.shape(), "must have shape (3,)"));
     }
     let p = Point3::new(view[0], view[1], view[2]);
-    if !crate::math::is_finite_point(&p) {
-        return Err(invalid(name, [view[0], view[1], view[2]], "must be finite"));
+    if !crate::math::is_valid_point(&p) {
+        return Err(invalid(
+            name,
+            [view[0], view[1], view[2]],
+            crate::math::POINT_RULE,
+        ));
     }
     Ok(p)
 }

@@ -1,7 +1,7 @@
 //! The settings and result shared by every end-effector search.
 
 use crate::error::{CoreError, CoreResult};
-use crate::math::{is_finite_point, Point3};
+use crate::math::{is_valid_point, Point3};
 
 /// How a search ended. Outcomes are statuses, not errors (OMPL style).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -199,8 +199,8 @@ pub(crate) fn check_inputs(
     settings: &SearchSettings,
 ) -> CoreResult<()> {
     for (field, p) in [("start", start), ("goal", goal)] {
-        if !is_finite_point(p) {
-            return Err(CoreError::invalid(field, p, "must be finite"));
+        if !is_valid_point(p) {
+            return Err(CoreError::invalid(field, p, crate::math::POINT_RULE));
         }
     }
     settings.validate()
