@@ -12,6 +12,7 @@
 pub mod error;
 pub mod geometry;
 pub mod math;
+pub mod search;
 
 #[cfg(feature = "python")]
 mod py;

@@ -1,0 +1,517 @@
+//! The improved A* of §2.3: straight steps toward the goal (Eq. 4) and, where a step would
+//! enter an obstacle, a jump to the key nodes on the edges of that obstacle's front faces
+//! (Eq. 5), followed by the local path optimisation of Fig. 4.
+//!
+//! # The search
+//! Nodes sit on an open list ordered by `g + w·h` (Euclidean `h`, `w` =
+//! [`HEURISTIC_WEIGHT`]; ties on `h`, then on insertion order); each key node's place on its
+//! edge is Eq. 5's minimiser of `F = g + h + ‖x − q‖`. Expanding a node `x`:
+//! 1. *Goal visible* (the segment `x → goal` misses every inflated obstacle): the goal is the
+//!    only child, with `g(x) + ‖goal − x‖`. The path therefore ends exactly at the goal, and
+//!    `goal_tolerance` plays no further part here.
+//! 2. *Free step*: the first obstacle on `x → goal` is entered farther than `step` away, so the
+//!    child is `x' = x + v·d` (Eq. 4).
+//! 3. *Blocked*: `x'` would be in (or behind) the first obstacle `O_i` on `x → goal`. For every
+//!    front face of `O_i` seen from `x` (`T(Ω_j, x) > −ε`, Eq. 2) and every edge `l_k` of it,
+//!    the key node `q_k = argmin_{q ∈ l_k} g(x) + h(q) + ‖x − q‖` (Eq. 5) is computed
+//!    exactly (the sum of distances to two points along a line is minimised by unfolding the
+//!    two points into one plane about the line; clamped to the edge since the function is
+//!    convex), snapped along the edge to a multiple of [`KEY_NODE_SNAP`]` · step` (so there
+//!    are finitely many key nodes and a search without a path ends in `NoPath`), then pushed
+//!    [`KEY_NODE_PUSH`] outward along the sum of the normals of the faces
+//!    through it, so it is strictly outside `O_i`. Every key node is a child; the best is
+//!    expanded next by the A* order and the others stay open, so a dead end backs up.
+//!
+//! # What the paper leaves open, and the choices made
+//! - *Several obstacles hit at once*: only the first obstacle along `x → goal` (smallest entry
+//!   parameter, then the lower index) gives key nodes; the others are met later, from nodes
+//!   closer to them.
+//! - *A node already on a face* (every key node, or a start on a surface): faces with
+//!   `T(Ω_j, x) > −ε` count as front faces, so a node on a face sees that face's edges; a key
+//!   node closer than the dedupe tolerance to `x` is dropped.
+//! - *A key node inside another obstacle `O_b`* (touching or overlapping obstacles), or *the
+//!   move `x → q_k` hits another obstacle `O_b`*: the key node is dropped and `O_b`'s key
+//!   nodes are generated from `x` as well (the free space's boundary there is made of `O_b`'s
+//!   faces, so the way on runs over its edges) (recursively, each obstacle at most once per
+//!   expansion, at most [`MAX_OBSTACLES_PER_EXPANSION`] obstacles), so the search can go
+//!   around an obstacle hidden behind another.
+//! - *Revisits*: nodes are deduplicated by position quantised to [`DEDUPE_TOL`]; a closed node is
+//!   never reopened, an open one is updated when reached more cheaply.
+//!
+//! # The path
+//! The A* path (start, steps, key nodes, goal) is optimised as in Fig. 4 by the farthest-visible
+//! shortcut ([`super::shortcut_path`]); then every surviving key node is slid along its own edge
+//! to the point that minimises the length through its two neighbours (the same exact 1-D
+//! minimum as Eq. 5, accepted only when both new segments are free and the path gets shorter),
+//! sweeping until nothing moves, and the shortcut is applied once more. This pulls the path
+//! taut over the obstacle edges, which the visibility-graph reference in the tests measures.
+//!
+//! `nodes_expanded` counts nodes taken off the open list and expanded, the paper's "nodes
+//! searched" (Table II); `nodes_generated` counts children pushed.
+
+use std::collections::{BinaryHeap, HashMap};
+
+use super::result::{check_inputs, SearchResult, SearchSettings, SearchStats, SearchStatus};
+use super::shortcut::shortcut_counting;
+use super::util::{FastHash, OpenEntry};
+use crate::error::CoreResult;
+use crate::geometry::{ConvexPolyhedron, Scene};
+use crate::math::{Point3, Vector3};
+
+/// Distance a key node is pushed off the inflated surface, in scene length units.
+pub const KEY_NODE_PUSH: f64 = 1e-6;
+/// Positions closer than this (per coordinate, after quantisation) are the same node.
+pub const DEDUPE_TOL: f64 = 1e-7;
+/// At most this many obstacles give key nodes in one expansion (the first one and those that
+/// block the moves to its key nodes, recursively).
+pub const MAX_OBSTACLES_PER_EXPANSION: usize = 8;
+/// A face counts as a front face when `T(Ω_j, x)` exceeds minus this.
+const ON_FACE_TOL: f64 = 1e-9;
+/// Key nodes are snapped to multiples of this fraction of `step` along their edge (and to the
+/// edge's ends). Eq. 5's minimiser depends continuously on `x`, so without snapping the set of
+/// key nodes is infinite and a search with no path would never exhaust it; the snapping loss is
+/// undone by the relaxation of the final path.
+pub const KEY_NODE_SNAP: f64 = 0.25;
+/// The open list is ordered by `g + w·h` with this `w` (weighted A*). The paper takes the
+/// cheapest key node as the movement direction and backs up only at dead ends, a greedy order;
+/// `w = 2` is close to that (Table I: 11-24 expansions against 23-268 with `w = 1`) while
+/// bounding the search's own suboptimality, and the final path is pulled taut afterwards,
+/// so the lengths on Table I are the same as with `w = 1`.
+pub const HEURISTIC_WEIGHT: f64 = 2.0;
+/// Sweeps of the key-node relaxation.
+const RELAX_SWEEPS: usize = 32;
+
+/// Which edge of which inflated obstacle a key node lies on (for the relaxation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct EdgeTag {
+    obstacle: usize,
+    a: Point3,
+    b: Point3,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    pos: Point3,
+    g: f64,
+    parent: u32,
+    closed: bool,
+    edge: Option<EdgeTag>,
+}
+
+const START: u32 = 0;
+const GOAL: u32 = 1;
+const NONE: u32 = u32::MAX;
+
+/// The improved A* (see the module doc).
+///
+/// Errors only for invalid input (non-finite points, bad settings); every planning outcome is a
+/// [`SearchStatus`] in the result.
+pub fn improved_astar(
+    scene: &Scene,
+    start: &Point3,
+    goal: &Point3,
+    settings: &SearchSettings,
+) -> CoreResult<SearchResult> {
+    check_inputs(start, goal, settings)?;
+    let mut search = Search {
+        scene,
+        goal: *goal,
+        settings,
+        stats: SearchStats::start(),
+        nodes: Vec::with_capacity(64),
+        index: HashMap::default(),
+        open: BinaryHeap::new(),
+    };
+    search.stats.checks += 2;
+    if scene.contains_point(start) {
+        return Ok(SearchResult::failure(
+            SearchStatus::StartInCollision,
+            &search.stats,
+        ));
+    }
+    if scene.contains_point(goal) {
+        return Ok(SearchResult::failure(
+            SearchStatus::GoalInCollision,
+            &search.stats,
+        ));
+    }
+    search.run(start)
+}
+
+struct Search<'a> {
+    scene: &'a Scene,
+    goal: Point3,
+    settings: &'a SearchSettings,
+    stats: SearchStats,
+    nodes: Vec<Node>,
+    index: HashMap<[i64; 3], u32, FastHash>,
+    open: BinaryHeap<OpenEntry>,
+}
+
+fn quantise(p: &Point3) -> [i64; 3] {
+    std::array::from_fn(|k| (p[k] / DEDUPE_TOL).round().clamp(-9e18, 9e18) as i64)
+}
+
+impl Search<'_> {
+    fn run(mut self, start: &Point3) -> CoreResult<SearchResult> {
+        let h0 = (self.goal - start).norm();
+        self.nodes.push(Node {
+            pos: *start,
+            g: 0.0,
+            parent: NONE,
+            closed: false,
+            edge: None,
+        });
+        self.nodes.push(Node {
+            pos: self.goal,
+            g: f64::INFINITY,
+            parent: NONE,
+            closed: false,
+            edge: None,
+        });
+        self.index.insert(quantise(start), START);
+        self.open.push(OpenEntry::new(h0, h0, 0, START));
+        self.stats.generated = 1;
+
+        while let Some(entry) = self.open.pop() {
+            let id = entry.id;
+            if self.nodes[id as usize].closed {
+                continue;
+            }
+            if let Some(status) = self.stats.limit_reached(self.settings) {
+                return Ok(SearchResult::failure(status, &self.stats));
+            }
+            self.nodes[id as usize].closed = true;
+            self.stats.expanded += 1;
+            if id == GOAL {
+                let points = self.finish();
+                return Ok(SearchResult::success(points, &self.stats));
+            }
+            self.expand(id);
+        }
+        Ok(SearchResult::failure(SearchStatus::NoPath, &self.stats))
+    }
+
+    fn expand(&mut self, id: u32) {
+        let x = self.nodes[id as usize].pos;
+        let g = self.nodes[id as usize].g;
+        self.stats.checks += 1;
+        let Some(hit) = self.scene.first_segment_hit(&x, &self.goal) else {
+            let g_goal = g + (self.goal - x).norm();
+            self.offer_goal(id, g_goal);
+            return;
+        };
+        let to_goal = self.goal - x;
+        let dist = to_goal.norm();
+        let step = self.settings.step;
+        if hit.t_enter * dist > step * (1.0 + 1e-9) {
+            // Eq. 4: the child one step toward the goal is before the first obstacle.
+            let child = x + to_goal * (step / dist);
+            self.offer(id, child, g + step, None);
+            return;
+        }
+        self.key_node_children(id, x, g, hit.obstacle);
+    }
+
+    /// Generates and offers the key nodes of `first` (and of the obstacles blocking the moves
+    /// to them) as seen from `x`.
+    fn key_node_children(&mut self, id: u32, x: Point3, g: f64, first: usize) {
+        let snap = self.settings.step * KEY_NODE_SNAP;
+        let mut visited: Vec<usize> = vec![first];
+        let mut k = 0;
+        while k < visited.len() {
+            let obstacle = visited[k];
+            k += 1;
+            let poly = &self.scene.obstacles()[obstacle].inflated;
+            for (q, edge) in key_nodes(poly, &x, &self.goal, snap) {
+                let tag = EdgeTag {
+                    obstacle,
+                    a: edge.0,
+                    b: edge.1,
+                };
+                if quantise(&q) == quantise(&x) {
+                    continue;
+                }
+                self.stats.checks += 1;
+                let blocker = match self.scene.obstacle_containing(&q) {
+                    Some(b) => Some(b),
+                    None => {
+                        self.stats.checks += 1;
+                        self.scene.first_segment_hit(&x, &q).map(|hit| hit.obstacle)
+                    }
+                };
+                match blocker {
+                    None => {
+                        let g_new = g + (q - x).norm();
+                        self.offer(id, q, g_new, Some(tag));
+                    }
+                    Some(b) => {
+                        if b != obstacle
+                            && !visited.contains(&b)
+                            && visited.len() < MAX_OBSTACLES_PER_EXPANSION
+                        {
+                            visited.push(b);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    fn offer_goal(&mut self, parent: u32, g_new: f64) {
+        if self.nodes[GOAL as usize].closed || g_new >= self.nodes[GOAL as usize].g {
+            return;
+        }
+        let goal = &mut self.nodes[GOAL as usize];
+        if goal.closed || g_new >= goal.g {
+            return;
+        }
+        goal.g = g_new;
+        goal.parent = parent;
+        self.open.push(OpenEntry::new(
+            g_new,
+            0.0,
+            self.stats.generated as u64,
+            GOAL,
+        ));
+        self.stats.generated += 1;
+    }
+
+    fn offer(&mut self, parent: u32, pos: Point3, g_new: f64, edge: Option<EdgeTag>) {
+        let key = quantise(&pos);
+        if let Some(&id) = self.index.get(&key) {
+            let n = &self.nodes[id as usize];
+            if n.closed || g_new >= n.g {
+                return;
+            }
+        }
+        let id = match self.index.get(&key) {
+            Some(&id) => {
+                let n = &mut self.nodes[id as usize];
+                if n.closed || g_new >= n.g {
+                    return;
+                }
+                n.g = g_new;
+                n.parent = parent;
+                n.edge = edge;
+                id
+            }
+            None => {
+                let id = self.nodes.len() as u32;
+                self.nodes.push(Node {
+                    pos,
+                    g: g_new,
+                    parent,
+                    closed: false,
+                    edge,
+                });
+                self.index.insert(key, id);
+                id
+            }
+        };
+        let h = (self.goal - pos).norm();
+        self.open.push(OpenEntry::new(
+            g_new + HEURISTIC_WEIGHT * h,
+            h,
+            self.stats.generated as u64,
+            id,
+        ));
+        self.stats.generated += 1;
+    }
+
+    /// The path to the goal, shortcut, relaxed over its edges and shortcut again.
+    fn finish(&mut self) -> Vec<Point3> {
+        let mut chain: Vec<(Point3, Option<EdgeTag>)> = Vec::new();
+        let mut k = GOAL;
+        while k != NONE {
+            let n = &self.nodes[k as usize];
+            chain.push((n.pos, n.edge));
+            k = n.parent;
+        }
+        chain.reverse();
+        let chain = self.shortcut_tagged(&chain);
+        let chain = self.relax(chain);
+        let points: Vec<Point3> = chain.iter().map(|c| c.0).collect();
+        let (points, checks) = shortcut_counting(self.scene, &points);
+        self.stats.checks += checks;
+        points
+    }
+
+    fn shortcut_tagged(
+        &mut self,
+        chain: &[(Point3, Option<EdgeTag>)],
+    ) -> Vec<(Point3, Option<EdgeTag>)> {
+        let n = chain.len();
+        if n < 3 {
+            return chain.to_vec();
+        }
+        let mut out = vec![chain[0]];
+        let mut i = 0;
+        while i < n - 1 {
+            let mut next = i + 1;
+            for j in (i + 2..n).rev() {
+                self.stats.checks += 1;
+                if !self.scene.segment_collides(&chain[i].0, &chain[j].0) {
+                    next = j;
+                    break;
+                }
+            }
+            out.push(chain[next]);
+            i = next;
+        }
+        out
+    }
+
+    /// Slides each key node along its edge to the shortest free position between its
+    /// neighbours, until no sweep improves the length by more than a relative 1e-12.
+    fn relax(
+        &mut self,
+        mut chain: Vec<(Point3, Option<EdgeTag>)>,
+    ) -> Vec<(Point3, Option<EdgeTag>)> {
+        for _ in 0..RELAX_SWEEPS {
+            let mut moved = false;
+            for i in 1..chain.len().saturating_sub(1) {
+                let Some(tag) = chain[i].1 else { continue };
+                let (prev, cur, next) = (chain[i - 1].0, chain[i].0, chain[i + 1].0);
+                let poly = &self.scene.obstacles()[tag.obstacle].inflated;
+                let q = push_out(poly, &closest_on_edge(&tag.a, &tag.b, &prev, &next));
+                let old = (cur - prev).norm() + (next - cur).norm();
+                let new = (q - prev).norm() + (next - q).norm();
+                if new >= old - 1e-12 * (1.0 + old) {
+                    continue;
+                }
+                self.stats.checks += 3;
+                if self.scene.contains_point(&q)
+                    || self.scene.segment_collides(&prev, &q)
+                    || self.scene.segment_collides(&q, &next)
+                {
+                    continue;
+                }
+                chain[i].0 = q;
+                moved = true;
+            }
+            if !moved {
+                break;
+            }
+        }
+        chain
+    }
+}
+
+/// The key nodes of `poly` seen from `x` toward `goal`: one per edge of every front face (each
+/// edge once), pushed off the surface, with the edge they lie on.
+fn key_nodes(
+    poly: &ConvexPolyhedron,
+    x: &Point3,
+    goal: &Point3,
+    snap: f64,
+) -> Vec<(Point3, (Point3, Point3))> {
+    let verts = poly.vertices();
+    let mut seen: Vec<[u32; 2]> = Vec::new();
+    let mut out = Vec::new();
+    for (j, plane) in poly.planes().iter().enumerate() {
+        if plane.signed_distance(x) <= -ON_FACE_TOL {
+            continue;
+        }
+        let loop_ = poly.face_vertices(j);
+        for k in 0..loop_.len() {
+            let (u, v) = (loop_[k], loop_[(k + 1) % loop_.len()]);
+            let key = [u.min(v), u.max(v)];
+            if seen.contains(&key) {
+                continue;
+            }
+            seen.push(key);
+            let (a, b) = (verts[key[0] as usize], verts[key[1] as usize]);
+            let q = snap_on_edge(&a, &b, &closest_on_edge(&a, &b, x, goal), snap);
+            out.push((push_out(poly, &q), (a, b)));
+        }
+    }
+    out
+}
+
+/// The point `q` of segment `ab` minimising `‖x − q‖ + ‖q − y‖`: unfold `y` about the line
+/// into `x`'s plane, on the other side, and cross the line straight; clamp (convexity).
+#[must_use]
+fn closest_on_edge(a: &Point3, b: &Point3, x: &Point3, y: &Point3) -> Point3 {
+    let e = b - a;
+    let len = e.norm();
+    if len <= f64::MIN_POSITIVE {
+        return *a;
+    }
+    let u = e / len;
+    let tx = (x - a).dot(&u);
+    let ty = (y - a).dot(&u);
+    let rx = ((x - a) - u * tx).norm();
+    let ry = ((y - a) - u * ty).norm();
+    let s = if rx + ry <= 1e-300 {
+        tx
+    } else {
+        tx + (ty - tx) * (rx / (rx + ry))
+    };
+    a + u * s.clamp(0.0, len)
+}
+
+/// `q` (a point of segment `ab`) moved to the nearest multiple of `h` along the edge from
+/// `a` (or to `b`), so that an edge holds finitely many key nodes.
+#[must_use]
+fn snap_on_edge(a: &Point3, b: &Point3, q: &Point3, h: f64) -> Point3 {
+    let len = (b - a).norm();
+    if len <= f64::MIN_POSITIVE {
+        return *a;
+    }
+    let s = (q - a).norm();
+    let snapped = ((s / h).round() * h).min(len);
+    // The far vertex is a snap point too.
+    let snapped = if len - s < (s - snapped).abs() {
+        len
+    } else {
+        snapped
+    };
+    a + (b - a) * (snapped / len)
+}
+
+/// `q` (on the surface of `poly`) moved [`KEY_NODE_PUSH`] outward along the sum of the normals
+/// of the faces through it.
+#[must_use]
+fn push_out(poly: &ConvexPolyhedron, q: &Point3) -> Point3 {
+    let scale = 1.0 + q.coords.amax();
+    let mut n = Vector3::zeros();
+    let mut best = (f64::NEG_INFINITY, Vector3::zeros());
+    for plane in poly.planes() {
+        let t = plane.signed_distance(q);
+        if t.abs() <= 1e-9 * scale {
+            n += plane.normal;
+        }
+        if t > best.0 {
+            best = (t, plane.normal);
+        }
+    }
+    if n.norm() <= 1e-12 {
+        n = best.1;
+    }
+    q + n.normalize() * KEY_NODE_PUSH
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn closest_on_edge_matches_dense_sampling() {
+        let a = Point3::new(0.0, 0.0, 0.0);
+        let b = Point3::new(4.0, 0.0, 0.0);
+        for (x, y) in [
+            (Point3::new(1.0, 2.0, 0.0), Point3::new(3.0, 0.0, 1.0)),
+            (Point3::new(-3.0, 1.0, 1.0), Point3::new(-1.0, -2.0, 0.5)),
+            (Point3::new(2.0, 0.0, 0.0), Point3::new(2.0, 5.0, 5.0)),
+        ] {
+            let q = closest_on_edge(&a, &b, &x, &y);
+            let f = |p: &Point3| (x - p).norm() + (p - y).norm();
+            let best = (0..=40000)
+                .map(|k| a + (b - a) * (k as f64 / 40000.0))
+                .map(|p| f(&p))
+                .fold(f64::INFINITY, f64::min);
+            assert!(f(&q) <= best + 1e-9, "{} vs {best}", f(&q));
+        }
+    }
+}

@@ -1,0 +1,23 @@
+//! End-effector searches among inflated convex obstacles (paper §2): the traditional
+//! 26-connected grid A* (the baseline of Tables II and V), the improved A* that jumps to key
+//! nodes on the edges of an obstacle's front faces (Eq. 4-5), and the line-of-sight shortcut
+//! (the local path optimisation of Fig. 4) they share.
+
+mod astar_grid;
+mod astar_key_nodes;
+mod result;
+mod shortcut;
+mod util;
+
+#[cfg(test)]
+mod test_support;
+#[cfg(test)]
+mod tests;
+
+pub use astar_grid::grid_astar;
+pub use astar_key_nodes::{
+    improved_astar, DEDUPE_TOL, HEURISTIC_WEIGHT, KEY_NODE_PUSH, KEY_NODE_SNAP,
+    MAX_OBSTACLES_PER_EXPANSION,
+};
+pub use result::{SearchResult, SearchSettings, SearchStatus};
+pub use shortcut::{count_turns, path_length, shortcut_path};
