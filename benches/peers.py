@@ -1,0 +1,389 @@
+#!/usr/bin/env python
+"""armplan against the planners its users would pick instead, on identical problems (issue 8).
+
+    python benches/peers.py            # full run: >= 20 interleaved repetitions per row
+    python benches/peers.py --quick    # smoke run, < 60 s on 2 cores (3 repetitions, short budgets)
+
+Peers: OMPL's Python bindings (``pip install ompl``, the ``bench`` extra) and VAMP
+(``vamp-planner``), each only if importable; a missing peer is a printed skip line, never an
+error. Every peer sees armplan's own scene: the end-effector problems use armplan's exact
+segment test against the inflated obstacles as OMPL's motion validator; the whole-arm problems
+use armplan's collision checker for a joint configuration (and a joint segment, when the core
+exposes one) as OMPL's validity callbacks. Every peer path is re-checked afterwards with
+armplan's exact checker ("invalid") and its clearance to the raw obstacles measured ("graze" =
+the path enters the inflation margin by more than 1e-9 of the scene's scale).
+
+Timing: wall clock around the call from Python (solve + simplify for OMPL), warm (one untimed
+run of every method first), methods interleaved within each repetition so load noise hits all
+of them alike. Medians over all repetitions (a failed run counts its full time). No absolute
+time is asserted: the tables print ratios armplan / peer (< 1 = armplan faster or shorter).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+import armplan as ap
+
+# --------------------------------------------------------------------------------------- peers
+
+VAMP_BUILD_NOTE = (
+    "vamp-planner 0.6.4 is an sdist only; its CMake configure step downloads CPM.cmake, nanobind, "
+    "nigh, pdqsort and SIMDxorshift from GitHub, and this machine reaches package registries only"
+)
+
+
+def load_ompl() -> tuple[Any, str]:
+    try:
+        from ompl import base as ob
+        from ompl import geometric as og
+        from ompl import util as ou
+    except Exception as exc:  # ImportError, or a broken wheel: either way a skip, not an error
+        return None, f"not importable ({type(exc).__name__}: {exc}); `pip install 'armplan[bench]'`"
+    ou.setLogLevel(ou.LOG_NONE)
+    return (ob, og, ou), ""
+
+
+def load_vamp() -> tuple[Any, str]:
+    try:
+        import vamp  # type: ignore[import-not-found]
+    except Exception as exc:
+        return None, f"not importable ({type(exc).__name__}: {exc}); {VAMP_BUILD_NOTE}"
+    return vamp, ""
+
+
+# ------------------------------------------------------------------------------------- results
+
+
+@dataclass
+class Run:
+    ok: bool
+    time_s: float
+    points: np.ndarray  # (N, 3) tool path (empty unless ok)
+    q_path: np.ndarray | None = None  # (N, 6) joint path for arm problems
+    checks: int = 0  # validity callbacks into armplan (peers) or core collision queries (armplan)
+
+
+@dataclass
+class Row:
+    problem: str
+    method: str
+    runs: list[Run] = field(default_factory=list)
+    invalid: int = 0
+    graze: int = 0
+    clearances: list[float] = field(default_factory=list)
+    note: str = ""
+
+    @property
+    def n_ok(self) -> int:
+        return sum(r.ok for r in self.runs)
+
+    def median_time(self) -> float:
+        return statistics.median(r.time_s for r in self.runs) if self.runs else float("nan")
+
+    def median_length(self) -> float:
+        lengths = [polyline_length(r.points) for r in self.runs if r.ok]
+        return statistics.median(lengths) if lengths else float("nan")
+
+    def median_joint_length(self) -> float:
+        lengths = [polyline_length(r.q_path) for r in self.runs if r.ok and r.q_path is not None]
+        return statistics.median(lengths) if lengths else float("nan")
+
+    def min_clearance(self) -> float:
+        return min(self.clearances) if self.clearances else float("nan")
+
+    def median_checks(self) -> float:
+        return statistics.median(r.checks for r in self.runs) if self.runs else float("nan")
+
+
+def polyline_length(points: np.ndarray | None) -> float:
+    if points is None or len(points) < 2:
+        return 0.0
+    return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
+
+
+def recheck_points(scene: ap.Scene, row: Row, run: Run) -> None:
+    """Exact re-check of a tool path: segments through the inflated obstacles, and clearance."""
+    pts = run.points
+    if len(pts) < 2:
+        return
+    if bool(np.any(scene.segments_collide(pts[:-1], pts[1:]))):
+        row.invalid += 1
+    clearance = float(np.min(scene.distance_to_segments(pts[:-1], pts[1:])))
+    row.clearances.append(clearance)
+    if clearance < scene.inflation - 1e-9 * max(1.0, scene.inflation):
+        row.graze += 1
+
+
+# ------------------------------------------------------------------------- end-effector points
+
+
+class OmplPoint:
+    """One end-effector problem in OMPL: R^3, armplan's scene as state and motion validity."""
+
+    def __init__(self, ompl: Any, problem: ap.paper.PointProblem, bounds_margin: float) -> None:
+        ob, og, _ = ompl
+        self.ob, self.og = ob, og
+        core = problem.scene._core
+        lo, hi = problem.scene.bounds()
+        lo = np.minimum(lo, np.minimum(problem.start, problem.goal)) - bounds_margin
+        hi = np.maximum(hi, np.maximum(problem.start, problem.goal)) + bounds_margin
+        self.lo, self.hi = lo, hi
+        space = ob.RealVectorStateSpace(3)
+        b = ob.RealVectorBounds(3)
+        for i in range(3):
+            b.setLow(i, float(lo[i]))
+            b.setHigh(i, float(hi[i]))
+        space.setBounds(b)
+        self.space = space
+        self.si = ob.SpaceInformation(space)
+        self.checks = 0
+        outer = self
+
+        def is_valid(s: Any) -> bool:
+            outer.checks += 1
+            return not core.contains_points(np.array([[s[0], s[1], s[2]]]))[0]
+
+        class ExactSegment(ob.MotionValidator):  # type: ignore[misc, name-defined]
+            def checkMotion(self, s1: Any, s2: Any, *rest: Any) -> bool:  # noqa: N802 (OMPL's name)
+                outer.checks += 1
+                return not core.segment_collides(np.array([s1[0], s1[1], s1[2]]), np.array([s2[0], s2[1], s2[2]]))
+
+        self._is_valid = is_valid  # OMPL keeps a C++ reference: keep the Python objects alive too
+        self._mv = ExactSegment(self.si)
+        self.si.setStateValidityChecker(is_valid)
+        self.si.setMotionValidator(self._mv)
+        self.si.setup()
+        self.start = self._state(problem.start)
+        self.goal = self._state(problem.goal)
+        self.tol = float(problem.goal_tolerance)
+
+    def _state(self, x: np.ndarray) -> Any:
+        s = self.space.allocState()
+        for i in range(3):
+            s[i] = float(x[i])
+        return s
+
+    def run(self, planner: str, mode: str, budget_s: float, first_timeout_s: float) -> Run:
+        ob, og = self.ob, self.og
+        ss = og.SimpleSetup(self.si)
+        ss.setStartAndGoalStates(self.start, self.goal, self.tol)
+        p = {"RRTConnect": og.RRTConnect, "RRT*": og.RRTstar, "BIT*": og.BITstar}[planner](self.si)
+        ss.setPlanner(p)
+        if planner != "RRTConnect":
+            objective = ob.PathLengthOptimizationObjective(self.si)
+            if mode == "first":
+                # "first solution": any exact path satisfies the objective, so the optimising
+                # planners return as soon as they have one (the exact-solution termination
+                # condition alone does not stop RRT*, which posts its path only on return).
+                objective.setCostThreshold(ob.Cost(float("inf")))
+            ss.setOptimizationObjective(objective)
+        ss.setup()
+        if mode == "first":
+            ptc = ob.plannerOrTerminationCondition(
+                ob.timedPlannerTerminationCondition(first_timeout_s),
+                ob.exactSolnPlannerTerminationCondition(ss.getProblemDefinition()),
+            )
+        else:
+            ptc = ob.timedPlannerTerminationCondition(budget_s)
+        self.checks = 0
+        t0 = time.perf_counter()
+        ss.solve(ptc)
+        ok = bool(ss.haveExactSolutionPath())
+        if ok:
+            ss.simplifySolution()
+        dt = time.perf_counter() - t0
+        if not ok:
+            return Run(False, dt, np.zeros((0, 3)), checks=self.checks)
+        path = ss.getSolutionPath()
+        pts = np.array([[s[0], s[1], s[2]] for s in path.getStates()], dtype=float)
+        return Run(True, dt, pts, checks=self.checks)
+
+
+def armplan_point(fn: Callable[..., Any], problem: ap.paper.PointProblem) -> Run:
+    t0 = time.perf_counter()
+    r = fn(problem.scene, problem.start, problem.goal, step=problem.step, goal_tolerance=problem.goal_tolerance)
+    dt = time.perf_counter() - t0
+    pts = np.asarray(r.points, dtype=float).reshape(-1, 3) if bool(r) else np.zeros((0, 3))
+    return Run(bool(r), dt, pts, checks=int(getattr(r, "collision_checks", 0)))
+
+
+def point_bench(args: argparse.Namespace, ompl: Any) -> list[Row]:
+    problems = ap.paper.point_problems()
+    names = list(problems) if not args.quick else ["env1", "env4", "case1", "case4"]
+    search = getattr(ap, "search", None)
+    methods: list[tuple[str, Callable[[ap.paper.PointProblem], Run]]] = []
+    ours = []
+    if search is not None and hasattr(search, "improved_astar"):
+        methods.append(("armplan improved A*", lambda p: armplan_point(search.improved_astar, p)))
+        ours.append("armplan improved A*")
+    else:
+        print("# armplan improved A*: skipped — armplan.search is not built into this checkout (issue 3)")
+    if search is not None and hasattr(search, "grid_astar"):
+        methods.append(("armplan grid A*", lambda p: armplan_point(search.grid_astar, p)))
+        ours.append("armplan grid A*")
+    peer_methods: list[tuple[str, str, str]] = []
+    if ompl is not None:
+        peer_methods = [
+            ("OMPL RRTConnect", "RRTConnect", "first"),
+            ("OMPL RRT* first", "RRT*", "first"),
+            ("OMPL RRT* budget", "RRT*", "budget"),
+            ("OMPL BIT* first", "BIT*", "first"),
+            ("OMPL BIT* budget", "BIT*", "budget"),
+        ]
+    rows: dict[tuple[str, str], Row] = {}
+    for name in names:
+        prob = problems[name]
+        omp = OmplPoint(ompl, prob, args.bounds_margin) if ompl is not None else None
+        todo: list[tuple[str, Callable[[], Run]]] = [(m, (lambda f=f, p=prob: f(p))) for m, f in methods]
+        for label, planner, mode in peer_methods:
+            todo.append((label, lambda o=omp, pl=planner, mo=mode: o.run(pl, mo, args.budget, args.first_timeout)))
+        for label, fn in todo:  # warm-up, untimed
+            fn()
+            rows[(name, label)] = Row(name, label)
+        for _ in range(args.reps):
+            for label, fn in todo:
+                run = fn()
+                row = rows[(name, label)]
+                row.runs.append(run)
+                if run.ok:
+                    recheck_points(prob.scene, row, run)
+        print(f"#   {name}: done ({len(todo)} methods x {args.reps} reps)", file=sys.stderr, flush=True)
+    out = list(rows.values())
+    print_point_tables(out, names, ours, [m[0] for m in peer_methods], args)
+    return out
+
+
+def fmt(x: float, spec: str = ".3g") -> str:
+    return "—" if x is None or (isinstance(x, float) and np.isnan(x)) else format(x, spec)
+
+
+def print_point_tables(rows: list[Row], names: list[str], ours: list[str], peers: list[str], args: argparse.Namespace) -> None:
+    by = {(r.problem, r.method): r for r in rows}
+    print()
+    print("### End-effector point problems (Tables I and III scenes, inflation 0.5, grid units)")
+    print()
+    print(f"reps={args.reps} (+1 warm-up), OMPL budget={args.budget:g} s, first-solution timeout={args.first_timeout:g} s, "
+          f"bounds = scene bounds ∪ start/goal ± {args.bounds_margin:g}, goal threshold = goal_tolerance = 1")
+    print()
+    print("| problem | method | success | median time ms | median length | min clearance | invalid | graze | median checks |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for n in names:
+        for m in ours + peers:
+            r = by.get((n, m))
+            if r is None:
+                continue
+            print(f"| {n} | {m} | {r.n_ok}/{len(r.runs)} | {fmt(1e3 * r.median_time())} | {fmt(r.median_length(), '.2f')} "
+                  f"| {fmt(r.min_clearance(), '.3f')} | {r.invalid} | {r.graze} | {fmt(r.median_checks(), '.0f')} |")
+    if not ours or not peers:
+        return
+    ref = ours[0]
+    print()
+    print(f"Ratios {ref} / peer (time, length); < 1 means armplan is faster / shorter:")
+    print()
+    print("| problem | " + " | ".join(peers) + " |")
+    print("|---|" + "---|" * len(peers))
+    worst_t, worst_l = 0.0, 0.0
+    for n in names:
+        a = by[(n, ref)]
+        cells = []
+        for m in peers:
+            p = by[(n, m)]
+            rt = a.median_time() / p.median_time()
+            rl = a.median_length() / p.median_length() if p.n_ok else float("nan")
+            worst_t = max(worst_t, rt)
+            if not np.isnan(rl):
+                worst_l = max(worst_l, rl)
+            cells.append(f"t {fmt(rt, '.3f')} · L {fmt(rl, '.3f')}")
+        print(f"| {n} | " + " | ".join(cells) + " |")
+    print()
+    print(f"worst time ratio {worst_t:.3f}, worst length ratio {worst_l:.3f}")
+
+
+# -------------------------------------------------------------------------------------- machine
+
+
+def machine() -> str:
+    cpu = platform.processor() or ""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    try:
+        load = os.getloadavg()[0]
+    except OSError:
+        load = float("nan")
+    try:
+        rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                             cwd=os.path.dirname(os.path.abspath(__file__)), check=False).stdout.strip()
+    except OSError:
+        rev = "?"
+    return (f"machine: nproc={os.cpu_count()}, CPU: {cpu}, Python {platform.python_version()}, "
+            f"numpy {np.__version__}, armplan {ap.__version__} ({rev}), load(1 min) at start {load:.2f}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap_ = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap_.add_argument("--quick", action="store_true", help="smoke run: 3 reps, short budgets, a subset of rows (< 60 s)")
+    ap_.add_argument("--reps", type=int, default=None, help="timed repetitions per row (default 20; quick 3)")
+    ap_.add_argument("--budget", type=float, default=None, help="OMPL fixed budget for RRT*/BIT*, s (default 0.5; quick 0.05)")
+    ap_.add_argument("--first-timeout", type=float, default=None, help="OMPL first-solution timeout, s (default 5; quick 1)")
+    ap_.add_argument("--bounds-margin", type=float, default=5.0, help="OMPL bounds margin beyond the scene, scene units")
+    ap_.add_argument("--only", choices=["points", "arm"], default=None)
+    args = ap_.parse_args(argv)
+    if args.reps is None:
+        args.reps = 3 if args.quick else 20
+    if args.budget is None:
+        args.budget = 0.05 if args.quick else 0.5
+    if args.first_timeout is None:
+        args.first_timeout = 1.0 if args.quick else 5.0
+
+    t_start = time.perf_counter()
+    print(f"# armplan peers benchmark (issue 8): `{' '.join(['python', 'benches/peers.py', *sys.argv[1:]])}`")
+    print(f"# {machine()}")
+    ompl, why = load_ompl()
+    if ompl is None:
+        print(f"# OMPL: skipped — {why}")
+    else:
+        import importlib.metadata as md
+
+        print(f"# OMPL: ompl {md.version('ompl')} (Python bindings)")
+    vamp, why = load_vamp()
+    if vamp is None:
+        print(f"# VAMP: skipped — {why}")
+    if args.only in (None, "points"):
+        point_bench(args, ompl)
+    if args.only in (None, "arm"):
+        arm_bench(args, ompl, vamp)
+    print()
+    print(f"# total wall time {time.perf_counter() - t_start:.1f} s")
+    sys.stdout.flush()
+    sys.stderr.flush()
+    # OMPL's nanobind module reports "leaked" types at interpreter exit (a refcount issue in its
+    # bindings, harmless here); leave without running finalizers so the tables end the output.
+    os._exit(0)
+
+
+def arm_bench(args: argparse.Namespace, ompl: Any, vamp: Any) -> None:
+    print()
+    print("### Whole-arm problems")
+    print()
+    print("# whole-arm rows: skipped — not implemented yet")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
