@@ -72,6 +72,7 @@ class Run:
     points: np.ndarray  # (N, 3) tool path (empty unless ok)
     q_path: np.ndarray | None = None  # (N, 6) joint path for arm problems
     checks: int = 0  # validity callbacks into armplan (peers) or core collision queries (armplan)
+    callback_s: float = 0.0  # peers: wall time spent inside the Python validity callbacks
 
 
 @dataclass
@@ -104,6 +105,14 @@ class Row:
 
     def median_checks(self) -> float:
         return statistics.median(r.checks for r in self.runs) if self.runs else float("nan")
+
+    #: seconds per validity callback, from the untimed instrumented calibration runs (peers only)
+    per_check_s: float = float("nan")
+
+    def median_callback(self) -> float:
+        """Estimated time inside the Python validity callbacks of a median run: median checks
+        times the per-callback cost of the calibration runs (NaN for armplan rows)."""
+        return self.median_checks() * self.per_check_s
 
 
 def polyline_length(points: np.ndarray | None) -> float:
@@ -148,16 +157,34 @@ class OmplPoint:
         self.space = space
         self.si = ob.SpaceInformation(space)
         self.checks = 0
+        self.callback_s = 0.0
         outer = self
+        clock = time.perf_counter
+
+        # Timed runs only count the callbacks; with `instrument` on (calibration runs, untimed)
+        # they also clock themselves, which would otherwise add ~0.1 µs per call to OMPL's time.
+        self.instrument = False
 
         def is_valid(s: Any) -> bool:
+            if outer.instrument:
+                t0 = clock()
+                free = not core.contains_points(np.array([[s[0], s[1], s[2]]]))[0]
+                outer.callback_s += clock() - t0
+            else:
+                free = not core.contains_points(np.array([[s[0], s[1], s[2]]]))[0]
             outer.checks += 1
-            return not core.contains_points(np.array([[s[0], s[1], s[2]]]))[0]
+            return free
 
         class ExactSegment(ob.MotionValidator):  # type: ignore[misc, name-defined]
             def checkMotion(self, s1: Any, s2: Any, *rest: Any) -> bool:  # noqa: N802 (OMPL's name)
+                if outer.instrument:
+                    t0 = clock()
+                    free = not core.segment_collides(np.array([s1[0], s1[1], s1[2]]), np.array([s2[0], s2[1], s2[2]]))
+                    outer.callback_s += clock() - t0
+                else:
+                    free = not core.segment_collides(np.array([s1[0], s1[1], s1[2]]), np.array([s2[0], s2[1], s2[2]]))
                 outer.checks += 1
-                return not core.segment_collides(np.array([s1[0], s1[1], s1[2]]), np.array([s2[0], s2[1], s2[2]]))
+                return free
 
         self._is_valid = is_valid  # OMPL keeps a C++ reference: keep the Python objects alive too
         self._mv = ExactSegment(self.si)
@@ -197,6 +224,7 @@ class OmplPoint:
         else:
             ptc = ob.timedPlannerTerminationCondition(budget_s)
         self.checks = 0
+        self.callback_s = 0.0
         t0 = time.perf_counter()
         ss.solve(ptc)
         ok = bool(ss.haveExactSolutionPath())
@@ -204,10 +232,10 @@ class OmplPoint:
             ss.simplifySolution()
         dt = time.perf_counter() - t0
         if not ok:
-            return Run(False, dt, np.zeros((0, 3)), checks=self.checks)
+            return Run(False, dt, np.zeros((0, 3)), checks=self.checks, callback_s=self.callback_s)
         path = ss.getSolutionPath()
         pts = np.array([[s[0], s[1], s[2]] for s in path.getStates()], dtype=float)
-        return Run(True, dt, pts, checks=self.checks)
+        return Run(True, dt, pts, checks=self.checks, callback_s=self.callback_s)
 
 
 def armplan_point(fn: Callable[..., Any], problem: ap.paper.PointProblem) -> Run:
@@ -258,6 +286,16 @@ def point_bench(args: argparse.Namespace, ompl: Any) -> list[Row]:
                 row.runs.append(run)
                 if run.ok:
                     recheck_points(prob.scene, row, run)
+        if omp is not None:  # untimed calibration of the callback cost, per peer row
+            omp.instrument = True
+            for label, planner, mode in peer_methods:
+                costs = []
+                for _ in range(max(3, args.reps // 4)):
+                    r = omp.run(planner, mode, args.budget, args.first_timeout)
+                    if r.checks:
+                        costs.append(r.callback_s / r.checks)
+                rows[(name, label)].per_check_s = statistics.median(costs) if costs else float("nan")
+            omp.instrument = False
         print(f"#   {name}: done ({len(todo)} methods x {args.reps} reps)", file=sys.stderr, flush=True)
     out = list(rows.values())
     print_point_tables(out, names, ours, [m[0] for m in peer_methods], args)
@@ -276,38 +314,51 @@ def print_point_tables(rows: list[Row], names: list[str], ours: list[str], peers
     print(f"reps={args.reps} (+1 warm-up), OMPL budget={args.budget:g} s, first-solution timeout={args.first_timeout:g} s, "
           f"bounds = scene bounds ∪ start/goal ± {args.bounds_margin:g}, goal threshold = goal_tolerance = 1")
     print()
-    print("| problem | method | success | median time ms | median length | min clearance | invalid | graze | median checks |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("(in callbacks = median checks × per-callback cost measured in separate untimed runs: the part of the")
+    print("peer's time spent in the Python validity callbacks that call armplan's exact checks)")
+    print()
+    print("| problem | method | success | median time ms | in callbacks ms | median length | min clearance | invalid | graze | median checks |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for n in names:
         for m in ours + peers:
             r = by.get((n, m))
             if r is None:
                 continue
-            print(f"| {n} | {m} | {r.n_ok}/{len(r.runs)} | {fmt(1e3 * r.median_time())} | {fmt(r.median_length(), '.2f')} "
+            cb = fmt(1e3 * r.median_callback()) if m in peers else "—"
+            print(f"| {n} | {m} | {r.n_ok}/{len(r.runs)} | {fmt(1e3 * r.median_time())} | {cb} | {fmt(r.median_length(), '.2f')} "
                   f"| {fmt(r.min_clearance(), '.3f')} | {r.invalid} | {r.graze} | {fmt(r.median_checks(), '.0f')} |")
-    if not ours or not peers:
-        return
-    ref = ours[0]
+    for ref in ours:
+        if peers:
+            print_ratios(by, names, ref, peers)
+
+
+def print_ratios(by: dict[tuple[str, str], Row], names: list[str], ref: str, peers: list[str]) -> None:
     print()
-    print(f"Ratios {ref} / peer (time, length); < 1 means armplan is faster / shorter:")
+    print(f"Ratios {ref} / peer: t = median time, t* = against the peer's time minus its time inside the")
+    print("Python validity callbacks (what a native checker would at best save it), L = median length;")
+    print("< 1 means armplan is faster / shorter; '!' marks a row where armplan succeeded less often.")
     print()
     print("| problem | " + " | ".join(peers) + " |")
     print("|---|" + "---|" * len(peers))
-    worst_t, worst_l = 0.0, 0.0
+    worst_t, worst_ts, worst_l = 0.0, 0.0, 0.0
     for n in names:
         a = by[(n, ref)]
         cells = []
         for m in peers:
             p = by[(n, m)]
             rt = a.median_time() / p.median_time()
+            own = p.median_time() - p.median_callback()
+            rts = a.median_time() / own if own > 0 else float("nan")
             rl = a.median_length() / p.median_length() if p.n_ok else float("nan")
             worst_t = max(worst_t, rt)
+            worst_ts = max(worst_ts, rts) if not np.isnan(rts) else worst_ts
             if not np.isnan(rl):
                 worst_l = max(worst_l, rl)
-            cells.append(f"t {fmt(rt, '.3f')} · L {fmt(rl, '.3f')}")
+            flag = " !" if a.n_ok < p.n_ok else ""
+            cells.append(f"t {fmt(rt, '.3f')} (t* {fmt(rts, '.2f')}) · L {fmt(rl, '.3f')}{flag}")
         print(f"| {n} | " + " | ".join(cells) + " |")
     print()
-    print(f"worst time ratio {worst_t:.3f}, worst length ratio {worst_l:.3f}")
+    print(f"worst: t {worst_t:.3f}, t* {worst_ts:.3f}, L {worst_l:.3f}")
 
 
 # -------------------------------------------------------------------------------------- machine
