@@ -394,12 +394,18 @@ def main(argv: list[str] | None = None) -> int:
     ap_.add_argument("--budget", type=float, default=None, help="OMPL fixed budget for RRT*/BIT*, s (default 0.5; quick 0.05)")
     ap_.add_argument("--first-timeout", type=float, default=None, help="OMPL first-solution timeout, s (default 5; quick 1)")
     ap_.add_argument("--bounds-margin", type=float, default=5.0, help="OMPL bounds margin beyond the scene, scene units")
+    ap_.add_argument("--arm-reps", type=int, default=None, help="timed repetitions per whole-arm row (default 20; quick 2)")
+    ap_.add_argument("--arm-timeout", type=float, default=None, help="OMPL joint-space timeout, s (default 10; quick 2)")
     ap_.add_argument("--only", choices=["points", "arm"], default=None)
     args = ap_.parse_args(argv)
     if args.reps is None:
         args.reps = 3 if args.quick else 20
     if args.budget is None:
         args.budget = 0.05 if args.quick else 0.5
+    if args.arm_reps is None:
+        args.arm_reps = 2 if args.quick else 20
+    if args.arm_timeout is None:
+        args.arm_timeout = 2.0 if args.quick else 10.0
     if args.first_timeout is None:
         args.first_timeout = 1.0 if args.quick else 5.0
 
@@ -429,11 +435,260 @@ def main(argv: list[str] | None = None) -> int:
     os._exit(0)
 
 
-def arm_bench(args: argparse.Namespace, ompl: Any, vamp: Any) -> None:
+@dataclass
+class ArmProblem:
+    name: str
+    robot_name: str
+    scene: ap.Scene
+    start_q: np.ndarray
+    goal_pose: np.ndarray
+    goal_q: np.ndarray  # the joint-space peers' goal (armplan itself gets `goal_pose`)
+    clearance_m: float
+
+
+class ArmApi:
+    """What the whole-arm rows need from armplan, found by name so the bench runs (and says what
+    is missing) on any checkout: robot models, `plan`, and the collision checker for a joint
+    configuration / joint segment that the peers use as their validity callbacks."""
+
+    def __init__(self) -> None:
+        self.missing: list[str] = []
+        robots = getattr(ap, "robots", None)
+        self.robot_factory = {n: getattr(robots, n, None) for n in ("ur5", "aubo_i10")} if robots else {}
+        if not robots or not all(self.robot_factory.values()):
+            self.missing.append("armplan.robots.ur5/aubo_i10 (issue 4)")
+        self.plan = getattr(ap, "plan", None)
+        self.settings_cls = getattr(ap, "PlannerSettings", None)
+        if self.plan is None:
+            self.missing.append("armplan.plan (issue 5)")
+        self.checker_cls = None
+        for owner, name in ((ap, "CollisionChecker"), (getattr(ap, "arm", None), "CollisionChecker"),
+                            (ap, "Validator"), (getattr(ap, "arm", None), "Validator")):
+            if owner is not None and hasattr(owner, name):
+                self.checker_cls = getattr(owner, name)
+                break
+        if self.checker_cls is None:
+            self.missing.append("a joint-configuration collision checker in armplan (issue 5)")
+
+    def checker(self, robot: Any, scene: ap.Scene, clearance_m: float) -> Any:
+        assert self.checker_cls is not None
+        try:
+            return self.checker_cls(robot, scene, clearance_m=clearance_m)
+        except TypeError:
+            return self.checker_cls(robot, scene)
+
+
+def _method(obj: Any, *names: str) -> Callable[..., Any] | None:
+    for n in names:
+        if hasattr(obj, n):
+            return getattr(obj, n)
+    return None
+
+
+def arm_problems(api: ArmApi, quick: bool) -> list[ArmProblem]:
+    from importlib import resources
+
+    from armplan.scene_file import load_scene_file
+
+    out: list[ArmProblem] = []
+    for name, case in ap.paper.arm_cases().items():
+        out.append(ArmProblem(f"aubo {name}", "aubo_i10", case.scene(inflation=case.tool_margin), case.start_q,
+                              case.goal_pose, case.goal_q, 0.0))
+    for name in ("ur5_table_wall", "ur5_shelf_cubby", "ur5_posts"):
+        loaded = load_scene_file(str(resources.files("armplan.data").joinpath("examples", f"{name}.yaml")))
+        out.append(ArmProblem(name.replace("_", " ", 1), "ur5", loaded.scene, np.asarray(loaded.start, float),
+                              np.asarray(loaded.goal, float), np.asarray(loaded.meta["goal_q"], float), 0.0))
+    return out[:3] if quick else out
+
+
+class OmplJoint:
+    """RRTConnect in joint space (OMPL's default range), armplan's checker as the callbacks."""
+
+    def __init__(self, ompl: Any, robot: Any, checker: Any, prob: ArmProblem, limits: np.ndarray) -> None:
+        ob, og, _ = ompl
+        self.ob, self.og = ob, og
+        space = ob.RealVectorStateSpace(6)
+        b = ob.RealVectorBounds(6)
+        for i in range(6):
+            b.setLow(i, float(limits[i, 0]))
+            b.setHigh(i, float(limits[i, 1]))
+        space.setBounds(b)
+        self.space = space
+        self.si = ob.SpaceInformation(space)
+        state_valid = _method(checker, "state_valid", "is_valid", "config_valid")
+        motion_valid = _method(checker, "motion_valid", "segment_valid")
+        self.checks = 0
+        outer = self
+
+        def to_q(s: Any) -> np.ndarray:
+            return np.array([s[0], s[1], s[2], s[3], s[4], s[5]])
+
+        def is_valid(s: Any) -> bool:
+            outer.checks += 1
+            return bool(state_valid(to_q(s)))
+
+        self._is_valid = is_valid
+        self.si.setStateValidityChecker(is_valid)
+        if motion_valid is not None:
+            class JointSegment(ob.MotionValidator):  # type: ignore[misc, name-defined]
+                def checkMotion(self, s1: Any, s2: Any, *rest: Any) -> bool:  # noqa: N802
+                    outer.checks += 1
+                    return bool(motion_valid(to_q(s1), to_q(s2)))
+
+            self._mv = JointSegment(self.si)
+            self.si.setMotionValidator(self._mv)
+            self.motion = "armplan joint-segment check"
+        else:
+            self.si.setStateValidityCheckingResolution(0.005)
+            self.motion = "OMPL discrete motion check, resolution 0.5 % of the space extent"
+        self.si.setup()
+        self.start = self._state(prob.start_q)
+        self.goal = self._state(prob.goal_q)
+
+    def _state(self, q: np.ndarray) -> Any:
+        s = self.space.allocState()
+        for i in range(6):
+            s[i] = float(q[i])
+        return s
+
+    def run(self, timeout_s: float) -> Run:
+        ss = self.og.SimpleSetup(self.si)
+        ss.setStartAndGoalStates(self.start, self.goal)
+        ss.setPlanner(self.og.RRTConnect(self.si))
+        ss.setup()
+        self.checks = 0
+        t0 = time.perf_counter()
+        ss.solve(timeout_s)
+        ok = bool(ss.haveExactSolutionPath())
+        if ok:
+            ss.simplifySolution()
+        dt = time.perf_counter() - t0
+        if not ok:
+            return Run(False, dt, np.zeros((0, 3)), np.zeros((0, 6)), checks=self.checks)
+        q = np.array([[s[i] for i in range(6)] for s in ss.getSolutionPath().getStates()], dtype=float)
+        return Run(True, dt, np.zeros((0, 3)), q, checks=self.checks)
+
+
+def densify(q_path: np.ndarray, step_rad: float = 0.01) -> np.ndarray:
+    """The joint polyline resampled so no joint moves more than `step_rad` between samples."""
+    out = [q_path[:1]]
+    for a, b in zip(q_path[:-1], q_path[1:]):
+        n = max(1, int(np.ceil(np.max(np.abs(b - a)) / step_rad)))
+        out.append(a + (b - a) * (np.arange(1, n + 1)[:, None] / n))
+    return np.vstack(out)
+
+
+def tool_points(robot: Any, q_path: np.ndarray) -> np.ndarray:
+    fk = _method(robot, "fk", "forward_kinematics", "tool_pose")
+    return np.array([np.asarray(fk(q))[:3, 3] for q in q_path])
+
+
+def recheck_arm(checker: Any, robot: Any, row: Row, run: Run, clearance_m: float) -> None:
+    """Re-check a joint path with armplan's validator; clearance from its path report."""
+    q = run.q_path
+    if q is None or len(q) == 0:
+        return
+    run.points = tool_points(robot, densify(q))
+    validate = _method(checker, "validate_path", "check_path", "path")
+    if validate is not None:
+        rep = validate(q)
+        valid = bool(getattr(rep, "valid", rep))
+        clearance = float(getattr(rep, "min_clearance_m", float("nan")))
+    else:
+        motion_valid = _method(checker, "motion_valid", "segment_valid")
+        valid = all(bool(motion_valid(a, b)) for a, b in zip(q[:-1], q[1:]))
+        clearance = float("nan")
+    if not valid:
+        row.invalid += 1
+    if not np.isnan(clearance):
+        row.clearances.append(clearance)
+        if clearance < clearance_m - 1e-9:
+            row.graze += 1
+
+
+def arm_bench(args: argparse.Namespace, ompl: Any, vamp: Any) -> list[Row]:
     print()
-    print("### Whole-arm problems")
+    print("### Whole-arm problems (AUBO-i10 paper cases 1-2, UR5 scenes in armplan/data/examples)")
     print()
-    print("# whole-arm rows: skipped — not implemented yet")
+    api = ArmApi()
+    if api.missing:
+        print(f"# whole-arm rows: skipped — this checkout lacks {', '.join(api.missing)}")
+        return []
+    if vamp is not None:
+        print("# VAMP: importable, but its rows are not wired up in this bench yet")
+    problems = arm_problems(api, args.quick)
+    rows: dict[tuple[str, str], Row] = {}
+    for prob in problems:
+        robot = api.robot_factory[prob.robot_name]()
+        checker = api.checker(robot, prob.scene, prob.clearance_m)
+        limits = np.asarray(getattr(robot, "joint_limits", None) if not callable(getattr(robot, "joint_limits", None))
+                            else robot.joint_limits(), dtype=float)
+        todo: list[tuple[str, Callable[[], Run]]] = []
+
+        def ours(p: ArmProblem = prob, r: Any = robot) -> Run:
+            t0 = time.perf_counter()
+            res = api.plan(r, p.scene, start=p.start_q, goal=p.goal_pose)
+            dt = time.perf_counter() - t0
+            ok = bool(res)
+            q = np.asarray(getattr(res, "trajectory", None) if getattr(res, "trajectory", None) is not None
+                           else res.q_path, float).reshape(-1, 6) if ok else np.zeros((0, 6))
+            return Run(ok, dt, np.zeros((0, 3)), q)
+
+        todo.append(("armplan plan", ours))
+        if ompl is not None:
+            oj = OmplJoint(ompl, robot, checker, prob, limits)
+            todo.append(("OMPL RRTConnect (joint)", lambda o=oj: o.run(args.arm_timeout)))
+        for label, fn in todo:
+            fn()
+            rows[(prob.name, label)] = Row(prob.name, label)
+        for _ in range(args.arm_reps):
+            for label, fn in todo:
+                run = fn()
+                row = rows[(prob.name, label)]
+                row.runs.append(run)
+                if run.ok:
+                    recheck_arm(checker, robot, row, run, prob.clearance_m)
+        print(f"#   {prob.name}: done ({len(todo)} methods x {args.arm_reps} reps)", file=sys.stderr, flush=True)
+    out = list(rows.values())
+    print_arm_tables(out, [p.name for p in problems], args)
+    return out
+
+
+def print_arm_tables(rows: list[Row], names: list[str], args: argparse.Namespace) -> None:
+    by = {(r.problem, r.method): r for r in rows}
+    methods = list(dict.fromkeys(r.method for r in rows))
+    print(f"reps={args.arm_reps} (+1 warm-up), OMPL timeout {args.arm_timeout:g} s, joint bounds = the robot's limits")
+    print()
+    print("| problem | method | success | median time ms | joint length rad | tool length m | min clearance m | invalid | graze |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for n in names:
+        for m in methods:
+            r = by.get((n, m))
+            if r is None:
+                continue
+            tool = [polyline_length(x.points) for x in r.runs if x.ok]
+            print(f"| {n} | {m} | {r.n_ok}/{len(r.runs)} | {fmt(1e3 * r.median_time())} | {fmt(r.median_joint_length(), '.3f')} "
+                  f"| {fmt(statistics.median(tool) if tool else float('nan'), '.3f')} | {fmt(r.min_clearance(), '.4f')} "
+                  f"| {r.invalid} | {r.graze} |")
+    peers = [m for m in methods if m != "armplan plan"]
+    if peers:
+        print()
+        print("Ratios armplan plan / peer (t = median time, Lq = joint length, Lx = tool length):")
+        print()
+        print("| problem | " + " | ".join(peers) + " |")
+        print("|---|" + "---|" * len(peers))
+        for n in names:
+            a = by[(n, "armplan plan")]
+            cells = []
+            for m in peers:
+                p = by[(n, m)]
+                ta = [polyline_length(x.points) for x in a.runs if x.ok]
+                tp = [polyline_length(x.points) for x in p.runs if x.ok]
+                lx = statistics.median(ta) / statistics.median(tp) if ta and tp else float("nan")
+                flag = " !" if a.n_ok < p.n_ok else ""
+                cells.append(f"t {fmt(a.median_time() / p.median_time(), '.3f')} · Lq "
+                             f"{fmt(a.median_joint_length() / p.median_joint_length(), '.3f')} · Lx {fmt(lx, '.3f')}{flag}")
+            print(f"| {n} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":
