@@ -13,9 +13,11 @@ exposes one) as OMPL's validity callbacks. Every peer path is re-checked afterwa
 armplan's exact checker ("invalid") and its clearance to the raw obstacles measured ("graze" =
 the path enters the inflation margin by more than 1e-9 of the scene's scale).
 
-Timing: wall clock around the call from Python (solve + simplify for OMPL), warm (one untimed
-run of every method first), methods interleaved within each repetition so load noise hits all
-of them alike. Medians over all repetitions (a failed run counts its full time). No absolute
+Timing: wall clock around the call from Python (solve + simplify for OMPL), warm: methods are
+interleaved within each repetition so load noise hits all of them alike, and each timed call is
+preceded by an untimed call of the same method (the first call after another method's run pays
+for cold caches and fresh pages: up to 10x for a 0.02 ms search right after a 0.5 s RRT* run);
+the fixed-budget rows skip that warm call, their time being their budget. Medians over all repetitions (a failed run counts its full time). No absolute
 time is asserted: the tables print ratios armplan / peer (< 1 = armplan faster or shorter).
 """
 
@@ -281,6 +283,8 @@ def point_bench(args: argparse.Namespace, ompl: Any) -> list[Row]:
             rows[(name, label)] = Row(name, label)
         for _ in range(args.reps):
             for label, fn in todo:
+                if "budget" not in label:
+                    fn()  # warm: the first call after another method's run is slower (caches, fresh pages)
                 run = fn()
                 row = rows[(name, label)]
                 row.runs.append(run)
@@ -643,6 +647,7 @@ def arm_bench(args: argparse.Namespace, ompl: Any, vamp: Any) -> list[Row]:
             rows[(prob.name, label)] = Row(prob.name, label)
         for _ in range(args.arm_reps):
             for label, fn in todo:
+                fn()  # warm, as for the point rows
                 run = fn()
                 row = rows[(prob.name, label)]
                 row.runs.append(run)
