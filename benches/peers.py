@@ -315,7 +315,7 @@ def print_point_tables(rows: list[Row], names: list[str], ours: list[str], peers
     print()
     print("### End-effector point problems (Tables I and III scenes, inflation 0.5, grid units)")
     print()
-    print(f"reps={args.reps} (+1 warm-up), OMPL budget={args.budget:g} s, first-solution timeout={args.first_timeout:g} s, "
+    print(f"reps={args.reps} timed, each after an untimed warm call (budget rows: none), OMPL budget={args.budget:g} s, first-solution timeout={args.first_timeout:g} s, "
           f"bounds = scene bounds ∪ start/goal ± {args.bounds_margin:g}, goal threshold = goal_tolerance = 1")
     print()
     print("(in callbacks = median checks × per-callback cost measured in separate untimed runs: the part of the")
@@ -662,7 +662,7 @@ def arm_bench(args: argparse.Namespace, ompl: Any, vamp: Any) -> list[Row]:
 def print_arm_tables(rows: list[Row], names: list[str], args: argparse.Namespace) -> None:
     by = {(r.problem, r.method): r for r in rows}
     methods = list(dict.fromkeys(r.method for r in rows))
-    print(f"reps={args.arm_reps} (+1 warm-up), OMPL timeout {args.arm_timeout:g} s, joint bounds = the robot's limits")
+    print(f"reps={args.arm_reps} timed, each after an untimed warm call, OMPL timeout {args.arm_timeout:g} s, joint bounds = the robot's limits")
     print()
     print("| problem | method | success | median time ms | joint length rad | tool length m | min clearance m | invalid | graze |")
     print("|---|---|---|---|---|---|---|---|---|")
