@@ -400,6 +400,8 @@ def main(argv: list[str] | None = None) -> int:
     ap_.add_argument("--bounds-margin", type=float, default=5.0, help="OMPL bounds margin beyond the scene, scene units")
     ap_.add_argument("--arm-reps", type=int, default=None, help="timed repetitions per whole-arm row (default 20; quick 2)")
     ap_.add_argument("--arm-timeout", type=float, default=None, help="OMPL joint-space timeout, s (default 10; quick 2)")
+    ap_.add_argument("--arm-resolution", type=float, default=0.01,
+                     help="OMPL joint-space motion-check spacing, rad (when the core has no segment check)")
     ap_.add_argument("--only", choices=["points", "arm"], default=None)
     args = ap_.parse_args(argv)
     if args.reps is None:
@@ -450,6 +452,35 @@ class ArmProblem:
     clearance_m: float
 
 
+class ComposedChecker:
+    """armplan's capsule model and exact distances, composed in Python: a state is free when every
+    link capsule (FK in the core) keeps `clearance_m` from every raw obstacle (distances in the
+    core). No self-collision test. Used only while the core exposes no configuration checker."""
+
+    name = "armplan capsules + Scene.distance_to_segments (composed in Python, no self-collision)"
+
+    def __init__(self, robot: Any, scene: ap.Scene, clearance_m: float) -> None:
+        self.robot, self.scene, self.clearance_m = robot, scene, clearance_m
+        self.radii = np.asarray(robot.capsule_radii, float)
+        self._dist = scene._core.distance_to_segments
+        self._caps = robot.link_capsules
+
+    def clearance(self, q: np.ndarray) -> float:
+        c = np.ascontiguousarray(self._caps(q))
+        return float(np.min(np.asarray(self._dist(c[:, 0], c[:, 1])) - self.radii))
+
+    def state_valid(self, q: np.ndarray) -> bool:
+        return self.clearance(q) >= self.clearance_m
+
+    def validate_path(self, q_path: np.ndarray, step_rad: float = 0.005) -> tuple[bool, float]:
+        dense = densify(np.asarray(q_path, float), step_rad)
+        c = np.ascontiguousarray(self._caps(dense))  # (M, K, 2, 3)
+        m, k = c.shape[:2]
+        d = np.asarray(self._dist(c[:, :, 0].reshape(-1, 3), c[:, :, 1].reshape(-1, 3))).reshape(m, k) - self.radii
+        clearance = float(d.min())
+        return clearance >= self.clearance_m, clearance
+
+
 class ArmApi:
     """What the whole-arm rows need from armplan, found by name so the bench runs (and says what
     is missing) on any checkout: robot models, `plan`, and the collision checker for a joint
@@ -463,19 +494,16 @@ class ArmApi:
             self.missing.append("armplan.robots.ur5/aubo_i10 (issue 4)")
         self.plan = getattr(ap, "plan", None)
         self.settings_cls = getattr(ap, "PlannerSettings", None)
-        if self.plan is None:
-            self.missing.append("armplan.plan (issue 5)")
-        self.checker_cls = None
+        self.checker_cls: Any = None
         for owner, name in ((ap, "CollisionChecker"), (getattr(ap, "arm", None), "CollisionChecker"),
                             (ap, "Validator"), (getattr(ap, "arm", None), "Validator")):
             if owner is not None and hasattr(owner, name):
                 self.checker_cls = getattr(owner, name)
                 break
-        if self.checker_cls is None:
-            self.missing.append("a joint-configuration collision checker in armplan (issue 5)")
 
     def checker(self, robot: Any, scene: ap.Scene, clearance_m: float) -> Any:
-        assert self.checker_cls is not None
+        if self.checker_cls is None:
+            return ComposedChecker(robot, scene, clearance_m)
         try:
             return self.checker_cls(robot, scene, clearance_m=clearance_m)
         except TypeError:
@@ -498,17 +526,24 @@ def arm_problems(api: ArmApi, quick: bool) -> list[ArmProblem]:
     for name, case in ap.paper.arm_cases().items():
         out.append(ArmProblem(f"aubo {name}", "aubo_i10", case.scene(inflation=case.tool_margin), case.start_q,
                               case.goal_pose, case.goal_q, 0.0))
+    ur5 = api.robot_factory["ur5"]()
     for name in ("ur5_table_wall", "ur5_shelf_cubby", "ur5_posts"):
         loaded = load_scene_file(str(resources.files("armplan.data").joinpath("examples", f"{name}.yaml")))
+        goal_pose = np.asarray(loaded.goal, float)
+        # the joint-space peers' goal: armplan's IK branch nearest the file's goal_q (exact to the pose)
+        branches = np.asarray(ur5.ik_branches(goal_pose), float).reshape(-1, 6)
+        hint = np.asarray(loaded.meta["goal_q"], float)
+        goal_q = branches[np.argmin(np.linalg.norm(branches - hint, axis=1))]
         out.append(ArmProblem(name.replace("_", " ", 1), "ur5", loaded.scene, np.asarray(loaded.start, float),
-                              np.asarray(loaded.goal, float), np.asarray(loaded.meta["goal_q"], float), 0.0))
+                              goal_pose, goal_q, 0.0))
     return out[:3] if quick else out
 
 
 class OmplJoint:
     """RRTConnect in joint space (OMPL's default range), armplan's checker as the callbacks."""
 
-    def __init__(self, ompl: Any, robot: Any, checker: Any, prob: ArmProblem, limits: np.ndarray) -> None:
+    def __init__(self, ompl: Any, robot: Any, checker: Any, prob: ArmProblem, limits: np.ndarray,
+                 resolution_rad: float) -> None:
         ob, og, _ = ompl
         self.ob, self.og = ob, og
         space = ob.RealVectorStateSpace(6)
@@ -543,8 +578,10 @@ class OmplJoint:
             self.si.setMotionValidator(self._mv)
             self.motion = "armplan joint-segment check"
         else:
-            self.si.setStateValidityCheckingResolution(0.005)
-            self.motion = "OMPL discrete motion check, resolution 0.5 % of the space extent"
+            # OMPL's resolution is a fraction of the space's extent: pick it so a check lands every
+            # `resolution_rad` of joint-space distance along a motion
+            self.si.setStateValidityCheckingResolution(resolution_rad / space.getMaximumExtent())
+            self.motion = f"OMPL discrete motion check every {resolution_rad:g} rad"
         self.si.setup()
         self.start = self._state(prob.start_q)
         self.goal = self._state(prob.goal_q)
@@ -596,8 +633,11 @@ def recheck_arm(checker: Any, robot: Any, row: Row, run: Run, clearance_m: float
     validate = _method(checker, "validate_path", "check_path", "path")
     if validate is not None:
         rep = validate(q)
-        valid = bool(getattr(rep, "valid", rep))
-        clearance = float(getattr(rep, "min_clearance_m", float("nan")))
+        if isinstance(rep, tuple):
+            valid, clearance = bool(rep[0]), float(rep[1])
+        else:
+            valid = bool(getattr(rep, "valid", rep))
+            clearance = float(getattr(rep, "min_clearance_m", float("nan")))
     else:
         motion_valid = _method(checker, "motion_valid", "segment_valid")
         valid = all(bool(motion_valid(a, b)) for a, b in zip(q[:-1], q[1:]))
@@ -618,6 +658,10 @@ def arm_bench(args: argparse.Namespace, ompl: Any, vamp: Any) -> list[Row]:
     if api.missing:
         print(f"# whole-arm rows: skipped — this checkout lacks {', '.join(api.missing)}")
         return []
+    if api.plan is None:
+        print("# armplan plan rows: skipped — armplan.plan is not in this checkout (issue 5); peers only")
+    if api.checker_cls is None:
+        print(f"# peers' validity callbacks: {ComposedChecker.name}; motions checked by OMPL at its resolution")
     if vamp is not None:
         print("# VAMP: importable, but its rows are not wired up in this bench yet")
     problems = arm_problems(api, args.quick)
@@ -625,8 +669,7 @@ def arm_bench(args: argparse.Namespace, ompl: Any, vamp: Any) -> list[Row]:
     for prob in problems:
         robot = api.robot_factory[prob.robot_name]()
         checker = api.checker(robot, prob.scene, prob.clearance_m)
-        limits = np.asarray(getattr(robot, "joint_limits", None) if not callable(getattr(robot, "joint_limits", None))
-                            else robot.joint_limits(), dtype=float)
+        limits = np.asarray(robot.joint_limits, dtype=float)
         todo: list[tuple[str, Callable[[], Run]]] = []
 
         def ours(p: ArmProblem = prob, r: Any = robot) -> Run:
@@ -638,9 +681,10 @@ def arm_bench(args: argparse.Namespace, ompl: Any, vamp: Any) -> list[Row]:
                            else res.q_path, float).reshape(-1, 6) if ok else np.zeros((0, 6))
             return Run(ok, dt, np.zeros((0, 3)), q)
 
-        todo.append(("armplan plan", ours))
+        if api.plan is not None:
+            todo.append(("armplan plan", ours))
         if ompl is not None:
-            oj = OmplJoint(ompl, robot, checker, prob, limits)
+            oj = OmplJoint(ompl, robot, checker, prob, limits, args.arm_resolution)
             todo.append(("OMPL RRTConnect (joint)", lambda o=oj: o.run(args.arm_timeout)))
         for label, fn in todo:
             fn()
@@ -662,7 +706,9 @@ def arm_bench(args: argparse.Namespace, ompl: Any, vamp: Any) -> list[Row]:
 def print_arm_tables(rows: list[Row], names: list[str], args: argparse.Namespace) -> None:
     by = {(r.problem, r.method): r for r in rows}
     methods = list(dict.fromkeys(r.method for r in rows))
-    print(f"reps={args.arm_reps} timed, each after an untimed warm call, OMPL timeout {args.arm_timeout:g} s, joint bounds = the robot's limits")
+    print(f"reps={args.arm_reps} timed, each after an untimed warm call, OMPL timeout {args.arm_timeout:g} s, "
+          f"joint bounds = the robot's limits, peer motions checked every {args.arm_resolution:g} rad unless the core "
+          "checks segments; every path re-checked every 0.005 rad (invalid = a capsule hits a raw obstacle)")
     print()
     print("| problem | method | success | median time ms | joint length rad | tool length m | min clearance m | invalid | graze |")
     print("|---|---|---|---|---|---|---|---|---|")
@@ -676,7 +722,7 @@ def print_arm_tables(rows: list[Row], names: list[str], args: argparse.Namespace
                   f"| {fmt(statistics.median(tool) if tool else float('nan'), '.3f')} | {fmt(r.min_clearance(), '.4f')} "
                   f"| {r.invalid} | {r.graze} |")
     peers = [m for m in methods if m != "armplan plan"]
-    if peers:
+    if peers and "armplan plan" in methods:
         print()
         print("Ratios armplan plan / peer (t = median time, Lq = joint length, Lx = tool length):")
         print()
