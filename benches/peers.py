@@ -517,15 +517,26 @@ def _method(obj: Any, *names: str) -> Callable[..., Any] | None:
     return None
 
 
+def required_clearance(api: ArmApi) -> float:
+    """armplan's default link–obstacle clearance (m): the peers' validity callbacks require it too."""
+    if api.settings_cls is not None:
+        try:
+            return float(api.settings_cls().clearance_m)
+        except Exception:  # a settings class of another shape: fall back to the documented default
+            pass
+    return 0.015
+
+
 def arm_problems(api: ArmApi, quick: bool) -> list[ArmProblem]:
     from importlib import resources
 
     from armplan.scene_file import load_scene_file
 
+    clearance = required_clearance(api)
     out: list[ArmProblem] = []
     for name, case in ap.paper.arm_cases().items():
         out.append(ArmProblem(f"aubo {name}", "aubo_i10", case.scene(inflation=case.tool_margin), case.start_q,
-                              case.goal_pose, case.goal_q, 0.0))
+                              case.goal_pose, case.goal_q, clearance))
     ur5 = api.robot_factory["ur5"]()
     for name in ("ur5_table_wall", "ur5_shelf_cubby", "ur5_posts"):
         loaded = load_scene_file(str(resources.files("armplan.data").joinpath("examples", f"{name}.yaml")))
@@ -535,7 +546,7 @@ def arm_problems(api: ArmApi, quick: bool) -> list[ArmProblem]:
         hint = np.asarray(loaded.meta["goal_q"], float)
         goal_q = branches[np.argmin(np.linalg.norm(branches - hint, axis=1))]
         out.append(ArmProblem(name.replace("_", " ", 1), "ur5", loaded.scene, np.asarray(loaded.start, float),
-                              goal_pose, goal_q, 0.0))
+                              goal_pose, goal_q, clearance))
     return out[:3] if quick else out
 
 
@@ -625,29 +636,25 @@ def tool_points(robot: Any, q_path: np.ndarray) -> np.ndarray:
 
 
 def recheck_arm(checker: Any, robot: Any, row: Row, run: Run, clearance_m: float) -> None:
-    """Re-check a joint path with armplan's validator; clearance from its path report."""
+    """Re-check a joint path every 0.005 rad with armplan's checker: "graze" = it comes closer than
+    the required clearance somewhere between the peer's own checks, "invalid" = a capsule
+    touches a raw obstacle (clearance < 0)."""
     q = run.q_path
     if q is None or len(q) == 0:
         return
     run.points = tool_points(robot, densify(q))
     validate = _method(checker, "validate_path", "check_path", "path")
-    if validate is not None:
-        rep = validate(q)
-        if isinstance(rep, tuple):
-            valid, clearance = bool(rep[0]), float(rep[1])
-        else:
-            valid = bool(getattr(rep, "valid", rep))
-            clearance = float(getattr(rep, "min_clearance_m", float("nan")))
+    rep = validate(q)
+    if isinstance(rep, tuple):
+        valid, clearance = bool(rep[0]), float(rep[1])
     else:
-        motion_valid = _method(checker, "motion_valid", "segment_valid")
-        valid = all(bool(motion_valid(a, b)) for a, b in zip(q[:-1], q[1:]))
-        clearance = float("nan")
-    if not valid:
+        valid = bool(getattr(rep, "valid", rep))
+        clearance = float(getattr(rep, "min_clearance_m", float("nan")))
+    row.clearances.append(clearance)
+    if not valid or clearance < clearance_m - 1e-9:
+        row.graze += 1
+    if clearance < 0.0:
         row.invalid += 1
-    if not np.isnan(clearance):
-        row.clearances.append(clearance)
-        if clearance < clearance_m - 1e-9:
-            row.graze += 1
 
 
 def arm_bench(args: argparse.Namespace, ompl: Any, vamp: Any) -> list[Row]:
@@ -688,7 +695,7 @@ def arm_bench(args: argparse.Namespace, ompl: Any, vamp: Any) -> list[Row]:
             todo.append(("OMPL RRTConnect (joint)", lambda o=oj: o.run(args.arm_timeout)))
         for label, fn in todo:
             fn()
-            rows[(prob.name, label)] = Row(prob.name, label)
+            rows[(prob.name, label)] = Row(prob.name, label, note=f"{prob.clearance_m:g} m")
         for _ in range(args.arm_reps):
             for label, fn in todo:
                 fn()  # warm, as for the point rows
@@ -708,7 +715,8 @@ def print_arm_tables(rows: list[Row], names: list[str], args: argparse.Namespace
     methods = list(dict.fromkeys(r.method for r in rows))
     print(f"reps={args.arm_reps} timed, each after an untimed warm call, OMPL timeout {args.arm_timeout:g} s, "
           f"joint bounds = the robot's limits, peer motions checked every {args.arm_resolution:g} rad unless the core "
-          "checks segments; every path re-checked every 0.005 rad (invalid = a capsule hits a raw obstacle)")
+          "checks segments; every path re-checked every 0.005 rad: graze = closer than the required clearance "
+          f"({rows[0].note if rows else ''}), invalid = a capsule touches a raw obstacle")
     print()
     print("| problem | method | success | median time ms | joint length rad | tool length m | min clearance m | invalid | graze |")
     print("|---|---|---|---|---|---|---|---|---|")
