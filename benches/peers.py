@@ -24,6 +24,7 @@ time is asserted: the tables print ratios armplan / peer (< 1 = armplan faster o
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import platform
 import statistics
@@ -146,7 +147,9 @@ class OmplPoint:
         ob, og, _ = ompl
         self.ob, self.og = ob, og
         core = problem.scene._core
-        lo, hi = problem.scene.bounds()
+        bounds = problem.scene.bounds()
+        assert bounds is not None, "point problems have obstacles"
+        lo, hi = bounds
         lo = np.minimum(lo, np.minimum(problem.start, problem.goal)) - bounds_margin
         hi = np.maximum(hi, np.maximum(problem.start, problem.goal)) + bounds_margin
         self.lo, self.hi = lo, hi
@@ -275,9 +278,10 @@ def point_bench(args: argparse.Namespace, ompl: Any) -> list[Row]:
     for name in names:
         prob = problems[name]
         omp = OmplPoint(ompl, prob, args.bounds_margin) if ompl is not None else None
-        todo: list[tuple[str, Callable[[], Run]]] = [(m, (lambda f=f, p=prob: f(p))) for m, f in methods]
-        for label, planner, mode in peer_methods:
-            todo.append((label, lambda o=omp, pl=planner, mo=mode: o.run(pl, mo, args.budget, args.first_timeout)))
+        todo: list[tuple[str, Callable[[], Run]]] = [(m, functools.partial(f, prob)) for m, f in methods]
+        if omp is not None:
+            for label, planner, mode in peer_methods:
+                todo.append((label, functools.partial(omp.run, planner, mode, args.budget, args.first_timeout)))
         for label, fn in todo:  # warm-up, untimed
             fn()
             rows[(name, label)] = Row(name, label)
@@ -489,10 +493,10 @@ class ArmApi:
     def __init__(self) -> None:
         self.missing: list[str] = []
         robots = getattr(ap, "robots", None)
-        self.robot_factory = {n: getattr(robots, n, None) for n in ("ur5", "aubo_i10")} if robots else {}
+        self.robot_factory: dict[str, Any] = {n: getattr(robots, n, None) for n in ("ur5", "aubo_i10")} if robots else {}
         if not robots or not all(self.robot_factory.values()):
             self.missing.append("armplan.robots.ur5/aubo_i10 (issue 4)")
-        self.plan = getattr(ap, "plan", None)
+        self.plan: Any = getattr(ap, "plan", None)
         self.settings_cls = getattr(ap, "PlannerSettings", None)
         self.checker_cls: Any = None
         for owner, name in ((ap, "CollisionChecker"), (getattr(ap, "arm", None), "CollisionChecker"),
@@ -510,11 +514,18 @@ class ArmApi:
             return self.checker_cls(robot, scene)
 
 
-def _method(obj: Any, *names: str) -> Callable[..., Any] | None:
+def _maybe_method(obj: Any, *names: str) -> Callable[..., Any] | None:
     for n in names:
         if hasattr(obj, n):
-            return getattr(obj, n)
+            return getattr(obj, n)  # type: ignore[no-any-return]
     return None
+
+
+def _method(obj: Any, *names: str) -> Callable[..., Any]:
+    found = _maybe_method(obj, *names)
+    if found is None:
+        raise AttributeError(f"{type(obj).__name__} has none of {names}")
+    return found
 
 
 def required_clearance(api: ArmApi) -> float:
@@ -539,7 +550,7 @@ def arm_problems(api: ArmApi, quick: bool) -> list[ArmProblem]:
                               case.goal_pose, case.goal_q, clearance))
     ur5 = api.robot_factory["ur5"]()
     for name in ("ur5_table_wall", "ur5_shelf_cubby", "ur5_posts"):
-        loaded = load_scene_file(str(resources.files("armplan.data").joinpath("examples", f"{name}.yaml")))
+        loaded = load_scene_file(str(resources.files("armplan.data") / "examples" / f"{name}.yaml"))
         goal_pose = np.asarray(loaded.goal, float)
         # the joint-space peers' goal: armplan's IK branch nearest the file's goal_q (exact to the pose)
         branches = np.asarray(ur5.ik_branches(goal_pose), float).reshape(-1, 6)
@@ -566,7 +577,7 @@ class OmplJoint:
         self.space = space
         self.si = ob.SpaceInformation(space)
         state_valid = _method(checker, "state_valid", "is_valid", "config_valid")
-        motion_valid = _method(checker, "motion_valid", "segment_valid")
+        motion_valid = _maybe_method(checker, "motion_valid", "segment_valid")
         self.checks = 0
         outer = self
 
@@ -580,10 +591,12 @@ class OmplJoint:
         self._is_valid = is_valid
         self.si.setStateValidityChecker(is_valid)
         if motion_valid is not None:
+            segment_free: Callable[..., Any] = motion_valid
+
             class JointSegment(ob.MotionValidator):  # type: ignore[misc, name-defined]
                 def checkMotion(self, s1: Any, s2: Any, *rest: Any) -> bool:  # noqa: N802
                     outer.checks += 1
-                    return bool(motion_valid(to_q(s1), to_q(s2)))
+                    return bool(segment_free(to_q(s1), to_q(s2)))
 
             self._mv = JointSegment(self.si)
             self.si.setMotionValidator(self._mv)
@@ -692,7 +705,7 @@ def arm_bench(args: argparse.Namespace, ompl: Any, vamp: Any) -> list[Row]:
             todo.append(("armplan plan", ours))
         if ompl is not None:
             oj = OmplJoint(ompl, robot, checker, prob, limits, args.arm_resolution)
-            todo.append(("OMPL RRTConnect (joint)", lambda o=oj: o.run(args.arm_timeout)))
+            todo.append(("OMPL RRTConnect (joint)", functools.partial(oj.run, args.arm_timeout)))
         for label, fn in todo:
             fn()
             rows[(prob.name, label)] = Row(prob.name, label, note=f"{prob.clearance_m:g} m")
