@@ -485,6 +485,35 @@ class ComposedChecker:
         return clearance >= self.clearance_m, clearance
 
 
+class CoreChecker:
+    """armplan's own validator in the core (`_core.validate_q_path`: capsule–obstacle clearance,
+    self-collision, limits; motions by certified bisection at the planner's validation
+    resolution). A state is a one-row path, a motion a two-row path."""
+
+    name = "armplan core validator (validate_q_path): states as 1-row paths, motions as 2-row paths"
+
+    def __init__(self, robot: Any, scene: ap.Scene, clearance_m: float,
+                 joint_step_rad: float = 0.005, tool_step_m: float = 0.002) -> None:
+        self._fn = ap._core.validate_q_path  # type: ignore[attr-defined]
+        self._r, self._s = robot._core, scene._core
+        self.args = (clearance_m, joint_step_rad, tool_step_m)
+        self.clearance_m = clearance_m
+
+    def state_valid(self, q: np.ndarray) -> bool:
+        return bool(self._fn(self._r, self._s, q.reshape(1, 6), *self.args)[0])
+
+    def motion_valid(self, qa: np.ndarray, qb: np.ndarray) -> bool:
+        return bool(self._fn(self._r, self._s, np.vstack([qa, qb]), *self.args)[0])
+
+    def validate_path(self, q_path: np.ndarray) -> tuple[bool, float]:
+        q = np.ascontiguousarray(q_path, dtype=float)
+        # validity at the required clearance, and the true clearance (re-run at 0: the first run
+        # may stop at its first fault)
+        valid = bool(self._fn(self._r, self._s, q, *self.args)[0])
+        clearance = float(self._fn(self._r, self._s, q, 0.0, *self.args[1:])[2])
+        return valid, clearance
+
+
 class ArmApi:
     """What the whole-arm rows need from armplan, found by name so the bench runs (and says what
     is missing) on any checkout: robot models, `plan`, and the collision checker for a joint
@@ -498,20 +527,12 @@ class ArmApi:
             self.missing.append("armplan.robots.ur5/aubo_i10 (issue 4)")
         self.plan: Any = getattr(ap, "plan", None)
         self.settings_cls = getattr(ap, "PlannerSettings", None)
-        self.checker_cls: Any = None
-        for owner, name in ((ap, "CollisionChecker"), (getattr(ap, "arm", None), "CollisionChecker"),
-                            (ap, "Validator"), (getattr(ap, "arm", None), "Validator")):
-            if owner is not None and hasattr(owner, name):
-                self.checker_cls = getattr(owner, name)
-                break
+        self.checker_cls: Any = CoreChecker if hasattr(ap._core, "validate_q_path") else None
 
     def checker(self, robot: Any, scene: ap.Scene, clearance_m: float) -> Any:
         if self.checker_cls is None:
             return ComposedChecker(robot, scene, clearance_m)
-        try:
-            return self.checker_cls(robot, scene, clearance_m=clearance_m)
-        except TypeError:
-            return self.checker_cls(robot, scene)
+        return self.checker_cls(robot, scene, clearance_m)
 
 
 def _maybe_method(obj: Any, *names: str) -> Callable[..., Any] | None:
@@ -682,6 +703,8 @@ def arm_bench(args: argparse.Namespace, ompl: Any, vamp: Any) -> list[Row]:
         print("# armplan plan rows: skipped — armplan.plan is not in this checkout (issue 5); peers only")
     if api.checker_cls is None:
         print(f"# peers' validity callbacks: {ComposedChecker.name}; motions checked by OMPL at its resolution")
+    else:
+        print(f"# peers' validity callbacks: {CoreChecker.name}")
     if vamp is not None:
         print("# VAMP: importable, but its rows are not wired up in this bench yet")
     problems = arm_problems(api, args.quick)
