@@ -715,9 +715,9 @@ def arm_bench(args: argparse.Namespace, ompl: Any, vamp: Any) -> list[Row]:
         limits = np.asarray(robot.joint_limits, dtype=float)
         todo: list[tuple[str, Callable[[], Run]]] = []
 
-        def ours(p: ArmProblem = prob, r: Any = robot) -> Run:
+        def ours(p: ArmProblem = prob, r: Any = robot, settings: Any = None) -> Run:
             t0 = time.perf_counter()
-            res = api.plan(r, p.scene, start=p.start_q, goal=p.goal_pose)
+            res = api.plan(r, p.scene, start=p.start_q, goal=p.goal_pose, settings=settings)
             dt = time.perf_counter() - t0
             ok = bool(res)
             q = np.asarray(getattr(res, "trajectory", None) if getattr(res, "trajectory", None) is not None
@@ -726,6 +726,9 @@ def arm_bench(args: argparse.Namespace, ompl: Any, vamp: Any) -> list[Row]:
 
         if api.plan is not None:
             todo.append(("armplan plan", ours))
+            if api.settings_cls is not None and "smoothing" in getattr(api.settings_cls, "__dataclass_fields__", {}):
+                # the same pipeline without the B-spline stage: OMPL's path is not smoothed either
+                todo.append(("armplan plan, no smoothing", functools.partial(ours, settings=api.settings_cls(smoothing=False))))
         if ompl is not None:
             oj = OmplJoint(ompl, robot, checker, prob, limits, args.arm_resolution)
             todo.append(("OMPL RRTConnect (joint)", functools.partial(oj.run, args.arm_timeout)))
@@ -765,15 +768,18 @@ def print_arm_tables(rows: list[Row], names: list[str], args: argparse.Namespace
             print(f"| {n} | {m} | {r.n_ok}/{len(r.runs)} | {fmt(1e3 * r.median_time())} | {fmt(r.median_joint_length(), '.3f')} "
                   f"| {fmt(statistics.median(tool) if tool else float('nan'), '.3f')} | {fmt(r.min_clearance(), '.4f')} "
                   f"| {r.invalid} | {r.graze} |")
-    peers = [m for m in methods if m != "armplan plan"]
-    if peers and "armplan plan" in methods:
+    ours = [m for m in methods if m.startswith("armplan")]
+    peers = [m for m in methods if not m.startswith("armplan")]
+    for ref in ours:
+        if not peers:
+            break
         print()
-        print("Ratios armplan plan / peer (t = median time, Lq = joint length, Lx = tool length):")
+        print(f"Ratios {ref} / peer (t = median time, Lq = joint length, Lx = tool length; '!' = armplan succeeded less often):")
         print()
         print("| problem | " + " | ".join(peers) + " |")
         print("|---|" + "---|" * len(peers))
         for n in names:
-            a = by[(n, "armplan plan")]
+            a = by[(n, ref)]
             cells = []
             for m in peers:
                 p = by[(n, m)]
