@@ -757,8 +757,8 @@ def print_arm_tables(rows: list[Row], names: list[str], args: argparse.Namespace
           "checks segments; every path re-checked every 0.005 rad: graze = closer than the required clearance "
           f"({rows[0].note if rows else ''}), invalid = a capsule touches a raw obstacle")
     print()
-    print("| problem | method | success | median time ms | joint length rad | tool length m | min clearance m | invalid | graze |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| problem | method | success | median time ms | joint length rad | tool length m | min clearance m | invalid | graze | callbacks |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for n in names:
         for m in methods:
             r = by.get((n, m))
@@ -767,7 +767,7 @@ def print_arm_tables(rows: list[Row], names: list[str], args: argparse.Namespace
             tool = [polyline_length(x.points) for x in r.runs if x.ok]
             print(f"| {n} | {m} | {r.n_ok}/{len(r.runs)} | {fmt(1e3 * r.median_time())} | {fmt(r.median_joint_length(), '.3f')} "
                   f"| {fmt(statistics.median(tool) if tool else float('nan'), '.3f')} | {fmt(r.min_clearance(), '.4f')} "
-                  f"| {r.invalid} | {r.graze} |")
+                  f"| {r.invalid} | {r.graze} | {fmt(r.median_checks(), '.0f') if not m.startswith('armplan') else '—'} |")
     ours = [m for m in methods if m.startswith("armplan")]
     peers = [m for m in methods if not m.startswith("armplan")]
     for ref in ours:
