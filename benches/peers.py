@@ -76,6 +76,7 @@ class Run:
     q_path: np.ndarray | None = None  # (N, 6) joint path for arm problems
     checks: int = 0  # validity callbacks into armplan (peers) or core collision queries (armplan)
     callback_s: float = 0.0  # peers: wall time spent inside the Python validity callbacks
+    stages: dict[str, float] = field(default_factory=dict)  # armplan plan: seconds per stage
 
 
 @dataclass
@@ -722,7 +723,8 @@ def arm_bench(args: argparse.Namespace, ompl: Any, vamp: Any) -> list[Row]:
             ok = bool(res)
             q = np.asarray(getattr(res, "trajectory", None) if getattr(res, "trajectory", None) is not None
                            else res.q_path, float).reshape(-1, 6) if ok else np.zeros((0, 6))
-            return Run(ok, dt, np.zeros((0, 3)), q)
+            stages = dict(getattr(getattr(res, "stats", None), "time_per_stage_secs", None) or {})
+            return Run(ok, dt, np.zeros((0, 3)), q, stages=stages)
 
         if api.plan is not None:
             todo.append(("armplan plan", ours))
@@ -770,6 +772,20 @@ def print_arm_tables(rows: list[Row], names: list[str], args: argparse.Namespace
                   f"| {r.invalid} | {r.graze} | {fmt(r.median_checks(), '.0f') if not m.startswith('armplan') else '—'} |")
     ours = [m for m in methods if m.startswith("armplan")]
     peers = [m for m in methods if not m.startswith("armplan")]
+    stage_names = list(dict.fromkeys(k for r in rows for x in r.runs for k in x.stages))
+    if stage_names:
+        print()
+        print("armplan plan, median time per stage (ms, from PlanResult.stats):")
+        print()
+        print("| problem | method | " + " | ".join(stage_names) + " |")
+        print("|---|---|" + "---|" * len(stage_names))
+        for n in names:
+            for m in ours:
+                r = by.get((n, m))
+                if r is None:
+                    continue
+                cells = [fmt(1e3 * statistics.median(x.stages.get(k, 0.0) for x in r.runs)) for k in stage_names]
+                print(f"| {n} | {m} | " + " | ".join(cells) + " |")
     for ref in ours:
         if not peers:
             break
