@@ -583,6 +583,39 @@ def arm_problems(api: ArmApi, quick: bool) -> list[ArmProblem]:
     return out[:3] if quick else out
 
 
+class VampUr5:
+    """VAMP's `ur5.rrtc` + `simplify` with the scene's boxes as VAMP cuboids (UR5 rows only).
+
+    Written against vamp-planner 0.6.4's Python API but not run here (VAMP did not build on the
+    machine this bench was written on). VAMP collision-checks its own sphere model of the UR5, not
+    armplan's capsules: the armplan re-check of its paths (graze / invalid) shows what that costs.
+    """
+
+    def __init__(self, vamp: Any, prob: ArmProblem) -> None:
+        (self.mod, self.plan_fn, self.plan_settings,
+         self.simp_settings) = vamp.configure_robot_and_planner_with_kwargs("ur5", "rrtc")
+        env = vamp.Environment()
+        for ob in prob.scene.obstacles:
+            if not isinstance(ob, ap.Box):
+                raise TypeError(f"VAMP rows take boxes only, got {type(ob).__name__}")
+            env.add_cuboid(vamp.Cuboid([float(x) for x in ob.center], [float(x) for x in ob.rpy],
+                                       [float(x) / 2 for x in ob.size]))
+        self.env = env
+        self.start = [float(x) for x in prob.start_q]
+        self.goal = [float(x) for x in prob.goal_q]
+
+    def run(self) -> Run:
+        sampler = self.mod.halton()
+        t0 = time.perf_counter()
+        result = self.plan_fn(self.start, self.goal, self.env, self.plan_settings, sampler)
+        ok = bool(result.solved)
+        q = np.zeros((0, 6))
+        if ok:
+            simple = self.mod.simplify(result.path, self.env, self.simp_settings, sampler)
+            q = np.asarray(simple.path.numpy(), dtype=float).reshape(-1, 6)
+        return Run(ok, time.perf_counter() - t0, np.zeros((0, 3)), q)
+
+
 class OmplJoint:
     """RRTConnect in joint space (OMPL's default range), armplan's checker as the callbacks."""
 
@@ -707,7 +740,7 @@ def arm_bench(args: argparse.Namespace, ompl: Any, vamp: Any) -> list[Row]:
     else:
         print(f"# peers' validity callbacks: {CoreChecker.name}")
     if vamp is not None:
-        print("# VAMP: importable, but its rows are not wired up in this bench yet")
+        print("# VAMP: ur5.rrtc + simplify on the UR5 rows (its own sphere model of the UR5; AUBO rows: none)")
     problems = arm_problems(api, args.quick)
     rows: dict[tuple[str, str], Row] = {}
     for prob in problems:
@@ -734,6 +767,13 @@ def arm_bench(args: argparse.Namespace, ompl: Any, vamp: Any) -> list[Row]:
         if ompl is not None:
             oj = OmplJoint(ompl, robot, checker, prob, limits, args.arm_resolution)
             todo.append(("OMPL RRTConnect (joint)", functools.partial(oj.run, args.arm_timeout)))
+        if vamp is not None and prob.robot_name == "ur5":
+            try:
+                vr = VampUr5(vamp, prob)
+                vr.run()  # a VAMP API this bench does not know fails here, once, as a skip line
+                todo.append(("VAMP rrtc (joint)", vr.run))
+            except Exception as exc:  # never an error: a peer that cannot run is a skip line
+                print(f"# VAMP on {prob.name}: skipped — {type(exc).__name__}: {exc}")
         for label, fn in todo:
             fn()
             rows[(prob.name, label)] = Row(prob.name, label, note=f"{prob.clearance_m:g} m")
@@ -798,6 +838,9 @@ def print_arm_tables(rows: list[Row], names: list[str], args: argparse.Namespace
             a = by[(n, ref)]
             cells = []
             for m in peers:
+                if (n, m) not in by:
+                    cells.append("—")
+                    continue
                 p = by[(n, m)]
                 ta = [polyline_length(x.points) for x in a.runs if x.ok]
                 tp = [polyline_length(x.points) for x in p.runs if x.ok]
