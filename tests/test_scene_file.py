@@ -89,3 +89,28 @@ def test_unreadable_and_malformed_files(tmp_path):
 def test_parse_scene_takes_plain_data():
     loaded = parse_scene({"obstacles": [{"type": "cylinder", "center": [0, 0, 0], "radius": 1, "height": 2, "facets": 8}]})
     assert loaded.scene.contains_point([0.99, 0, 0.99])
+
+
+def _examples_with_joint_start():
+    out = []
+    for path in sorted(EXAMPLES.glob("*.yaml")):
+        loaded = load_scene_file(path)
+        if loaded.robot is not None and loaded.start is not None and loaded.start.shape == (6,):
+            out.append(path)
+    return out
+
+
+JOINT_START_EXAMPLES = _examples_with_joint_start()
+
+
+def test_some_examples_carry_a_joint_start():
+    assert len(JOINT_START_EXAMPLES) >= 1
+
+
+@pytest.mark.parametrize("path", JOINT_START_EXAMPLES, ids=lambda p: p.name)
+def test_examples_with_a_joint_start_start_collision_free(path):
+    """An example that carries a robot and a joint start must plan from a valid start."""
+    loaded = load_scene_file(path)
+    robot = {"aubo_i10": ap.robots.aubo_i10, "ur5": ap.robots.ur5}[loaded.robot]()
+    result = ap.plan(robot, loaded.scene, start=loaded.start, goal=loaded.goal)
+    assert result.status is not ap.PlanStatus.START_IN_COLLISION, result.message

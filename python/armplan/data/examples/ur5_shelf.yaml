@@ -2,7 +2,7 @@
 armplan_scene: 1
 units: m
 robot: ur5
-start: {q: [0.0, -1.5707963, 1.5707963, -1.5707963, -1.5707963, 0.0]}
+start: {q: [1.5707963, -1.5707963, 1.5707963, -1.5707963, -1.5707963, 0.0]}   # facing away from the shelf
 goal: {xyz: [0.45, 0.35, 0.35], rpy: [3.14159265, 0.0, 0.0]}
 obstacles:
   - {type: box, name: shelf_bottom, center: [0.55, 0.0, 0.20], size: [0.30, 0.80, 0.02]}
