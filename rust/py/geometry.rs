@@ -6,7 +6,7 @@ use pyo3::prelude::*;
 use super::convert::{point_from, points_from, points_to, vec_to};
 use super::errors::{invalid, CoreErr, PyCoreResult};
 use crate::geometry::{ConvexPolyhedron, Plane, Scene};
-use crate::math::Vector3;
+use crate::math::{Point3, Vector3};
 
 /// An immutable set of convex obstacles, raw and inflated, behind a BVH.
 #[pyclass(frozen, module = "armplan._core", name = "Scene")]
@@ -84,14 +84,7 @@ impl PyScene {
         p0: PyReadonlyArray2<'py, f64>,
         p1: PyReadonlyArray2<'py, f64>,
     ) -> PyCoreResult<Bound<'py, PyArray1<bool>>> {
-        let (a, b) = (points_from("p0", &p0)?, points_from("p1", &p1)?);
-        if a.len() != b.len() {
-            return Err(invalid(
-                "p1",
-                b.len(),
-                &format!("must have as many rows as p0 ({})", a.len()),
-            ));
-        }
+        let (a, b) = segment_pairs(&p0, &p1)?;
         let out: Vec<bool> = py.detach(|| {
             a.iter()
                 .zip(&b)
@@ -142,14 +135,7 @@ impl PyScene {
         p0: PyReadonlyArray2<'py, f64>,
         p1: PyReadonlyArray2<'py, f64>,
     ) -> PyCoreResult<Bound<'py, PyArray1<f64>>> {
-        let (a, b) = (points_from("p0", &p0)?, points_from("p1", &p1)?);
-        if a.len() != b.len() {
-            return Err(invalid(
-                "p1",
-                b.len(),
-                &format!("must have as many rows as p0 ({})", a.len()),
-            ));
-        }
+        let (a, b) = segment_pairs(&p0, &p1)?;
         let out: Vec<f64> = py.detach(|| {
             a.iter()
                 .zip(&b)
@@ -214,6 +200,22 @@ fn prefix_field(e: crate::error::CoreError, prefix: &str) -> crate::error::CoreE
         },
         other => other,
     }
+}
+
+/// Segment starts and ends, `(N, 3)` each with the same N.
+fn segment_pairs(
+    p0: &PyReadonlyArray2<'_, f64>,
+    p1: &PyReadonlyArray2<'_, f64>,
+) -> PyCoreResult<(Vec<Point3>, Vec<Point3>)> {
+    let (a, b) = (points_from("p0", p0)?, points_from("p1", p1)?);
+    if a.len() != b.len() {
+        return Err(invalid(
+            "p1",
+            b.len(),
+            &format!("must have as many rows as p0 ({})", a.len()),
+        ));
+    }
+    Ok((a, b))
 }
 
 /// `(F, 4)` rows `[nx, ny, nz, d]` → planes; every entry finite.
