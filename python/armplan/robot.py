@@ -217,7 +217,7 @@ class Robot:
 
     @property
     def velocity_limits(self) -> FloatArray:
-        """``(6,)`` joint speed limits, rad/s."""
+        """``(6,)`` joint speed limits, rad/s; ``inf`` where the URDF states none (0 or missing)."""
         return self._core.velocity_limits
 
     @property

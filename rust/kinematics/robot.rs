@@ -33,7 +33,8 @@ pub struct RobotModel {
     /// Pairs `(i, j)`, `i < j`, of capsule indices never checked against each other: capsules
     /// on the same or adjacent joint frames, and the disabled link pairs given.
     pub self_collision_ignore: Vec<(usize, usize)>,
-    /// Joint speed limits (rad/s).
+    /// Joint speed limits (rad/s); +inf where the URDF states none (0 or missing) and none
+    /// was given.
     pub velocity_limits: [f64; DOF],
     /// Joint acceleration limits (rad/s²) when known.
     pub acceleration_limits: Option<[f64; DOF]>,
@@ -77,7 +78,8 @@ impl RobotModel {
     /// Assembles a model. `disabled_link_pairs` are link-index pairs (into
     /// [`SerialChain::links`]) whose capsules are never checked against each other, in
     /// addition to the automatic same/adjacent-frame pairs. `velocity_limits` defaults to the
-    /// URDF's. Errors name the capsule or limit that is wrong.
+    /// URDF's (+inf where it states 0 or nothing). Errors name the capsule or limit that is
+    /// wrong.
     pub fn new(
         chain: SerialChain,
         capsules: Vec<LinkCapsule>,
@@ -113,10 +115,21 @@ impl RobotModel {
             }
         }
         let velocity_limits = match velocity_limits {
-            Some(v) => v,
-            None => std::array::from_fn(|i| chain.joints()[i].limits.velocity),
+            Some(v) => {
+                check_limits("velocity_limits", &v)?;
+                v
+            }
+            // URDFs often say velocity="0" (or leave it out) for "not stated": that is +inf
+            // here, "unknown", never a made-up number.
+            None => std::array::from_fn(|i| {
+                let v = chain.joints()[i].limits.velocity;
+                if v.is_finite() && v > 0.0 {
+                    v
+                } else {
+                    f64::INFINITY
+                }
+            }),
         };
-        check_limits("velocity_limits", &velocity_limits)?;
         let acceleration_limits = match acceleration_limits {
             Some(a) => Some(a),
             None => {

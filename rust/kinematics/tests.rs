@@ -655,6 +655,16 @@ fn robot_model_rejects_bad_capsules() {
 }
 
 #[test]
+fn urdf_without_velocities_gives_infinite_limits() {
+    let xml = AUBO_URDF.replace(r#"velocity="3.1416""#, r#"velocity="0""#);
+    let chain = SerialChain::from_urdf_str(&xml, "base_link", "wrist3_Link").unwrap();
+    let m = RobotModel::new(chain.clone(), vec![], &[], None, None).unwrap();
+    assert_eq!(m.velocity_limits[0], f64::INFINITY);
+    assert!((m.velocity_limits[2] - 2.5656).abs() < 1e-15);
+    assert!(RobotModel::new(chain, vec![], &[], Some([0.0; 6]), None).is_err());
+}
+
+#[test]
 fn model_is_send_sync() {
     fn assert_send_sync<T: Send + Sync>() {}
     assert_send_sync::<RobotModel>();
