@@ -9,6 +9,7 @@
 //! [`py`] behind the `python` feature, so `cargo test` and criterion build the core alone.
 #![forbid(unsafe_code)]
 
+pub mod cancel;
 pub mod error;
 pub mod geometry;
 pub mod kinematics;

@@ -13,6 +13,7 @@ use std::collections::{BinaryHeap, HashMap};
 
 use super::result::{check_inputs, SearchResult, SearchSettings, SearchStats, SearchStatus};
 use super::util::{FastHash, OpenEntry};
+use crate::cancel::CancelFlag;
 use crate::error::CoreResult;
 use crate::geometry::Scene;
 use crate::math::{Point3, Vector3};
@@ -39,8 +40,20 @@ pub fn grid_astar(
     goal: &Point3,
     settings: &SearchSettings,
 ) -> CoreResult<SearchResult> {
+    grid_astar_cancellable(scene, start, goal, settings, None)
+}
+
+/// [`grid_astar`] that also stops with [`SearchStatus::Cancelled`] once `cancel` is set
+/// (polled with the clock, every few dozen expansions).
+pub fn grid_astar_cancellable(
+    scene: &Scene,
+    start: &Point3,
+    goal: &Point3,
+    settings: &SearchSettings,
+    cancel: Option<&CancelFlag>,
+) -> CoreResult<SearchResult> {
     check_inputs(start, goal, settings)?;
-    let mut stats = SearchStats::start();
+    let mut stats = SearchStats::start(cancel);
     stats.checks += 2;
     if scene.contains_point(start) {
         return Ok(SearchResult::failure(

@@ -54,6 +54,7 @@ use std::collections::{BinaryHeap, HashMap};
 use super::result::{check_inputs, SearchResult, SearchSettings, SearchStats, SearchStatus};
 use super::shortcut::shortcut_counting;
 use super::util::{FastHash, OpenEntry};
+use crate::cancel::CancelFlag;
 use crate::error::CoreResult;
 use crate::geometry::{ConvexPolyhedron, Scene};
 use crate::math::{Point3, Vector3};
@@ -112,12 +113,24 @@ pub fn improved_astar(
     goal: &Point3,
     settings: &SearchSettings,
 ) -> CoreResult<SearchResult> {
+    improved_astar_cancellable(scene, start, goal, settings, None)
+}
+
+/// [`improved_astar`] that also stops with [`SearchStatus::Cancelled`] once `cancel` is set
+/// (polled with the clock, every few dozen expansions).
+pub fn improved_astar_cancellable(
+    scene: &Scene,
+    start: &Point3,
+    goal: &Point3,
+    settings: &SearchSettings,
+    cancel: Option<&CancelFlag>,
+) -> CoreResult<SearchResult> {
     check_inputs(start, goal, settings)?;
     let mut search = Search {
         scene,
         goal: *goal,
         settings,
-        stats: SearchStats::start(),
+        stats: SearchStats::start(cancel),
         nodes: Vec::with_capacity(64),
         index: HashMap::default(),
         open: BinaryHeap::new(),

@@ -1,5 +1,6 @@
 //! The settings and result shared by every end-effector search.
 
+use crate::cancel::CancelFlag;
 use crate::error::{CoreError, CoreResult};
 use crate::math::{is_finite_point, Point3};
 
@@ -18,6 +19,8 @@ pub enum SearchStatus {
     NodeLimit,
     /// `time_limit_secs` elapsed.
     TimeLimit,
+    /// The caller's [`CancelFlag`] was set (Ctrl-C in Python).
+    Cancelled,
 }
 
 impl SearchStatus {
@@ -31,6 +34,7 @@ impl SearchStatus {
             SearchStatus::NoPath => "NO_PATH",
             SearchStatus::NodeLimit => "NODE_LIMIT",
             SearchStatus::TimeLimit => "TIME_LIMIT",
+            SearchStatus::Cancelled => "CANCELLED",
         }
     }
 }
@@ -158,18 +162,20 @@ pub(crate) struct SearchStats {
     pub generated: usize,
     pub checks: usize,
     started: std::time::Instant,
+    cancel: Option<CancelFlag>,
 }
 
-/// The clock is read once per this many expansions.
+/// The clock (and the cancel flag) is read once per this many expansions.
 pub(crate) const TIME_CHECK_EVERY: usize = 32;
 
 impl SearchStats {
-    pub fn start() -> Self {
+    pub fn start(cancel: Option<&CancelFlag>) -> Self {
         Self {
             expanded: 0,
             generated: 0,
             checks: 0,
             started: std::time::Instant::now(),
+            cancel: cancel.cloned(),
         }
     }
 
@@ -182,11 +188,13 @@ impl SearchStats {
         if self.expanded >= settings.max_nodes {
             return Some(SearchStatus::NodeLimit);
         }
-        if self.expanded % TIME_CHECK_EVERY == 0
-            && settings.time_limit_secs.is_finite()
-            && self.elapsed() > settings.time_limit_secs
-        {
-            return Some(SearchStatus::TimeLimit);
+        if self.expanded % TIME_CHECK_EVERY == 0 {
+            if self.cancel.as_ref().is_some_and(CancelFlag::is_cancelled) {
+                return Some(SearchStatus::Cancelled);
+            }
+            if settings.time_limit_secs.is_finite() && self.elapsed() > settings.time_limit_secs {
+                return Some(SearchStatus::TimeLimit);
+            }
         }
         None
     }
