@@ -45,6 +45,8 @@ class SearchStatus(enum.Enum):
     NO_PATH = "NO_PATH"
     NODE_LIMIT = "NODE_LIMIT"
     TIME_LIMIT = "TIME_LIMIT"
+    #: Stopped by Ctrl-C (the call then raises KeyboardInterrupt, so callers rarely see it).
+    CANCELLED = "CANCELLED"
 
 
 @dataclass(frozen=True)

@@ -4,6 +4,7 @@
 mod convert;
 mod errors;
 mod geometry;
+mod interrupt;
 mod kinematics;
 mod search;
 

@@ -4,8 +4,10 @@ use numpy::{PyArray2, PyReadonlyArray1};
 use pyo3::prelude::*;
 
 use super::convert::{point_from, points_to};
-use super::errors::PyCoreResult;
+use super::errors::CoreErr;
 use super::geometry::PyScene;
+use super::interrupt::run_interruptible;
+use crate::cancel::CancelFlag;
 use crate::math::Point3;
 use crate::search::{self, SearchResult, SearchSettings};
 
@@ -59,6 +61,7 @@ type CoreSearch = fn(
     &Point3,
     &Point3,
     &SearchSettings,
+    Option<&CancelFlag>,
 ) -> crate::CoreResult<SearchResult>;
 
 #[allow(clippy::too_many_arguments)]
@@ -70,18 +73,20 @@ fn run(
     goal: PyReadonlyArray1<'_, f64>,
     settings: SearchSettings,
     shortcut: bool,
-) -> PyCoreResult<PySearchResult> {
+) -> PyResult<PySearchResult> {
     let (start, goal) = (point_from("start", &start)?, point_from("goal", &goal)?);
     let scene = &scene.get().inner;
-    let inner = py.detach(|| -> crate::CoreResult<SearchResult> {
-        let mut r = f(scene, &start, &goal, &settings)?;
+    // Ctrl-C stops the search (KeyboardInterrupt) instead of waiting out its time limit.
+    let inner = run_interruptible(py, |cancel| -> crate::CoreResult<SearchResult> {
+        let mut r = f(scene, &start, &goal, &settings, Some(cancel))?;
         if shortcut && r.is_success() {
             r.points = search::shortcut_path(scene, &r.points);
             r.length = search::path_length(&r.points);
             r.turns = search::count_turns(&r.points);
         }
         Ok(r)
-    })?;
+    })?
+    .map_err(CoreErr)?;
     Ok(PySearchResult { inner })
 }
 
@@ -98,7 +103,7 @@ fn improved_astar(
     goal_tolerance: f64,
     max_nodes: usize,
     time_limit_secs: f64,
-) -> PyCoreResult<PySearchResult> {
+) -> PyResult<PySearchResult> {
     let settings = SearchSettings {
         step,
         goal_tolerance,
@@ -107,7 +112,7 @@ fn improved_astar(
     };
     run(
         py,
-        search::improved_astar,
+        search::improved_astar_cancellable,
         scene,
         start,
         goal,
@@ -130,7 +135,7 @@ fn grid_astar(
     max_nodes: usize,
     time_limit_secs: f64,
     shortcut: bool,
-) -> PyCoreResult<PySearchResult> {
+) -> PyResult<PySearchResult> {
     let settings = SearchSettings {
         step,
         goal_tolerance,
@@ -139,7 +144,7 @@ fn grid_astar(
     };
     run(
         py,
-        search::grid_astar,
+        search::grid_astar_cancellable,
         scene,
         start,
         goal,
