@@ -162,7 +162,32 @@ struct Search<'a> {
 }
 
 fn quantise(p: &Point3) -> [i64; 3] {
-    std::array::from_fn(|k| (p[k] / DEDUPE_TOL).round().clamp(-9e18, 9e18) as i64)
+    std::array::from_fn(|k| quantise_coord(p[k]))
+}
+
+/// Coordinates below this magnitude are quantised in steps of [`DEDUPE_TOL`] (keys up to 9e18).
+const QUANTISE_LINEAR_MAX: f64 = 9e11;
+/// Keys of larger coordinates start here, above every linear key and below `i64::MAX`.
+const QUANTISE_FAR_BASE: i64 = 9_050_000_000_000_000_000;
+
+/// The dedupe key of one coordinate. Near the origin: `round(v / DEDUPE_TOL)`. Beyond
+/// [`QUANTISE_LINEAR_MAX`] that would overflow `i64` (it used to saturate, so every position
+/// past 9e11 had one key, every key node was taken for its parent and the search ended with
+/// NO_PATH after one expansion — the 1e12 entry of `tests/test_bad_input.py`); there the key is
+/// the coordinate's float bits in steps of 32 ulps (a relative 7e-15), monotone and disjoint
+/// from the linear keys. Finite input only (the searches reject non-finite points).
+fn quantise_coord(v: f64) -> i64 {
+    if v.abs() < QUANTISE_LINEAR_MAX {
+        return (v / DEDUPE_TOL).round() as i64;
+    }
+    // ≤ (bits(f64::MAX) − bits(9e11)) >> 5 ≈ 1.4e17, so the sum stays below i64::MAX.
+    let above = (v.abs().to_bits() - QUANTISE_LINEAR_MAX.to_bits()) >> 5;
+    let key = QUANTISE_FAR_BASE + above as i64;
+    if v < 0.0 {
+        -key
+    } else {
+        key
+    }
 }
 
 impl Search<'_> {
@@ -484,7 +509,9 @@ fn snap_on_edge(a: &Point3, b: &Point3, q: &Point3, h: f64) -> Point3 {
 }
 
 /// `q` (on the surface of `poly`) moved [`KEY_NODE_PUSH`] outward along the sum of the normals
-/// of the faces through it.
+/// of the faces through it; far from the origin at least 16 ulps of `q`, or the push would be
+/// rounded away and the key node would stay on the surface (found by the 1e12 entry of
+/// `tests/test_bad_input.py`: every key node "in collision", NO_PATH after one expansion).
 #[must_use]
 fn push_out(poly: &ConvexPolyhedron, q: &Point3) -> Point3 {
     let scale = 1.0 + q.coords.amax();
@@ -502,12 +529,40 @@ fn push_out(poly: &ConvexPolyhedron, q: &Point3) -> Point3 {
     if n.norm() <= 1e-12 {
         n = best.1;
     }
-    q + n.normalize() * KEY_NODE_PUSH
+    q + n.normalize() * KEY_NODE_PUSH.max(16.0 * f64::EPSILON * scale)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn dedupe_keys_stay_distinct_far_from_the_origin() {
+        for &(a, b) in &[
+            (0.0, 1e-6),
+            (1e12, 1e12 + 1.0),
+            (-1e12, -1e12 - 1.0),
+            (1e300, 1.0001e300),
+        ] {
+            assert_ne!(quantise_coord(a), quantise_coord(b), "{a} vs {b}");
+        }
+        assert_eq!(quantise_coord(1e12), quantise_coord(1e12 + 1e-4)); // one ulp apart
+                                                                       // Monotone across the switch and at the extremes; no overflow.
+        let xs = [
+            -f64::MAX,
+            -1e12,
+            -9e11,
+            -8.99e11,
+            0.0,
+            8.99e11,
+            9e11,
+            1e12,
+            f64::MAX,
+        ];
+        for w in xs.windows(2) {
+            assert!(quantise_coord(w[0]) < quantise_coord(w[1]), "{w:?}");
+        }
+    }
 
     #[test]
     fn closest_on_edge_matches_dense_sampling() {

@@ -192,3 +192,25 @@ proptest! {
         }
     }
 }
+
+/// Regression (tests/test_bad_input.py, "search-at-1e12"): past 9e11 the dedupe key saturated,
+/// every key node looked like its parent, and the improved A* returned NO_PATH after one
+/// expansion around a single box.
+#[test]
+fn improved_astar_works_far_from_the_origin() {
+    for (c, size) in [(1e12, 1e9), (-1e12, 1e8), (1e15, 1e13), (1e30, 1e25)] {
+        let scene = Scene::new(vec![aa_box([c, 0.0, 0.0], [size; 3])], 0.0).unwrap();
+        let (s, g) = (
+            Point3::new(c - size, 0.0, 0.0),
+            Point3::new(c + size, 0.0, 0.0),
+        );
+        let settings = SearchSettings {
+            step: size / 10.0,
+            goal_tolerance: size / 10.0,
+            ..SearchSettings::default()
+        };
+        let r = improved_astar(&scene, &s, &g, &settings).unwrap();
+        assert_eq!(r.status, SearchStatus::Success, "box {size} at {c}");
+        assert_free_path(&scene, &r.points, &s, &g);
+    }
+}
