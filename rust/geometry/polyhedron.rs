@@ -119,7 +119,8 @@ impl ConvexPolyhedron {
                 ),
             ));
         }
-        let tol = 1e-9 * unit.iter().map(|p| p.offset.abs()).fold(1.0, f64::max);
+        let max_offset = unit.iter().map(|p| p.offset.abs()).fold(1.0, f64::max);
+        let tol = 1e-9 * max_offset;
         let vertices = half_space_vertices(&unit, tol);
         // Faces: the planes that hold at least three vertices; the others are redundant.
         let mut kept = Vec::new();
@@ -150,10 +151,21 @@ impl ConvexPolyhedron {
         // Euler's formula V − E + F = 2 holds only for a closed polyhedron.
         let euler = vertices.len() as i64 - edges.len() as i64 + kept.len() as i64;
         if vertices.len() < 4 || kept.len() < 4 || euler != 2 {
+            // Far from the origin the relative tolerance can exceed the obstacle itself; say so
+            // rather than only "not a solid" (a unit box at 1e12 is a solid).
+            let far = if max_offset > 1e3 {
+                format!(
+                    "; its planes lie up to {max_offset:.0e} from the origin, where the vertex \
+                     tolerance is {tol:.0e} (relative precision 1e-9) and smaller features \
+                     collapse: move the scene's origin near the obstacles"
+                )
+            } else {
+                String::new()
+            };
             return Err(CoreError::degenerate(
                 "planes",
                 format!(
-                    "the half-spaces do not bound a solid polyhedron ({} vertices, {} edges, {} faces)",
+                    "the half-spaces do not bound a solid polyhedron ({} vertices, {} edges, {} faces){far}",
                     vertices.len(),
                     edges.len(),
                     kept.len()
@@ -504,6 +516,30 @@ mod tests {
     }
 
     /// A 1 cm plate of 7 × 10 m, tilted: parry's hull alone collapses it to a flat polygon.
+    #[test]
+    fn tiny_box_far_away_is_rejected_with_the_reason() {
+        // Regression (tests/test_bad_input.py "tiny-box-at-1e12"): the error only said "not a
+        // solid", which is false for a unit box; it must name the precision limit.
+        let e = ConvexPolyhedron::from_box(
+            &Point3::new(1e12, 0.0, 0.0),
+            &Vector3::new(1.0, 1.0, 1.0),
+            &Rotation3::identity(),
+        )
+        .unwrap_err();
+        let text = e.to_string();
+        assert!(
+            text.contains("1e12") && text.contains("precision"),
+            "{text}"
+        );
+        // Big enough for the tolerance there: fine.
+        assert!(ConvexPolyhedron::from_box(
+            &Point3::new(1e12, 0.0, 0.0),
+            &Vector3::new(1e5, 1e5, 1e5),
+            &Rotation3::identity()
+        )
+        .is_ok());
+    }
+
     #[test]
     fn thin_tilted_plate_keeps_its_volume() {
         let rot = Rotation3::from_euler_angles(0.0, 1.0, 0.0);
