@@ -13,7 +13,10 @@ FloatArray = NDArray[np.float64]
 
 
 def _show(value: Any) -> str:
-    text = np.array2string(np.asarray(value), threshold=12) if _is_arraylike(value) else repr(value)
+    try:
+        text = np.array2string(np.asarray(value), threshold=12) if _is_arraylike(value) else repr(value)
+    except (TypeError, ValueError):  # ragged nested lists: numpy cannot make an array of them
+        text = repr(value)
     return text if len(text) <= 120 else text[:117] + "..."
 
 
@@ -23,6 +26,9 @@ def _is_arraylike(value: Any) -> bool:
 
 def as_array(name: str, value: Any, shape: tuple[int | None, ...]) -> FloatArray:
     """`value` as a C-ordered float64 array of `shape` (None = any length), all finite."""
+    if _is_complex(value):
+        # float64 casting would drop the imaginary part (with only a ComplexWarning).
+        raise InvalidInputError(f"{name} must be real, got complex values {_show(value)}")
     try:
         arr = np.array(value, dtype=np.float64, order="C", copy=True)
     except (TypeError, ValueError) as exc:
@@ -32,6 +38,13 @@ def as_array(name: str, value: Any, shape: tuple[int | None, ...]) -> FloatArray
     if not np.all(np.isfinite(arr)):
         raise InvalidInputError(f"{name} must be finite, got {_show(value)}")
     return arr
+
+
+def _is_complex(value: Any) -> bool:
+    try:
+        return bool(np.iscomplexobj(value))
+    except (TypeError, ValueError):  # ragged input: as_array reports it
+        return False
 
 
 def as_point(name: str, value: Any) -> FloatArray:

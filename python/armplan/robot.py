@@ -401,7 +401,10 @@ def _arr(name: str, value: Any, shape: tuple[int | None, ...]) -> FloatArray:
     even a numeric array of the right rank goes through :func:`as_array` for the same error.
     """
     try:
-        arr = np.ascontiguousarray(value, dtype=np.float64)
+        raw = np.asarray(value)
+        if raw.dtype.kind == "c":  # casting would drop the imaginary part (with a warning)
+            return as_array(name, value, shape)
+        arr = np.ascontiguousarray(raw, dtype=np.float64)
     except (TypeError, ValueError):
         return as_array(name, value, shape)
     if arr.ndim != len(shape):

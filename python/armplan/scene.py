@@ -18,7 +18,7 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from . import _core
-from ._validate import FloatArray, as_array, as_point, as_points, as_positive
+from ._validate import _show, FloatArray, as_array, as_point, as_points, as_positive
 from .errors import GeometryError, InvalidInputError
 from .transforms import rotation_from_rpy
 
@@ -85,7 +85,10 @@ class ConvexPolyhedron:
         try:
             eq = ConvexHull(pts).equations
         except (QhullError, ValueError) as exc:
-            raise GeometryError(f"ConvexPolyhedron.vertices span no volume (flat, collinear or coincident): {str(exc).splitlines()[0]}") from None
+            raise GeometryError(
+                f"ConvexPolyhedron.vertices span no volume (flat, collinear or coincident), got {_show(pts)}"
+                f" (qhull: {str(exc).splitlines()[0]})"
+            ) from None
         planes = np.c_[eq[:, :3], -eq[:, 3]]
         keep: list[np.ndarray] = []
         for p in planes:
