@@ -91,6 +91,9 @@ class PlannerSettings:
         for k, v in d.items():
             if isinstance(v, float) and not np.isfinite(v) and k != "time_limit_secs":
                 raise InvalidInputError(f"{k} must be finite, got {v!r}")
+        # Used in Python only (smoothing): checked here, or 0 was a ZeroDivisionError.
+        if not (isinstance(self.trajectory_step_rad, (int, float, np.floating)) and self.trajectory_step_rad > 0):
+            raise InvalidInputError(f"trajectory_step_rad must be finite and > 0, got {self.trajectory_step_rad!r}")
         d["max_delta"] = [float(self.max_delta_alpha), float(self.max_delta_beta), float(self.max_delta_gamma)]
         d["time_limit_secs"] = float(min(self.time_limit_secs, 1e6))
         d["max_nodes"] = int(self.max_nodes)
@@ -104,7 +107,13 @@ class PlannerSettings:
 
 
 def _endpoint(name: str, value: Any) -> FloatArray:
-    arr = np.asarray(value, dtype=np.float64) if not isinstance(value, np.ndarray) else value
+    try:
+        complex_values = np.iscomplexobj(value)
+        arr = np.asarray(value, dtype=np.float64) if not isinstance(value, np.ndarray) else value
+    except (TypeError, ValueError):  # ragged or non-numeric: as_array names it
+        return as_array(name, value, (6,)).reshape(1, 6)
+    if complex_values:
+        return as_array(name, value, (6,)).reshape(1, 6)  # raises: complex values
     if arr.shape == (6,):
         return as_array(name, arr, (6,)).reshape(1, 6)
     if arr.shape == (4, 4):

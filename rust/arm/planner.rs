@@ -442,7 +442,24 @@ pub fn plan(
         }
         Some(points) => {
             out.searched_tool_path = points.clone();
-            // 2. Densify; the reference orientation slerps by arc length.
+            // 2. Densify; the reference orientation slerps by arc length. The node count is
+            // bounded by max_nodes first: a tiny ik_step_m once tried to allocate ~1e11 points
+            // (tests/test_bad_input.py "plan-ik-step-tiny": the process ran out of memory).
+            let n_ik: f64 = points
+                .windows(2)
+                .map(|w| ((w[1] - w[0]).norm() / settings.ik_step_m).ceil().max(1.0))
+                .sum();
+            #[allow(clippy::cast_precision_loss)]
+            if n_ik > settings.max_nodes as f64 {
+                out.status = PlanStatus::NodeLimit;
+                out.message = format!(
+                    "ik_step_m {:?} would place {n_ik:.0} IK nodes along the flange path, more \
+                     than max_nodes {}",
+                    settings.ik_step_m, settings.max_nodes
+                );
+                out.times = times;
+                return Ok(out);
+            }
             let mut dense: Vec<Point3> = vec![points[0]];
             for w in points.windows(2) {
                 let len = (w[1] - w[0]).norm();

@@ -134,6 +134,24 @@ fn plan_arm<'py>(
     output_dict(py, &out)
 }
 
+/// Clearance finite and ≥ 0; both resolutions finite and > 0.
+fn check_validation_settings(
+    clearance_m: f64,
+    joint_step_rad: f64,
+    tool_step_m: f64,
+) -> PyCoreResult<()> {
+    for (name, x) in [
+        ("clearance_m", clearance_m),
+        ("joint_step_rad", joint_step_rad),
+        ("tool_step_m", tool_step_m),
+    ] {
+        if !(x.is_finite() && x >= 0.0) || (name != "clearance_m" && x == 0.0) {
+            return Err(invalid(name, x, "must be finite and > 0 (clearance >= 0)"));
+        }
+    }
+    Ok(())
+}
+
 /// Validates a piecewise-linear joint path: (valid, first_bad_segment, min_clearance_m,
 /// states_checked, fault).
 #[pyfunction]
@@ -148,15 +166,7 @@ fn validate_q_path<'py>(
     tool_step_m: f64,
 ) -> PyCoreResult<(bool, Option<usize>, f64, usize, String)> {
     let path = q_rows("q_path", &q_path)?;
-    for (name, x) in [
-        ("clearance_m", clearance_m),
-        ("joint_step_rad", joint_step_rad),
-        ("tool_step_m", tool_step_m),
-    ] {
-        if !(x.is_finite() && x >= 0.0) || (name != "clearance_m" && x == 0.0) {
-            return Err(invalid(name, x, "must be finite and > 0 (clearance >= 0)"));
-        }
-    }
+    check_validation_settings(clearance_m, joint_step_rad, tool_step_m)?;
     let (r, sc) = (&robot.inner, &scene.inner);
     let rep = py.detach(|| {
         let mut v = Validator::new(
@@ -206,6 +216,15 @@ fn jia_astar_q<'py>(
     };
     if !(step_rad.is_finite() && step_rad > 0.0) {
         return Err(invalid("step_rad", step_rad, "must be finite and > 0"));
+    }
+    // The validation settings and limits were passed through unchecked: a zero resolution or
+    // a zero / NaN time limit still "succeeded" (tests/test_bad_input.py, "jia-*").
+    check_validation_settings(clearance_m, joint_step_rad, tool_step_m)?;
+    if max_nodes == 0 {
+        return Err(invalid("max_nodes", max_nodes, "must be >= 1"));
+    }
+    if time_limit_secs.is_nan() || time_limit_secs <= 0.0 {
+        return Err(invalid("time_limit_secs", time_limit_secs, "must be > 0"));
     }
     let (r, sc) = (&robot.inner, &scene.inner);
     let res = py.detach(|| {
