@@ -113,3 +113,31 @@ def test_ctrl_c_interrupts_a_long_search_within_a_second():
     assert ran > 0.9, ran  # it was interrupted, not finished early
     assert latency < 1.0, latency
     print(f"grid_astar: Ctrl-C honoured after {latency * 1e3:.0f} ms (process exit included)")
+
+
+def test_ctrl_c_interrupts_a_long_plan_within_a_second():
+    # A fine IK spacing makes the flange path ~1e6 IK + potential-field nodes: a plan of
+    # several seconds with a 60 s limit. plan_arm runs under run_interruptible with the cancel
+    # flag polled wherever the planner checks its deadline.
+    code = textwrap.dedent(
+        """
+        import sys, time
+        import numpy as np
+        import armplan as ap
+        robot = ap.robots.ur5()
+        goal = robot.fk(np.array([0.3, -1.2, 1.3, -1.6, -1.57, 0.0]))
+        settings = ap.PlannerSettings(ik_step_m=5e-7, max_nodes=10**9, time_limit_secs=60)
+        print("ready", flush=True)
+        t0 = time.perf_counter()
+        try:
+            r = ap.plan(robot, ap.Scene([]), start=np.zeros(6), goal=goal, settings=settings)
+        except KeyboardInterrupt:
+            print("interrupted", time.perf_counter() - t0, flush=True)
+            sys.exit(0)
+        print("finished", r.status.name, time.perf_counter() - t0, flush=True)
+        """
+    )
+    latency, ran, _, _ = run_and_interrupt(code)
+    assert ran > 0.9, ran
+    assert latency < 1.0, latency
+    print(f"plan: Ctrl-C honoured after {latency * 1e3:.0f} ms (process exit included)")

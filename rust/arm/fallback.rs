@@ -4,6 +4,7 @@
 //! impossible posture.
 
 use super::validate::Validator;
+use crate::cancel::CancelFlag;
 use crate::kinematics::{JointVector, DOF};
 
 /// A small deterministic PRNG (SplitMix64): the same seed gives the same plan everywhere.
@@ -143,6 +144,18 @@ pub fn rrt_connect(
     settings: &RrtSettings,
     deadline: Option<std::time::Instant>,
 ) -> RrtOutcome {
+    rrt_connect_cancellable(v, qa, qb, settings, deadline, None)
+}
+
+/// [`rrt_connect`] that also gives up once `cancel` is set (polled with the deadline).
+pub fn rrt_connect_cancellable(
+    v: &mut Validator<'_>,
+    qa: &JointVector,
+    qb: &JointVector,
+    settings: &RrtSettings,
+    deadline: Option<std::time::Instant>,
+    cancel: Option<&CancelFlag>,
+) -> RrtOutcome {
     if v.motion_valid(qa, qb) {
         return RrtOutcome {
             path: Some(vec![*qa, *qb]),
@@ -165,7 +178,10 @@ pub fn rrt_connect(
     };
     let mut a_is_start = true;
     for it in 0..settings.max_samples {
-        if it % 16 == 0 && deadline.is_some_and(|d| std::time::Instant::now() > d) {
+        if it % 16 == 0
+            && (deadline.is_some_and(|d| std::time::Instant::now() > d)
+                || cancel.is_some_and(CancelFlag::is_cancelled))
+        {
             break;
         }
         let x: JointVector = std::array::from_fn(|k| lo[k] + (hi[k] - lo[k]) * rng.next_f64());

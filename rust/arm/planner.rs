@@ -12,15 +12,16 @@
 
 use std::time::Instant;
 
-use super::fallback::{rrt_connect, RrtSettings};
+use super::fallback::{rrt_connect_cancellable, RrtSettings};
 use super::link_distance::ArmWorld;
 use super::posture_apf::{adjust_posture, ApfBuffers, ApfSettings};
 use super::validate::{StateFault, ValidationSettings, Validator};
+use crate::cancel::CancelFlag;
 use crate::error::{check_positive, CoreError, CoreResult};
 use crate::geometry::{ConvexPolyhedron, Scene};
 use crate::kinematics::{check_isometry, check_joint_vector, JointVector, RobotModel, DOF};
 use crate::math::{Isometry3, Point3};
-use crate::search::{improved_astar, SearchSettings, SearchStatus};
+use crate::search::{improved_astar_cancellable, SearchSettings, SearchStatus};
 use nalgebra::UnitQuaternion;
 
 /// How a plan ended. Mirrors `armplan.PlanStatus`.
@@ -319,9 +320,25 @@ pub fn plan(
     goal: &Endpoint,
     settings: &PlannerSettings,
 ) -> CoreResult<PlanOutput> {
+    plan_cancellable(robot, scene, start, goal, settings, None)
+}
+
+/// [`plan`] that also stops (with [`PlanStatus::TimeLimit`]) once `cancel` is set; the flag is
+/// polled wherever the time limit is (Ctrl-C from Python).
+#[allow(clippy::too_many_lines)]
+pub fn plan_cancellable(
+    robot: &RobotModel,
+    scene: &Scene,
+    start: &Endpoint,
+    goal: &Endpoint,
+    settings: &PlannerSettings,
+    cancel: Option<&CancelFlag>,
+) -> CoreResult<PlanOutput> {
     settings.validate()?;
     let t0 = Instant::now();
     let deadline = t0 + std::time::Duration::from_secs_f64(settings.time_limit_secs.min(1e6));
+    let past_deadline =
+        || Instant::now() > deadline || cancel.is_some_and(CancelFlag::is_cancelled);
     let vs = ValidationSettings {
         joint_step_rad: settings.validation_joint_step_rad,
         tool_step_m: settings.validation_tool_step_m,
@@ -371,7 +388,7 @@ pub fn plan(
         .fold(0.0, f64::max);
     let raw: Vec<ConvexPolyhedron> = scene.obstacles().iter().map(|o| o.raw.clone()).collect();
     let tool_scene = Scene::new(raw, flange_radius + settings.clearance_m)?;
-    let search = improved_astar(
+    let search = improved_astar_cancellable(
         &tool_scene,
         &p_start,
         &p_goal,
@@ -381,6 +398,7 @@ pub fn plan(
             max_nodes: settings.max_nodes,
             time_limit_secs: settings.time_limit_secs,
         },
+        cancel,
     )?;
     times.search += ts.elapsed().as_secs_f64();
     out.nodes_expanded = search.nodes_expanded;
@@ -417,7 +435,8 @@ pub fn plan(
                 return Ok(out);
             }
             let tf = Instant::now();
-            let r = rrt_connect(&mut v, &q_start, &q_goal, &rrt(0), Some(deadline));
+            let r =
+                rrt_connect_cancellable(&mut v, &q_start, &q_goal, &rrt(0), Some(deadline), cancel);
             times.fallback += tf.elapsed().as_secs_f64();
             out.nodes_generated += r.nodes;
             match r.path {
@@ -426,7 +445,7 @@ pub fn plan(
                     stretches.push((0, q_path.len() - 1));
                 }
                 None => {
-                    out.status = if Instant::now() > deadline {
+                    out.status = if past_deadline() {
                         PlanStatus::TimeLimit
                     } else {
                         PlanStatus::NoPath
@@ -495,7 +514,7 @@ pub fn plan(
             let mut pending_from: Option<usize> = None; // q_path index where a stuck stretch began
             let n_dense = dense.len();
             for k in 1..n_dense {
-                if Instant::now() > deadline {
+                if past_deadline() {
                     out.status = PlanStatus::TimeLimit;
                     out.message = format!("time limit at flange node {k} of {n_dense}");
                     out.times = times;
@@ -565,11 +584,18 @@ pub fn plan(
                         let tf = Instant::now();
                         let from = q_path.len() - 1;
                         #[allow(clippy::cast_possible_truncation)]
-                        let r = rrt_connect(&mut v, &last_good, &q, &rrt(k as u64), Some(deadline));
+                        let r = rrt_connect_cancellable(
+                            &mut v,
+                            &last_good,
+                            &q,
+                            &rrt(k as u64),
+                            Some(deadline),
+                            cancel,
+                        );
                         times.fallback += tf.elapsed().as_secs_f64();
                         out.nodes_generated += r.nodes;
                         let Some(p) = r.path else {
-                            out.status = if Instant::now() > deadline {
+                            out.status = if past_deadline() {
                                 PlanStatus::TimeLimit
                             } else {
                                 PlanStatus::NoPath

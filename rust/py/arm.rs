@@ -8,9 +8,10 @@ use pyo3::types::PyDict;
 
 use super::errors::{invalid, PyCoreResult};
 use super::geometry::PyScene;
+use super::interrupt::run_interruptible;
 use super::kinematics::PyRobot;
 use crate::arm::jia_astar::{jia_astar, JiaStatus};
-use crate::arm::planner::{plan, Endpoint, PlanOutput, PlannerSettings};
+use crate::arm::planner::{plan_cancellable, Endpoint, PlanOutput, PlannerSettings};
 use crate::arm::{ArmWorld, ValidationSettings, Validator};
 use crate::kinematics::{isometry_from_matrix, JointVector, DOF};
 
@@ -128,9 +129,11 @@ fn plan_arm<'py>(
         ik_step_m: item(d, "ik_step_m")?,
     };
     let (r, sc) = (&robot.inner, &scene.inner);
-    let out = py
-        .detach(|| plan(r, sc, &start, &goal, &s))
-        .map_err(|e| PyErr::from(super::errors::CoreErr(e)))?;
+    // Ctrl-C stops the plan (KeyboardInterrupt) instead of waiting out its time limit.
+    let out = run_interruptible(py, |cancel| {
+        plan_cancellable(r, sc, &start, &goal, &s, Some(cancel))
+    })?
+    .map_err(|e| PyErr::from(super::errors::CoreErr(e)))?;
     output_dict(py, &out)
 }
 
