@@ -528,7 +528,13 @@ pub fn plan_cancellable(
                 } else {
                     let ti = Instant::now();
                     let r_ref = r_start.slerp(&r_goal, arc / total);
-                    let target = Isometry3::from_parts(dense[k].into(), offset * r_ref);
+                    // Products and slerps of unit quaternions drift off unit norm; the IK
+                    // rejects |q| - 1 > 1e-9 as invalid input, which once turned a valid
+                    // query into an exception (tests/test_bad_input.py, regression test
+                    // test_valid_joint_query_never_raises_from_inside_the_planner).
+                    let mut rotation = offset * r_ref;
+                    rotation.renormalize();
+                    let target = Isometry3::from_parts(dense[k].into(), rotation);
                     let near = last_good;
                     let sols = chain.ik_branches(&target, Some(&near))?;
                     times.ik += ti.elapsed().as_secs_f64();
