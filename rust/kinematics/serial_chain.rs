@@ -735,7 +735,11 @@ pub fn isometry_from_matrix(field: &str, m: &Matrix4<f64>) -> CoreResult<Isometr
             "upper-left 3x3 block must be a rotation (orthonormal, det = +1)",
         ));
     }
-    let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
+    // The block is orthonormal only to 1e-6, so the quaternion is unit only to ~1e-6; the IK
+    // demands 1e-9 and rejected such accepted poses with a message about quaternions the
+    // caller never gave (tests/test_bad_input.py "ik-pose-nearly-orthonormal").
+    let mut rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
+    rot.renormalize();
     let t = m.fixed_view::<3, 1>(0, 3).into_owned();
     Ok(Isometry3::from_parts(t.into(), rot))
 }
