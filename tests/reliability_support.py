@@ -54,6 +54,27 @@ def random_queries(robot: ap.Robot, n: int, seed: int, *, clearance_m: float = 0
     return out
 
 
+def random_scene_queries(robot: ap.Robot, n_scenes: int, per_scene: int, seed: int, *,
+                         clearance_m: float = 0.015) -> list[tuple[tuple[ap.Box, ...], ap.Scene, list[tuple[np.ndarray, np.ndarray]]]]:
+    """`n_scenes` random scenes of 1-4 boxes, each with `per_scene` free (start, goal) pairs."""
+    rng = np.random.default_rng(seed)
+    lim = np.clip(robot.joint_limits, -np.pi, np.pi)
+    out = []
+    while len(out) < n_scenes:
+        boxes = random_boxes(rng, int(rng.integers(1, 5)))
+        scene = ap.Scene(boxes)
+        free: list[np.ndarray] = []
+        for _ in range(20 * per_scene):
+            q = rng.uniform(lim[:, 0], lim[:, 1])
+            if state_free(robot, scene, q, clearance_m):
+                free.append(q)
+            if len(free) == 2 * per_scene:
+                break
+        if len(free) == 2 * per_scene:
+            out.append((boxes, scene, [(free[2 * i], free[2 * i + 1]) for i in range(per_scene)]))
+    return out
+
+
 def _box_frames(boxes: tuple[ap.Box, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     centers = np.array([b.center for b in boxes], dtype=float).reshape(-1, 3)
     halves = np.array([b.size for b in boxes], dtype=float).reshape(-1, 3) / 2
@@ -72,7 +93,7 @@ def point_box_distance(points: np.ndarray, boxes: tuple[ap.Box, ...]) -> np.ndar
 
 
 def capsule_clearance(robot: ap.Robot, boxes: tuple[ap.Box, ...], q_samples: np.ndarray,
-                      axis_step_m: float = 0.004) -> np.ndarray:
+                      axis_step_m: float = 0.005) -> np.ndarray:
     """Smallest (sampled) capsule-surface-to-box distance at each configuration `(M,)`."""
     out = np.full(len(q_samples), np.inf)
     caps = robot.capsules
