@@ -35,7 +35,7 @@ FINGERPRINTS = textwrap.dedent(
                 out[f"{name}{i}"] = h.hexdigest()
         robot = ap.robots.ur5()
         for i, q in enumerate(random_queries(robot, 4, seed=5)):
-            r = ap.plan(robot, q.scene, start=q.start, goal=q.goal, settings=ap.PlannerSettings(time_limit_secs=2.0))
+            r = ap.plan(robot, q.scene, start=q.start, goal=q.goal, settings=ap.PlannerSettings(time_limit_secs=30.0))
             out[f"plan{i}"] = hashlib.sha256(plan_fingerprint(r)).hexdigest()
         return out
     """
@@ -74,3 +74,20 @@ def test_search_result_arrays_are_identical_not_just_close():
     assert len(digests) == 1
     assert len({r.nodes_expanded for r in runs}) == 1 and len({r.length for r in runs}) == 1
     assert np.array_equal(runs[0].points, runs[-1].points)
+
+
+def test_plan_many_is_bit_identical_for_every_thread_count():
+    """Extends test_batch.py (workers 1/2, processes, Ray on paper case 1) to 1, 3 and 8
+    threads with chunks of 1, on random UR5 scenes, comparing every array bit for bit."""
+    from reliability_support import plan_fingerprint, random_scene_queries
+
+    robot = ap.robots.ur5()
+    settings = ap.PlannerSettings(time_limit_secs=30.0)  # no wall-clock outcome under load
+    for _boxes, scene, queries in random_scene_queries(robot, 2, 6, seed=33):
+        runs = [
+            [plan_fingerprint(r) for r in ap.plan_many(robot, scene, queries, workers=w, settings=settings,
+                                                        progress=False, chunk_size=c)]
+            for w, c in ((1, None), (3, 1), (8, 1), (8, None))
+        ]
+        assert all(run == runs[0] for run in runs[1:])
+        assert any(b"SUCCESS" in f for f in runs[0])

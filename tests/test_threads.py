@@ -49,7 +49,7 @@ def test_shared_robot_kinematics_and_plans():
     qs = rng.uniform(-2, 2, (64, 6))
     poses = robot.fk(qs)
     queries = random_queries(robot, 6, seed=21)
-    settings = ap.PlannerSettings(time_limit_secs=3.0)
+    settings = ap.PlannerSettings(time_limit_secs=30.0)  # no wall-clock outcome under load
 
     def kin(i):
         sl = slice(8 * i, 8 * i + 8)
