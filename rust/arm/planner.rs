@@ -12,15 +12,16 @@
 
 use std::time::Instant;
 
-use super::fallback::{rrt_connect, RrtSettings};
+use super::fallback::{rrt_connect_cancellable, RrtSettings};
 use super::link_distance::ArmWorld;
 use super::posture_apf::{adjust_posture, ApfBuffers, ApfSettings};
 use super::validate::{StateFault, ValidationSettings, Validator};
+use crate::cancel::CancelFlag;
 use crate::error::{check_positive, CoreError, CoreResult};
 use crate::geometry::{ConvexPolyhedron, Scene};
 use crate::kinematics::{check_isometry, check_joint_vector, JointVector, RobotModel, DOF};
 use crate::math::{Isometry3, Point3};
-use crate::search::{improved_astar, SearchSettings, SearchStatus};
+use crate::search::{improved_astar_cancellable, SearchSettings, SearchStatus};
 use nalgebra::UnitQuaternion;
 
 /// How a plan ended. Mirrors `armplan.PlanStatus`.
@@ -319,9 +320,25 @@ pub fn plan(
     goal: &Endpoint,
     settings: &PlannerSettings,
 ) -> CoreResult<PlanOutput> {
+    plan_cancellable(robot, scene, start, goal, settings, None)
+}
+
+/// [`plan`] that also stops (with [`PlanStatus::TimeLimit`]) once `cancel` is set; the flag is
+/// polled wherever the time limit is (Ctrl-C from Python).
+#[allow(clippy::too_many_lines)]
+pub fn plan_cancellable(
+    robot: &RobotModel,
+    scene: &Scene,
+    start: &Endpoint,
+    goal: &Endpoint,
+    settings: &PlannerSettings,
+    cancel: Option<&CancelFlag>,
+) -> CoreResult<PlanOutput> {
     settings.validate()?;
     let t0 = Instant::now();
     let deadline = t0 + std::time::Duration::from_secs_f64(settings.time_limit_secs.min(1e6));
+    let past_deadline =
+        || Instant::now() > deadline || cancel.is_some_and(CancelFlag::is_cancelled);
     let vs = ValidationSettings {
         joint_step_rad: settings.validation_joint_step_rad,
         tool_step_m: settings.validation_tool_step_m,
@@ -371,7 +388,7 @@ pub fn plan(
         .fold(0.0, f64::max);
     let raw: Vec<ConvexPolyhedron> = scene.obstacles().iter().map(|o| o.raw.clone()).collect();
     let tool_scene = Scene::new(raw, flange_radius + settings.clearance_m)?;
-    let search = improved_astar(
+    let search = improved_astar_cancellable(
         &tool_scene,
         &p_start,
         &p_goal,
@@ -381,6 +398,7 @@ pub fn plan(
             max_nodes: settings.max_nodes,
             time_limit_secs: settings.time_limit_secs,
         },
+        cancel,
     )?;
     times.search += ts.elapsed().as_secs_f64();
     out.nodes_expanded = search.nodes_expanded;
@@ -417,7 +435,8 @@ pub fn plan(
                 return Ok(out);
             }
             let tf = Instant::now();
-            let r = rrt_connect(&mut v, &q_start, &q_goal, &rrt(0), Some(deadline));
+            let r =
+                rrt_connect_cancellable(&mut v, &q_start, &q_goal, &rrt(0), Some(deadline), cancel);
             times.fallback += tf.elapsed().as_secs_f64();
             out.nodes_generated += r.nodes;
             match r.path {
@@ -426,7 +445,7 @@ pub fn plan(
                     stretches.push((0, q_path.len() - 1));
                 }
                 None => {
-                    out.status = if Instant::now() > deadline {
+                    out.status = if past_deadline() {
                         PlanStatus::TimeLimit
                     } else {
                         PlanStatus::NoPath
@@ -442,7 +461,24 @@ pub fn plan(
         }
         Some(points) => {
             out.searched_tool_path = points.clone();
-            // 2. Densify; the reference orientation slerps by arc length.
+            // 2. Densify; the reference orientation slerps by arc length. The node count is
+            // bounded by max_nodes first: a tiny ik_step_m once tried to allocate ~1e11 points
+            // (tests/test_bad_input.py "plan-ik-step-tiny": the process ran out of memory).
+            let n_ik: f64 = points
+                .windows(2)
+                .map(|w| ((w[1] - w[0]).norm() / settings.ik_step_m).ceil().max(1.0))
+                .sum();
+            #[allow(clippy::cast_precision_loss)]
+            if n_ik > settings.max_nodes as f64 {
+                out.status = PlanStatus::NodeLimit;
+                out.message = format!(
+                    "ik_step_m {:?} would place {n_ik:.0} IK nodes along the flange path, more \
+                     than max_nodes {}",
+                    settings.ik_step_m, settings.max_nodes
+                );
+                out.times = times;
+                return Ok(out);
+            }
             let mut dense: Vec<Point3> = vec![points[0]];
             for w in points.windows(2) {
                 let len = (w[1] - w[0]).norm();
@@ -478,7 +514,7 @@ pub fn plan(
             let mut pending_from: Option<usize> = None; // q_path index where a stuck stretch began
             let n_dense = dense.len();
             for k in 1..n_dense {
-                if Instant::now() > deadline {
+                if past_deadline() {
                     out.status = PlanStatus::TimeLimit;
                     out.message = format!("time limit at flange node {k} of {n_dense}");
                     out.times = times;
@@ -492,7 +528,13 @@ pub fn plan(
                 } else {
                     let ti = Instant::now();
                     let r_ref = r_start.slerp(&r_goal, arc / total);
-                    let target = Isometry3::from_parts(dense[k].into(), offset * r_ref);
+                    // Products and slerps of unit quaternions drift off unit norm; the IK
+                    // rejects |q| - 1 > 1e-9 as invalid input, which once turned a valid
+                    // query into an exception (tests/test_bad_input.py, regression test
+                    // test_valid_joint_query_never_raises_from_inside_the_planner).
+                    let mut rotation = offset * r_ref;
+                    rotation.renormalize();
+                    let target = Isometry3::from_parts(dense[k].into(), rotation);
                     let near = last_good;
                     let sols = chain.ik_branches(&target, Some(&near))?;
                     times.ik += ti.elapsed().as_secs_f64();
@@ -549,7 +591,14 @@ pub fn plan(
                         if !is_last {
                             rs.max_samples = rs.max_samples.min(1500);
                         }
-                        let r = rrt_connect(&mut v, &last_good, &q, &rs, Some(deadline));
+                        let r = rrt_connect_cancellable(
+                            &mut v,
+                            &last_good,
+                            &q,
+                            &rs,
+                            Some(deadline),
+                            cancel,
+                        );
                         times.fallback += tf.elapsed().as_secs_f64();
                         out.nodes_generated += r.nodes;
                         let Some(p) = r.path else {
@@ -560,7 +609,7 @@ pub fn plan(
                                 }
                                 continue;
                             }
-                            out.status = if Instant::now() > deadline {
+                            out.status = if past_deadline() {
                                 PlanStatus::TimeLimit
                             } else {
                                 PlanStatus::NoPath

@@ -8,9 +8,10 @@ use pyo3::types::PyDict;
 
 use super::errors::{invalid, PyCoreResult};
 use super::geometry::PyScene;
+use super::interrupt::run_interruptible;
 use super::kinematics::PyRobot;
 use crate::arm::jia_astar::{jia_astar, JiaStatus};
-use crate::arm::planner::{plan, Endpoint, PlanOutput, PlannerSettings};
+use crate::arm::planner::{plan_cancellable, Endpoint, PlanOutput, PlannerSettings};
 use crate::arm::{ArmWorld, ValidationSettings, Validator};
 use crate::kinematics::{isometry_from_matrix, JointVector, DOF};
 
@@ -128,10 +129,30 @@ fn plan_arm<'py>(
         ik_step_m: item(d, "ik_step_m")?,
     };
     let (r, sc) = (&robot.inner, &scene.inner);
-    let out = py
-        .detach(|| plan(r, sc, &start, &goal, &s))
-        .map_err(|e| PyErr::from(super::errors::CoreErr(e)))?;
+    // Ctrl-C stops the plan (KeyboardInterrupt) instead of waiting out its time limit.
+    let out = run_interruptible(py, |cancel| {
+        plan_cancellable(r, sc, &start, &goal, &s, Some(cancel))
+    })?
+    .map_err(|e| PyErr::from(super::errors::CoreErr(e)))?;
     output_dict(py, &out)
+}
+
+/// Clearance finite and ≥ 0; both resolutions finite and > 0.
+fn check_validation_settings(
+    clearance_m: f64,
+    joint_step_rad: f64,
+    tool_step_m: f64,
+) -> PyCoreResult<()> {
+    for (name, x) in [
+        ("clearance_m", clearance_m),
+        ("joint_step_rad", joint_step_rad),
+        ("tool_step_m", tool_step_m),
+    ] {
+        if !(x.is_finite() && x >= 0.0) || (name != "clearance_m" && x == 0.0) {
+            return Err(invalid(name, x, "must be finite and > 0 (clearance >= 0)"));
+        }
+    }
+    Ok(())
 }
 
 /// Validates a piecewise-linear joint path: (valid, first_bad_segment, min_clearance_m,
@@ -148,15 +169,7 @@ fn validate_q_path<'py>(
     tool_step_m: f64,
 ) -> PyCoreResult<(bool, Option<usize>, f64, usize, String)> {
     let path = q_rows("q_path", &q_path)?;
-    for (name, x) in [
-        ("clearance_m", clearance_m),
-        ("joint_step_rad", joint_step_rad),
-        ("tool_step_m", tool_step_m),
-    ] {
-        if !(x.is_finite() && x >= 0.0) || (name != "clearance_m" && x == 0.0) {
-            return Err(invalid(name, x, "must be finite and > 0 (clearance >= 0)"));
-        }
-    }
+    check_validation_settings(clearance_m, joint_step_rad, tool_step_m)?;
     let (r, sc) = (&robot.inner, &scene.inner);
     let rep = py.detach(|| {
         let mut v = Validator::new(
@@ -206,6 +219,15 @@ fn jia_astar_q<'py>(
     };
     if !(step_rad.is_finite() && step_rad > 0.0) {
         return Err(invalid("step_rad", step_rad, "must be finite and > 0"));
+    }
+    // The validation settings and limits were passed through unchecked: a zero resolution or
+    // a zero / NaN time limit still "succeeded" (tests/test_bad_input.py, "jia-*").
+    check_validation_settings(clearance_m, joint_step_rad, tool_step_m)?;
+    if max_nodes == 0 {
+        return Err(invalid("max_nodes", max_nodes, "must be >= 1"));
+    }
+    if time_limit_secs.is_nan() || time_limit_secs <= 0.0 {
+        return Err(invalid("time_limit_secs", time_limit_secs, "must be > 0"));
     }
     let (r, sc) = (&robot.inner, &scene.inner);
     let res = py.detach(|| {

@@ -5,6 +5,7 @@ mod arm;
 mod convert;
 mod errors;
 mod geometry;
+mod interrupt;
 mod kinematics;
 mod search;
 
