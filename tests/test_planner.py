@@ -100,15 +100,47 @@ def test_fixed_orientation_collides_so_adjustment_or_fallback_is_needed() -> Non
 
 
 def test_case_that_needs_the_fallback() -> None:
-    c = CASES["case2"]
-    no_fb = ap.plan(ROBOT, c.scene(), start=c.start_q, goal=c.goal_q, settings=ap.PlannerSettings(use_fallback=False))
-    assert not no_fb and no_fb.status is ap.PlanStatus.NO_PATH
-    assert "stuck" in no_fb.message
-    r = ap.plan(ROBOT, c.scene(), start=c.start_q, goal=c.goal_q)
+    """Without posture adjustment the fixed-slerp orientation puts a link into the wall (case 1):
+    the joint-space fallback repairs that stretch."""
+    c = CASES["case1"]
+    r = ap.plan(ROBOT, c.scene(), start=c.start_q, goal=c.goal_q,
+                settings=ap.PlannerSettings(use_posture_adjustment=False))
     assert_valid_success(r, c.obstacles, 0.015)
     assert len(r.stats.fallback_stretches) >= 1
     for i, j in r.stats.fallback_stretches:
         assert 0 <= i < j < len(r.q_path)
+
+
+@pytest.mark.parametrize("case", ["case1", "case2"])
+def test_paper_cases_succeed_with_posture_adjustment_alone(case: str) -> None:
+    c = CASES[case]
+    s = ap.PlannerSettings(use_fallback=False)
+    for goal in (c.goal_q, c.goal_pose):
+        r = ap.plan(ROBOT, c.scene(), start=c.start_q, goal=goal, settings=s)
+        assert_valid_success(r, c.obstacles, s.clearance_m)
+        assert r.stats.fallback_stretches == ()
+        assert r.stats.posture_adjustments > 0
+        target = ROBOT.fk(goal) if goal.shape == (6,) else goal
+        np.testing.assert_allclose(ROBOT.fk(r.trajectory[-1]), target, atol=1e-6)
+
+
+@pytest.mark.parametrize("case", ["case1", "case2"])
+def test_table7_subset_posture_adjustment_alone(case: str) -> None:
+    """Table VII protocol, r = 5 mm, a seeded subset of 50: posture adjustment without the
+    fallback succeeds on >= 49 (the paper: 99.2-99.3 %), each success independently valid."""
+    c = CASES[case]
+    s = ap.PlannerSettings(use_fallback=False)
+    starts, goals = ap.paper.table7_queries(case, 0.005, 50)
+    ok = 0
+    for st, g in zip(starts, goals):
+        q = ROBOT.ik(st, q_near=c.start_q)[0]
+        r = ap.plan(ROBOT, c.scene(), start=q, goal=g, settings=s)
+        if r:
+            assert_valid_success(r, c.obstacles, s.clearance_m)
+            assert r.stats.fallback_stretches == ()
+            np.testing.assert_allclose(ROBOT.fk(r.trajectory[-1]), g, atol=1e-6)
+            ok += 1
+    assert ok >= 49, ok
 
 
 def test_unreachable_goal() -> None:

@@ -178,10 +178,15 @@ def plan(robot: Any, scene: Any, *, start: Any, goal: Any, settings: PlannerSett
     if status is PlanStatus.SUCCESS:
         ts = time.perf_counter()
 
+        # The last report of the core validator, keyed by the exact array it checked: the
+        # accepted spline is not validated twice (same function, same input, same answer).
+        last: dict[str, Any] = {}
+
         def check(dense: FloatArray) -> tuple[bool, int | None]:
-            ok, bad, _clr, _n, _f = _core.validate_q_path(robot._core, scene._core, dense, s.clearance_m,
-                                                         s.validation_joint_step_rad, s.validation_tool_step_m)
-            return bool(ok), bad
+            rep = _core.validate_q_path(robot._core, scene._core, dense, s.clearance_m,
+                                        s.validation_joint_step_rad, s.validation_tool_step_m)
+            last["array"], last["report"] = dense, rep
+            return bool(rep[0]), rep[1]
 
         if s.smoothing:
             trajectory, traj_s, smoothed = smooth_joint_path(q_path, check, sample_step_rad=s.trajectory_step_rad)
@@ -191,8 +196,12 @@ def plan(robot: Any, scene: Any, *, start: Any, goal: Any, settings: PlannerSett
             trajectory, traj_s = densify_linear(q_path, s.trajectory_step_rad)
         times["smoothing"] = time.perf_counter() - ts
         tv = time.perf_counter()
-        ok, bad, min_clearance, _n, fault = _core.validate_q_path(robot._core, scene._core, trajectory, s.clearance_m,
-                                                                  s.validation_joint_step_rad, s.validation_tool_step_m)
+        if last.get("array") is trajectory:
+            ok, bad, min_clearance, _n, fault = last["report"]
+        else:
+            ok, bad, min_clearance, _n, fault = _core.validate_q_path(
+                robot._core, scene._core, trajectory, s.clearance_m, s.validation_joint_step_rad,
+                s.validation_tool_step_m)
         times["validation"] = times.get("validation", 0.0) + time.perf_counter() - tv
         if not ok:
             status = PlanStatus.VALIDATION_FAILED

@@ -5,7 +5,9 @@
 //! 2. IK along it, densified so joint steps stay small, keeping the branch continuous (the
 //!    solution nearest the previous configuration); the orientation follows the start → goal
 //!    slerp plus the offset the posture adjustment left (decaying back once clear).
-//! 3. Where a link comes within `d_0`, APF steps on the orientation only ([`adjust_posture`]).
+//! 3. Where a link comes within `d_0`, APF steps on the orientation only
+//!    ([`adjust_orientation_offset`]; self-collision pairs included, offset bounded and
+//!    decaying to zero at the goal).
 //! 4. Where that is stuck (a state or a motion stays invalid), the stretch from the last good
 //!    configuration to the next good one is repaired by RRT-Connect in joint space.
 //! 5. Every motion is validated as it is appended; the whole path once more at the end.
@@ -14,14 +16,14 @@ use std::time::Instant;
 
 use super::fallback::{rrt_connect, RrtSettings};
 use super::link_distance::ArmWorld;
-use super::posture_apf::{adjust_posture, ApfBuffers, ApfSettings};
+use super::posture_apf::{adjust_orientation_offset, ApfSettings};
 use super::validate::{StateFault, ValidationSettings, Validator};
 use crate::error::{check_positive, CoreError, CoreResult};
 use crate::geometry::{ConvexPolyhedron, Scene};
 use crate::kinematics::{check_isometry, check_joint_vector, JointVector, RobotModel, DOF};
 use crate::math::{Isometry3, Point3};
 use crate::search::{improved_astar, SearchSettings, SearchStatus};
-use nalgebra::UnitQuaternion;
+use nalgebra::Vector3;
 
 /// How a plan ended. Mirrors `armplan.PlanStatus`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -304,10 +306,6 @@ fn resolve(
     }
 }
 
-fn rot_of(q: &JointVector, robot: &RobotModel) -> UnitQuaternion<f64> {
-    robot.chain.fk(q).rotation
-}
-
 /// Plans a validated joint path from `start` to `goal` (see the module doc).
 ///
 /// Errors only for invalid input; every outcome is a [`PlanStatus`].
@@ -471,55 +469,63 @@ pub fn plan(
                 max_delta: settings.max_delta,
                 ..ApfSettings::default()
             };
-            let mut buf = ApfBuffers::default();
-            let mut offset = UnitQuaternion::identity();
+            let mut caps = Vec::new();
+            let mut offset = Vector3::zeros();
             let mut arc = 0.0;
             let mut last_good: JointVector = q_start;
             let mut pending_from: Option<usize> = None; // q_path index where a stuck stretch began
-            let n_dense = dense.len();
-            for k in 1..n_dense {
+                                                        // Nodes inserted where a step fails (re-interpolation), bounded in number and size.
+            let mut inserts_left = 4 * dense.len();
+            let min_seg = settings.ik_step_m / 32.0;
+            let mut k = 0;
+            while k + 1 < dense.len() {
+                k += 1;
+                let n_dense = dense.len();
                 if Instant::now() > deadline {
                     out.status = PlanStatus::TimeLimit;
                     out.message = format!("time limit at flange node {k} of {n_dense}");
                     out.times = times;
                     return Ok(out);
                 }
-                arc += (dense[k] - dense[k - 1]).norm();
+                let seg = (dense[k] - dense[k - 1]).norm();
+                arc += seg;
                 let is_last = k == n_dense - 1;
                 let mut candidate: Option<JointVector> = None;
                 if is_last {
                     candidate = Some(q_goal);
                 } else {
-                    let ti = Instant::now();
+                    let tp = Instant::now();
                     let r_ref = r_start.slerp(&r_goal, arc / total);
-                    let target = Isometry3::from_parts(dense[k].into(), offset * r_ref);
-                    let near = last_good;
-                    let sols = chain.ik_branches(&target, Some(&near))?;
-                    times.ik += ti.elapsed().as_secs_f64();
-                    let jump_ok = |q: &JointVector| (0..DOF).all(|i| (q[i] - near[i]).abs() <= 0.8);
-                    if let Some(q) = sols.into_iter().find(|q| jump_ok(q)) {
-                        let mut q = q;
+                    let cap = if settings.use_posture_adjustment {
+                        apf.max_offset_rad
+                            .min(apf.offset_per_remaining_m * (total - arc).max(0.0))
+                    } else {
+                        0.0
+                    };
+                    let zero_steps = ApfSettings {
+                        max_steps: 0,
+                        ..apf
+                    };
+                    let o = adjust_orientation_offset(
+                        &world,
+                        &last_good,
+                        &dense[k],
+                        &r_ref,
+                        &offset,
+                        cap,
+                        settings.clearance_m,
                         if settings.use_posture_adjustment {
-                            let tp = Instant::now();
-                            let o = adjust_posture(
-                                &world,
-                                &q,
-                                &dense[k],
-                                settings.clearance_m + 0.005,
-                                &apf,
-                                &mut buf,
-                            );
-                            adjustments += o.steps;
-                            q = o.q;
-                            if o.min_distance > settings.d0_m {
-                                // Clear of every obstacle: let the orientation relax back.
-                                offset = UnitQuaternion::identity().slerp(&offset, 0.7);
-                            } else {
-                                offset = rot_of(&q, robot) * r_ref.inverse();
-                            }
-                            times.posture += tp.elapsed().as_secs_f64();
-                        }
-                        candidate = Some(q);
+                            &apf
+                        } else {
+                            &zero_steps
+                        },
+                        &mut caps,
+                    );
+                    times.posture += tp.elapsed().as_secs_f64();
+                    if let Some(o) = o {
+                        adjustments += o.steps;
+                        offset = o.offset;
+                        candidate = Some(o.q);
                     }
                 }
                 let tv = Instant::now();
@@ -528,6 +534,16 @@ pub fn plan(
                     && pending_from.is_none()
                     && candidate.is_some_and(|q| v.motion_valid(&last_good, &q));
                 times.validation += tv.elapsed().as_secs_f64();
+                if !motion_ok && pending_from.is_none() && inserts_left > 0 && seg > 2.0 * min_seg {
+                    // Re-interpolate: a shorter step keeps the joint step small (near a wrist
+                    // singularity) and gives the potential field a finer path.
+                    inserts_left -= 1;
+                    let mid = dense[k - 1] + (dense[k] - dense[k - 1]) * 0.5;
+                    dense.insert(k, mid);
+                    arc -= seg;
+                    k -= 1;
+                    continue;
+                }
                 match (candidate, state_ok, motion_ok) {
                     (Some(q), true, true) => {
                         q_path.push(q);
@@ -575,7 +591,7 @@ pub fn plan(
                         stretches.push((pending_from.unwrap_or(from), q_path.len() - 1));
                         pending_from = None;
                         last_good = q;
-                        offset = UnitQuaternion::identity();
+                        offset = Vector3::zeros();
                     }
                     _ => {
                         if !settings.use_fallback {
