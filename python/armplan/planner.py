@@ -38,7 +38,8 @@ class PlannerSettings:
     k_r : float
         Repulsive gain of the potential field (Eq. 21).
     d0_m : float
-        Repulsive range d0 (m): links closer than this are pushed away by orientation changes.
+        Repulsive range d0 (m) beyond ``clearance_m``: links closer than clearance + d0 are
+        pushed away by orientation changes (self-collision pairs: a fixed 0.03 m).
     max_delta_alpha, max_delta_beta, max_delta_gamma : float
         Eq. 31 bounds on one orientation adjustment (rad; the paper's 0.2, 0.2, 0.1).
     validation_joint_step_rad, validation_tool_step_m : float
@@ -65,7 +66,7 @@ class PlannerSettings:
     goal_tolerance_m: float = 0.05
     clearance_m: float = 0.015
     k_r: float = 1.0
-    d0_m: float = 0.05
+    d0_m: float = 0.02
     max_delta_alpha: float = 0.2
     max_delta_beta: float = 0.2
     max_delta_gamma: float = 0.1

@@ -25,6 +25,9 @@ use crate::math::{Isometry3, Point3};
 use crate::search::{improved_astar, SearchSettings, SearchStatus};
 use nalgebra::Vector3;
 
+/// Extra margin (m) the flange path keeps beyond flange radius + clearance when it can.
+pub const SEARCH_MARGIN_M: f64 = 0.003;
+
 /// How a plan ended. Mirrors `armplan.PlanStatus`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum PlanStatus {
@@ -108,7 +111,7 @@ impl Default for PlannerSettings {
             goal_tolerance_m: 0.05,
             clearance_m: 0.015,
             k_r: 1.0,
-            d0_m: 0.05,
+            d0_m: 0.02,
             max_delta: [0.2, 0.2, 0.1],
             validation_joint_step_rad: 0.005,
             validation_tool_step_m: 0.002,
@@ -368,18 +371,28 @@ pub fn plan(
         .map(|c| c.radius)
         .fold(0.0, f64::max);
     let raw: Vec<ConvexPolyhedron> = scene.obstacles().iter().map(|o| o.raw.clone()).collect();
-    let tool_scene = Scene::new(raw, flange_radius + settings.clearance_m)?;
-    let search = improved_astar(
-        &tool_scene,
+    let search_settings = SearchSettings {
+        step: settings.step_m,
+        goal_tolerance: settings.goal_tolerance_m,
+        max_nodes: settings.max_nodes,
+        time_limit_secs: settings.time_limit_secs,
+    };
+    // First with a small extra margin, so the flange is not at exactly zero slack along the
+    // path (room for the smoothed trajectory); without it when that search fails (a start
+    // or goal within the margin).
+    let mut search = improved_astar(
+        &Scene::new(
+            raw.clone(),
+            flange_radius + settings.clearance_m + SEARCH_MARGIN_M,
+        )?,
         &p_start,
         &p_goal,
-        &SearchSettings {
-            step: settings.step_m,
-            goal_tolerance: settings.goal_tolerance_m,
-            max_nodes: settings.max_nodes,
-            time_limit_secs: settings.time_limit_secs,
-        },
+        &search_settings,
     )?;
+    if search.status != SearchStatus::Success {
+        let tool_scene = Scene::new(raw, flange_radius + settings.clearance_m)?;
+        search = improved_astar(&tool_scene, &p_start, &p_goal, &search_settings)?;
+    }
     times.search += ts.elapsed().as_secs_f64();
     out.nodes_expanded = search.nodes_expanded;
     out.nodes_generated = search.nodes_generated;
@@ -402,6 +415,8 @@ pub fn plan(
 
     let mut adjustments = 0usize;
     let mut stretches = Vec::new();
+    // Smallest clearance over the segments validated as they were appended.
+    let mut checked_min = f64::INFINITY;
     match tool_path {
         None => {
             // The flange cannot even be routed (it starts or ends too close to an obstacle,
@@ -530,9 +545,15 @@ pub fn plan(
                 }
                 let tv = Instant::now();
                 let state_ok = candidate.is_some_and(|q| v.state_valid(&q));
+                let mut seg_min = f64::INFINITY;
                 let motion_ok = state_ok
                     && pending_from.is_none()
-                    && candidate.is_some_and(|q| v.motion_valid(&last_good, &q));
+                    && candidate.is_some_and(|q| {
+                        // The same check `Validator::path` makes on this segment.
+                        let r = v.path(&[last_good, q]);
+                        seg_min = r.min_clearance_m;
+                        r.valid
+                    });
                 times.validation += tv.elapsed().as_secs_f64();
                 if !motion_ok && pending_from.is_none() && inserts_left > 0 && seg > 2.0 * min_seg {
                     // Re-interpolate: a shorter step keeps the joint step small (near a wrist
@@ -548,6 +569,7 @@ pub fn plan(
                     (Some(q), true, true) => {
                         q_path.push(q);
                         last_good = q;
+                        checked_min = checked_min.min(seg_min);
                     }
                     (Some(q), true, false) => {
                         // A valid state to resume from: repair the stretch since the last good one.
@@ -612,9 +634,22 @@ pub fn plan(
     }
     out.posture_adjustments = adjustments;
 
-    // 5. Final validation of the whole piecewise-linear path.
+    // 5. Final validation of the whole piecewise-linear path. Without fallback stretches every
+    // segment was validated in order as it was appended (`Validator::path` on the segment,
+    // which is exactly what `Validator::path` on the whole path does per segment), so the
+    // result is known; with them the whole path is checked again.
     let tv = Instant::now();
-    let report = v.path(&q_path);
+    let report = if stretches.is_empty() && q_path.len() >= 2 && checked_min.is_finite() {
+        super::validate::PathReport {
+            valid: true,
+            first_bad_segment: None,
+            min_clearance_m: checked_min,
+            states_checked: 0,
+            fault: None,
+        }
+    } else {
+        v.path(&q_path)
+    };
     times.validation += tv.elapsed().as_secs_f64();
     out.times = times;
     out.fallback_stretches = stretches;

@@ -57,9 +57,9 @@ impl Default for ApfSettings {
     fn default() -> Self {
         Self {
             k_r: 1.0,
-            d0_m: 0.05,
+            d0_m: 0.02,
             max_delta: [0.2, 0.2, 0.1],
-            max_steps: 12,
+            max_steps: 4,
             damping: 0.02,
             max_joint_step_rad: 0.6,
             d0_self_m: 0.03,
@@ -306,7 +306,7 @@ pub struct OffsetOutcome {
 /// while `U > 0`, bounded steps (Eq. 27-31) along `−∂U/∂(α, β, γ)` lower it. The derivative is
 /// taken through the closed-form IK with the flange position held fixed, i.e. the
 /// orientation rows of Eq. 23-26 (`∂U/∂q · J_X^{-1}` restricted to `δX = (0, 0, 0, δα, δβ,
-/// δγ)`), by central differences, so that self-collision pairs, joint limits and the IK
+/// δγ)`), by forward differences, so that self-collision pairs, joint limits and the IK
 /// branch enter exactly. Every configuration is the IK branch nearest `q_prev` and must lie
 /// within `node_jump_rad` of it. The offset norm is kept ≤ `cap`. `None` when no such IK
 /// solution exists even at the carried offset.
@@ -389,14 +389,14 @@ pub fn adjust_orientation_offset(
     let (mut q, mut u) = best?;
     let mut steps = 0;
     while u > 0.0 && steps < s.max_steps {
+        // Forward differences: three IK + potential evaluations per step.
         let h = 1e-3;
         let mut g = Vector3::zeros();
         for k in 0..3 {
             let mut e = Vector3::zeros();
             e[k] = h;
             let up = eval(&(o + e), relaxed, caps).map_or(FAIL, |r| r.1);
-            let um = eval(&(o - e), relaxed, caps).map_or(FAIL, |r| r.1);
-            g[k] = (up - um) / (2.0 * h);
+            g[k] = (up - u) / h;
         }
         if !g.iter().all(|x| x.is_finite()) || g.amax() < 1e-12 {
             break;
