@@ -38,7 +38,8 @@ class PlannerSettings:
     k_r : float
         Repulsive gain of the potential field (Eq. 21).
     d0_m : float
-        Repulsive range d0 (m): links closer than this are pushed away by orientation changes.
+        Repulsive range d0 (m) beyond ``clearance_m``: links closer than clearance + d0 are
+        pushed away by orientation changes (self-collision pairs: a fixed 0.03 m).
     max_delta_alpha, max_delta_beta, max_delta_gamma : float
         Eq. 31 bounds on one orientation adjustment (rad; the paper's 0.2, 0.2, 0.1).
     validation_joint_step_rad, validation_tool_step_m : float
@@ -65,7 +66,7 @@ class PlannerSettings:
     goal_tolerance_m: float = 0.05
     clearance_m: float = 0.015
     k_r: float = 1.0
-    d0_m: float = 0.05
+    d0_m: float = 0.02
     max_delta_alpha: float = 0.2
     max_delta_beta: float = 0.2
     max_delta_gamma: float = 0.1
@@ -187,10 +188,15 @@ def plan(robot: Any, scene: Any, *, start: Any, goal: Any, settings: PlannerSett
     if status is PlanStatus.SUCCESS:
         ts = time.perf_counter()
 
+        # The last report of the core validator, keyed by the exact array it checked: the
+        # accepted spline is not validated twice (same function, same input, same answer).
+        last: dict[str, Any] = {}
+
         def check(dense: FloatArray) -> tuple[bool, int | None]:
-            ok, bad, _clr, _n, _f = _core.validate_q_path(robot._core, scene._core, dense, s.clearance_m,
-                                                         s.validation_joint_step_rad, s.validation_tool_step_m)
-            return bool(ok), bad
+            rep = _core.validate_q_path(robot._core, scene._core, dense, s.clearance_m,
+                                        s.validation_joint_step_rad, s.validation_tool_step_m)
+            last["array"], last["report"] = dense, rep
+            return bool(rep[0]), rep[1]
 
         if s.smoothing:
             trajectory, traj_s, smoothed = smooth_joint_path(q_path, check, sample_step_rad=s.trajectory_step_rad)
@@ -200,8 +206,12 @@ def plan(robot: Any, scene: Any, *, start: Any, goal: Any, settings: PlannerSett
             trajectory, traj_s = densify_linear(q_path, s.trajectory_step_rad)
         times["smoothing"] = time.perf_counter() - ts
         tv = time.perf_counter()
-        ok, bad, min_clearance, _n, fault = _core.validate_q_path(robot._core, scene._core, trajectory, s.clearance_m,
-                                                                  s.validation_joint_step_rad, s.validation_tool_step_m)
+        if last.get("array") is trajectory:
+            ok, bad, min_clearance, _n, fault = last["report"]
+        else:
+            ok, bad, min_clearance, _n, fault = _core.validate_q_path(
+                robot._core, scene._core, trajectory, s.clearance_m, s.validation_joint_step_rad,
+                s.validation_tool_step_m)
         times["validation"] = times.get("validation", 0.0) + time.perf_counter() - tv
         if not ok:
             status = PlanStatus.VALIDATION_FAILED

@@ -5,7 +5,9 @@
 //! 2. IK along it, densified so joint steps stay small, keeping the branch continuous (the
 //!    solution nearest the previous configuration); the orientation follows the start → goal
 //!    slerp plus the offset the posture adjustment left (decaying back once clear).
-//! 3. Where a link comes within `d_0`, APF steps on the orientation only ([`adjust_posture`]).
+//! 3. Where a link comes within `d_0`, APF steps on the orientation only
+//!    ([`adjust_orientation_offset`]; self-collision pairs included, offset bounded and
+//!    decaying to zero at the goal).
 //! 4. Where that is stuck (a state or a motion stays invalid), the stretch from the last good
 //!    configuration to the next good one is repaired by RRT-Connect in joint space.
 //! 5. Every motion is validated as it is appended; the whole path once more at the end.
@@ -14,7 +16,7 @@ use std::time::Instant;
 
 use super::fallback::{rrt_connect_cancellable, RrtSettings};
 use super::link_distance::ArmWorld;
-use super::posture_apf::{adjust_posture, ApfBuffers, ApfSettings};
+use super::posture_apf::{adjust_orientation_offset, ApfSettings};
 use super::validate::{StateFault, ValidationSettings, Validator};
 use crate::cancel::CancelFlag;
 use crate::error::{check_positive, CoreError, CoreResult};
@@ -22,7 +24,10 @@ use crate::geometry::{ConvexPolyhedron, Scene};
 use crate::kinematics::{check_isometry, check_joint_vector, JointVector, RobotModel, DOF};
 use crate::math::{Isometry3, Point3};
 use crate::search::{improved_astar_cancellable, SearchSettings, SearchStatus};
-use nalgebra::UnitQuaternion;
+use nalgebra::Vector3;
+
+/// Extra margin (m) the flange path keeps beyond flange radius + clearance when it can.
+pub const SEARCH_MARGIN_M: f64 = 0.003;
 
 /// How a plan ended. Mirrors `armplan.PlanStatus`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -107,7 +112,7 @@ impl Default for PlannerSettings {
             goal_tolerance_m: 0.05,
             clearance_m: 0.015,
             k_r: 1.0,
-            d0_m: 0.05,
+            d0_m: 0.02,
             max_delta: [0.2, 0.2, 0.1],
             validation_joint_step_rad: 0.005,
             validation_tool_step_m: 0.002,
@@ -305,10 +310,6 @@ fn resolve(
     }
 }
 
-fn rot_of(q: &JointVector, robot: &RobotModel) -> UnitQuaternion<f64> {
-    robot.chain.fk(q).rotation
-}
-
 /// Plans a validated joint path from `start` to `goal` (see the module doc).
 ///
 /// Errors only for invalid input; every outcome is a [`PlanStatus`].
@@ -387,19 +388,30 @@ pub fn plan_cancellable(
         .map(|c| c.radius)
         .fold(0.0, f64::max);
     let raw: Vec<ConvexPolyhedron> = scene.obstacles().iter().map(|o| o.raw.clone()).collect();
-    let tool_scene = Scene::new(raw, flange_radius + settings.clearance_m)?;
-    let search = improved_astar_cancellable(
-        &tool_scene,
+    let search_settings = SearchSettings {
+        step: settings.step_m,
+        goal_tolerance: settings.goal_tolerance_m,
+        max_nodes: settings.max_nodes,
+        time_limit_secs: settings.time_limit_secs,
+    };
+    // First with a small extra margin, so the flange is not at exactly zero slack along the
+    // path (room for the smoothed trajectory); without it when that search fails (a start
+    // or goal within the margin).
+    let mut search = improved_astar_cancellable(
+        &Scene::new(
+            raw.clone(),
+            flange_radius + settings.clearance_m + SEARCH_MARGIN_M,
+        )?,
         &p_start,
         &p_goal,
-        &SearchSettings {
-            step: settings.step_m,
-            goal_tolerance: settings.goal_tolerance_m,
-            max_nodes: settings.max_nodes,
-            time_limit_secs: settings.time_limit_secs,
-        },
+        &search_settings,
         cancel,
     )?;
+    if search.status != SearchStatus::Success {
+        let tool_scene = Scene::new(raw, flange_radius + settings.clearance_m)?;
+        search =
+            improved_astar_cancellable(&tool_scene, &p_start, &p_goal, &search_settings, cancel)?;
+    }
     times.search += ts.elapsed().as_secs_f64();
     out.nodes_expanded = search.nodes_expanded;
     out.nodes_generated = search.nodes_generated;
@@ -422,6 +434,8 @@ pub fn plan_cancellable(
 
     let mut adjustments = 0usize;
     let mut stretches = Vec::new();
+    // Smallest clearance over the segments validated as they were appended.
+    let mut checked_min = f64::INFINITY;
     match tool_path {
         None => {
             // The flange cannot even be routed (it starts or ends too close to an obstacle,
@@ -507,73 +521,96 @@ pub fn plan_cancellable(
                 max_delta: settings.max_delta,
                 ..ApfSettings::default()
             };
-            let mut buf = ApfBuffers::default();
-            let mut offset = UnitQuaternion::identity();
+            let mut caps = Vec::new();
+            let mut offset = Vector3::zeros();
             let mut arc = 0.0;
             let mut last_good: JointVector = q_start;
             let mut pending_from: Option<usize> = None; // q_path index where a stuck stretch began
-            let n_dense = dense.len();
-            for k in 1..n_dense {
+                                                        // Nodes inserted where a step fails (re-interpolation), bounded in number and size.
+            let mut inserts_left = 4 * dense.len();
+            let min_seg = settings.ik_step_m / 32.0;
+            let mut k = 0;
+            while k + 1 < dense.len() {
+                k += 1;
+                let n_dense = dense.len();
                 if past_deadline() {
                     out.status = PlanStatus::TimeLimit;
                     out.message = format!("time limit at flange node {k} of {n_dense}");
                     out.times = times;
                     return Ok(out);
                 }
-                arc += (dense[k] - dense[k - 1]).norm();
+                let seg = (dense[k] - dense[k - 1]).norm();
+                arc += seg;
                 let is_last = k == n_dense - 1;
                 let mut candidate: Option<JointVector> = None;
                 if is_last {
                     candidate = Some(q_goal);
                 } else {
-                    let ti = Instant::now();
-                    let r_ref = r_start.slerp(&r_goal, arc / total);
-                    // Products and slerps of unit quaternions drift off unit norm; the IK
-                    // rejects |q| - 1 > 1e-9 as invalid input, which once turned a valid
-                    // query into an exception (tests/test_bad_input.py, regression test
+                    let tp = Instant::now();
+                    // Slerps drift off unit norm (~1e-5 seen); the IK rejects |q| − 1 > 1e-9,
+                    // which once turned a valid query into an exception (regression test
                     // test_valid_joint_query_never_raises_from_inside_the_planner).
-                    let mut rotation = offset * r_ref;
-                    rotation.renormalize();
-                    let target = Isometry3::from_parts(dense[k].into(), rotation);
-                    let near = last_good;
-                    let sols = chain.ik_branches(&target, Some(&near))?;
-                    times.ik += ti.elapsed().as_secs_f64();
-                    let jump_ok = |q: &JointVector| (0..DOF).all(|i| (q[i] - near[i]).abs() <= 0.8);
-                    if let Some(q) = sols.into_iter().find(|q| jump_ok(q)) {
-                        let mut q = q;
+                    let mut r_ref = r_start.slerp(&r_goal, arc / total);
+                    r_ref.renormalize();
+                    let cap = if settings.use_posture_adjustment {
+                        apf.max_offset_rad
+                            .min(apf.offset_per_remaining_m * (total - arc).max(0.0))
+                    } else {
+                        0.0
+                    };
+                    let zero_steps = ApfSettings {
+                        max_steps: 0,
+                        ..apf
+                    };
+                    let o = adjust_orientation_offset(
+                        &world,
+                        &last_good,
+                        &dense[k],
+                        &r_ref,
+                        &offset,
+                        cap,
+                        settings.clearance_m,
                         if settings.use_posture_adjustment {
-                            let tp = Instant::now();
-                            let o = adjust_posture(
-                                &world,
-                                &q,
-                                &dense[k],
-                                settings.clearance_m + 0.005,
-                                &apf,
-                                &mut buf,
-                            );
-                            adjustments += o.steps;
-                            q = o.q;
-                            if o.min_distance > settings.d0_m {
-                                // Clear of every obstacle: let the orientation relax back.
-                                offset = UnitQuaternion::identity().slerp(&offset, 0.7);
-                            } else {
-                                offset = rot_of(&q, robot) * r_ref.inverse();
-                            }
-                            times.posture += tp.elapsed().as_secs_f64();
-                        }
-                        candidate = Some(q);
+                            &apf
+                        } else {
+                            &zero_steps
+                        },
+                        &mut caps,
+                    );
+                    times.posture += tp.elapsed().as_secs_f64();
+                    if let Some(o) = o {
+                        adjustments += o.steps;
+                        offset = o.offset;
+                        candidate = Some(o.q);
                     }
                 }
                 let tv = Instant::now();
                 let state_ok = candidate.is_some_and(|q| v.state_valid(&q));
+                let mut seg_min = f64::INFINITY;
                 let motion_ok = state_ok
                     && pending_from.is_none()
-                    && candidate.is_some_and(|q| v.motion_valid(&last_good, &q));
+                    && candidate.is_some_and(|q| {
+                        // The same check `Validator::path` makes on this segment.
+                        let r = v.path(&[last_good, q]);
+                        seg_min = r.min_clearance_m;
+                        r.valid
+                    });
                 times.validation += tv.elapsed().as_secs_f64();
+                if !motion_ok && pending_from.is_none() && inserts_left > 0 && seg > 2.0 * min_seg {
+                    // Re-interpolate: a shorter step keeps the joint step small (near a wrist
+                    // singularity) and gives the potential field a finer path.
+                    inserts_left -= 1;
+                    let mid = dense[k - 1] + (dense[k] - dense[k - 1]) * 0.5;
+                    dense.insert(k, mid);
+                    arc -= seg;
+                    k -= 1;
+                    continue;
+                }
                 match (candidate, state_ok, motion_ok) {
                     (Some(q), true, true) => {
                         q_path.push(q);
                         last_good = q;
+                        checked_min = checked_min.min(seg_min);
                     }
                     (Some(q), true, false) => {
                         // A valid state to resume from: repair the stretch since the last good one.
@@ -624,7 +661,7 @@ pub fn plan_cancellable(
                         stretches.push((pending_from.unwrap_or(from), q_path.len() - 1));
                         pending_from = None;
                         last_good = q;
-                        offset = UnitQuaternion::identity();
+                        offset = Vector3::zeros();
                     }
                     _ => {
                         if !settings.use_fallback {
@@ -645,9 +682,22 @@ pub fn plan_cancellable(
     }
     out.posture_adjustments = adjustments;
 
-    // 5. Final validation of the whole piecewise-linear path.
+    // 5. Final validation of the whole piecewise-linear path. Without fallback stretches every
+    // segment was validated in order as it was appended (`Validator::path` on the segment,
+    // which is exactly what `Validator::path` on the whole path does per segment), so the
+    // result is known; with them the whole path is checked again.
     let tv = Instant::now();
-    let report = v.path(&q_path);
+    let report = if stretches.is_empty() && q_path.len() >= 2 && checked_min.is_finite() {
+        super::validate::PathReport {
+            valid: true,
+            first_bad_segment: None,
+            min_clearance_m: checked_min,
+            states_checked: 0,
+            fault: None,
+        }
+    } else {
+        v.path(&q_path)
+    };
     times.validation += tv.elapsed().as_secs_f64();
     out.times = times;
     out.fallback_stretches = stretches;
