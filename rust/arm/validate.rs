@@ -110,6 +110,14 @@ impl<'a> Validator<'a> {
         }
     }
 
+    /// This validator with every capsule–obstacle distance computed exactly, however far: for
+    /// independent checks that report the true minimum clearance rather than a lower bound.
+    #[must_use]
+    pub fn exact(mut self) -> Self {
+        self.lookahead = f64::INFINITY;
+        self
+    }
+
     /// Joint-limit check with 1e-9 rad slack.
     #[must_use]
     pub fn limit_fault(&self, q: &JointVector) -> Option<StateFault> {
@@ -143,11 +151,11 @@ impl<'a> Validator<'a> {
         let mut obstacle_slack = vec![f64::INFINITY; self.caps.len()];
         for (ci, cap) in self.caps.iter().enumerate() {
             for j in 0..self.world.scene.len() {
-                let (d, exact) = self.world.capsule_obstacle(ci, cap, j, c + self.lookahead);
+                // Beyond the lookahead `d` is a lower bound above it: the minimum stays exact
+                // whenever it is below `c + lookahead`, and is a conservative bound otherwise.
+                let (d, _exact) = self.world.capsule_obstacle(ci, cap, j, c + self.lookahead);
                 obstacle_slack[ci] = obstacle_slack[ci].min(d.distance - c);
-                if exact {
-                    min_distance = min_distance.min(d.distance);
-                }
+                min_distance = min_distance.min(d.distance);
             }
         }
         let sc = self.settings.self_clearance_m;

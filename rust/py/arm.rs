@@ -180,7 +180,8 @@ fn validate_q_path<'py>(
                 clearance_m,
                 self_clearance_m: 0.0,
             },
-        );
+        )
+        .exact();
         v.path(&path)
     });
     Ok((
