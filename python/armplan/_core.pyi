@@ -122,7 +122,13 @@ def plan_arm(
     robot: Robot, scene: Scene, start: NDArray[np.float64], goal: NDArray[np.float64], settings: dict[str, object]
 ) -> dict[str, object]: ...
 def validate_q_path(
-    robot: Robot, scene: Scene, q_path: NDArray[np.float64], clearance_m: float, joint_step_rad: float, tool_step_m: float
+    robot: Robot,
+    scene: Scene,
+    q_path: NDArray[np.float64],
+    clearance_m: float,
+    joint_step_rad: float,
+    tool_step_m: float,
+    exact_clearance: bool = False,
 ) -> tuple[bool, int | None, float, int, str]: ...
 def jia_astar_q(
     robot: Robot,

@@ -127,11 +127,12 @@ def validate_q_path(robot: Any, scene: Any, q_path: Any, *, clearance_m: float =
     """Validate a piecewise-linear joint path (every capsule vs every raw obstacle with the
     clearance, self-collision, joint limits, at the stated resolution).
 
-    Returns ``(valid, first_bad_segment, min_clearance_m)``.
+    Returns ``(valid, first_bad_segment, min_clearance_m)``; the clearance is exact (every
+    capsule–obstacle distance computed, however far).
     """
     q = as_array("q_path", q_path, (None, 6))
     ok, bad, clr, _n, _fault = _core.validate_q_path(robot._core, scene._core, q, float(clearance_m),
-                                                     float(joint_step_rad), float(tool_step_m))
+                                                     float(joint_step_rad), float(tool_step_m), True)
     return bool(ok), bad, float(clr)
 
 

@@ -156,9 +156,11 @@ fn check_validation_settings(
 }
 
 /// Validates a piecewise-linear joint path: (valid, first_bad_segment, min_clearance_m,
-/// states_checked, fault).
+/// states_checked, fault). With `exact_clearance` every distance is computed exactly, so the
+/// minimum is the true one even far from obstacles (slower; for independent checks).
 #[pyfunction]
-#[allow(clippy::needless_pass_by_value)]
+#[pyo3(signature = (robot, scene, q_path, clearance_m, joint_step_rad, tool_step_m, exact_clearance=false))]
+#[allow(clippy::needless_pass_by_value, clippy::too_many_arguments)]
 fn validate_q_path<'py>(
     py: Python<'py>,
     robot: PyRef<'py, PyRobot>,
@@ -167,6 +169,7 @@ fn validate_q_path<'py>(
     clearance_m: f64,
     joint_step_rad: f64,
     tool_step_m: f64,
+    exact_clearance: bool,
 ) -> PyCoreResult<(bool, Option<usize>, f64, usize, String)> {
     let path = q_rows("q_path", &q_path)?;
     check_validation_settings(clearance_m, joint_step_rad, tool_step_m)?;
@@ -180,8 +183,10 @@ fn validate_q_path<'py>(
                 clearance_m,
                 self_clearance_m: 0.0,
             },
-        )
-        .exact();
+        );
+        if exact_clearance {
+            v = v.exact();
+        }
         v.path(&path)
     });
     Ok((
