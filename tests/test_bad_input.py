@@ -246,6 +246,13 @@ CATALOGUE: list[Bad] = [
     Bad("file-yaml-nan", lambda tmp: load_scene_file(
         scene_file(tmp, "obstacles:\n  - {type: box, center: [.nan, 0, 0], size: [1, 1, 1]}\n", "nan.yaml")), SE,
         names=("nan.yaml", "obstacles[0]", "Box.center", "nan")),
+    Bad("file-moveit-primitives-not-a-list", lambda tmp: load_scene_file(scene_file(
+        tmp, {"world": {"collision_objects": [{"id": "a", "primitives": True}]}})), SE,
+        names=("scene.json", "collision_objects[0].primitives", "True")),
+    Bad("file-moveit-position-overflow", lambda tmp: load_scene_file(scene_file(
+        tmp, "world:\n  collision_objects:\n    - id: a\n      primitives: [{type: box, dimensions: [1, 1, 1]}]\n"
+             "      primitive_poses: [{position: {x: 1" + "0" * 400 + ", y: 0, z: 0}}]\n", "big.yaml")), SE,
+        names=("big.yaml", "primitive_poses[0]")),
     Bad("file-zero-size", lambda tmp: load_scene_file(
         scene_file(tmp, {"obstacles": [{"type": "box", "center": [0, 0, 0], "size": [1, 0, 1]}]})), SE,
         names=("obstacles[0].size[1]", "0")),

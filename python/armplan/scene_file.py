@@ -226,6 +226,9 @@ def _parse_moveit(data: dict[str, Any], source: str) -> LoadedScene:
         world_from_object = _moveit_pose(obj.get("pose"), f"{where}.pose", source) if "pose" in obj else np.eye(4)
         prims = obj.get("primitives") or []
         poses = obj.get("primitive_poses") or []
+        for key, value in (("primitives", prims), ("primitive_poses", poses)):
+            if not isinstance(value, list):  # `primitives: true` was a TypeError (hypothesis)
+                raise SceneError(f"{source}: {where}.{key} must be a list, got {value!r}")
         if len(prims) != len(poses):
             raise SceneError(f"{source}: {where}: {len(prims)} primitives but {len(poses)} primitive_poses")
         for j, (prim, pose) in enumerate(zip(prims, poses)):
@@ -263,7 +266,7 @@ def _moveit_pose(pose: Any, where: str, source: str) -> np.ndarray:
         o = pose.get("orientation", {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0})
         xyz = [float(p[a]) for a in "xyz"]
         quat_xyzw = np.array([float(o[a]) for a in "xyzw"])
-    except (KeyError, TypeError, ValueError) as exc:
+    except (KeyError, TypeError, ValueError, AttributeError, OverflowError) as exc:
         raise SceneError(f"{source}: {where} must have position {{x,y,z}} and orientation {{x,y,z,w}}, got {pose!r}") from exc
     if not np.all(np.isfinite(xyz)) or not np.all(np.isfinite(quat_xyzw)) or np.linalg.norm(quat_xyzw) < 1e-9:
         raise SceneError(f"{source}: {where}: position and orientation must be finite and the quaternion non-zero, got {pose!r}")
