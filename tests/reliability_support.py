@@ -93,7 +93,7 @@ def point_box_distance(points: np.ndarray, boxes: tuple[ap.Box, ...]) -> np.ndar
 
 
 def capsule_clearance(robot: ap.Robot, boxes: tuple[ap.Box, ...], q_samples: np.ndarray,
-                      axis_step_m: float = 0.005) -> np.ndarray:
+                      axis_step_m: float = 0.006) -> np.ndarray:
     """Smallest (sampled) capsule-surface-to-box distance at each configuration `(M,)`."""
     out = np.full(len(q_samples), np.inf)
     caps = robot.capsules

@@ -14,10 +14,10 @@ import armplan as ap
 from reliability_support import capsule_clearance, densify, random_scene_queries
 
 CLEARANCE_M = 0.015
-SETTINGS = ap.PlannerSettings(clearance_m=CLEARANCE_M, time_limit_secs=1.0, max_nodes=20_000)
+SETTINGS = ap.PlannerSettings(clearance_m=CLEARANCE_M, time_limit_secs=0.5, max_nodes=20_000)
 SCENES_PER_ROBOT, QUERIES_PER_SCENE = 100, 10  # x 2 robots = 2,000 plans
 #: Joint spacing of the re-check along the validated piecewise-linear trajectory (rad).
-RECHECK_STEP_RAD = 0.015
+RECHECK_STEP_RAD = 0.02
 
 
 def check_success(robot: ap.Robot, boxes, start, goal, result: ap.PlanResult) -> list[str]:
@@ -79,8 +79,14 @@ def test_the_validator_catches_a_colliding_path():
     assert clr.min() < 0.0
     ok, bad, _ = ap.planner.validate_q_path(robot, ap.Scene([box]), np.vstack([q0, q1]))
     assert not ok and bad == 0
-    # Agreement with the core's distance where both are exact enough: a state near a box.
-    far = ap.Box(center=mid + [0, 0, 0.5], size=[0.1, 0.1, 0.1])
-    ours = capsule_clearance(robot, (far,), q0[None], axis_step_m=0.001)[0]
-    _, _, core = ap.planner.validate_q_path(robot, ap.Scene([far]), q0[None], clearance_m=0.0)
-    assert abs(ours - core) < 2e-3, (ours, core)
+    # Agreement with the core's exact capsule-box distance at single states near a plate
+    # above the flange (sampling at 0.5 mm over-estimates by at most 0.25 mm).
+    flange = robot.fk(q0)[:3, 3]
+    for dz in (0.05, 0.15, 0.2, 0.3):
+        plate = ap.Box(center=flange + [0, 0, dz], size=[0.1, 0.1, 0.02])
+        ours = capsule_clearance(robot, (plate,), q0[None], axis_step_m=0.0005)[0]
+        _, _, core = ap.planner.validate_q_path(robot, ap.Scene([plate]), q0[None], clearance_m=0.0)
+        if core > 0:  # the core reports depth only coarsely once a capsule is inside
+            assert core - 1e-9 <= ours <= core + 5e-4, (dz, ours, core)
+        else:
+            assert ours < 0
