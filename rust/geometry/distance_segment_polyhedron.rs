@@ -59,13 +59,25 @@ pub fn distance_segment_polyhedron(
     if (p1 - p0).norm_squared() == 0.0 {
         return distance_point_polyhedron(p0, poly);
     }
+    if far_field(p0, p1, poly) {
+        return plane_bound(p0, p1, poly);
+    }
     let segment = Segment::new(*p0, *p1);
-    match contact_support_map_support_map(
-        &Isometry3::identity(),
-        &segment,
-        poly.parry_shape(),
-        f64::MAX,
-    ) {
+    // parry asserts on some degenerate simplices (`denom != 0.0` in point_tetrahedron, found
+    // by `cargo fuzz run segment_kernels`); a panic must not reach Python, so it is caught
+    // and answered with the conservative bound.
+    let contact = std::panic::catch_unwind(|| {
+        contact_support_map_support_map(
+            &Isometry3::identity(),
+            &segment,
+            poly.parry_shape(),
+            f64::MAX,
+        )
+    });
+    let Ok(contact) = contact else {
+        return plane_bound(p0, p1, poly);
+    };
+    match contact {
         Some(c) => SignedDistance {
             distance: c.dist,
             point_on_query: c.point1,
@@ -84,11 +96,72 @@ pub fn distance_segment_polyhedron(
     }
 }
 
+/// Segments this many obstacle sizes away (or with squares near overflow) are beyond GJK's
+/// precision: the simplex degenerates and parry panicked on `-1.2e294` (fuzz finding).
+const FAR_FIELD_RATIO: f64 = 1e8;
+
+fn far_field(p0: &Point3, p1: &Point3, poly: &ConvexPolyhedron) -> bool {
+    let (lo, hi) = poly.aabb();
+    let size = (hi - lo).norm().max(1e-300);
+    let centre = nalgebra::center(&lo, &hi);
+    [p0, p1]
+        .iter()
+        .any(|p| p.coords.amax() > 1e150 || (*p - centre).amax() > FAR_FIELD_RATIO * size.max(1.0))
+}
+
+/// A conservative signed distance from plane tests alone: when the segment enters the
+/// polyhedron, the (negative) depth of the middle of the part inside; otherwise a lower bound
+/// on the distance, the largest plane distance both end points are in front of (0 when no
+/// face plane separates them, i.e. "touching" — never farther than the truth).
+fn plane_bound(p0: &Point3, p1: &Point3, poly: &ConvexPolyhedron) -> SignedDistance {
+    if let Some((t0, t1)) = super::segment_polyhedron_interval(p0, p1, poly) {
+        let m = Point3::from(p0.coords * (1.0 - 0.5 * (t0 + t1)) + p1.coords * (0.5 * (t0 + t1)));
+        return distance_point_polyhedron(&m, poly);
+    }
+    let mut best = (f64::NEG_INFINITY, *p0);
+    for plane in poly.planes() {
+        let (a, b) = (plane.signed_distance(p0), plane.signed_distance(p1));
+        let (d, p) = if a <= b { (a, *p0) } else { (b, *p1) };
+        if d > best.0 {
+            best = (d, p);
+        }
+    }
+    let on_obstacle = distance_point_polyhedron(&best.1, poly).point_on_obstacle;
+    SignedDistance {
+        distance: best.0.max(0.0),
+        point_on_query: best.1,
+        point_on_obstacle: on_obstacle,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::math::{Rotation3, Vector3};
     use proptest::prelude::*;
+
+    #[test]
+    fn far_and_degenerate_segments_do_not_panic() {
+        // `cargo fuzz run segment_kernels`: parry's GJK asserted `denom != 0.0`.
+        let poly = ConvexPolyhedron::from_box(
+            &Point3::new(1.0, 1.0, -0.1),
+            &Vector3::new(12.8, 4.75, 12.8),
+            &Rotation3::from_euler_angles(-0.025, -2.275, 2.525),
+        )
+        .unwrap();
+        let p0 = Point3::new(
+            -9.165493702050547e151,
+            -1.2375769169357085e294,
+            1.0655661574639008e-255,
+        );
+        let d = distance_segment_polyhedron(&p0, &Point3::origin(), &poly);
+        // The segment ends at the origin, inside the box: contact or penetration, never apart.
+        assert!(d.distance <= 0.0, "{d:?}");
+        let far = Point3::new(1e12, 0.0, 0.0);
+        let d = distance_segment_polyhedron(&far, &Point3::new(1e12, 1.0, 0.0), &poly);
+        // Far field: a conservative lower bound from the face planes, never above the truth.
+        assert!(d.distance > 0.5e12 && d.distance <= 1e12, "{d:?}");
+    }
 
     fn rotated_box() -> ConvexPolyhedron {
         ConvexPolyhedron::from_box(
