@@ -46,7 +46,8 @@ fuzz_target!(|input: (BoxSpec, [Coord; 3], [Coord; 3])| {
         assert!(d.distance >= -1e-9 * (1.0 + len), "no hit but distance {}", d.distance);
     }
     // The reported closest points realise the distance when apart.
-    if d.distance > 0.0 {
+    // (Below 1e150 so the oracle's own norm cannot overflow: a 6.7e294 gap once did.)
+    if d.distance > 0.0 && d.distance < 1e150 {
         let gap = (d.point_on_query - d.point_on_obstacle).norm();
         assert!((gap - d.distance).abs() <= 1e-7 * (1.0 + len), "{gap} vs {}", d.distance);
     }
