@@ -36,7 +36,10 @@ fuzz_target!(|input: (Vec<([Coord; 3], Coord)>, Coord, [Coord; 3])| {
     for v in poly.vertices() {
         assert!(v.coords.iter().all(|x| x.is_finite()));
         for p in poly.planes() {
-            assert!(p.signed_distance(v) <= 1e-6 * scale, "vertex {v:?} outside {p:?}");
+            assert!(
+                p.signed_distance(v) <= 1e-6 * scale,
+                "vertex {v:?} outside {p:?}"
+            );
         }
     }
     let Ok(scene) = Scene::new(vec![poly], inflation.get()) else {

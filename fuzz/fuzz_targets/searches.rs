@@ -11,51 +11,60 @@ use libfuzzer_sys::fuzz_target;
 mod common;
 use common::{point, BoxSpec, Coord};
 
-fuzz_target!(|input: (Vec<BoxSpec>, [Coord; 3], [Coord; 3], u8, u8, u16, bool)| {
-    let (boxes, s, g, step, tol, max_nodes, raw_settings) = input;
-    if boxes.len() > 6 {
-        return;
-    }
-    let polys = boxes.iter().filter_map(BoxSpec::build).collect();
-    let Ok(scene) = Scene::new(polys, 0.05) else {
-        return;
-    };
-    let (s, g) = (point(s), point(g));
-    let settings = if raw_settings {
-        // Hostile settings: zero, tiny, must be rejected or honoured.
-        SearchSettings {
-            step: f64::from(step) - 8.0,
-            goal_tolerance: f64::from(tol) - 8.0,
-            max_nodes: usize::from(max_nodes % 64),
-            time_limit_secs: 0.5,
+fuzz_target!(
+    |input: (Vec<BoxSpec>, [Coord; 3], [Coord; 3], u8, u8, u16, bool)| {
+        let (boxes, s, g, step, tol, max_nodes, raw_settings) = input;
+        if boxes.len() > 6 {
+            return;
         }
-    } else {
-        SearchSettings {
-            step: 0.05 + f64::from(step) / 100.0,
-            goal_tolerance: 0.05 + f64::from(tol) / 100.0,
-            max_nodes: 1 + usize::from(max_nodes % 4000),
-            time_limit_secs: 0.5,
-        }
-    };
-    for f in [grid_astar, improved_astar] {
-        let Ok(r) = f(&scene, &s, &g, &settings) else {
-            continue;
+        let polys = boxes.iter().filter_map(BoxSpec::build).collect();
+        let Ok(scene) = Scene::new(polys, 0.05) else {
+            return;
         };
-        assert!(r.nodes_expanded <= settings.max_nodes);
-        if r.status != SearchStatus::Success {
-            assert!(r.points.is_empty());
-            continue;
+        let (s, g) = (point(s), point(g));
+        let settings = if raw_settings {
+            // Hostile settings: zero, tiny, must be rejected or honoured.
+            SearchSettings {
+                step: f64::from(step) - 8.0,
+                goal_tolerance: f64::from(tol) - 8.0,
+                max_nodes: usize::from(max_nodes % 64),
+                time_limit_secs: 0.5,
+            }
+        } else {
+            SearchSettings {
+                step: 0.05 + f64::from(step) / 100.0,
+                goal_tolerance: 0.05 + f64::from(tol) / 100.0,
+                max_nodes: 1 + usize::from(max_nodes % 4000),
+                time_limit_secs: 0.5,
+            }
+        };
+        for f in [grid_astar, improved_astar] {
+            let Ok(r) = f(&scene, &s, &g, &settings) else {
+                continue;
+            };
+            assert!(r.nodes_expanded <= settings.max_nodes);
+            if r.status != SearchStatus::Success {
+                assert!(r.points.is_empty());
+                continue;
+            }
+            assert_eq!(r.points.first(), Some(&s));
+            assert_eq!(r.points.last(), Some(&g));
+            for p in &r.points {
+                assert!(!scene.contains_point(p), "node {p:?} in collision");
+            }
+            for w in r.points.windows(2) {
+                assert!(
+                    !scene.segment_collides(&w[0], &w[1]),
+                    "{:?} -> {:?}",
+                    w[0],
+                    w[1]
+                );
+            }
+            let short = shortcut_path(&scene, &r.points);
+            let len = |p: &[armplan::math::Point3]| -> f64 {
+                p.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
+            };
+            assert!(len(&short) <= len(&r.points) * (1.0 + 1e-12) + 1e-12);
         }
-        assert_eq!(r.points.first(), Some(&s));
-        assert_eq!(r.points.last(), Some(&g));
-        for p in &r.points {
-            assert!(!scene.contains_point(p), "node {p:?} in collision");
-        }
-        for w in r.points.windows(2) {
-            assert!(!scene.segment_collides(&w[0], &w[1]), "{:?} -> {:?}", w[0], w[1]);
-        }
-        let short = shortcut_path(&scene, &r.points);
-        let len = |p: &[armplan::math::Point3]| -> f64 { p.windows(2).map(|w| (w[1] - w[0]).norm()).sum() };
-        assert!(len(&short) <= len(&r.points) * (1.0 + 1e-12) + 1e-12);
     }
-});
+);

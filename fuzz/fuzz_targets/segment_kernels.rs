@@ -3,8 +3,8 @@
 #![no_main]
 
 use armplan::geometry::{
-    distance_segment_polyhedron, intersection_test_segment_polyhedron,
-    segment_polyhedron_interval, Scene,
+    distance_segment_polyhedron, intersection_test_segment_polyhedron, segment_polyhedron_interval,
+    Scene,
 };
 use libfuzzer_sys::fuzz_target;
 
@@ -19,7 +19,11 @@ fuzz_target!(|input: (BoxSpec, [Coord; 3], [Coord; 3])| {
         return;
     };
     let (p0, p1) = (point(a), point(b));
-    let finite = p0.coords.iter().chain(p1.coords.iter()).all(|x| x.is_finite());
+    let finite = p0
+        .coords
+        .iter()
+        .chain(p1.coords.iter())
+        .all(|x| x.is_finite());
     let hit = intersection_test_segment_polyhedron(&p0, &p1, &poly);
     let interval = segment_polyhedron_interval(&p0, &p1, &poly);
     assert_eq!(hit, interval.is_some());
@@ -36,20 +40,35 @@ fuzz_target!(|input: (BoxSpec, [Coord; 3], [Coord; 3])| {
         // The interval's midpoint is inside (strictly, up to rounding).
         let m = p0 + (p1 - p0) * (0.5 * (t0 + t1));
         assert!(poly.max_plane_distance(&m) <= 1e-9 * (1.0 + len), "{m:?}");
-        assert!(d.distance <= 1e-9 * (1.0 + len), "hit but distance {}", d.distance);
+        assert!(
+            d.distance <= 1e-9 * (1.0 + len),
+            "hit but distance {}",
+            d.distance
+        );
     } else {
         // No hit: no sample of the segment is deeper than rounding inside.
         for k in 0..=64 {
             let x = p0 + (p1 - p0) * (f64::from(k) / 64.0);
-            assert!(poly.max_plane_distance(&x) >= -1e-9 * (1.0 + len), "sample {x:?} inside");
+            assert!(
+                poly.max_plane_distance(&x) >= -1e-9 * (1.0 + len),
+                "sample {x:?} inside"
+            );
         }
-        assert!(d.distance >= -1e-9 * (1.0 + len), "no hit but distance {}", d.distance);
+        assert!(
+            d.distance >= -1e-9 * (1.0 + len),
+            "no hit but distance {}",
+            d.distance
+        );
     }
     // The reported closest points realise the distance when apart.
     // (Below 1e150 so the oracle's own norm cannot overflow: a 6.7e294 gap once did.)
     if d.distance > 0.0 && d.distance < 1e150 {
         let gap = (d.point_on_query - d.point_on_obstacle).norm();
-        assert!((gap - d.distance).abs() <= 1e-7 * (1.0 + len), "{gap} vs {}", d.distance);
+        assert!(
+            (gap - d.distance).abs() <= 1e-7 * (1.0 + len),
+            "{gap} vs {}",
+            d.distance
+        );
     }
     // The scene wrapper agrees with the kernel.
     if let Ok(scene) = Scene::new(vec![poly], 0.0) {
