@@ -23,11 +23,26 @@ impl CancelFlag {
         self.0.store(true, Ordering::Relaxed);
     }
 
-    /// True once [`CancelFlag::cancel`] was called on any clone.
+    /// True once [`CancelFlag::cancel`] was called on any clone, or while
+    /// [`cancel_all`] is in force.
     #[must_use]
     pub fn is_cancelled(&self) -> bool {
-        self.0.load(Ordering::Relaxed)
+        self.0.load(Ordering::Relaxed) || CANCEL_ALL.load(Ordering::Relaxed)
     }
+}
+
+/// Process-wide "stop": Python's signal handlers run only on the main thread, so a batch that
+/// plans on worker threads sets this when Ctrl-C reaches the main thread.
+static CANCEL_ALL: AtomicBool = AtomicBool::new(false);
+
+/// Makes every [`CancelFlag`] read as cancelled until [`reset_cancel_all`].
+pub fn cancel_all() {
+    CANCEL_ALL.store(true, Ordering::Relaxed);
+}
+
+/// Ends a [`cancel_all`].
+pub fn reset_cancel_all() {
+    CANCEL_ALL.store(false, Ordering::Relaxed);
 }
 
 #[cfg(test)]

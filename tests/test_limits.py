@@ -141,3 +141,34 @@ def test_ctrl_c_interrupts_a_long_plan_within_a_second():
     assert ran > 0.9, ran
     assert latency < 1.0, latency
     print(f"plan: Ctrl-C honoured after {latency * 1e3:.0f} ms (process exit included)")
+
+
+def test_ctrl_c_interrupts_plan_many_on_worker_threads_within_a_second():
+    # Signals reach only the main thread; plan_many sets the core's process-wide cancel so the
+    # workers' plans stop too (before: 25 s, the plans ran to completion).
+    code = textwrap.dedent(
+        """
+        import sys, time
+        import numpy as np
+        import armplan as ap
+        from armplan import _core
+        robot = ap.robots.ur5()
+        goal = robot.fk(np.array([0.3, -1.2, 1.3, -1.6, -1.57, 0.0]))
+        settings = ap.PlannerSettings(ik_step_m=5e-7, max_nodes=10**9, time_limit_secs=60)
+        print("ready", flush=True)
+        t0 = time.perf_counter()
+        try:
+            ap.plan_many(robot, ap.Scene([]), [(np.zeros(6), goal)] * 4, workers=2, settings=settings, progress=False)
+        except KeyboardInterrupt:
+            # The process-wide cancel is lifted again: a new plan works.
+            r = ap.plan(robot, ap.Scene([]), start=np.zeros(6), goal=goal)
+            assert r, r.status
+            print("interrupted", time.perf_counter() - t0, flush=True)
+            sys.exit(0)
+        print("finished", time.perf_counter() - t0, flush=True)
+        """
+    )
+    latency, ran, _, _ = run_and_interrupt(code)
+    assert ran > 0.9, ran
+    assert latency < 1.0, latency
+    print(f"plan_many: Ctrl-C honoured after {latency * 1e3:.0f} ms (process exit included)")

@@ -176,13 +176,26 @@ def plan_many(
                 if bar is not None:
                     bar.update(len(r))
         else:
-            with ThreadPoolExecutor(max_workers=nw, thread_name_prefix="armplan") as pool:
+            pool = ThreadPoolExecutor(max_workers=nw, thread_name_prefix="armplan")
+            try:
                 futures = [(r, pool.submit(_plan_chunk, fn, robot, scene, settings, [(i, *pairs[i]) for i in r])) for r in chunks]
                 for r, fut in futures:
                     for i, res in zip(r, fut.result()):
                         out[i] = res
                     if bar is not None:
                         bar.update(len(r))
+            except KeyboardInterrupt:
+                # Ctrl-C reaches only this (main) thread; the workers' plans would run to their
+                # time limits (25 s measured). Stop them all, drop queued chunks, re-raise.
+                from . import _core
+
+                _core._cancel_all()
+                try:
+                    pool.shutdown(wait=True, cancel_futures=True)
+                finally:
+                    _core._reset_cancel_all()
+                raise
+            pool.shutdown(wait=True)
     finally:
         if bar is not None:
             bar.close()

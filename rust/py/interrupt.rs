@@ -72,3 +72,22 @@ fn join_or_resume(handle: std::thread::ScopedJoinHandle<'_, ()>) {
 fn unreachable_worker_exit() -> ! {
     panic!("armplan: worker thread ended without a result (bug)")
 }
+
+/// Every running core call that polls a cancel flag stops (batch Ctrl-C; see
+/// `armplan.batch.plan_many`). Stays in force until `_reset_cancel_all`.
+#[pyfunction]
+fn _cancel_all() {
+    crate::cancel::cancel_all();
+}
+
+/// Ends `_cancel_all`.
+#[pyfunction]
+fn _reset_cancel_all() {
+    crate::cancel::reset_cancel_all();
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(_cancel_all, m)?)?;
+    m.add_function(wrap_pyfunction!(_reset_cancel_all, m)?)?;
+    Ok(())
+}

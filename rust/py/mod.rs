@@ -17,6 +17,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     geometry::register(m)?;
     search::register(m)?;
+    interrupt::register(m)?;
     kinematics::register(m)?;
     arm::register(m)?;
     Ok(())
