@@ -67,7 +67,7 @@ impl Default for ApfSettings {
             wrist_jump_rad: 3.2,
             max_offset_rad: 0.8,
             offset_decay: 0.8,
-            offset_per_remaining_m: 4.0,
+            offset_per_remaining_m: 8.0,
         }
     }
 }
