@@ -198,7 +198,15 @@ proptest! {
 /// expansion around a single box.
 #[test]
 fn improved_astar_works_far_from_the_origin() {
-    for (c, size) in [(1e12, 1e9), (-1e12, 1e8), (1e15, 1e13), (1e30, 1e25)] {
+    // Up to the core's coordinate bound (±1e15, `math::MAX_ABS_COORD`); beyond it the scene
+    // builder refuses the obstacle instead of overflowing.
+    assert!(crate::geometry::ConvexPolyhedron::from_box(
+        &Point3::new(1e30, 0.0, 0.0),
+        &crate::math::Vector3::new(1e25, 1e25, 1e25),
+        &crate::math::Rotation3::identity(),
+    )
+    .is_err());
+    for (c, size) in [(1e12, 1e9), (-1e12, 1e8), (9e14, 1e13)] {
         let scene = Scene::new(vec![aa_box([c, 0.0, 0.0], [size; 3])], 0.0).unwrap();
         let (s, g) = (
             Point3::new(c - size, 0.0, 0.0),
