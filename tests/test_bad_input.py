@@ -325,9 +325,11 @@ def test_valid_joint_query_never_raises_from_inside_the_planner():
 
 def test_huge_finite_segment_gives_a_distance_not_a_panic():
     """Regression (cargo fuzz, segment_kernels): parry's GJK asserted `denom != 0.0` on a
-    segment reaching 1e294, a PanicException from Python."""
+    segment reaching 1e294, a PanicException from Python. Such coordinates are now refused at
+    the core's door (±1e15) with a typed error naming the argument; the Rust kernel's own guard
+    is covered by the Rust regression test."""
     scene = ap.Scene([ap.Box(center=[1.0, 1.0, -0.1], size=[12.8, 4.75, 12.8], rpy=[-0.025, -2.275, 2.525])])
     p0 = np.array([-9.165493702050547e151, -1.2375769169357085e294, 1.0655661574639008e-255])
-    d = scene.distance_to_segments(p0[None], np.zeros((1, 3)))
-    assert d.shape == (1,) and d[0] <= 0.0
+    with pytest.raises(ap.InvalidInputError, match=r"p0\[0\].*within ±1e15.*-9\.16"):
+        scene.distance_to_segments(p0[None], np.zeros((1, 3)))
     assert scene.distance_to_segment([1e12, 0, 0], [1e12, 1, 0]) > 0.5e12
