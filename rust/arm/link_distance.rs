@@ -5,7 +5,7 @@
 //! edge–edge / edge–face case analysis) minus the radius, signed (negative = penetration).
 //! A cheap AABB lower bound skips GJK whenever it already exceeds the cutoff of interest.
 
-use crate::geometry::{distance_segment_polyhedron, ConvexPolyhedron, Scene};
+use crate::geometry::{box_box_distance, distance_segment_polyhedron, ConvexPolyhedron, Scene};
 use crate::kinematics::{JointVector, RobotModel, WorldCapsule, DOF};
 use crate::math::{Point3, Vector3};
 
@@ -280,18 +280,6 @@ pub fn segment_segment_distance(p0: &Point3, p1: &Point3, q0: &Point3, q1: &Poin
     let cp = p0 + d1 * s;
     let cq = q0 + d2 * t;
     (cp - cq).norm()
-}
-
-/// Euclidean distance between two axis-aligned boxes (0 when they overlap).
-#[must_use]
-#[inline]
-pub fn box_box_distance(alo: &Point3, ahi: &Point3, blo: &Point3, bhi: &Point3) -> f64 {
-    let mut s = 0.0;
-    for k in 0..3 {
-        let gap = (blo[k] - ahi[k]).max(alo[k] - bhi[k]).max(0.0);
-        s += gap * gap;
-    }
-    s.sqrt()
 }
 
 /// Signed capsule–box distance by brute force (dense sampling of the axis): a test oracle.

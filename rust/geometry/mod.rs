@@ -15,4 +15,4 @@ pub use intersection_test_segment_polyhedron::{
     intersection_test_segment_polyhedron, segment_polyhedron_interval,
 };
 pub use polyhedron::{ConvexPolyhedron, Plane};
-pub use scene::{Obstacle, Scene, SegmentHit};
+pub use scene::{box_box_distance, Obstacle, Scene, SegmentHit};

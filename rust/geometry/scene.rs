@@ -297,8 +297,10 @@ fn segment_meets_box(p0: &Point3, p1: &Point3, lo: &Point3, hi: &Point3) -> bool
     true
 }
 
+/// Euclidean distance between two axis-aligned boxes (0 when they overlap).
 #[inline]
-fn box_box_distance(alo: &Point3, ahi: &Point3, blo: &Point3, bhi: &Point3) -> f64 {
+#[must_use]
+pub fn box_box_distance(alo: &Point3, ahi: &Point3, blo: &Point3, bhi: &Point3) -> f64 {
     let mut s = 0.0;
     for k in 0..3 {
         let gap = (blo[k] - ahi[k]).max(alo[k] - bhi[k]).max(0.0);
