@@ -10,6 +10,7 @@
 #![forbid(unsafe_code)]
 
 pub mod arm;
+pub mod budget;
 pub mod cancel;
 pub mod error;
 pub mod geometry;
