@@ -7,6 +7,7 @@ pub mod jia_astar;
 pub mod link_distance;
 pub mod planner;
 pub mod posture_apf;
+pub mod smooth;
 pub mod validate;
 
 pub use link_distance::{ArmWorld, LinkObstacleDistance};

@@ -1,0 +1,1104 @@
+//! Smoothing of a validated joint path (§4.1.3): shortcut, then an interpolating cubic spline,
+//! sampled, validated and repaired locally where it fails; plus the piecewise-linear
+//! densification used when smoothing is off.
+//!
+//! # What is guaranteed
+//!
+//! The returned curve is a chain of *stretches*: spline stretches (a C² interpolating cubic
+//! spline through the knots, C¹ where it meets a linear stretch) and linear stretches (the
+//! input polyline itself, used only on spans whose repair failed). Its samples are what the
+//! robot is given, and they are validated with [`Validator::path`] at the validator's own
+//! resolution (`joint_step_rad`, `tool_step_m`): every sample, and the straight joint motion
+//! between consecutive samples. Beyond that, on each spline stretch:
+//!
+//! - between consecutive samples the curve leaves its chord by at most `dev_j ≤
+//!   chord_tolerance_rad` on joint `j` (the interpolation-error bound `max|q''_j|·δ²/8` of a
+//!   C² function on a sub-interval of length `δ`; `q''` of a cubic is linear, so its maximum is
+//!   at the piece's ends);
+//! - the samples are validated with the clearance raised by `margin_m = max over capsules c of
+//!   Σ_j dev_j · reach_cj` ([`ArmWorld::motion_bound`](super::ArmWorld::motion_bound)), and
+//!   the self clearance by twice that: no capsule of the continuous curve is farther than
+//!   `margin_m` from the same capsule on the validated chord, so the *continuous spline* keeps
+//!   `clearance_m` (and the self clearance) wherever its chords do.
+//!
+//! Consecutive samples differ by at most `sample_step_rad` per joint (by the bound `max|q'_j|·δ`
+//! on each sub-interval). Joint limits are checked at the samples; between them the curve can
+//! pass a limit by at most `dev_j`.
+
+use super::fallback::{shortcut, RrtSettings, SplitMix64};
+use super::validate::{PathReport, Validator};
+use crate::error::{check_positive, CoreError, CoreResult};
+use crate::kinematics::{check_joint_vector, JointVector, DOF};
+
+/// How the spline's parameter advances from knot to knot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SplineParameter {
+    /// Proportional to the joint-space distance between knots.
+    ChordLength,
+    /// Proportional to the square root of that distance (no cusps or self-loops; overshoots
+    /// less at sharp corners).
+    Centripetal,
+}
+
+/// Settings of [`smooth_path`] (plain data; defaults documented per field).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SmoothingSettings {
+    /// Largest change of any joint between consecutive samples (rad). Default 0.05.
+    pub sample_step_rad: f64,
+    /// Largest deviation of a spline stretch from the chord between two consecutive samples,
+    /// per joint (rad). Default 0.001.
+    pub chord_tolerance_rad: f64,
+    /// Parameterisation of the spline. Default centripetal.
+    pub parameter: SplineParameter,
+    /// Random shortcut attempts before fitting (0: none). Default 100.
+    pub shortcut_attempts: usize,
+    /// Extra clearance (m) a shortcut must keep, so the spline has room. Default 0.003.
+    pub shortcut_margin_m: f64,
+    /// Seed of the shortcut's choices.
+    pub seed: u64,
+    /// Times a failing span is split (knots added at its chord midpoints) before it is made
+    /// linear. Default 3.
+    pub max_refinements: u32,
+    /// Repair rounds before every still-failing spline stretch is made linear. Default 200.
+    pub max_rounds: usize,
+}
+
+impl Default for SmoothingSettings {
+    fn default() -> Self {
+        Self {
+            sample_step_rad: 0.05,
+            chord_tolerance_rad: 0.001,
+            parameter: SplineParameter::Centripetal,
+            shortcut_attempts: 100,
+            shortcut_margin_m: 0.003,
+            seed: 0,
+            max_refinements: 3,
+            max_rounds: 200,
+        }
+    }
+}
+
+impl SmoothingSettings {
+    /// Checks every field, naming the culprit.
+    pub fn validate(&self) -> CoreResult<()> {
+        check_positive("sample_step_rad", self.sample_step_rad)?;
+        check_positive("chord_tolerance_rad", self.chord_tolerance_rad)?;
+        if !(self.shortcut_margin_m.is_finite() && self.shortcut_margin_m >= 0.0) {
+            return Err(CoreError::invalid(
+                "shortcut_margin_m",
+                self.shortcut_margin_m,
+                "must be finite and >= 0",
+            ));
+        }
+        if self.max_rounds == 0 {
+            return Err(CoreError::invalid(
+                "max_rounds",
+                self.max_rounds,
+                "must be >= 1",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The smoothed, validated curve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SmoothedPath {
+    /// Samples (rad), first and last equal to the input's ends; every knot is a sample.
+    pub samples: Vec<JointVector>,
+    /// The curve parameter of each sample, normalised to `[0, 1]`.
+    pub s: Vec<f64>,
+    /// The validation of the samples (combined over stretches; see the module doc). When
+    /// `valid` is false the input polyline itself failed where `first_bad_segment` says.
+    pub report: PathReport,
+    /// Waypoints left after the shortcut.
+    pub shortcut_waypoints: usize,
+    /// Knots of the final curve (shortcut waypoints plus those added by repairs).
+    pub knots: usize,
+    /// Repairs made: spans split or made linear.
+    pub repaired_spans: usize,
+    /// Spans of the final curve that are straight (the input polyline there), 0 when the
+    /// whole curve is a spline.
+    pub linear_spans: usize,
+    /// The largest chord deviation bound over the spline stretches, per joint (rad).
+    pub max_chord_deviation_rad: JointVector,
+    /// The largest clearance margin added on a spline stretch (m).
+    pub margin_m: f64,
+    /// Validation rounds run.
+    pub rounds: usize,
+}
+
+impl SmoothedPath {
+    /// True when some stretch of the curve is the piecewise-linear path.
+    #[must_use]
+    pub fn has_linear_stretch(&self) -> bool {
+        self.linear_spans > 0
+    }
+}
+
+/// Shortcuts, fits, samples, validates and locally repairs `waypoints` (see the module doc).
+///
+/// `waypoints` are expected to be a validated path for `validator` (every straight motion
+/// between them valid); where they are not, the result's report says so. Errors only for
+/// invalid input (no waypoints, a non-finite entry, a bad setting).
+pub fn smooth_path(
+    waypoints: &[JointVector],
+    settings: &SmoothingSettings,
+    validator: &mut Validator<'_>,
+) -> CoreResult<SmoothedPath> {
+    settings.validate()?;
+    check_waypoints(waypoints)?;
+    let mut knots = dedup(waypoints);
+    let base = validator.settings;
+    if settings.shortcut_attempts > 0 && knots.len() > 2 {
+        validator.settings.clearance_m = base.clearance_m + settings.shortcut_margin_m;
+        let rrt = RrtSettings {
+            shortcut_attempts: settings.shortcut_attempts,
+            ..RrtSettings::default()
+        };
+        let mut rng = SplitMix64::new(settings.seed);
+        knots = shortcut(validator, knots, &rrt, &mut rng);
+        validator.settings = base;
+    }
+    let shortcut_waypoints = knots.len();
+    let mut curve = Curve::new(knots, settings.parameter);
+    let mut repaired_spans = 0;
+    let mut rounds = 0;
+    let report = 'rounds: loop {
+        let mut combined = Combined::default();
+        for run in curve.runs() {
+            if let Some(v) = &curve.validated[run.first] {
+                combined.add(&v.report);
+                continue;
+            }
+            rounds += 1;
+            let (r, dev, margin) = validate_run(&curve, &run, settings, validator);
+            if r.valid {
+                curve.set_validated(&run, r.clone(), dev, margin);
+                combined.add(&r);
+                continue;
+            }
+            if run.linear {
+                // The input polyline itself is invalid here: nothing to repair.
+                break 'rounds combined.failed(r, &curve, &run, settings);
+            }
+            let span = r.first_bad_segment.map_or(run.first, |k| {
+                curve.sample_run(&run, settings).span_of(k, &run)
+            });
+            repaired_spans += 1;
+            if rounds >= settings.max_rounds {
+                for i in run.first..run.last {
+                    curve.make_linear(i);
+                }
+            } else if curve.depth[span] < settings.max_refinements {
+                curve.refine_around(span, &run, settings.max_refinements);
+            } else {
+                curve.make_linear(span);
+            }
+            continue 'rounds;
+        }
+        break combined.finish();
+    };
+    let (samples, s) = curve.sample_all(settings);
+    let mut max_dev: JointVector = [0.0; DOF];
+    let mut margin_m: f64 = 0.0;
+    for v in curve.validated.iter().flatten() {
+        for j in 0..DOF {
+            max_dev[j] = max_dev[j].max(v.dev[j]);
+        }
+        margin_m = margin_m.max(v.margin_m);
+    }
+    Ok(SmoothedPath {
+        samples,
+        s,
+        report,
+        shortcut_waypoints,
+        knots: curve.knots.len(),
+        repaired_spans,
+        linear_spans: curve.linear.iter().filter(|&&l| l).count(),
+        max_chord_deviation_rad: max_dev,
+        margin_m,
+        rounds,
+    })
+}
+
+/// The piecewise-linear path through `waypoints` sampled at ≤ `max_step_rad` per joint, with
+/// its chord-length parameter normalised to `[0, 1]` (uniform when the path has no length).
+pub fn densify_linear(
+    waypoints: &[JointVector],
+    max_step_rad: f64,
+) -> CoreResult<(Vec<JointVector>, Vec<f64>)> {
+    check_positive("max_step_rad", max_step_rad)?;
+    check_waypoints(waypoints)?;
+    let n = waypoints.len();
+    let mut cum = Vec::with_capacity(n);
+    cum.push(0.0);
+    for w in waypoints.windows(2) {
+        let last = cum.last().copied().unwrap_or(0.0);
+        cum.push(last + norm(&sub(&w[1], &w[0])));
+    }
+    let total = cum.last().copied().unwrap_or(0.0);
+    #[allow(clippy::cast_precision_loss)]
+    let param = |i: usize| {
+        if total > 0.0 {
+            cum[i] / total
+        } else if n > 1 {
+            i as f64 / (n - 1) as f64
+        } else {
+            0.0
+        }
+    };
+    let mut out = vec![waypoints[0]];
+    let mut s = vec![param(0)];
+    for (i, w) in waypoints.windows(2).enumerate() {
+        let k = steps_for(max_abs(&sub(&w[1], &w[0])), max_step_rad);
+        let (s0, s1) = (param(i), param(i + 1));
+        for m in 1..=k {
+            #[allow(clippy::cast_precision_loss)]
+            let t = m as f64 / k as f64;
+            out.push(if m == k { w[1] } else { lerp(&w[0], &w[1], t) });
+            s.push(s0 + t * (s1 - s0));
+        }
+    }
+    Ok((out, s))
+}
+
+fn check_waypoints(waypoints: &[JointVector]) -> CoreResult<()> {
+    if waypoints.is_empty() {
+        return Err(CoreError::invalid(
+            "waypoints",
+            waypoints.len(),
+            "need at least one waypoint",
+        ));
+    }
+    for (i, w) in waypoints.iter().enumerate() {
+        check_joint_vector(&format!("waypoints[{i}]"), w)?;
+    }
+    Ok(())
+}
+
+/// Waypoints without consecutive repeats (zero-length spans have no parameter).
+fn dedup(waypoints: &[JointVector]) -> Vec<JointVector> {
+    let mut out: Vec<JointVector> = Vec::with_capacity(waypoints.len());
+    for w in waypoints {
+        if out.last().is_none_or(|p| max_abs(&sub(w, p)) > 1e-12) {
+            out.push(*w);
+        }
+    }
+    out
+}
+
+/// Sub-intervals needed so `extent / n ≤ step`, at least 1 (capped: a huge count means a
+/// degenerate curve, which the caller treats as too fine to sample).
+fn steps_for(extent: f64, step: f64) -> usize {
+    let n = (extent / step).ceil();
+    if n.is_finite() && n >= 1.0 {
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let n = n.min(MAX_SUBDIVISIONS as f64) as usize;
+        n
+    } else {
+        1
+    }
+}
+
+/// Sub-intervals per spline piece beyond which the piece is made linear instead.
+const MAX_SUBDIVISIONS: usize = 100_000;
+
+fn sub(a: &JointVector, b: &JointVector) -> JointVector {
+    std::array::from_fn(|j| a[j] - b[j])
+}
+fn norm(a: &JointVector) -> f64 {
+    a.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+fn max_abs(a: &JointVector) -> f64 {
+    a.iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+fn lerp(a: &JointVector, b: &JointVector, t: f64) -> JointVector {
+    std::array::from_fn(|j| a[j] + t * (b[j] - a[j]))
+}
+
+/// One cubic piece per joint on `[0, h]`: `q(t) = y + b t + c t² + d t³`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Piece {
+    pub(crate) h: f64,
+    y: JointVector,
+    b: JointVector,
+    c: JointVector,
+    d: JointVector,
+    /// Second derivatives at the two ends.
+    m0: JointVector,
+    m1: JointVector,
+}
+
+impl Piece {
+    /// The cubic through `y0`, `y1` with end second derivatives `m0`, `m1`.
+    fn new(y0: &JointVector, y1: &JointVector, h: f64, m0: JointVector, m1: JointVector) -> Self {
+        Self {
+            h,
+            y: *y0,
+            b: std::array::from_fn(|j| (y1[j] - y0[j]) / h - h * (2.0 * m0[j] + m1[j]) / 6.0),
+            c: std::array::from_fn(|j| 0.5 * m0[j]),
+            d: std::array::from_fn(|j| (m1[j] - m0[j]) / (6.0 * h)),
+            m0,
+            m1,
+        }
+    }
+
+    pub(crate) fn eval(&self, t: f64) -> JointVector {
+        std::array::from_fn(|j| self.y[j] + t * (self.b[j] + t * (self.c[j] + t * self.d[j])))
+    }
+
+    #[cfg(test)]
+    pub(crate) fn d1(&self, t: f64) -> JointVector {
+        std::array::from_fn(|j| self.b[j] + t * (2.0 * self.c[j] + 3.0 * t * self.d[j]))
+    }
+
+    /// `max |q'_j|` over the piece (q' is a quadratic: ends and vertex).
+    fn max_speed(&self, j: usize) -> f64 {
+        let v = |t: f64| (self.b[j] + t * (2.0 * self.c[j] + 3.0 * t * self.d[j])).abs();
+        let mut m = v(0.0).max(v(self.h));
+        if self.d[j] != 0.0 {
+            let t = -self.c[j] / (3.0 * self.d[j]);
+            if t > 0.0 && t < self.h {
+                m = m.max(v(t));
+            }
+        }
+        m
+    }
+
+    /// `max |q''_j|` over the piece (q'' is linear).
+    fn max_accel(&self, j: usize) -> f64 {
+        self.m0[j].abs().max(self.m1[j].abs())
+    }
+
+    /// Sub-intervals so each moves ≤ `step` per joint and leaves its chord by ≤ `tol`; with
+    /// the resulting per-joint deviation bound. `None` when that takes too many.
+    fn subdivision(&self, step: f64, tol: f64) -> Option<(usize, JointVector)> {
+        let mut n = 1usize;
+        for j in 0..DOF {
+            n = n.max(steps_for(self.max_speed(j) * self.h, step));
+            n = n.max(steps_for(self.h * (self.max_accel(j) / (8.0 * tol)).sqrt(), 1.0));
+        }
+        if n >= MAX_SUBDIVISIONS {
+            return None;
+        }
+        #[allow(clippy::cast_precision_loss)]
+        let delta = self.h / n as f64;
+        Some((
+            n,
+            std::array::from_fn(|j| self.max_accel(j) * delta * delta / 8.0),
+        ))
+    }
+}
+
+/// Second derivatives at the knots of a cubic spline through `y` with spacings `h`: natural
+/// (zero second derivative) at an end whose slope is `None`, clamped to the slope otherwise.
+/// The tridiagonal system is diagonally dominant; solved by the Thomas algorithm.
+pub(crate) fn spline_second_derivatives(
+    y: &[JointVector],
+    h: &[f64],
+    start_slope: Option<JointVector>,
+    end_slope: Option<JointVector>,
+) -> Vec<JointVector> {
+    let m = h.len();
+    let n = m + 1;
+    let d: Vec<JointVector> = (0..m)
+        .map(|i| std::array::from_fn(|j| (y[i + 1][j] - y[i][j]) / h[i]))
+        .collect();
+    // Rows: a_k M_{k-1} + b_k M_k + c_k M_{k+1} = r_k.
+    let mut cp = vec![0.0; n];
+    let mut rp = vec![[0.0; DOF]; n];
+    let row = |k: usize| -> (f64, f64, f64, JointVector) {
+        if k == 0 {
+            match start_slope {
+                None => (0.0, 1.0, 0.0, [0.0; DOF]),
+                Some(s) => (
+                    0.0,
+                    2.0 * h[0],
+                    h[0],
+                    std::array::from_fn(|j| 6.0 * (d[0][j] - s[j])),
+                ),
+            }
+        } else if k == m {
+            match end_slope {
+                None => (0.0, 1.0, 0.0, [0.0; DOF]),
+                Some(s) => (
+                    h[m - 1],
+                    2.0 * h[m - 1],
+                    0.0,
+                    std::array::from_fn(|j| 6.0 * (s[j] - d[m - 1][j])),
+                ),
+            }
+        } else {
+            (
+                h[k - 1],
+                2.0 * (h[k - 1] + h[k]),
+                h[k],
+                std::array::from_fn(|j| 6.0 * (d[k][j] - d[k - 1][j])),
+            )
+        }
+    };
+    for k in 0..n {
+        let (a, b, c, r) = row(k);
+        let (cprev, rprev) = if k == 0 {
+            (0.0, [0.0; DOF])
+        } else {
+            (cp[k - 1], rp[k - 1])
+        };
+        let denom = b - a * cprev;
+        cp[k] = c / denom;
+        rp[k] = std::array::from_fn(|j| (r[j] - a * rprev[j]) / denom);
+    }
+    let mut out = rp;
+    for k in (0..n - 1).rev() {
+        let next = out[k + 1];
+        for j in 0..DOF {
+            out[k][j] -= cp[k] * next[j];
+        }
+    }
+    out
+}
+
+/// A maximal stretch of spans of one kind: `first..last` are span indices (knots
+/// `first..=last`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Run {
+    first: usize,
+    last: usize,
+    linear: bool,
+}
+
+/// What a validated run keeps: its report and the bounds it was validated with.
+#[derive(Debug, Clone, PartialEq)]
+struct Validated {
+    report: PathReport,
+    dev: JointVector,
+    margin_m: f64,
+}
+
+/// The knots, per-span kind and repair depth, and the validation cache per span.
+#[derive(Debug, Clone)]
+struct Curve {
+    knots: Vec<JointVector>,
+    /// Parameter length of each span.
+    h: Vec<f64>,
+    linear: Vec<bool>,
+    depth: Vec<u32>,
+    /// Set on the first span of a run once that run validated; cleared when the run changes.
+    validated: Vec<Option<Validated>>,
+    parameter: SplineParameter,
+}
+
+/// A run's samples (its first knot included), the per-joint chord deviation bound, the span of
+/// each sample segment, and the first spline piece too curved to sample at the tolerance
+/// (sampled as its chord; the bound is then infinite).
+struct RunSamples {
+    points: Vec<JointVector>,
+    dev: JointVector,
+    span_of: Vec<usize>,
+    too_fine: Option<usize>,
+}
+
+impl RunSamples {
+    /// The span holding sample segment `k` (the run's last span for a state past the end).
+    fn span_of(&self, k: usize, run: &Run) -> usize {
+        self.too_fine
+            .or_else(|| self.span_of.get(k).copied())
+            .unwrap_or(run.last.saturating_sub(1))
+    }
+}
+
+impl Curve {
+    fn new(knots: Vec<JointVector>, parameter: SplineParameter) -> Self {
+        let spans = knots.len().saturating_sub(1);
+        let mut c = Self {
+            h: Vec::with_capacity(spans),
+            linear: vec![false; spans],
+            depth: vec![0; spans],
+            validated: vec![None; spans.max(1)],
+            knots,
+            parameter,
+        };
+        c.h = (0..spans).map(|i| c.span_h(i)).collect();
+        c
+    }
+
+    fn span_h(&self, i: usize) -> f64 {
+        let l = norm(&sub(&self.knots[i + 1], &self.knots[i]));
+        match self.parameter {
+            SplineParameter::ChordLength => l,
+            SplineParameter::Centripetal => l.sqrt(),
+        }
+    }
+
+    fn spans(&self) -> usize {
+        self.h.len()
+    }
+
+    fn runs(&self) -> Vec<Run> {
+        let mut out = Vec::new();
+        let mut first = 0;
+        for i in 1..=self.spans() {
+            if i == self.spans() || self.linear[i] != self.linear[first] {
+                out.push(Run {
+                    first,
+                    last: i,
+                    linear: self.linear[first],
+                });
+                first = i;
+            }
+        }
+        if out.is_empty() {
+            // A single knot: one empty run.
+            out.push(Run {
+                first: 0,
+                last: 0,
+                linear: true,
+            });
+        }
+        out
+    }
+
+    fn set_validated(&mut self, run: &Run, report: PathReport, dev: JointVector, margin_m: f64) {
+        self.validated[run.first] = Some(Validated {
+            report,
+            dev,
+            margin_m,
+        });
+    }
+
+    /// Forgets the validation of every span of the run around `span` (its spline changes).
+    fn invalidate_run_of(&mut self, span: usize) {
+        let run = self
+            .runs()
+            .into_iter()
+            .find(|r| r.first <= span && span < r.last.max(r.first + 1));
+        if let Some(r) = run {
+            for i in r.first..r.last.max(r.first + 1) {
+                self.validated[i] = None;
+            }
+        }
+    }
+
+    /// Splits span `i` at its chord midpoint (a point of the validated polyline).
+    fn split(&mut self, i: usize) {
+        let mid = lerp(&self.knots[i], &self.knots[i + 1], 0.5);
+        let depth = self.depth[i] + 1;
+        self.knots.insert(i + 1, mid);
+        self.linear.insert(i + 1, false);
+        self.depth[i] = depth;
+        self.depth.insert(i + 1, depth);
+        self.validated.insert(i + 1, None);
+        self.h[i] = self.span_h(i);
+        let h1 = self.span_h(i + 1);
+        self.h.insert(i + 1, h1);
+    }
+
+    /// Splits the failing span and its spline neighbours in the run, deepest first so indices
+    /// stay right.
+    fn refine_around(&mut self, span: usize, run: &Run, max_depth: u32) {
+        self.invalidate_run_of(span);
+        let lo = span.saturating_sub(1).max(run.first);
+        let hi = (span + 1).min(run.last - 1);
+        for i in (lo..=hi).rev() {
+            if i == span || self.depth[i] < max_depth {
+                self.split(i);
+            }
+        }
+    }
+
+    /// Makes span `i` straight; its run splits and the runs beside it get new end slopes.
+    fn make_linear(&mut self, i: usize) {
+        self.invalidate_run_of(i);
+        self.linear[i] = true;
+        for k in [i.wrapping_sub(1), i + 1] {
+            if k < self.spans() {
+                self.invalidate_run_of(k);
+            }
+        }
+        self.invalidate_run_of(i);
+    }
+
+    /// The slope (per unit parameter) of linear span `i`.
+    fn linear_slope(&self, i: usize) -> JointVector {
+        let d = sub(&self.knots[i + 1], &self.knots[i]);
+        std::array::from_fn(|j| d[j] / self.h[i])
+    }
+
+    /// The cubic pieces of a spline run (clamped to a linear neighbour's slope, natural at a
+    /// path end).
+    fn pieces(&self, run: &Run) -> Vec<Piece> {
+        let y = &self.knots[run.first..=run.last];
+        let h = &self.h[run.first..run.last];
+        let start = (run.first > 0).then(|| self.linear_slope(run.first - 1));
+        let end = (run.last < self.spans()).then(|| self.linear_slope(run.last));
+        let m = spline_second_derivatives(y, h, start, end);
+        (0..h.len())
+            .map(|i| Piece::new(&y[i], &y[i + 1], h[i], m[i], m[i + 1]))
+            .collect()
+    }
+
+    /// The samples of a run (see [`RunSamples`]).
+    fn sample_run(&self, run: &Run, settings: &SmoothingSettings) -> RunSamples {
+        let mut out = RunSamples {
+            points: vec![self.knots[run.first]],
+            dev: [0.0; DOF],
+            span_of: Vec::new(),
+            too_fine: None,
+        };
+        let push_linear = |out: &mut RunSamples, i: usize| {
+            let (a, b) = (self.knots[i], self.knots[i + 1]);
+            let n = steps_for(max_abs(&sub(&b, &a)), settings.sample_step_rad);
+            for k in 1..=n {
+                #[allow(clippy::cast_precision_loss)]
+                out.points
+                    .push(if k == n { b } else { lerp(&a, &b, k as f64 / n as f64) });
+                out.span_of.push(i);
+            }
+        };
+        if run.linear {
+            for i in run.first..run.last {
+                push_linear(&mut out, i);
+            }
+            return out;
+        }
+        for (p, piece) in self.pieces(run).iter().enumerate() {
+            let i = run.first + p;
+            match piece.subdivision(settings.sample_step_rad, settings.chord_tolerance_rad) {
+                Some((n, d)) => {
+                    for j in 0..DOF {
+                        out.dev[j] = out.dev[j].max(d[j]);
+                    }
+                    for k in 1..=n {
+                        #[allow(clippy::cast_precision_loss)]
+                        let t = piece.h * k as f64 / n as f64;
+                        out.points
+                            .push(if k == n { self.knots[i + 1] } else { piece.eval(t) });
+                        out.span_of.push(i);
+                    }
+                }
+                None => {
+                    out.dev = [f64::INFINITY; DOF];
+                    out.too_fine = out.too_fine.or(Some(i));
+                    push_linear(&mut out, i);
+                }
+            }
+        }
+        out
+    }
+
+    /// Every sample of the curve with its normalised parameter.
+    fn sample_all(&self, settings: &SmoothingSettings) -> (Vec<JointVector>, Vec<f64>) {
+        let total: f64 = self.h.iter().sum();
+        let mut u0 = vec![0.0; self.spans() + 1];
+        for i in 0..self.spans() {
+            u0[i + 1] = u0[i] + self.h[i];
+        }
+        let mut samples = vec![self.knots[0]];
+        let mut s = vec![0.0];
+        for run in self.runs() {
+            let rs = self.sample_run(&run, settings);
+            // Samples are uniform in the parameter within each span.
+            let mut k = 0;
+            while k < rs.span_of.len() {
+                let i = rs.span_of[k];
+                let count = rs.span_of[k..].iter().take_while(|&&x| x == i).count();
+                for m in 1..=count {
+                    #[allow(clippy::cast_precision_loss)]
+                    let u = u0[i] + self.h[i] * m as f64 / count as f64;
+                    s.push(if total > 0.0 { u / total } else { 0.0 });
+                }
+                k += count;
+            }
+            samples.extend_from_slice(&rs.points[1..]);
+        }
+        if total > 0.0 {
+            if let Some(last) = s.last_mut() {
+                *last = 1.0;
+            }
+        }
+        (samples, s)
+    }
+
+    /// Samples before the first one of the run starting at span `first`.
+    fn samples_before(&self, first: usize, settings: &SmoothingSettings) -> usize {
+        self.runs()
+            .iter()
+            .filter(|r| r.last <= first && r.last > r.first)
+            .map(|r| self.sample_run(r, settings).span_of.len())
+            .sum()
+    }
+}
+
+/// Validates one run's samples: linear runs as they are, spline runs with the clearances
+/// raised by the margin their chord deviation allows (module doc). Returns the report, the
+/// deviation bound and the margin.
+fn validate_run(
+    curve: &Curve,
+    run: &Run,
+    settings: &SmoothingSettings,
+    validator: &mut Validator<'_>,
+) -> (PathReport, JointVector, f64) {
+    let rs = curve.sample_run(run, settings);
+    let base = validator.settings;
+    let zero = [0.0; DOF];
+    let margin_m = if run.linear {
+        0.0
+    } else {
+        (0..validator.world.n_capsules())
+            .map(|c| validator.world.motion_bound(c, &zero, &rs.dev))
+            .fold(0.0, f64::max)
+    };
+    if !margin_m.is_finite() {
+        // A piece too curved to sample at the tolerance: fail it so it is repaired.
+        let report = PathReport {
+            valid: false,
+            first_bad_segment: Some(0),
+            min_clearance_m: f64::NAN,
+            states_checked: 0,
+            fault: None,
+        };
+        return (report, rs.dev, margin_m);
+    }
+    validator.settings.clearance_m = base.clearance_m + margin_m;
+    validator.settings.self_clearance_m = base.self_clearance_m + 2.0 * margin_m;
+    let report = validator.path(&rs.points);
+    validator.settings = base;
+    (report, rs.dev, margin_m)
+}
+
+/// The combined report over runs.
+#[derive(Debug, Default)]
+struct Combined {
+    min_clearance_m: Option<f64>,
+    states_checked: usize,
+}
+
+impl Combined {
+    fn add(&mut self, r: &PathReport) {
+        if r.min_clearance_m.is_finite() {
+            self.min_clearance_m = Some(
+                self.min_clearance_m
+                    .map_or(r.min_clearance_m, |m| m.min(r.min_clearance_m)),
+            );
+        }
+        self.states_checked += r.states_checked;
+    }
+
+    fn finish(self) -> PathReport {
+        PathReport {
+            valid: true,
+            first_bad_segment: None,
+            min_clearance_m: self.min_clearance_m.unwrap_or(f64::INFINITY),
+            states_checked: self.states_checked,
+            fault: None,
+        }
+    }
+
+    /// The report of a run that failed on the input polyline, its segment index translated to
+    /// the whole curve's samples.
+    fn failed(
+        self,
+        r: PathReport,
+        curve: &Curve,
+        run: &Run,
+        settings: &SmoothingSettings,
+    ) -> PathReport {
+        let before = curve.samples_before(run.first, settings);
+        PathReport {
+            valid: false,
+            first_bad_segment: r.first_bad_segment.map(|k| before + k),
+            min_clearance_m: self.min_clearance_m.unwrap_or(r.min_clearance_m),
+            states_checked: self.states_checked,
+            fault: r.fault,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::arm::planner::tests::{case_q, case_scene};
+    use crate::arm::planner::{plan, Endpoint, PlanStatus, PlannerSettings};
+    use crate::arm::{ArmWorld, ValidationSettings};
+    use crate::kinematics::RobotModel;
+
+    fn random_knots(seed: u64, n: usize) -> Vec<JointVector> {
+        let mut rng = SplitMix64::new(seed);
+        let mut q = [0.0; DOF];
+        (0..n)
+            .map(|_| {
+                for x in &mut q {
+                    *x += 0.6 * (rng.next_f64() - 0.5);
+                }
+                q
+            })
+            .collect()
+    }
+
+    /// The whole curve evaluated at parameter `u` (for oracles: piece lookup only).
+    fn eval_at(curve: &Curve, pieces: &[Piece], u: f64) -> JointVector {
+        let mut u0 = 0.0;
+        for (i, p) in pieces.iter().enumerate() {
+            if u <= u0 + curve.h[i] || i + 1 == pieces.len() {
+                return p.eval(u - u0);
+            }
+            u0 += curve.h[i];
+        }
+        curve.knots[0]
+    }
+
+    #[test]
+    fn spline_interpolates_and_is_c2() {
+        for (seed, parameter) in [
+            (1, SplineParameter::Centripetal),
+            (2, SplineParameter::ChordLength),
+        ] {
+            let curve = Curve::new(random_knots(seed, 12), parameter);
+            let run = curve.runs()[0];
+            assert_eq!((run.first, run.last, run.linear), (0, 11, false));
+            let pieces = curve.pieces(&run);
+            for (i, p) in pieces.iter().enumerate() {
+                for j in 0..DOF {
+                    assert_eq!(p.eval(0.0)[j], curve.knots[i][j]);
+                    assert!((p.eval(p.h)[j] - curve.knots[i + 1][j]).abs() < 1e-12);
+                }
+            }
+            // Finite differences either side of every interior knot agree to within what a
+            // continuous q'' can change over the stencil (|q'''| ≤ 6|d| on the two pieces).
+            let mut u = 0.0;
+            for i in 0..pieces.len() - 1 {
+                u += curve.h[i];
+                let e = 1e-4 * curve.h[i].min(curve.h[i + 1]);
+                let f = |x: f64| eval_at(&curve, &pieces, x);
+                let d2 = |x: f64| -> JointVector {
+                    let (a, b, c) = (f(x - e), f(x), f(x + e));
+                    std::array::from_fn(|j| (a[j] - 2.0 * b[j] + c[j]) / (e * e))
+                };
+                let d1 = |x: f64| -> JointVector {
+                    let (a, c) = (f(x - e), f(x + e));
+                    std::array::from_fn(|j| (c[j] - a[j]) / (2.0 * e))
+                };
+                let (l2, r2) = (d2(u - 2.0 * e), d2(u + 2.0 * e));
+                let (l1, r1) = (d1(u - 2.0 * e), d1(u + 2.0 * e));
+                for j in 0..DOF {
+                    let jerk = 6.0 * pieces[i].d[j].abs().max(pieces[i + 1].d[j].abs());
+                    assert!(
+                        (l2[j] - r2[j]).abs() <= 5.0 * e * jerk + 1e-4,
+                        "q'' jumps at knot {} joint {j}: {} vs {}",
+                        i + 1,
+                        l2[j],
+                        r2[j]
+                    );
+                    let acc = pieces[i].max_accel(j).max(pieces[i + 1].max_accel(j));
+                    assert!((l1[j] - r1[j]).abs() <= 5.0 * e * acc + 1e-6);
+                }
+            }
+            // Natural ends.
+            assert!(pieces[0].m0.iter().all(|&m| m == 0.0));
+            assert!(pieces[pieces.len() - 1].m1.iter().all(|&m| m == 0.0));
+        }
+    }
+
+    #[test]
+    fn spline_meets_a_linear_span_with_its_slope() {
+        let mut curve = Curve::new(random_knots(3, 8), SplineParameter::Centripetal);
+        curve.make_linear(3);
+        let runs = curve.runs();
+        assert_eq!(runs.len(), 3);
+        let before = curve.pieces(&runs[0]);
+        let after = curve.pieces(&runs[2]);
+        let slope = curve.linear_slope(3);
+        let end = before[before.len() - 1];
+        for j in 0..DOF {
+            assert!((end.d1(end.h)[j] - slope[j]).abs() < 1e-9);
+            assert!((after[0].d1(0.0)[j] - slope[j]).abs() < 1e-9);
+        }
+    }
+
+    /// Steps and chord deviations of the samples, measured by evaluating the spline densely
+    /// between samples (not with the bound code).
+    #[test]
+    fn samples_respect_step_and_deviation_bound() {
+        for seed in 0..20 {
+            let settings = SmoothingSettings {
+                sample_step_rad: 0.05,
+                chord_tolerance_rad: 0.001,
+                ..SmoothingSettings::default()
+            };
+            let curve = Curve::new(random_knots(seed, 10), SplineParameter::Centripetal);
+            let run = curve.runs()[0];
+            let rs = curve.sample_run(&run, &settings);
+            for w in rs.points.windows(2) {
+                assert!(max_abs(&sub(&w[1], &w[0])) <= settings.sample_step_rad + 1e-12);
+            }
+            assert!(rs.dev.iter().all(|&d| d <= settings.chord_tolerance_rad));
+            let pieces = curve.pieces(&run);
+            let mut worst = [0.0f64; DOF];
+            let mut k = 0;
+            while k < rs.span_of.len() {
+                let i = rs.span_of[k];
+                let n = rs.span_of[k..].iter().take_while(|&&x| x == i).count();
+                for m in 0..n {
+                    let (a, b) = (rs.points[k + m], rs.points[k + m + 1]);
+                    for f in 1..64 {
+                        let frac = f64::from(f) / 64.0;
+                        #[allow(clippy::cast_precision_loss)]
+                        let t = pieces[i].h * (m as f64 + frac) / n as f64;
+                        let q = pieces[i].eval(t);
+                        let chord = lerp(&a, &b, frac);
+                        for j in 0..DOF {
+                            worst[j] = worst[j].max((q[j] - chord[j]).abs());
+                        }
+                    }
+                }
+                k += n;
+            }
+            for j in 0..DOF {
+                assert!(worst[j] <= rs.dev[j] + 1e-12, "joint {j}: {} > {}", worst[j], rs.dev[j]);
+            }
+        }
+    }
+
+    #[test]
+    fn densify_linear_steps_and_parameter() {
+        let w = [[0.0; DOF], [0.12, 0.0, 0.0, 0.0, 0.0, -0.3], [0.12, 0.01, 0.0, 0.0, 0.0, -0.3]];
+        let (q, s) = densify_linear(&w, 0.05).unwrap();
+        assert_eq!(q.first(), Some(&w[0]));
+        assert_eq!(q.last(), Some(&w[2]));
+        assert_eq!(q.len(), s.len());
+        assert_eq!(q.len(), 1 + 6 + 1);
+        for p in q.windows(2) {
+            assert!(max_abs(&sub(&p[1], &p[0])) <= 0.05 + 1e-12);
+        }
+        assert!(s.windows(2).all(|p| p[1] > p[0]));
+        assert_eq!((s[0], s[s.len() - 1]), (0.0, 1.0));
+        let (q1, s1) = densify_linear(&w[..1], 0.05).unwrap();
+        assert_eq!((q1.len(), s1), (1, vec![0.0]));
+        assert!(densify_linear(&w, 0.0).is_err());
+        assert!(densify_linear(&[], 0.05).is_err());
+    }
+
+    fn planned(case: u8) -> (crate::geometry::Scene, Vec<JointVector>, f64) {
+        let robot = RobotModel::aubo_i10();
+        let scene = case_scene(case);
+        let (qs, qg) = case_q(case);
+        let s = PlannerSettings::default();
+        let out = plan(&robot, &scene, &Endpoint::Joints(qs), &Endpoint::Joints(qg), &s).unwrap();
+        assert_eq!(out.status, PlanStatus::Success);
+        (scene, out.q_path, s.clearance_m)
+    }
+
+    /// The paper cases (the tool passes between two boxes): smoothed, validated, every knot
+    /// and sample within bounds; re-checked by exact state checks on the samples' chords at
+    /// 0.001 rad.
+    #[test]
+    fn paper_cases_come_out_smoothed_and_validated() {
+        let robot = RobotModel::aubo_i10();
+        for case in [1u8, 2] {
+            let (scene, q_path, clearance_m) = planned(case);
+            let vs = ValidationSettings {
+                clearance_m,
+                ..ValidationSettings::default()
+            };
+            let mut v = Validator::new(ArmWorld::new(&robot, &scene), vs);
+            let settings = SmoothingSettings::default();
+            let out = smooth_path(&q_path, &settings, &mut v).unwrap();
+            println!(
+                "case {case}: {} waypoints -> {} after shortcut, {} knots, {} samples, repaired {}, linear {}, rounds {}, dev {:?}, margin {:.4} m, clearance {:.4} m",
+                q_path.len(), out.shortcut_waypoints, out.knots, out.samples.len(), out.repaired_spans,
+                out.linear_spans, out.rounds, out.max_chord_deviation_rad, out.margin_m, out.report.min_clearance_m
+            );
+            assert!(out.report.valid, "{:?}", out.report);
+            assert_eq!(out.samples.first(), q_path.first());
+            assert_eq!(out.samples.last(), q_path.last());
+            assert_eq!(out.samples.len(), out.s.len());
+            assert!(out.s.windows(2).all(|p| p[1] >= p[0]));
+            for w in out.samples.windows(2) {
+                assert!(max_abs(&sub(&w[1], &w[0])) <= settings.sample_step_rad + 1e-12);
+            }
+            assert!(out.max_chord_deviation_rad.iter().all(|&d| d <= settings.chord_tolerance_rad));
+            assert!(out.linear_spans * 5 <= out.knots, "mostly smoothed");
+            let mut exact = Validator::new(ArmWorld::new(&robot, &scene), vs).exact();
+            let (dense, _) = densify_linear(&out.samples, 0.001).unwrap();
+            assert!(dense.iter().all(|q| exact.state_valid(q)));
+        }
+    }
+
+    #[test]
+    fn same_input_same_output() {
+        let robot = RobotModel::aubo_i10();
+        let (scene, q_path, clearance_m) = planned(1);
+        let vs = ValidationSettings {
+            clearance_m,
+            ..ValidationSettings::default()
+        };
+        let mut v = Validator::new(ArmWorld::new(&robot, &scene), vs);
+        let a = smooth_path(&q_path, &SmoothingSettings::default(), &mut v).unwrap();
+        let b = smooth_path(&q_path, &SmoothingSettings::default(), &mut v).unwrap();
+        assert_eq!(a, b);
+    }
+
+    /// A polyline through an obstacle cannot be smoothed into a valid curve: the report says
+    /// where, and nothing panics.
+    #[test]
+    fn an_invalid_polyline_is_reported() {
+        let robot = RobotModel::aubo_i10();
+        let scene = case_scene(1);
+        let (qs, qg) = case_q(1);
+        let mut v = Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
+        let mid = lerp(&qs, &qg, 0.5);
+        let settings = SmoothingSettings {
+            shortcut_attempts: 0,
+            ..SmoothingSettings::default()
+        };
+        let out = smooth_path(&[qs, mid, qg], &settings, &mut v).unwrap();
+        assert!(!out.report.valid);
+        assert!(out.report.first_bad_segment.is_some_and(|k| k + 1 < out.samples.len()));
+        assert!(out.has_linear_stretch());
+    }
+
+    #[test]
+    fn bad_input_is_an_error_naming_the_field() {
+        let robot = RobotModel::aubo_i10();
+        let scene = case_scene(1);
+        let mut v = Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
+        let s = SmoothingSettings::default();
+        let field = |r: CoreResult<SmoothedPath>| match r {
+            Err(CoreError::InvalidInput { field, .. }) => field,
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(field(smooth_path(&[], &s, &mut v)), "waypoints");
+        let mut q = [0.0; DOF];
+        q[2] = f64::NAN;
+        assert_eq!(field(smooth_path(&[[0.0; DOF], q], &s, &mut v)), "waypoints[1]");
+        let bad = SmoothingSettings {
+            sample_step_rad: 0.0,
+            ..s
+        };
+        assert_eq!(field(smooth_path(&[[0.0; DOF]], &bad, &mut v)), "sample_step_rad");
+        let bad = SmoothingSettings {
+            chord_tolerance_rad: f64::NAN,
+            ..s
+        };
+        assert_eq!(field(smooth_path(&[[0.0; DOF]], &bad, &mut v)), "chord_tolerance_rad");
+    }
+
+    #[test]
+    fn a_single_state_and_a_single_motion() {
+        let robot = RobotModel::aubo_i10();
+        let scene = case_scene(1);
+        let (qs, _) = case_q(1);
+        let mut v = Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
+        let s = SmoothingSettings::default();
+        let one = smooth_path(&[qs, qs], &s, &mut v).unwrap();
+        assert!(one.report.valid);
+        assert_eq!((one.samples, one.s), (vec![qs], vec![0.0]));
+        let mut q1 = qs;
+        q1[0] += 0.2;
+        let two = smooth_path(&[qs, q1], &s, &mut v).unwrap();
+        assert!(two.report.valid);
+        assert_eq!(two.samples.len(), 5);
+        assert_eq!(two.linear_spans, 0);
+    }
+}
