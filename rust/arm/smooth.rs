@@ -377,7 +377,10 @@ impl Piece {
         let mut n = 1usize;
         for j in 0..DOF {
             n = n.max(steps_for(self.max_speed(j) * self.h, step));
-            n = n.max(steps_for(self.h * (self.max_accel(j) / (8.0 * tol)).sqrt(), 1.0));
+            n = n.max(steps_for(
+                self.h * (self.max_accel(j) / (8.0 * tol)).sqrt(),
+                1.0,
+            ));
         }
         if n >= MAX_SUBDIVISIONS {
             return None;
@@ -651,8 +654,11 @@ impl Curve {
             let n = steps_for(max_abs(&sub(&b, &a)), settings.sample_step_rad);
             for k in 1..=n {
                 #[allow(clippy::cast_precision_loss)]
-                out.points
-                    .push(if k == n { b } else { lerp(&a, &b, k as f64 / n as f64) });
+                out.points.push(if k == n {
+                    b
+                } else {
+                    lerp(&a, &b, k as f64 / n as f64)
+                });
                 out.span_of.push(i);
             }
         };
@@ -672,8 +678,11 @@ impl Curve {
                     for k in 1..=n {
                         #[allow(clippy::cast_precision_loss)]
                         let t = piece.h * k as f64 / n as f64;
-                        out.points
-                            .push(if k == n { self.knots[i + 1] } else { piece.eval(t) });
+                        out.points.push(if k == n {
+                            self.knots[i + 1]
+                        } else {
+                            piece.eval(t)
+                        });
                         out.span_of.push(i);
                     }
                 }
@@ -955,14 +964,23 @@ mod tests {
                 k += n;
             }
             for j in 0..DOF {
-                assert!(worst[j] <= rs.dev[j] + 1e-12, "joint {j}: {} > {}", worst[j], rs.dev[j]);
+                assert!(
+                    worst[j] <= rs.dev[j] + 1e-12,
+                    "joint {j}: {} > {}",
+                    worst[j],
+                    rs.dev[j]
+                );
             }
         }
     }
 
     #[test]
     fn densify_linear_steps_and_parameter() {
-        let w = [[0.0; DOF], [0.12, 0.0, 0.0, 0.0, 0.0, -0.3], [0.12, 0.01, 0.0, 0.0, 0.0, -0.3]];
+        let w = [
+            [0.0; DOF],
+            [0.12, 0.0, 0.0, 0.0, 0.0, -0.3],
+            [0.12, 0.01, 0.0, 0.0, 0.0, -0.3],
+        ];
         let (q, s) = densify_linear(&w, 0.05).unwrap();
         assert_eq!(q.first(), Some(&w[0]));
         assert_eq!(q.last(), Some(&w[2]));
@@ -984,7 +1002,14 @@ mod tests {
         let scene = case_scene(case);
         let (qs, qg) = case_q(case);
         let s = PlannerSettings::default();
-        let out = plan(&robot, &scene, &Endpoint::Joints(qs), &Endpoint::Joints(qg), &s).unwrap();
+        let out = plan(
+            &robot,
+            &scene,
+            &Endpoint::Joints(qs),
+            &Endpoint::Joints(qg),
+            &s,
+        )
+        .unwrap();
         assert_eq!(out.status, PlanStatus::Success);
         (scene, out.q_path, s.clearance_m)
     }
@@ -1017,11 +1042,59 @@ mod tests {
             for w in out.samples.windows(2) {
                 assert!(max_abs(&sub(&w[1], &w[0])) <= settings.sample_step_rad + 1e-12);
             }
-            assert!(out.max_chord_deviation_rad.iter().all(|&d| d <= settings.chord_tolerance_rad));
+            assert!(out
+                .max_chord_deviation_rad
+                .iter()
+                .all(|&d| d <= settings.chord_tolerance_rad));
             assert!(out.linear_spans * 5 <= out.knots, "mostly smoothed");
             let mut exact = Validator::new(ArmWorld::new(&robot, &scene), vs).exact();
             let (dense, _) = densify_linear(&out.samples, 0.001).unwrap();
             assert!(dense.iter().all(|q| exact.state_valid(q)));
+        }
+    }
+
+    /// A tight gap: the clearance is raised until the planner's polyline grazes it (slack
+    /// 0.2 mm), so the spline through its waypoints must be repaired where it bulges. The
+    /// repair stays local: valid, and most spans still spline.
+    #[test]
+    fn grazing_polyline_is_repaired_locally() {
+        let robot = RobotModel::aubo_i10();
+        for case in [1u8, 2] {
+            let (scene, q_path, clearance_m) = planned(case);
+            let mut probe = Validator::new(
+                ArmWorld::new(&robot, &scene),
+                ValidationSettings {
+                    clearance_m,
+                    ..ValidationSettings::default()
+                },
+            )
+            .exact();
+            let graze = probe.path(&q_path).min_clearance_m - 2e-4;
+            assert!(graze > clearance_m);
+            let vs = ValidationSettings {
+                clearance_m: graze,
+                ..ValidationSettings::default()
+            };
+            let mut v = Validator::new(ArmWorld::new(&robot, &scene), vs);
+            assert!(v.path(&q_path).valid);
+            for parameter in [SplineParameter::Centripetal, SplineParameter::ChordLength] {
+                let settings = SmoothingSettings {
+                    shortcut_attempts: 0,
+                    parameter,
+                    ..SmoothingSettings::default()
+                };
+                let out = smooth_path(&q_path, &settings, &mut v).unwrap();
+                println!(
+                    "grazing case {case} {parameter:?}: {} knots, repaired {}, linear {}, rounds {}, margin {:.4}",
+                    out.knots, out.repaired_spans, out.linear_spans, out.rounds, out.margin_m
+                );
+                assert!(out.report.valid, "{:?}", out.report);
+                assert!(out.repaired_spans > 0);
+                assert!(out.linear_spans * 3 <= out.knots - 1, "mostly smoothed");
+                let mut exact = Validator::new(ArmWorld::new(&robot, &scene), vs).exact();
+                let (dense, _) = densify_linear(&out.samples, 0.001).unwrap();
+                assert!(dense.iter().all(|q| exact.state_valid(q)));
+            }
         }
     }
 
@@ -1054,7 +1127,10 @@ mod tests {
         };
         let out = smooth_path(&[qs, mid, qg], &settings, &mut v).unwrap();
         assert!(!out.report.valid);
-        assert!(out.report.first_bad_segment.is_some_and(|k| k + 1 < out.samples.len()));
+        assert!(out
+            .report
+            .first_bad_segment
+            .is_some_and(|k| k + 1 < out.samples.len()));
         assert!(out.has_linear_stretch());
     }
 
@@ -1071,17 +1147,26 @@ mod tests {
         assert_eq!(field(smooth_path(&[], &s, &mut v)), "waypoints");
         let mut q = [0.0; DOF];
         q[2] = f64::NAN;
-        assert_eq!(field(smooth_path(&[[0.0; DOF], q], &s, &mut v)), "waypoints[1]");
+        assert_eq!(
+            field(smooth_path(&[[0.0; DOF], q], &s, &mut v)),
+            "waypoints[1]"
+        );
         let bad = SmoothingSettings {
             sample_step_rad: 0.0,
             ..s
         };
-        assert_eq!(field(smooth_path(&[[0.0; DOF]], &bad, &mut v)), "sample_step_rad");
+        assert_eq!(
+            field(smooth_path(&[[0.0; DOF]], &bad, &mut v)),
+            "sample_step_rad"
+        );
         let bad = SmoothingSettings {
             chord_tolerance_rad: f64::NAN,
             ..s
         };
-        assert_eq!(field(smooth_path(&[[0.0; DOF]], &bad, &mut v)), "chord_tolerance_rad");
+        assert_eq!(
+            field(smooth_path(&[[0.0; DOF]], &bad, &mut v)),
+            "chord_tolerance_rad"
+        );
     }
 
     #[test]
