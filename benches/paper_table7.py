@@ -79,7 +79,7 @@ def main() -> None:
                     t = time.perf_counter(); out = ap.plan(robot, scene, start=q0, goal=g, settings=st)
                     dt = time.perf_counter() - t
                     if out:
-                        ok, _bad, _clr = ap.planner.validate_q_path(robot, scene, out.trajectory, clearance_m=st.clearance_m)
+                        ok, _bad, _clr = ap.planning.planner.validate_q_path(robot, scene, out.trajectory, clearance_m=st.clearance_m)
                         invalid += not ok
                     rows[key].append((bool(out), dt))
             p = PAPER[case]

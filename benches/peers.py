@@ -563,7 +563,7 @@ def required_clearance(api: ArmApi) -> float:
 def arm_problems(api: ArmApi, quick: bool) -> list[ArmProblem]:
     from importlib import resources
 
-    from armplan.scene_file import load_scene_file
+    from armplan.io.scene_file import load_scene_file
 
     clearance = required_clearance(api)
     out: list[ArmProblem] = []

@@ -5,7 +5,7 @@ requires: search
 """
 
 import armplan as ap
-from armplan.plot import plot_search
+from armplan.viz.plot import plot_search
 
 p = ap.paper.point_problems()["env1"]
 improved = ap.search.improved_astar(p.scene, p.start, p.goal, step=p.step, goal_tolerance=p.goal_tolerance)

@@ -16,8 +16,8 @@ import numpy as np
 
 import armplan
 from armplan.paper import arm_cases
-from armplan.result import PlanResult, PlanStats, PlanStatus
-from armplan.transforms import pose_from_xyz_rpy
+from armplan.planning.result import PlanResult, PlanStats, PlanStatus
+from armplan.model.transforms import pose_from_xyz_rpy
 
 
 def _floats(text: str | None) -> list[float]:

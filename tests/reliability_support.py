@@ -35,7 +35,7 @@ def random_boxes(rng: np.random.Generator, n: int) -> tuple[ap.Box, ...]:
 
 
 def state_free(robot: ap.Robot, scene: ap.Scene, q: np.ndarray, clearance_m: float) -> bool:
-    ok, _, _ = ap.planner.validate_q_path(robot, scene, q[None, :], clearance_m=clearance_m)
+    ok, _, _ = ap.planning.planner.validate_q_path(robot, scene, q[None, :], clearance_m=clearance_m)
     return ok
 
 

@@ -20,8 +20,8 @@ import pytest
 
 import armplan as ap
 from armplan import errors
-from armplan.result import PlanStatus
-from armplan.scene_file import load_scene_file
+from armplan.planning.result import PlanStatus
+from armplan.io.scene_file import load_scene_file
 from armplan.search import SearchStatus
 
 UR5 = ap.robots.ur5()

@@ -12,7 +12,7 @@ from fakes import FakeRobot, witness_result
 
 import armplan as ap
 from armplan.batch import QueryError, as_queries, plan_many
-from armplan.result import PlanResult, PlanStats, PlanStatus
+from armplan.planning.result import PlanResult, PlanStats, PlanStatus
 
 CALLS: list[str] = []
 

@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 from fakes import witness_result
 
-from armplan.check import check_trajectory
+from armplan.planning.check import check_trajectory
 
 
 def test_witness_path_passes_and_reports_its_clearance():

@@ -16,7 +16,7 @@ from fakes import FakeRobot, witness_result
 
 import armplan
 from armplan.cli import main, parse_target
-from armplan.result import PlanStatus
+from armplan.planning.result import PlanStatus
 
 EXAMPLE = str(resources.files("armplan.data").joinpath("examples", "paper_case1.yaml"))
 

@@ -14,7 +14,7 @@ import pytest
 from fakes import witness_result
 from matplotlib.image import imread
 
-from armplan.html import figure_html
+from armplan.viz.html import figure_html
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser") or shutil.which("google-chrome")
 

@@ -77,7 +77,7 @@ def test_the_validator_catches_a_colliding_path():
     box = ap.Box(center=mid, size=[0.1, 0.1, 0.1])
     clr = capsule_clearance(robot, (box,), densify(np.vstack([q0, q1]), RECHECK_STEP_RAD))
     assert clr.min() < 0.0
-    ok, bad, _ = ap.planner.validate_q_path(robot, ap.Scene([box]), np.vstack([q0, q1]))
+    ok, bad, _ = ap.planning.planner.validate_q_path(robot, ap.Scene([box]), np.vstack([q0, q1]))
     assert not ok and bad == 0
     # Agreement with the core's exact capsule-box distance at single states near a plate
     # above the flange (sampling at 0.5 mm over-estimates by at most 0.25 mm).
@@ -85,7 +85,7 @@ def test_the_validator_catches_a_colliding_path():
     for dz in (0.05, 0.15, 0.2, 0.3):
         plate = ap.Box(center=flange + [0, 0, dz], size=[0.1, 0.1, 0.02])
         ours = capsule_clearance(robot, (plate,), q0[None], axis_step_m=0.0005)[0]
-        _, _, core = ap.planner.validate_q_path(robot, ap.Scene([plate]), q0[None], clearance_m=0.0)
+        _, _, core = ap.planning.planner.validate_q_path(robot, ap.Scene([plate]), q0[None], clearance_m=0.0)
         if core > 0:  # the core reports depth only coarsely once a capsule is inside
             assert core - 1e-9 <= ours <= core + 5e-4, (dz, ours, core)
         else:

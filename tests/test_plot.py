@@ -11,7 +11,7 @@ from fakes import witness_result
 from matplotlib.image import imread
 
 import armplan as ap
-from armplan.plot import figure_result, plot_search
+from armplan.viz.plot import figure_result, plot_search
 
 
 def colour_fraction(img: np.ndarray, rgb: tuple[float, float, float], tol: float = 0.08) -> float:
@@ -46,7 +46,7 @@ def test_figure_has_views_and_motion_panels():
 
 def test_failed_result_still_plots_the_scene(tmp_path):
     r = witness_result("case1")
-    failed = dataclasses.replace(r, status=ap.result.PlanStatus.NO_PATH, trajectory=np.zeros((0, 6)),
+    failed = dataclasses.replace(r, status=ap.planning.result.PlanStatus.NO_PATH, trajectory=np.zeros((0, 6)),
                                  trajectory_s=np.zeros(0), tool_trajectory=np.zeros((0, 3)))
     img = imread(failed.plot(tmp_path / "f.png"))
     assert img[:, :, :3].std() > 0.03

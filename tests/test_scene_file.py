@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import armplan as ap
-from armplan.scene_file import load_scene_file, parse_scene
+from armplan.io.scene_file import load_scene_file, parse_scene
 
 EXAMPLES = Path(str(resources.files("armplan.data").joinpath("examples")))
 

@@ -11,7 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import armplan as ap
-from armplan.scene_file import load_scene_file, parse_scene
+from armplan.io.scene_file import load_scene_file, parse_scene
 
 KEYS = ["units", "inflation", "obstacles", "start", "goal", "type", "center", "size", "rpy", "vertices", "radius",
         "height", "facets", "name", "q", "xyz", "pose", "world", "collision_objects", "id", "primitives",

@@ -7,7 +7,7 @@ import pytest
 from fakes import witness_result
 
 import armplan as ap
-from armplan.timing import TimedTrajectory, time_parameterize
+from armplan.planning.timing import TimedTrajectory, time_parameterize
 
 
 def assert_timed_ok(t: TimedTrajectory, path: np.ndarray, dt: float) -> None:
@@ -79,6 +79,6 @@ def test_bad_input_is_a_typed_error():
         time_parameterize(result.trajectory, 0.01)  # a bare path has no robot to take limits from
     import dataclasses
 
-    failed = dataclasses.replace(result, status=ap.result.PlanStatus.NO_PATH, trajectory=np.zeros((0, 6)))
+    failed = dataclasses.replace(result, status=ap.planning.result.PlanStatus.NO_PATH, trajectory=np.zeros((0, 6)))
     with pytest.raises(ap.InvalidInputError, match="NO_PATH"):
         failed.timed()

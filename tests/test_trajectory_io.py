@@ -12,7 +12,7 @@ from fakes import witness_result
 
 import armplan as ap
 from armplan import trajectory_io as tio
-from armplan.result import PlanResult, PlanStats, PlanStatus
+from armplan.planning.result import PlanResult, PlanStats, PlanStatus
 
 
 def strict_load(path):

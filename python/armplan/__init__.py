@@ -7,21 +7,31 @@ the links clear — with a Rust core, validation of every returned trajectory, a
 
 from __future__ import annotations
 
-from . import errors, paper, robots, search
+import sys as _sys
+
+from . import errors, paper, robots
 from ._core import __version__
 from .errors import ArmplanError, GeometryError, InvalidInputError, RobotModelError, SceneError
-from .robot import Capsule, Robot
-from .scene import Box, ConvexPolyhedron, Cylinder, Scene, Sphere
-from .transforms import pose_from_xyz_rpy, rotation_from_rpy, xyz_rpy_from_pose
-from . import baselines
-from .planner import PlannerSettings, plan
-from .result import PlanResult, PlanStats, PlanStatus
+from .model.robot import Capsule, Robot
+from .model.scene import Box, ConvexPolyhedron, Cylinder, Scene, Sphere
+from .model.transforms import pose_from_xyz_rpy, rotation_from_rpy, xyz_rpy_from_pose
+from .planning import baselines, search
+from .planning.planner import PlannerSettings, plan
+from .planning.result import PlanResult, PlanStats, PlanStatus
+from .planning.timing import TimedTrajectory
+from .io import trajectory_io
 from .batch import QueryError, plan_many
-from .timing import TimedTrajectory
+
+# The modules that were public before the subpackages (model/, planning/, io/, viz/) keep their
+# import paths: `from armplan.search import improved_astar` and `armplan.trajectory_io.to_json`.
+for _name, _module in (("search", search), ("baselines", baselines), ("trajectory_io", trajectory_io)):
+    _sys.modules[f"{__name__}.{_name}"] = _module
+del _name, _module
 
 __all__ = [
     "__version__",
     "baselines",
+    "trajectory_io",
     "plan",
     "PlannerSettings",
     "PlanResult",

@@ -301,7 +301,7 @@ def _rebuild(spec: Any) -> Any:
     if hit is not None:
         return hit
     if kind == "scene":
-        from .scene import Scene
+        from .model.scene import Scene
 
         obj = Scene(spec[1], inflation=spec[2])
     elif kind == "builtin":

@@ -29,7 +29,7 @@ EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 
 
 def _cmd_scene_check(args: argparse.Namespace) -> int:
-    from .scene_file import load_scene_file
+    from .io.scene_file import load_scene_file
 
     loaded = load_scene_file(args.scene)
     scene = loaded.scene
@@ -49,7 +49,7 @@ def _cmd_scene_check(args: argparse.Namespace) -> int:
 
 def parse_target(text: str, what: str) -> np.ndarray:
     """A start/goal from the command line: (6,) joints or a (4, 4) pose (see the module doc)."""
-    from .transforms import pose_from_xyz_rpy
+    from .model.transforms import pose_from_xyz_rpy
 
     def nums(chunk: str, n: int, label: str) -> list[float]:
         try:
@@ -84,7 +84,7 @@ def load_robot(spec: str, *, capsules: str | None = None, base_link: str | None 
             raise InvalidInputError(f"--robot: no such URDF file {spec!r}")
         import json as _json
 
-        from .robot import Robot
+        from .model.robot import Robot
 
         flange = flange_link
         if capsules is not None:
@@ -137,7 +137,7 @@ def _write_outputs(result: Any, out_dir: Path, stem: str, *, png: Want, html: Wa
     written: list[Path] = []
     timed = None
     if result and (paths[".json"] or paths[".csv"]):
-        from .timing import time_parameterize
+        from .planning.timing import time_parameterize
 
         try:
             timed = time_parameterize(result, dt)
@@ -147,19 +147,19 @@ def _write_outputs(result: Any, out_dir: Path, stem: str, *, png: Want, html: Wa
         if p is not None:
             p.parent.mkdir(parents=True, exist_ok=True)
     if paths[".png"]:
-        from .plot import plot_result
+        from .viz.plot import plot_result
 
         written.append(plot_result(result, paths[".png"], timed=timed if timed is not None else "auto"))
     if paths[".html"]:
-        from .html import write_html
+        from .viz.html import write_html
 
         written.append(write_html(result, paths[".html"]))
     if paths[".json"]:
-        from .trajectory_io import to_json
+        from .io.trajectory_io import to_json
 
         written.append(to_json(result, paths[".json"], timed=timed))
     if paths[".csv"] and timed is not None:
-        from .trajectory_io import to_csv
+        from .io.trajectory_io import to_csv
 
         written.append(to_csv(result, paths[".csv"], timed=timed))
     return written
@@ -167,7 +167,7 @@ def _write_outputs(result: Any, out_dir: Path, stem: str, *, png: Want, html: Wa
 
 def _plan_from(scene_path: str, robot_spec: str | None, start: str | None, goal: str | None, **robot_kw: Any) -> Any:
     from . import plan  # type: ignore[attr-defined]
-    from .scene_file import load_scene_file
+    from .io.scene_file import load_scene_file
 
     loaded = load_scene_file(scene_path)
     spec = robot_spec or loaded.robot
@@ -210,9 +210,9 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
-    from .check import check_trajectory
-    from .scene_file import load_scene_file
-    from .trajectory_io import _load, from_dict, read_timed
+    from .planning.check import check_trajectory
+    from .io.scene_file import load_scene_file
+    from .io.trajectory_io import _load, from_dict, read_timed
 
     loaded = load_scene_file(args.scene)
     doc = _load(args.trajectory)

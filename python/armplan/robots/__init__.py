@@ -12,7 +12,7 @@ import json
 from importlib import resources
 from typing import Any
 
-from ..robot import Robot
+from ..model.robot import Robot
 
 __all__ = ["aubo_i10", "ur5", "data_text"]
 

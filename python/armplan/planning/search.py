@@ -23,10 +23,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from . import _core
-from ._validate import as_point, as_positive
-from .errors import InvalidInputError
-from .scene import Scene
+from .. import _core
+from .._validate import as_point, as_positive
+from ..errors import InvalidInputError
+from ..model.scene import Scene
 
 __all__ = ["SearchStatus", "SearchResult", "improved_astar", "grid_astar"]
 

@@ -63,7 +63,7 @@ def check_trajectory(
     joint_step_rad
         Resolution: consecutive samples farther apart than this are subdivided linearly.
     timed
-        A :class:`~armplan.timing.TimedTrajectory` whose velocities and accelerations are
+        A :class:`~armplan.planning.timing.TimedTrajectory` whose velocities and accelerations are
         checked against its limits, and whose positions are checked like `q`.
     max_step_rad
         Flag a jump between consecutive samples larger than this (a discontinuity); None: off.

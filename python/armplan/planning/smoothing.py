@@ -14,7 +14,7 @@ from typing import Callable
 import numpy as np
 from scipy.interpolate import make_interp_spline
 
-from ._validate import FloatArray
+from .._validate import FloatArray
 
 __all__ = ["smooth_joint_path", "densify_linear"]
 

@@ -16,7 +16,7 @@ armplan schema (every length in ``units``, converted to metres once, here)::
 
 A MoveIt planning scene (``world: {collision_objects: [...]}`` with box, sphere and cylinder
 primitives and poses, as in the MotionBenchMaker datasets) is recognised by its ``world`` key.
-Cylinders and spheres become conservative polyhedra (see :mod:`armplan.scene`). A malformed
+Cylinders and spheres become conservative polyhedra (see :mod:`armplan.model.scene`). A malformed
 file raises :class:`~armplan.errors.SceneError` naming the file, the path inside it and the value.
 """
 
@@ -33,9 +33,9 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 from scipy.spatial.transform import Rotation
 
-from .errors import ArmplanError, SceneError
-from .scene import Box, ConvexPolyhedron, Cylinder, Obstacle, Scene, Sphere
-from .transforms import pose_from_xyz_rpy
+from ..errors import ArmplanError, SceneError
+from ..model.scene import Box, ConvexPolyhedron, Cylinder, Obstacle, Scene, Sphere
+from ..model.transforms import pose_from_xyz_rpy
 
 __all__ = ["LoadedScene", "load_scene_file", "parse_scene", "SceneSpec"]
 

@@ -13,9 +13,9 @@ from typing import Any
 
 import numpy as np
 
-from . import _core
-from ._validate import FloatArray, as_array, as_pose
-from .errors import InvalidInputError
+from .. import _core
+from .._validate import FloatArray, as_array, as_pose
+from ..errors import InvalidInputError
 from .result import PlanResult, PlanStats, PlanStatus
 from .smoothing import densify_linear, smooth_joint_path
 

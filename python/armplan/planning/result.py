@@ -139,39 +139,39 @@ class PlanResult:
 
     # Thin delegates; the implementations live in their own modules (imported lazily).
     def plot(self, path: str | Path, **kw: Any) -> Any:
-        """Write a figure of the plan (see :func:`armplan.plot.plot_result`)."""
-        from . import plot
+        """Write a figure of the plan (see :func:`armplan.viz.plot.plot_result`)."""
+        from ..viz import plot
 
         return plot.plot_result(self, path, **kw)
 
     def to_html(self, path: str | Path, **kw: Any) -> Any:
-        """Write an interactive HTML view (see :func:`armplan.html.write_html`)."""
-        from . import html
+        """Write an interactive HTML view (see :func:`armplan.viz.html.write_html`)."""
+        from ..viz import html
 
         return html.write_html(self, path, **kw)
 
     def to_json(self, path: str | Path) -> Any:
         """Write the result as JSON (see :mod:`armplan.trajectory_io`)."""
-        from . import trajectory_io
+        from ..io import trajectory_io
 
         return trajectory_io.to_json(self, path)
 
     @classmethod
     def from_json(cls, path: str | Path) -> PlanResult:
         """Read a result written by :meth:`to_json`."""
-        from . import trajectory_io
+        from ..io import trajectory_io
 
         out: PlanResult = trajectory_io.from_json(path)
         return out
 
     def to_csv(self, path: str | Path) -> Any:
         """Write the dense trajectory as CSV (see :mod:`armplan.trajectory_io`)."""
-        from . import trajectory_io
+        from ..io import trajectory_io
 
         return trajectory_io.to_csv(self, path)
 
     def timed(self, dt: float = 0.01) -> Any:
-        """Time-parameterise the trajectory under the robot's limits (see :mod:`armplan.timing`)."""
+        """Time-parameterise the trajectory under the robot's limits (see :mod:`armplan.planning.timing`)."""
         from . import timing
 
         return timing.time_parameterize(self, dt)

@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from .scene import Box, Scene
-from .transforms import pose_from_xyz_rpy
+from ..model.scene import Box, Scene
+from ..model.transforms import pose_from_xyz_rpy
 
 __all__ = ["PointProblem", "ArmCase", "point_problems", "arm_cases", "table7_queries"]
 

@@ -17,9 +17,9 @@ from typing import Any, Iterable, Sequence, Union
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
-from . import _core
-from ._validate import _show, FloatArray, as_array, as_point, as_points, as_positive
-from .errors import GeometryError, InvalidInputError
+from .. import _core
+from .._validate import _show, FloatArray, as_array, as_point, as_points, as_positive
+from ..errors import GeometryError, InvalidInputError
 from .transforms import rotation_from_rpy
 
 __all__ = ["Box", "ConvexPolyhedron", "Cylinder", "Sphere", "Obstacle", "Scene"]
@@ -182,7 +182,7 @@ class Scene:
     @classmethod
     def from_file(cls, path: str | PathLike[str]) -> "Scene":
         """Loads a scene file (.yaml/.yml/.json, armplan schema or MoveIt planning scene)."""
-        from .scene_file import load_scene_file
+        from ..io.scene_file import load_scene_file
 
         return load_scene_file(path).scene
 

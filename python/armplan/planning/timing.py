@@ -28,8 +28,8 @@ from typing import Any
 
 import numpy as np
 
-from ._validate import FloatArray
-from .errors import InvalidInputError
+from .._validate import FloatArray
+from ..errors import InvalidInputError
 
 __all__ = ["TimedTrajectory", "time_parameterize"]
 

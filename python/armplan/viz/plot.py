@@ -22,7 +22,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-from .errors import InvalidInputError
+from ..errors import InvalidInputError
 
 __all__ = ["plot_result", "figure_result", "plot_search", "figure_search", "VIEWS"]
 
@@ -134,7 +134,7 @@ def figure_result(
     motion
         Add the row of joint angles, tool position and orientation over time.
     timed
-        A :class:`~armplan.timing.TimedTrajectory`; ``"auto"`` times the plan under the robot's
+        A :class:`~armplan.planning.timing.TimedTrajectory`; ``"auto"`` times the plan under the robot's
         limits (falls back to the path parameter if that is impossible); None: path parameter.
     """
     for v in views:
@@ -149,8 +149,8 @@ def figure_result(
     if timed == "auto":
         timed = None
         if len(traj) > 1:
-            from .errors import ArmplanError
-            from .timing import time_parameterize
+            from ..errors import ArmplanError
+            from ..planning.timing import time_parameterize
 
             try:
                 timed = time_parameterize(result)

@@ -12,8 +12,8 @@ from typing import Any
 
 import numpy as np
 
-from . import _core
-from .errors import InvalidInputError
+from .. import _core
+from ..errors import InvalidInputError
 from .planner import PlannerSettings, _endpoint, _fk_points
 from .result import PlanResult, PlanStats, PlanStatus
 from .smoothing import densify_linear

@@ -15,9 +15,9 @@ from typing import Any, Mapping, Sequence, Union
 
 import numpy as np
 
-from . import _core
-from ._validate import FloatArray, as_array, as_point, as_pose, as_positive
-from .errors import InvalidInputError
+from .. import _core
+from .._validate import FloatArray, as_array, as_point, as_pose, as_positive
+from ..errors import InvalidInputError
 
 __all__ = ["Capsule", "Robot"]
 

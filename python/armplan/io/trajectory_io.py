@@ -38,7 +38,7 @@ file is strict JSON)::
 :func:`from_json` reads it back into a :class:`~armplan.PlanResult` (robot rebuilt from a
 built-in name when possible, else a :class:`RobotInfo`; scene only when you pass it, checked
 against the digest); :func:`read_timed` gives the ``timed`` block as a
-:class:`~armplan.timing.TimedTrajectory`. CSV (:func:`to_csv`): header
+:class:`~armplan.planning.timing.TimedTrajectory`. CSV (:func:`to_csv`): header
 ``time_s,<joint names...>``, one row per timed sample (the plan is timed at ``dt`` first).
 """
 
@@ -54,9 +54,9 @@ from typing import Any, Optional
 
 import numpy as np
 
-from .errors import InvalidInputError
-from .result import PlanResult, PlanStats, PlanStatus
-from .timing import TimedTrajectory, time_parameterize
+from ..errors import InvalidInputError
+from ..planning.result import PlanResult, PlanStats, PlanStatus
+from ..planning.timing import TimedTrajectory, time_parameterize
 
 __all__ = [
     "FORMAT",
@@ -149,7 +149,7 @@ def _timed_dict(timed: TimedTrajectory) -> dict[str, Any]:
 def to_dict(result: PlanResult, *, timed: Any = None) -> dict[str, Any]:
     """The JSON document of `result` (see the module docstring). `timed` is a
     :class:`TimedTrajectory`, a step ``dt`` in seconds to time the plan with, or None."""
-    from . import __version__
+    from .. import __version__
 
     if timed is not None and not isinstance(timed, TimedTrajectory):
         timed = time_parameterize(result, float(timed))
@@ -221,7 +221,7 @@ def _matrix(doc: dict[str, Any], where: str, key: str, shape_tail: tuple[int, ..
 def _rebuild_robot(info: dict[str, Any]) -> Any:
     name = info.get("name") or ""
     try:
-        from . import robots  # type: ignore[attr-defined]
+        from .. import robots  # type: ignore[attr-defined]
 
         factory = getattr(robots, name, None) if name in getattr(robots, "__all__", ()) and name != "data_text" else None
         if callable(factory):
@@ -327,7 +327,7 @@ def read_timed(path: str | PathLike[str]) -> Optional[TimedTrajectory]:
 def to_csv(result: Any, path: str | PathLike[str], *, dt: float = 0.01, timed: Optional[TimedTrajectory] = None) -> Path:
     """Write ``time_s`` + the six joint angles (rad), one row per sample every `dt` seconds.
 
-    `result` is a :class:`PlanResult`, timed here with :func:`armplan.timing.time_parameterize`
+    `result` is a :class:`PlanResult`, timed here with :func:`armplan.planning.timing.time_parameterize`
     unless `timed` is given (or `result` is itself a :class:`TimedTrajectory`).
     """
     if timed is None:

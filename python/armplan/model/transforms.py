@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ._validate import FloatArray, as_array, as_point, as_pose
+from .._validate import FloatArray, as_array, as_point, as_pose
 
 
 def rotation_from_rpy(rpy: Any) -> FloatArray:

@@ -1,0 +1,2 @@
+"""Files in and out: scene files (armplan YAML/JSON, MoveIt planning scenes) and trajectories
+(JSON, CSV)."""

@@ -1,0 +1,2 @@
+"""What is planned for: the scene (convex obstacles), the robot (chain, limits, collision
+model) and the transforms between their frames."""
