@@ -78,23 +78,39 @@ pub fn distance_segment_polyhedron(
         return plane_bound(p0, p1, poly);
     };
     match contact {
+        Some(c) if c.dist > 0.0 && (p1 - p0).norm() < SHORT_SEGMENT_RATIO * c.dist => {
+            // GJK stops within a relative tolerance and, on a segment short against its
+            // distance, may stop at the farther end point (seen: 2e-6 m too far at 1.8 m for a
+            // 2e-6 m segment). The end points' exact distances cap it there.
+            let gjk = SignedDistance {
+                distance: c.dist,
+                point_on_query: c.point1,
+                point_on_obstacle: c.point2,
+            };
+            [
+                gjk,
+                distance_point_polyhedron(p0, poly),
+                distance_point_polyhedron(p1, poly),
+            ]
+            .into_iter()
+            .min_by(|a, b| a.distance.total_cmp(&b.distance))
+            .unwrap_or(gjk)
+        }
         Some(c) => SignedDistance {
             distance: c.dist,
             point_on_query: c.point1,
             point_on_obstacle: c.point2,
         },
-        // GJK gives up only on numerically degenerate input; fall back to the end points.
-        None => {
-            let a = distance_point_polyhedron(p0, poly);
-            let b = distance_point_polyhedron(p1, poly);
-            if a.distance <= b.distance {
-                a
-            } else {
-                b
-            }
-        }
+        // GJK gives up only on numerically degenerate input. The nearer end point would be an
+        // upper bound on the distance, unsafe inside a validator; the plane bound is a lower one.
+        None => plane_bound(p0, p1, poly),
     }
 }
+
+/// A segment shorter than this fraction of its GJK distance is capped by its end points'
+/// exact distances (see [`distance_segment_polyhedron`]); longer ones never needed it in
+/// 20,000 property-test cases.
+const SHORT_SEGMENT_RATIO: f64 = 1e-2;
 
 /// Segments this many obstacle sizes away (or with squares near overflow) are beyond GJK's
 /// precision: the simplex degenerates and parry panicked on `-1.2e294` (fuzz finding).
@@ -186,7 +202,55 @@ mod tests {
         }
     }
 
+    /// Brute-force distance from `x` to the axis-aligned box `lo`..`hi` (clamping).
+    fn aabb_oracle(x: &Point3, lo: &Vector3, hi: &Vector3) -> f64 {
+        let outside = (lo - x.coords).sup(&(x.coords - hi));
+        let apart = outside.map(|v| v.max(0.0)).norm();
+        if apart > 0.0 {
+            apart
+        } else {
+            outside.max()
+        }
+    }
+
     proptest! {
+        /// Degenerate shapes (slivers down to 1e-9, segments of 1e-12 and of 1e6, end points on
+        /// the faces): the distance is never above the truth by more than GJK's tolerance,
+        /// 1e-7 (1 + d) m (seen: 1e-8 m on a 2e-8 m sliver, 1.1e-7 m at 2.4 m from a 2e-8 m
+        /// segment), whatever path the kernel takes (GJK, its failure, the far-field or panic
+        /// fallback).
+        #[test]
+        fn degenerate_shapes_never_overstate_the_distance(
+            size_exp in prop::array::uniform3(-9.0f64..1.0),
+            a in prop::array::uniform3(-2.0f64..2.0),
+            dir in prop::array::uniform3(-1.0f64..1.0),
+            len_exp in -12.0f64..6.0,
+            snap in 0usize..4,
+        ) {
+            let half = Vector3::from(size_exp.map(|e| 0.5 * 10f64.powf(e)));
+            let Ok(poly) = ConvexPolyhedron::from_box(
+                &Point3::origin(), &(2.0 * half), &Rotation3::identity()) else {
+                return Ok(());
+            };
+            let mut p0 = Point3::from(a);
+            if snap > 0 {
+                // Put the start on a face plane (a common degenerate contact).
+                p0[snap - 1] = half[snap - 1];
+            }
+            let d = Vector3::from(dir);
+            if d.norm() < 1e-6 {
+                return Ok(());
+            }
+            let p1 = p0 + d.normalize() * 10f64.powf(len_exp);
+            let got = distance_segment_polyhedron(&p0, &p1, &poly).distance;
+            let truth = (0..=4000)
+                .map(|k| aabb_oracle(&(p0 + (p1 - p0) * (k as f64 / 4000.0)), &-half, &half))
+                .fold(f64::INFINITY, f64::min);
+            // Samples over-estimate the minimum by at most half a sample spacing.
+            let spacing = (p1 - p0).norm() / 4000.0;
+            prop_assert!(got <= truth.max(0.0) + 1e-7 * (1.0 + truth.abs()) + spacing, "got {got}, sampled {truth}");
+        }
+
         #[test]
         fn point_distance_matches_box_oracle(a in prop::array::uniform3(-3.0f64..3.0)) {
             let x = Point3::from(a);
