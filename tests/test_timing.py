@@ -82,3 +82,74 @@ def test_bad_input_is_a_typed_error():
     failed = dataclasses.replace(result, status=ap.planning.result.PlanStatus.NO_PATH, trajectory=np.zeros((0, 6)))
     with pytest.raises(ap.InvalidInputError, match="NO_PATH"):
         failed.timed()
+
+
+# --- Timing on real plans: what is handed out is what was validated (issue 13 item 1) ---------
+
+def _real_plan(case: str = "case1") -> ap.PlanResult:
+    c = ap.paper.arm_cases()[case]
+    result = ap.plan(ap.robots.aubo_i10(), c.scene(), start=c.start_q, goal=c.goal_pose)
+    assert result, result.message
+    return result
+
+
+def test_a_real_plan_is_timed_and_its_executed_motion_keeps_the_clearance():
+    from reliability_support import capsule_clearance, densify
+
+    result = _real_plan("case1")
+    t = result.timed(0.01)
+    assert t.validated and t.within_limits()
+    assert_timed_ok(t, result.trajectory, 0.01)
+    # Independent re-check (numpy capsules vs boxes, not the core validator) of the executed
+    # motion: straight joint motions between the 10 ms samples, densified to 0.001 rad.
+    boxes = ap.paper.arm_cases()["case1"].obstacles
+    clr = capsule_clearance(result.robot, boxes, densify(t.q, 0.001), axis_step_m=0.002)
+    assert clr.min() >= result.stats.clearance_m - 1e-9, clr.min()
+
+
+def test_the_reported_deviation_is_the_true_maximum_of_a_cubic_spline():
+    from scipy.interpolate import CubicSpline
+
+    from armplan.planning.timing import _max_chord_deviation
+
+    rng = np.random.default_rng(3)
+    path = np.cumsum(rng.normal(0, 0.2, (12, 6)), axis=0)
+    s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))]
+
+    class Spline:  # what the toppra interpolator exposes
+        cspl = CubicSpline(s, path, bc_type="not-a-knot")
+
+    exact = _max_chord_deviation(Spline, s, path)
+    u = np.linspace(0, s[-1], 200_001)
+    chord = np.stack([np.interp(u, s, path[:, j]) for j in range(6)], axis=1)
+    sampled = float(np.max(np.abs(Spline.cspl(u) - chord)))
+    assert sampled <= exact + 1e-12 and exact <= sampled * (1 + 1e-4), (exact, sampled)
+
+
+def test_a_timed_motion_that_fails_validation_is_refined_then_refused(monkeypatch):
+    import armplan.planning.timing as timing
+
+    result = _real_plan("case1")
+    calls = []
+
+    def failing_twice(_result, _clearance):
+        def check(q):
+            calls.append(len(q))
+            return 3 if len(calls) <= 2 else None
+        return check
+
+    monkeypatch.setattr(timing, "_motion_check", failing_twice)
+    t = result.timed(0.01)
+    assert t.refinements == 2 and len(calls) == 3
+
+    monkeypatch.setattr(timing, "_motion_check", lambda _r, _c: (lambda q: 5))
+    with pytest.raises(ap.TimingError, match="failed validation at sample 5"):
+        result.timed(0.01)
+
+
+def test_time_scaling_that_does_not_converge_is_an_error_not_stale_arrays(monkeypatch):
+    import armplan.planning.timing as timing
+
+    monkeypatch.setattr(timing, "MAX_RESCALINGS", 0)
+    with pytest.raises(ap.TimingError, match="time scaling"):
+        _real_plan("case1").timed(0.01)

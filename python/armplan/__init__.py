@@ -11,7 +11,7 @@ import sys as _sys
 
 from . import errors, paper, robots
 from ._core import __version__
-from .errors import ArmplanError, GeometryError, InvalidInputError, RobotModelError, SceneError
+from .errors import ArmplanError, GeometryError, InvalidInputError, RobotModelError, SceneError, TimingError
 from .model.robot import Capsule, Robot
 from .model.scene import Box, ConvexPolyhedron, Cylinder, Scene, Sphere
 from .model.transforms import pose_from_xyz_rpy, rotation_from_rpy, xyz_rpy_from_pose
@@ -45,6 +45,7 @@ __all__ = [
     "GeometryError",
     "InvalidInputError",
     "RobotModelError",
+    "TimingError",
     "SceneError",
     "Box",
     "Capsule",

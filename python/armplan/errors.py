@@ -12,6 +12,7 @@ __all__ = [
     "GeometryError",
     "SceneError",
     "RobotModelError",
+    "TimingError",
 ]
 
 
@@ -33,3 +34,8 @@ class SceneError(ArmplanError, ValueError):
 
 class RobotModelError(ArmplanError, ValueError):
     """A robot description is not a 6R serial chain between the given links, or is malformed."""
+
+
+class TimingError(ArmplanError, RuntimeError):
+    """A time parameterisation could not be handed out: the limits could not be met, or the
+    timed motion kept failing validation (see :mod:`armplan.planning.timing`)."""

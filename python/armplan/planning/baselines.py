@@ -99,7 +99,8 @@ def jia_astar(robot: Any, scene: Any, start: Any, goal: Any, *, step_rad: float 
         time_per_stage_secs={"search": float(secs), "ik": 0.0, "posture": 0.0, "fallback": 0.0, "smoothing": 0.0,
                              "validation": tv},
         total_time_secs=time.perf_counter() - t0,
-        validation_joint_step_rad=s.validation_joint_step_rad, validation_tool_step_m=s.validation_tool_step_m)
+        validation_joint_step_rad=s.validation_joint_step_rad, validation_tool_step_m=s.validation_tool_step_m,
+        clearance_m=s.clearance_m)
     return PlanResult(status=result_status, message=f"Jia joint-space A*: {status}", robot=robot, scene=scene,
                       q_path=q_path, tool_points=tool_points, waypoints=waypoints, trajectory=trajectory,
                       trajectory_s=traj_s, tool_trajectory=tool_traj, stats=stats)

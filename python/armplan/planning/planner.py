@@ -181,6 +181,7 @@ def plan(robot: Any, scene: Any, *, start: Any, goal: Any, settings: PlannerSett
         fallback_stretches=tuple((int(i), int(j)) for i, j in out["fallback_stretches"]),
         validation_joint_step_rad=s.validation_joint_step_rad,
         validation_tool_step_m=s.validation_tool_step_m,
+        clearance_m=s.clearance_m,
     )
     message = str(out["message"])
     trajectory = np.zeros((0, 6))

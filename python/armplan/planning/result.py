@@ -70,6 +70,8 @@ class PlanStats:
         Wall time of the whole call.
     validation_joint_step_rad, validation_tool_step_m : float
         The resolution the trajectory was validated at.
+    clearance_m : float
+        The clearance (m) the trajectory was validated against (the requested one).
     """
 
     nodes_expanded: int = 0
@@ -83,6 +85,7 @@ class PlanStats:
     total_time_secs: float = 0.0
     validation_joint_step_rad: float = 0.005
     validation_tool_step_m: float = 0.002
+    clearance_m: float = 0.015
 
 
 def _empty(shape: tuple[int, ...]) -> FloatArray:

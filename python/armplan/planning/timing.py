@@ -1,4 +1,5 @@
-"""Time parameterisation of a planned joint path under joint velocity and acceleration limits.
+"""Time parameterisation of a planned joint path under joint velocity and acceleration limits,
+validated as it will be executed.
 
 The geometric path is the plan's dense, validated trajectory (``PlanResult.trajectory``,
 (M, 6) radians). We hand it to **TOPP-RA** (Pham & Pham 2018, the ``toppra`` package: the
@@ -7,17 +8,25 @@ Drake), which finds the fastest traversal s(t) of a C² cubic spline through the
 (parameterised by joint-space arc length; path speed zero at both ends: the arm starts and stops at rest)
 with |q̇ⱼ| ≤ v_maxⱼ and |q̈ⱼ| ≤ a_maxⱼ.
 
-Two safety measures on top of TOPP-RA:
+What is handed out is checked, not hoped:
 
-* limits are shrunk by ``margin`` (2 %) before solving, because TOPP-RA enforces them on its
-  grid only;
-* after sampling every ``dt`` seconds, a common time scaling t → k·t (q̇ scales by 1/k, q̈ by
-  1/k²) is applied if any sample still exceeds a limit, so the returned samples are *always*
-  within limits — the tests assert it.
+* **limits** — they are shrunk by ``margin`` (2 %) before solving (TOPP-RA enforces them on its
+  grid only); after sampling every ``dt`` a common time scaling t → k·t (q̇ scales by 1/k, q̈ by
+  1/k²) is applied until every returned sample is within them; if that does not converge the
+  call raises :class:`~armplan.errors.TimingError` — never arrays from different scalings;
+* **geometry** — for a :class:`~armplan.PlanResult`, the timed motion *as executed* (the
+  straight joint motions between consecutive ``dt`` samples, which is what a controller
+  interpolating the samples drives) is validated against the result's scene with the plan's
+  clearance and resolution (:func:`armplan.planning.planner.validate_q_path`, the planner's own
+  validator). Where it fails — the spline strays from the validated polyline between its
+  samples — the input is refined (the midpoints of the validated segments, which lie on them,
+  are added, so the spline hugs the validated path four times closer per round) and retimed;
+  after :data:`MAX_REFINEMENTS` rounds the call raises :class:`~armplan.errors.TimingError`.
+* **deviation** — :attr:`TimedTrajectory.path_deviation_rad` is the exact maximum, over the
+  whole spline, of the per-joint distance between the spline and the validated polyline at the
+  same path parameter (each cubic piece minus its chord, maximised in closed form).
 
-The spline passes through every sample of the validated path; between samples it deviates by
-at most :attr:`TimedTrajectory.path_deviation_rad` (measured at segment midpoints), which is
-far below the validation resolution for the planner's dense output.
+A bare (M, 6) path has no scene: it is timed within the limits, and its geometry is not checked.
 """
 
 from __future__ import annotations
@@ -29,12 +38,16 @@ from typing import Any
 import numpy as np
 
 from .._validate import FloatArray
-from ..errors import InvalidInputError
+from ..errors import InvalidInputError, TimingError
 
 __all__ = ["TimedTrajectory", "time_parameterize"]
 
 #: Fraction the limits are shrunk by before TOPP-RA (it enforces them on its grid only).
 DEFAULT_MARGIN = 0.02
+#: Rounds of refining the input path where the timed motion fails validation.
+MAX_REFINEMENTS = 4
+#: Rounds of the common time scaling before giving up (each one overshoots by 1e-6).
+MAX_RESCALINGS = 8
 
 
 @dataclass(frozen=True)
@@ -50,8 +63,13 @@ class TimedTrajectory:
     velocity_limits, acceleration_limits : (6,) float64
         The limits the trajectory respects (rad/s, rad/s²).
     path_deviation_rad : float
-        Largest joint-space distance between the timed spline and the piecewise-linear input
-        path, measured at the input segments' midpoints.
+        Exact largest per-joint distance (rad) between the timed spline and the validated
+        piecewise-linear path at the same path parameter.
+    validated : bool
+        True when the executed motion (straight joint motions between the samples) was
+        validated against a scene (a :class:`~armplan.PlanResult` was timed).
+    refinements : int
+        Rounds of input refinement the validation needed (0 when the first timing passed).
     method : str
         ``"toppra"``, or ``"static"`` for a path with a single configuration.
     """
@@ -64,6 +82,8 @@ class TimedTrajectory:
     acceleration_limits: FloatArray
     path_deviation_rad: float = 0.0
     method: str = "toppra"
+    validated: bool = False
+    refinements: int = 0
 
     @property
     def duration(self) -> float:
@@ -100,28 +120,44 @@ def time_parameterize(
     velocity_limits: Any = None,
     acceleration_limits: Any = None,
     margin: float = DEFAULT_MARGIN,
+    clearance_m: float | None = None,
 ) -> TimedTrajectory:
     """Time-optimal parameterisation of a joint path, sampled every `dt` seconds.
 
     Parameters
     ----------
     result_or_path
-        A :class:`~armplan.PlanResult` (its ``trajectory`` and its robot's limits are used) or
-        a joint path (M, 6) in radians (then both limits must be given).
+        A :class:`~armplan.PlanResult` (its ``trajectory`` and its robot's limits are used, and
+        the timed motion is validated against its scene) or a joint path (M, 6) in radians
+        (then both limits must be given, and nothing but the limits is checked).
     dt
         Sampling step, seconds (> 0).
     velocity_limits, acceleration_limits
         (6,) rad/s and rad/s²; default: the robot's ``velocity_limits`` / ``acceleration_limits``.
     margin
         Fraction in [0, 0.5) by which the limits are shrunk for the solver.
+    clearance_m
+        Clearance (m) the executed motion must keep; default: the one the plan was validated
+        with (``result.stats.clearance_m``).
 
     Returns
     -------
     TimedTrajectory
-        Starts and ends at rest; every sample within the limits.
+        Starts and ends at rest; every sample within the limits; for a result, the executed
+        motion validated (``validated`` is True).
+
+    Raises
+    ------
+    InvalidInputError
+        Malformed arguments.
+    TimingError
+        The limits could not be met by time scaling, or the executed motion kept failing
+        validation after :data:`MAX_REFINEMENTS` refinements.
     """
     robot = getattr(result_or_path, "robot", None)
-    if hasattr(result_or_path, "trajectory"):
+    scene = getattr(result_or_path, "scene", None)
+    is_result = hasattr(result_or_path, "trajectory")
+    if is_result:
         path = np.asarray(result_or_path.trajectory, dtype=np.float64)
         if len(path) == 0:
             status = getattr(getattr(result_or_path, "status", None), "name", "?")
@@ -136,16 +172,59 @@ def time_parameterize(
         raise InvalidInputError(f"margin must be in [0, 0.5), got {margin!r}")
     vmax = _limits("velocity_limits", velocity_limits, getattr(robot, "velocity_limits", None) if velocity_limits is None else velocity_limits)
     amax = _limits("acceleration_limits", acceleration_limits, getattr(robot, "acceleration_limits", None) if acceleration_limits is None else acceleration_limits)
+    check = _motion_check(result_or_path, clearance_m) if is_result and robot is not None and scene is not None else None
 
     # Drop repeated samples: the spline needs a strictly increasing parameter.
     step = np.linalg.norm(np.diff(path, axis=0), axis=1)
-    keep = np.r_[True, step > 1e-12]
-    path = path[keep]
+    path = path[np.r_[True, step > 1e-12]]
     if len(path) == 1:
         z = np.zeros((1, 6))
-        return TimedTrajectory(np.zeros(1), path.copy(), z, z.copy(), vmax, amax, 0.0, "static")
-    s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))]
+        return TimedTrajectory(np.zeros(1), path.copy(), z, z.copy(), vmax, amax, 0.0, "static", check is not None)
 
+    knots = path
+    for refinements in range(MAX_REFINEMENTS + 1):
+        s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(knots, axis=0), axis=1))]
+        times, q, qd, qdd, spline = _toppra(knots, s, dt, vmax, amax, margin)
+        q[0], q[-1] = path[0], path[-1]
+        if check is None:
+            bad = None
+        else:
+            bad = check(q)
+        if bad is None:
+            deviation = _max_chord_deviation(spline, s, knots)
+            return TimedTrajectory(times, q, qd, qdd, vmax, amax, deviation, "toppra", check is not None, refinements)
+        # The spline strayed from the validated polyline: add the midpoints of the validated
+        # segments (they lie on them), so it hugs the polyline more tightly, and retime.
+        mid = 0.5 * (knots[:-1] + knots[1:])
+        dense = np.empty((2 * len(knots) - 1, 6))
+        dense[0::2], dense[1::2] = knots, mid
+        knots = dense
+    raise TimingError(
+        f"the timed motion failed validation at sample {bad} (t = {times[bad]:.4f} s) after "
+        f"{MAX_REFINEMENTS} refinements of the path; it is not handed out")
+
+
+def _motion_check(result: Any, clearance_m: float | None) -> Any:
+    """``check(q) -> first bad segment or None`` for the executed motion of `result`."""
+    from .planner import validate_q_path
+
+    stats = result.stats
+    clearance = getattr(stats, "clearance_m", None) if clearance_m is None else clearance_m
+    if clearance is None or not np.isfinite(clearance) or clearance < 0:
+        raise InvalidInputError(f"clearance_m must be given (finite, >= 0) to validate the timed motion, got {clearance!r}")
+
+    def check(q: FloatArray) -> int | None:
+        ok, bad, _ = validate_q_path(result.robot, result.scene, q, clearance_m=float(clearance),
+                                     joint_step_rad=stats.validation_joint_step_rad,
+                                     tool_step_m=stats.validation_tool_step_m)
+        return None if ok else int(bad if bad is not None else 0)
+
+    return check
+
+
+def _toppra(path: FloatArray, s: FloatArray, dt: float, vmax: FloatArray, amax: FloatArray,
+            margin: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, Any]:
+    """TOPP-RA through `path` at parameter `s`, sampled every `dt`, within the limits."""
     import toppra as ta
     import toppra.algorithm as algo
     import toppra.constraint as constraint
@@ -165,33 +244,56 @@ def time_parameterize(
     )
     traj = instance.compute_trajectory(0.0, 0.0)
     if traj is None:  # pragma: no cover - only for infeasible constraints, which ours never are
-        raise InvalidInputError("toppra found no feasible time parameterisation of the path")
+        raise TimingError("toppra found no feasible time parameterisation of the path")
     duration = float(traj.duration)
-    # Common time scaling t -> k t (q̇ scales by 1/k, q̈ by 1/k²) so that the trajectory is within
-    # the limits everywhere, judged on a grid ten times finer than the output (plus the output).
-    fine = np.linspace(0.0, duration, max(2, int(np.ceil(10 * duration / dt)) + 1))
-    k = max(1.0, float(np.max(np.abs(traj(fine, 1)) / vmax)), float(np.sqrt(np.max(np.abs(traj(fine, 2)) / amax))))
-    total = duration * k
-    times = np.arange(0.0, total, dt)
-    if total - times[-1] > 1e-9 * max(1.0, total):
-        times = np.r_[times, total]
-    for _ in range(8):
-        tau = np.minimum(times / k, duration)
-        qd = np.asarray(traj(tau, 1), dtype=np.float64) / k
-        qdd = np.asarray(traj(tau, 2), dtype=np.float64) / k**2
-        over = max(float(np.max(np.abs(qd) / vmax)), float(np.sqrt(np.max(np.abs(qdd) / amax))))
-        if over <= 1.0:
-            break
-        k *= over * (1 + 1e-6)
+
+    def sample(k: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         total = duration * k
         times = np.arange(0.0, total, dt)
         if total - times[-1] > 1e-9 * max(1.0, total):
             times = np.r_[times, total]
-    q = np.asarray(traj(tau), dtype=np.float64)
-    q[0], q[-1] = path[0], path[-1]
-    qd[0] = qd[-1] = 0.0
-    qdd[0] = qdd[-1] = 0.0
+        tau = np.minimum(times / k, duration)
+        qd = np.asarray(traj(tau, 1), dtype=np.float64) / k
+        qdd = np.asarray(traj(tau, 2), dtype=np.float64) / k**2
+        return times, tau, qd, qdd
 
-    mid = 0.5 * (s[:-1] + s[1:])
-    deviation = float(np.max(np.linalg.norm(spline(mid) - 0.5 * (path[:-1] + path[1:]), axis=1)))
-    return TimedTrajectory(times, q, qd, qdd, vmax, amax, deviation, "toppra")
+    # Common time scaling t -> k t so that every returned sample is within the limits, started
+    # from a grid ten times finer than the output.
+    fine = np.linspace(0.0, duration, max(2, int(np.ceil(10 * duration / dt)) + 1))
+    k = max(1.0, float(np.max(np.abs(traj(fine, 1)) / vmax)), float(np.sqrt(np.max(np.abs(traj(fine, 2)) / amax))))
+    over = float("inf")
+    for _ in range(MAX_RESCALINGS):
+        times, tau, qd, qdd = sample(k)
+        over = max(float(np.max(np.abs(qd) / vmax)), float(np.sqrt(np.max(np.abs(qdd) / amax))))
+        if over <= 1.0:
+            q = np.asarray(traj(tau), dtype=np.float64)
+            # At rest at both ends (TOPP-RA's boundary condition; the float residue is ~1e-16).
+            qd[0] = qd[-1] = 0.0
+            return times, q, qd, qdd, spline
+        k *= over * (1 + 1e-6)
+    raise TimingError(f"time scaling did not bring the samples within the limits in {MAX_RESCALINGS} rounds "
+                      f"(last excess factor {over:.6g})")
+
+
+def _max_chord_deviation(spline: Any, s: FloatArray, path: FloatArray) -> float:
+    """Exact max over the spline of |spline(u) − polyline(u)| per joint (rad).
+
+    On each knot interval the difference is a cubic vanishing at both ends; its extremes are
+    at the roots of its derivative (a quadratic), evaluated in closed form."""
+    pp = spline.cspl  # scipy CubicSpline: c[k, i, j], k = 0 is the cubic coefficient
+    c = np.asarray(pp.c, dtype=np.float64)
+    h = np.diff(s)
+    slope = np.diff(path, axis=0) / h[:, None]
+    # difference on interval i in local x ∈ [0, h_i]: a x³ + b x² + (c1 − slope) x (+ 0)
+    a, b, c1 = c[0], c[1], c[2] - slope
+    worst = 0.0
+    disc = b * b - 3.0 * a * c1
+    for sign in (-1.0, 1.0):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x = np.where(np.abs(a) > 1e-300, (-b + sign * np.sqrt(np.maximum(disc, 0.0))) / (3.0 * a),
+                         np.where(np.abs(b) > 1e-300, -c1 / (2.0 * b), 0.0))
+        inside = (disc >= 0) & (x > 0) & (x < h[:, None])
+        val = np.abs(((a * x + b) * x + c1) * x)
+        if np.any(inside):
+            worst = max(worst, float(np.max(val[inside])))
+    return worst
