@@ -13,9 +13,9 @@ from typing import Any
 
 import numpy as np
 
-from . import _core
-from ._validate import FloatArray, as_array, as_pose
-from .errors import InvalidInputError
+from .. import _core
+from .._validate import FloatArray, as_array, as_pose
+from ..errors import InvalidInputError
 from .result import PlanResult, PlanStats, PlanStatus
 from .smoothing import densify_linear, smooth_joint_path
 
@@ -181,6 +181,7 @@ def plan(robot: Any, scene: Any, *, start: Any, goal: Any, settings: PlannerSett
         fallback_stretches=tuple((int(i), int(j)) for i, j in out["fallback_stretches"]),
         validation_joint_step_rad=s.validation_joint_step_rad,
         validation_tool_step_m=s.validation_tool_step_m,
+        clearance_m=s.clearance_m,
     )
     message = str(out["message"])
     trajectory = np.zeros((0, 6))
