@@ -25,6 +25,9 @@
 //! on each sub-interval). Joint limits are checked at the samples; between them the curve can
 //! pass a limit by at most `dev_j`.
 
+// Joint-indexed arrays read more plainly with an index `j` than with zipped iterators.
+#![allow(clippy::needless_range_loop)]
+
 use super::fallback::{shortcut, RrtSettings, SplitMix64};
 use super::validate::{PathReport, Validator};
 use crate::error::{check_positive, CoreError, CoreResult};
@@ -1090,7 +1093,7 @@ mod tests {
                 );
                 assert!(out.report.valid, "{:?}", out.report);
                 assert!(out.repaired_spans > 0);
-                assert!(out.linear_spans * 3 <= out.knots - 1, "mostly smoothed");
+                assert!(out.linear_spans * 3 < out.knots, "mostly smoothed");
                 let mut exact = Validator::new(ArmWorld::new(&robot, &scene), vs).exact();
                 let (dense, _) = densify_linear(&out.samples, 0.001).unwrap();
                 assert!(dense.iter().all(|q| exact.state_valid(q)));
