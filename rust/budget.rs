@@ -112,6 +112,12 @@ impl Budget {
         })
     }
 
+    /// The cancel flag, if any (for callees that take one directly).
+    #[must_use]
+    pub fn cancel_flag(&self) -> Option<&CancelFlag> {
+        self.cancel.as_ref()
+    }
+
     /// True once the cancel flag is set.
     #[must_use]
     pub fn is_cancelled(&self) -> bool {

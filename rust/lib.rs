@@ -16,6 +16,8 @@ pub mod error;
 pub mod geometry;
 pub mod kinematics;
 pub mod math;
+pub mod plan;
+pub mod rng;
 pub mod search;
 
 #[cfg(feature = "python")]

@@ -1,11 +1,7 @@
-//! Whole-arm planning (§3, Fig. 8): link distances, APF posture adjustment on the tool
-//! orientation, a joint-space fallback where the potential field is stuck, and validation of
-//! every returned path; plus Jia's joint-space A* baseline (§4.2).
+//! The whole arm among obstacles (§3): link distances, the APF posture adjustment on the tool
+//! orientation, and validation of joint paths. The planners that use them are in `plan`.
 
-pub mod fallback;
-pub mod jia_astar;
 pub mod link_distance;
-pub mod planner;
 pub mod posture_apf;
 pub mod validate;
 

@@ -37,15 +37,29 @@ impl Default for ValidationSettings {
     }
 }
 
-/// Why a state is invalid.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Why a state is invalid, naming the culprit (indices into the robot's joints and links and
+/// the scene's obstacles).
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum StateFault {
-    /// A joint is outside its limits.
-    OutOfLimits { joint: usize },
-    /// A capsule is closer than the clearance to an obstacle.
-    Obstacle,
-    /// Two capsules overlap.
-    SelfCollision,
+    /// Joint `joint` is at `position_rad`, outside `[lower_rad, upper_rad]`.
+    OutOfLimits {
+        joint: usize,
+        position_rad: f64,
+        lower_rad: f64,
+        upper_rad: f64,
+    },
+    /// Link `link` is `distance_m` from obstacle `obstacle`, closer than the clearance.
+    Obstacle {
+        link: usize,
+        obstacle: usize,
+        distance_m: f64,
+    },
+    /// Links `link_a` and `link_b` are `distance_m` apart (they touch or overlap).
+    SelfCollision {
+        link_a: usize,
+        link_b: usize,
+        distance_m: f64,
+    },
 }
 
 /// The clearances of one configuration, per capsule.
@@ -59,12 +73,6 @@ pub struct StateClearance {
     pub tool: crate::math::Point3,
     /// Smallest exact obstacle distance (m), `+inf` when no obstacle is near.
     pub min_distance: f64,
-}
-
-impl StateClearance {
-    fn is_free(&self) -> bool {
-        self.obstacle_slack.iter().all(|&s| s >= 0.0) && self.self_slack.iter().all(|&s| s >= 0.0)
-    }
 }
 
 /// The outcome of validating a path.
@@ -124,7 +132,36 @@ impl<'a> Validator<'a> {
         let lim = self.world.robot.chain.position_limits();
         (0..DOF)
             .find(|&i| !(q[i] >= lim[i].0 - 1e-9 && q[i] <= lim[i].1 + 1e-9))
-            .map(|joint| StateFault::OutOfLimits { joint })
+            .map(|joint| StateFault::OutOfLimits {
+                joint,
+                position_rad: q[joint],
+                lower_rad: lim[joint].0,
+                upper_rad: lim[joint].1,
+            })
+    }
+
+    /// What is wrong with the state whose clearances `c` were just computed (the capsules of
+    /// that state are still in the buffer); `None` when it is free.
+    fn collision_fault(&self, c: &StateClearance) -> Option<StateFault> {
+        let links = |ci: usize| self.world.robot.capsules[ci].link;
+        if let Some(ci) = c.obstacle_slack.iter().position(|&s| s < 0.0) {
+            let limit = self.settings.clearance_m + self.lookahead;
+            let (obstacle, distance_m) = (0..self.world.scene.len())
+                .map(|j| (j, self.world.capsule_obstacle(ci, &self.caps[ci], j, limit).0.distance))
+                .fold((0, f64::INFINITY), |best, x| if x.1 < best.1 { x } else { best });
+            return Some(StateFault::Obstacle {
+                link: links(ci),
+                obstacle,
+                distance_m,
+            });
+        }
+        let k = c.self_slack.iter().position(|&s| s < 0.0)?;
+        let (a, b) = self.world.self_pairs[k];
+        Some(StateFault::SelfCollision {
+            link_a: links(a),
+            link_b: links(b),
+            distance_m: c.self_slack[k] + self.settings.self_clearance_m,
+        })
     }
 
     /// Clearances at `q` (no limit check).
@@ -181,13 +218,7 @@ impl<'a> Validator<'a> {
             return Some(f);
         }
         let c = self.clearance(q);
-        if c.obstacle_slack.iter().any(|&s| s < 0.0) {
-            Some(StateFault::Obstacle)
-        } else if c.self_slack.iter().any(|&s| s < 0.0) {
-            Some(StateFault::SelfCollision)
-        } else {
-            None
-        }
+        self.collision_fault(&c)
     }
 
     /// True when `q` is a valid state.
@@ -249,7 +280,13 @@ impl<'a> Validator<'a> {
         while let Some((a, b, sa, sb)) = stack.pop() {
             guard += 1;
             if guard > 2_000_000 {
-                return Err(StateFault::Obstacle);
+                // Unreachable at any sane resolution; refuse rather than certify.
+                let c = self.clearance(&a);
+                return Err(self.collision_fault(&c).unwrap_or(StateFault::Obstacle {
+                    link: 0,
+                    obstacle: 0,
+                    distance_m: c.min_distance,
+                }));
             }
             if self.certified(&a, &b, &sa, &sb) {
                 continue;
@@ -263,12 +300,8 @@ impl<'a> Validator<'a> {
             let m: JointVector = std::array::from_fn(|i| 0.5 * (a[i] + b[i]));
             let sm = self.clearance(&m);
             *min_d = min_d.min(sm.min_distance);
-            if !sm.is_free() {
-                return Err(if sm.obstacle_slack.iter().any(|&s| s < 0.0) {
-                    StateFault::Obstacle
-                } else {
-                    StateFault::SelfCollision
-                });
+            if let Some(f) = self.collision_fault(&sm) {
+                return Err(f);
             }
             stack.push((m, b, sm.clone(), sb));
             stack.push((a, m, sa, sm));
@@ -301,8 +334,7 @@ impl<'a> Validator<'a> {
         }
         let mut prev = self.clearance(first);
         min_d = min_d.min(prev.min_distance);
-        if !prev.is_free() {
-            let f = self.state_fault(first).unwrap_or(StateFault::Obstacle);
+        if let Some(f) = self.collision_fault(&prev) {
             return fail(0, f, min_d, self.states_checked - start_count);
         }
         for (i, w) in path.windows(2).enumerate() {
@@ -311,12 +343,7 @@ impl<'a> Validator<'a> {
             }
             let next = self.clearance(&w[1]);
             min_d = min_d.min(next.min_distance);
-            if !next.is_free() {
-                let f = if next.obstacle_slack.iter().any(|&s| s < 0.0) {
-                    StateFault::Obstacle
-                } else {
-                    StateFault::SelfCollision
-                };
+            if let Some(f) = self.collision_fault(&next) {
                 return fail(i, f, min_d, self.states_checked - start_count);
             }
             if let Err(f) = self.motion(&w[0], &w[1], prev, next.clone(), &mut min_d) {
@@ -410,10 +437,10 @@ mod tests {
         let mut v = Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
         let mut q = START;
         q[1] = 4.0;
-        assert_eq!(
+        assert!(matches!(
             v.state_fault(&q),
-            Some(StateFault::OutOfLimits { joint: 1 })
-        );
+            Some(StateFault::OutOfLimits { joint: 1, position_rad, .. }) if position_rad == 4.0
+        ));
         assert!(!v.path(&[]).valid);
     }
 }

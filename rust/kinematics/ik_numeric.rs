@@ -6,6 +6,8 @@
 
 use nalgebra::{Matrix6, Vector6};
 
+use crate::rng::SplitMix64;
+
 use super::ik_analytic::wrap;
 use super::serial_chain::{push_limit_copies, JointVector, SerialChain, DOF};
 use crate::math::Isometry3;
@@ -34,19 +36,6 @@ impl Default for NumericIkSettings {
             seed: 0x5eed_a4f1_a2b0_0001,
             distinct_rad: 1e-6,
         }
-    }
-}
-
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
     }
 }
 
@@ -113,7 +102,7 @@ pub fn solve(
         starts.push(*qn);
     }
     starts.push([0.0; DOF]);
-    let mut rng = SplitMix64(s.seed);
+    let mut rng = SplitMix64::from_state(s.seed);
     let lims = chain.position_limits();
     for _ in 0..s.restarts {
         starts.push(std::array::from_fn(|i| {

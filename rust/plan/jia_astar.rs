@@ -5,29 +5,21 @@
 //! open list, which gives the same path as eager checking at a fraction of the checks.
 
 use std::collections::{BinaryHeap, HashMap};
-use std::time::Instant;
 
-use super::validate::Validator;
+use crate::arm::Validator;
+use crate::budget::{Budget, BudgetStop};
+use crate::error::{check_positive, CoreResult};
 use crate::kinematics::{JointVector, DOF};
-
-/// How the search ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum JiaStatus {
-    Success,
-    NoPath,
-    NodeLimit,
-    TimeLimit,
-}
 
 /// The search's result.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JiaResult {
-    pub status: JiaStatus,
-    /// Start to goal inclusive, every motion validated (on success).
-    pub q_path: Vec<JointVector>,
+    /// Start to goal inclusive, every motion validated; `None` when none was found.
+    pub q_path: Option<Vec<JointVector>>,
+    /// Why the search gave up before exhausting the lattice, when it did.
+    pub stop: Option<BudgetStop>,
     pub nodes_expanded: usize,
     pub nodes_generated: usize,
-    pub time_secs: f64,
 }
 
 #[derive(PartialEq)]
@@ -54,21 +46,19 @@ fn h(q: &JointVector, goal: &JointVector) -> f64 {
     (0..DOF).map(|m| (q[m] - goal[m]).abs()).fold(0.0, f64::max)
 }
 
-/// Runs the search from `q_start` to `q_goal` (both valid states).
+/// Runs the search from `q_start` to `q_goal` (both valid states); the budget's node limit
+/// bounds the expansions, its clock and cancel flag are read at every expansion.
+///
+/// Errors when `step_rad` is not finite and > 0.
+#[allow(clippy::too_many_lines)]
 pub fn jia_astar(
     v: &mut Validator<'_>,
     q_start: &JointVector,
     q_goal: &JointVector,
     step_rad: f64,
-    max_nodes: usize,
-    time_limit_secs: f64,
-) -> JiaResult {
-    let t0 = Instant::now();
-    let step = if step_rad.is_finite() && step_rad > 0.0 {
-        step_rad
-    } else {
-        0.1
-    };
+    budget: &Budget,
+) -> CoreResult<JiaResult> {
+    let step = check_positive("step_rad", step_rad)?;
     let mut nodes: Vec<(JointVector, [i32; DOF], f64, usize, bool)> = Vec::new(); // q, key, g, parent, closed
     let mut index: HashMap<[i32; DOF], usize> = HashMap::new();
     let mut open = BinaryHeap::new();
@@ -81,12 +71,13 @@ pub fn jia_astar(
     });
     let mut expanded = 0usize;
     let mut generated = 1usize;
-    let finish = |status, q_path, expanded, generated| JiaResult {
-        status,
-        q_path,
-        nodes_expanded: expanded,
-        nodes_generated: generated,
-        time_secs: t0.elapsed().as_secs_f64(),
+    let finish = |q_path, stop, expanded, generated| {
+        Ok(JiaResult {
+            q_path,
+            stop,
+            nodes_expanded: expanded,
+            nodes_generated: generated,
+        })
     };
     while let Some(Open { g, id, .. }) = open.pop() {
         if nodes[id].4 || g > nodes[id].2 + 1e-12 {
@@ -103,13 +94,10 @@ pub fn jia_astar(
             }
         }
         nodes[id].4 = true;
+        if let Some(stop) = budget.exhausted(expanded) {
+            return finish(None, Some(stop), expanded, generated);
+        }
         expanded += 1;
-        if expanded > max_nodes {
-            return finish(JiaStatus::NodeLimit, Vec::new(), expanded, generated);
-        }
-        if expanded % 64 == 0 && t0.elapsed().as_secs_f64() > time_limit_secs {
-            return finish(JiaStatus::TimeLimit, Vec::new(), expanded, generated);
-        }
         if h(&q, q_goal) <= step && v.motion_valid(&q, q_goal) {
             let mut path = vec![*q_goal];
             let mut i = id;
@@ -124,7 +112,7 @@ pub fn jia_astar(
             if path.len() >= 2 && path[path.len() - 2] == *q_goal {
                 path.pop();
             }
-            return finish(JiaStatus::Success, path, expanded, generated);
+            return finish(Some(path), None, expanded, generated);
         }
         let key = nodes[id].1;
         for code in 0..729usize {
@@ -169,13 +157,13 @@ pub fn jia_astar(
             }
         }
     }
-    finish(JiaStatus::NoPath, Vec::new(), expanded, generated)
+    finish(None, None, expanded, generated)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::arm::planner::tests::{case_q, case_scene};
+    use crate::plan::tests::{case_q, case_scene};
     use crate::arm::{ArmWorld, ValidationSettings};
     use crate::kinematics::RobotModel;
 
@@ -191,15 +179,28 @@ mod tests {
             },
         );
         let (qs, qg) = case_q(1);
-        let r = jia_astar(&mut v, &qs, &qg, 0.1, 200_000, 20.0);
-        println!(
-            "{:?} n={} exp={} t={:.3}",
-            r.status,
-            r.q_path.len(),
-            r.nodes_expanded,
-            r.time_secs
-        );
-        assert_eq!(r.status, JiaStatus::Success);
-        assert!(v.path(&r.q_path).valid);
+        let budget = Budget::new(20.0, 200_000).unwrap();
+        let r = jia_astar(&mut v, &qs, &qg, 0.1, &budget).unwrap();
+        println!("{:?} exp={}", r.stop, r.nodes_expanded);
+        let path = r.q_path.expect("a path");
+        assert!(v.path(&path).valid);
+        for bad in [0.0, -0.1, f64::NAN, f64::INFINITY] {
+            assert!(jia_astar(&mut v, &qs, &qg, bad, &budget).is_err());
+        }
+    }
+
+    #[test]
+    fn a_cancelled_budget_stops_it() {
+        let robot = RobotModel::aubo_i10();
+        let scene = case_scene(1);
+        let mut v = Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
+        let (qs, qg) = case_q(1);
+        let flag = crate::cancel::CancelFlag::new();
+        flag.cancel();
+        let budget = Budget::unlimited().with_cancel(flag);
+        let r = jia_astar(&mut v, &qs, &qg, 0.1, &budget).unwrap();
+        assert_eq!(r.stop, Some(BudgetStop::Cancelled));
+        assert!(r.q_path.is_none());
+        assert_eq!(r.nodes_expanded, 0);
     }
 }

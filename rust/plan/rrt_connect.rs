@@ -1,47 +1,17 @@
-//! The fallback: RRT-Connect in joint space between two valid configurations (Kuffner and
-//! LaValle 2000), seeded and deterministic, followed by shortcut smoothing. It repairs the
-//! stretches of the tool path where the potential field is stuck or the path forces an
-//! impossible posture.
+//! RRT-Connect in joint space between two valid configurations (Kuffner and LaValle 2000),
+//! seeded and deterministic, followed by shortcut smoothing. The "apf" planner repairs the
+//! stretches where the potential field is stuck with it; the "rrt_connect" planner is it.
 
-use super::validate::Validator;
-use crate::cancel::CancelFlag;
+use crate::arm::Validator;
+use crate::budget::{Budget, BudgetStop};
 use crate::kinematics::{JointVector, DOF};
+use crate::rng::SplitMix64;
 
-/// A small deterministic PRNG (SplitMix64): the same seed gives the same plan everywhere.
-#[derive(Debug, Clone)]
-pub struct SplitMix64(u64);
-
-impl SplitMix64 {
-    /// A generator from `seed`.
-    #[must_use]
-    pub fn new(seed: u64) -> Self {
-        Self(seed ^ 0x9E37_79B9_7F4A_7C15)
-    }
-
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `[0, 1)`.
-    pub fn next_f64(&mut self) -> f64 {
-        #[allow(clippy::cast_precision_loss)]
-        let x = (self.next_u64() >> 11) as f64;
-        x * (1.0 / (1u64 << 53) as f64)
-    }
-}
-
-/// Settings of the fallback.
+/// Settings of one RRT-Connect call (its sample limit is the budget's node limit).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RrtSettings {
     /// Largest joint step of one extension (rad, max over joints).
     pub step_rad: f64,
-    /// Samples before giving up.
-    pub max_samples: usize,
     /// Half-width (rad) added around the box spanned by the two ends when sampling.
     pub sample_margin_rad: f64,
     /// Shortcut attempts after a path is found.
@@ -54,7 +24,6 @@ impl Default for RrtSettings {
     fn default() -> Self {
         Self {
             step_rad: 0.2,
-            max_samples: 4000,
             sample_margin_rad: 1.2,
             shortcut_attempts: 60,
             seed: 0,
@@ -69,6 +38,8 @@ pub struct RrtOutcome {
     pub path: Option<Vec<JointVector>>,
     /// Tree nodes added.
     pub nodes: usize,
+    /// Why it gave up, when it did (samples, time or cancel).
+    pub stop: Option<BudgetStop>,
 }
 
 struct Tree {
@@ -136,30 +107,20 @@ fn extend(t: &mut Tree, x: &JointVector, v: &mut Validator<'_>, step: f64) -> Ex
     }
 }
 
-/// Connects `qa` to `qb` (both valid states) in joint space; `deadline` bounds the work.
+/// Connects `qa` to `qb` (both valid states) in joint space. One sample per budget node;
+/// the budget's clock and cancel flag are read every sample.
 pub fn rrt_connect(
     v: &mut Validator<'_>,
     qa: &JointVector,
     qb: &JointVector,
     settings: &RrtSettings,
-    deadline: Option<std::time::Instant>,
-) -> RrtOutcome {
-    rrt_connect_cancellable(v, qa, qb, settings, deadline, None)
-}
-
-/// [`rrt_connect`] that also gives up once `cancel` is set (polled with the deadline).
-pub fn rrt_connect_cancellable(
-    v: &mut Validator<'_>,
-    qa: &JointVector,
-    qb: &JointVector,
-    settings: &RrtSettings,
-    deadline: Option<std::time::Instant>,
-    cancel: Option<&CancelFlag>,
+    budget: &Budget,
 ) -> RrtOutcome {
     if v.motion_valid(qa, qb) {
         return RrtOutcome {
             path: Some(vec![*qa, *qb]),
             nodes: 0,
+            stop: None,
         };
     }
     let lim = v.world.robot.chain.position_limits();
@@ -177,13 +138,12 @@ pub fn rrt_connect_cancellable(
         parent: vec![0],
     };
     let mut a_is_start = true;
-    for it in 0..settings.max_samples {
-        if it % 16 == 0
-            && (deadline.is_some_and(|d| std::time::Instant::now() > d)
-                || cancel.is_some_and(CancelFlag::is_cancelled))
-        {
-            break;
+    let mut it = 0usize;
+    let stop = loop {
+        if let Some(stop) = budget.exhausted(it) {
+            break stop;
         }
+        it += 1;
         let x: JointVector = std::array::from_fn(|k| lo[k] + (hi[k] - lo[k]) * rng.next_f64());
         if let Extend::Advanced(new) | Extend::Reached(new) =
             extend(&mut ta, &x, v, settings.step_rad)
@@ -207,6 +167,7 @@ pub fn rrt_connect_cancellable(
                         return RrtOutcome {
                             path: Some(path),
                             nodes,
+                            stop: None,
                         };
                     }
                 }
@@ -214,10 +175,11 @@ pub fn rrt_connect_cancellable(
         }
         std::mem::swap(&mut ta, &mut tb);
         a_is_start = !a_is_start;
-    }
+    };
     RrtOutcome {
         path: None,
         nodes: ta.q.len() + tb.q.len(),
+        stop: Some(stop),
     }
 }
 
@@ -280,8 +242,9 @@ mod tests {
         let qa = [0.116, 0.0648, -2.3692, 0.7076, 1.6869, 0.0];
         let qb = [-0.7290, 0.4924, -1.2134, 1.4358, 0.8418, 0.0];
         let s = RrtSettings::default();
-        let r1 = rrt_connect(&mut v, &qa, &qb, &s, None);
-        let r2 = rrt_connect(&mut v, &qa, &qb, &s, None);
+        let budget = Budget::new(f64::INFINITY, 4000).unwrap();
+        let r1 = rrt_connect(&mut v, &qa, &qb, &s, &budget);
+        let r2 = rrt_connect(&mut v, &qa, &qb, &s, &budget);
         let p = r1.path.clone().expect("a path");
         assert_eq!(r1, r2);
         assert_eq!(p.first(), Some(&qa));

@@ -1,0 +1,270 @@
+//! Stage 3 of "apf": IK along the flange path, densified so joint steps stay small, keeping
+//! the branch continuous (the solution nearest the previous configuration); the orientation
+//! follows the start → goal slerp plus the offset the posture adjustment left (decaying back
+//! once clear). Where a link comes within `d0`, APF steps act on the orientation only
+//! ([`adjust_orientation_offset`]). Where that is stuck (a state or a motion stays invalid),
+//! the stretch from the last good configuration to the next good one goes to the fallback.
+//! Every motion is validated as it is appended.
+
+use std::time::Instant;
+
+use nalgebra::{UnitQuaternion, Vector3};
+
+use super::context::{budget_status, secs_since, Ctx, Staged, Stop};
+use super::fallback::{connect, SKIPPABLE_STRETCH_SAMPLES, STRETCH_SAMPLES};
+use super::status::PlanStatus;
+use crate::arm::posture_apf::{adjust_orientation_offset, ApfSettings};
+use crate::kinematics::{JointVector, WorldCapsule};
+use crate::math::Point3;
+
+/// The joint path along the flange path `points` from `qs` to `qg`.
+pub(crate) fn follow(
+    ctx: &mut Ctx<'_>,
+    qs: &JointVector,
+    qg: &JointVector,
+    points: &[Point3],
+) -> Staged<Vec<JointVector>> {
+    let p_goal: Point3 = ctx.problem.robot.chain.fk(qg).translation.vector.into();
+    let dense = densify(ctx, points, &p_goal)?;
+    let mut f = Follow::new(ctx, qs, qg, dense);
+    let mut k = 0;
+    while k + 1 < f.dense.len() {
+        k += 1;
+        let n_dense = f.dense.len();
+        ctx.check_time(|| format!("at flange node {k} of {n_dense}"))?;
+        let seg = (f.dense[k] - f.dense[k - 1]).norm();
+        f.arc += seg;
+        let is_last = k == n_dense - 1;
+        let candidate = if is_last { Some(*qg) } else { f.candidate(ctx, k) };
+        let (state_ok, motion_ok, seg_min) = f.check(ctx, candidate.as_ref());
+        if !motion_ok && f.pending_from.is_none() && f.inserts_left > 0 && seg > 2.0 * f.min_seg {
+            // Re-interpolate: a shorter step keeps the joint step small (near a wrist
+            // singularity) and gives the potential field a finer path.
+            f.inserts_left -= 1;
+            let mid = f.dense[k - 1] + (f.dense[k] - f.dense[k - 1]) * 0.5;
+            f.dense.insert(k, mid);
+            f.arc -= seg;
+            k -= 1;
+            continue;
+        }
+        match (candidate, state_ok, motion_ok) {
+            (Some(q), true, true) => {
+                f.q_path.push(q);
+                f.last_good = q;
+                f.checked_min = f.checked_min.min(seg_min);
+            }
+            (Some(q), true, false) => f.repair(ctx, &q, k, is_last)?,
+            _ => f.stuck(ctx, candidate.as_ref(), k)?,
+        }
+    }
+    if ctx.report.fallback_stretches.is_empty() {
+        ctx.validated_in_order_min_m = Some(f.checked_min);
+    }
+    Ok(f.q_path)
+}
+
+/// The flange path cut into steps of at most `ik_step_m`, ending exactly at the goal. The
+/// node count is bounded by `max_nodes` first: a tiny `ik_step_m` once tried to allocate
+/// ~1e11 points (tests/test_bad_input.py "plan-ik-step-tiny": the process ran out of memory).
+fn densify(ctx: &Ctx<'_>, points: &[Point3], p_goal: &Point3) -> Staged<Vec<Point3>> {
+    let ik_step_m = ctx.settings.posture.ik_step_m;
+    let n_ik: f64 = points
+        .windows(2)
+        .map(|w| ((w[1] - w[0]).norm() / ik_step_m).ceil().max(1.0))
+        .sum();
+    let max_nodes = ctx.budget.max_nodes();
+    #[allow(clippy::cast_precision_loss)]
+    if n_ik > max_nodes as f64 {
+        return Err(Stop::new(
+            PlanStatus::NodeLimit,
+            format!(
+                "ik_step_m {ik_step_m:?} would place {n_ik:.0} IK nodes along the flange path, \
+                 more than max_nodes {max_nodes}"
+            ),
+        ));
+    }
+    let mut dense: Vec<Point3> = points.first().copied().into_iter().collect();
+    for w in points.windows(2) {
+        let len = (w[1] - w[0]).norm();
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let n = ((len / ik_step_m).ceil() as usize).max(1);
+        for k in 1..=n {
+            #[allow(clippy::cast_precision_loss)]
+            let t = k as f64 / n as f64;
+            dense.push(w[0] + (w[1] - w[0]) * t);
+        }
+    }
+    // The search ends within tolerance of the goal: finish exactly at it. A goal at the start
+    // position (a pure reorientation) still gets its one step.
+    if dense.len() < 2 || dense.last().is_some_and(|l| (l - p_goal).norm() > 1e-9) {
+        dense.push(*p_goal);
+    }
+    Ok(dense)
+}
+
+/// The state of the walk along the dense flange path.
+struct Follow {
+    dense: Vec<Point3>,
+    /// Arc length of `dense` and how far along it the walk is (m).
+    total: f64,
+    arc: f64,
+    r_start: UnitQuaternion<f64>,
+    r_goal: UnitQuaternion<f64>,
+    /// Orientation offset the posture adjustment carries from node to node.
+    offset: Vector3<f64>,
+    apf: ApfSettings,
+    caps: Vec<WorldCapsule>,
+    q_path: Vec<JointVector>,
+    last_good: JointVector,
+    /// `q_path` index where a stuck stretch began.
+    pending_from: Option<usize>,
+    /// Nodes inserted where a step fails (re-interpolation), bounded in number and size.
+    inserts_left: usize,
+    min_seg: f64,
+    /// Smallest clearance over the motions validated as they were appended.
+    checked_min: f64,
+}
+
+impl Follow {
+    fn new(ctx: &Ctx<'_>, qs: &JointVector, qg: &JointVector, dense: Vec<Point3>) -> Self {
+        let chain = &ctx.problem.robot.chain;
+        let total = dense
+            .windows(2)
+            .map(|w| (w[1] - w[0]).norm())
+            .sum::<f64>()
+            .max(1e-12);
+        let p = &ctx.settings.posture;
+        Self {
+            inserts_left: 4 * dense.len(),
+            dense,
+            total,
+            arc: 0.0,
+            r_start: chain.fk(qs).rotation,
+            r_goal: chain.fk(qg).rotation,
+            offset: Vector3::zeros(),
+            apf: ApfSettings {
+                k_r: p.k_r,
+                d0_m: p.d0_m,
+                max_delta: p.max_delta(),
+                max_steps: if p.enabled { ApfSettings::default().max_steps } else { 0 },
+                ..ApfSettings::default()
+            },
+            caps: Vec::new(),
+            q_path: vec![*qs],
+            last_good: *qs,
+            pending_from: None,
+            min_seg: p.ik_step_m / 32.0,
+            checked_min: f64::INFINITY,
+        }
+    }
+
+    /// IK at node `k` with the posture adjustment; `None` when no IK solution is near.
+    fn candidate(&mut self, ctx: &mut Ctx<'_>, k: usize) -> Option<JointVector> {
+        let t = Instant::now();
+        // Slerps drift off unit norm (~1e-5 seen); the IK rejects |q| − 1 > 1e-9, which once
+        // turned a valid query into an exception (regression test
+        // test_valid_joint_query_never_raises_from_inside_the_planner).
+        let mut r_ref = self.r_start.slerp(&self.r_goal, self.arc / self.total);
+        r_ref.renormalize();
+        let cap = if ctx.settings.posture.enabled {
+            self.apf
+                .max_offset_rad
+                .min(self.apf.offset_per_remaining_m * (self.total - self.arc).max(0.0))
+        } else {
+            0.0
+        };
+        let o = adjust_orientation_offset(
+            &ctx.validator.world,
+            &self.last_good,
+            &self.dense[k],
+            &r_ref,
+            &self.offset,
+            cap,
+            ctx.settings.validation.clearance_m,
+            &self.apf,
+            &mut self.caps,
+        );
+        ctx.report.times.posture += secs_since(t);
+        let o = o?;
+        ctx.report.posture_adjustments += o.steps;
+        self.offset = o.offset;
+        Some(o.q)
+    }
+
+    /// (state valid, motion from the last good state valid, that motion's clearance).
+    fn check(&self, ctx: &mut Ctx<'_>, candidate: Option<&JointVector>) -> (bool, bool, f64) {
+        let t = Instant::now();
+        let v = &mut ctx.validator;
+        let state_ok = candidate.is_some_and(|q| v.state_valid(q));
+        let mut seg_min = f64::INFINITY;
+        let motion_ok = state_ok
+            && self.pending_from.is_none()
+            && candidate.is_some_and(|q| {
+                // The same check `Validator::path` makes on this segment.
+                let r = v.path(&[self.last_good, *q]);
+                seg_min = r.min_clearance_m;
+                r.valid
+            });
+        ctx.report.times.validation += secs_since(t);
+        (state_ok, motion_ok, seg_min)
+    }
+
+    /// A valid state `q` to resume from: repair the stretch since the last good one.
+    fn repair(&mut self, ctx: &mut Ctx<'_>, q: &JointVector, k: usize, is_last: bool) -> Staged<()> {
+        let n_dense = self.dense.len();
+        if !ctx.settings.fallback.enabled {
+            return Err(Stop::new(
+                PlanStatus::NoPath,
+                format!(
+                    "posture adjustment stuck at flange node {k} of {n_dense} (no valid motion \
+                     from the previous node); fallback off"
+                ),
+            ));
+        }
+        let from = self.q_path.len() - 1;
+        let samples = if is_last {
+            STRETCH_SAMPLES
+        } else {
+            SKIPPABLE_STRETCH_SAMPLES
+        };
+        let out = connect(ctx, &self.last_good, q, k as u64, samples);
+        let Some(p) = out.path else {
+            if !is_last {
+                // Keep scanning: a later node may be easier to reach.
+                self.pending_from.get_or_insert(from);
+                return Ok(());
+            }
+            let status = ctx.budget.out_of_time().map_or(PlanStatus::NoPath, budget_status);
+            return Err(Stop::new(
+                status,
+                format!("joint-space fallback failed between flange nodes ({from} -> {k})"),
+            ));
+        };
+        self.q_path.extend(p.into_iter().skip(1));
+        let begin = self.pending_from.take().unwrap_or(from);
+        ctx.report.fallback_stretches.push((begin, self.q_path.len() - 1));
+        self.last_good = *q;
+        self.offset = Vector3::zeros();
+        Ok(())
+    }
+
+    /// No valid state at node `k`: a stretch begins here (or planning ends, fallback off).
+    fn stuck(&mut self, ctx: &mut Ctx<'_>, candidate: Option<&JointVector>, k: usize) -> Staged<()> {
+        if !ctx.settings.fallback.enabled {
+            let n_dense = self.dense.len();
+            let fault = candidate.and_then(|q| ctx.validator.state_fault(q));
+            let why = fault.map_or_else(
+                || "no IK solution near the previous configuration".to_string(),
+                |f| f.describe(ctx.problem.robot),
+            );
+            let message =
+                format!("posture adjustment stuck at flange node {k} of {n_dense}: {why}; fallback off");
+            return Err(match fault {
+                Some(f) => Stop::fault(PlanStatus::NoPath, message, f),
+                None => Stop::new(PlanStatus::NoPath, message),
+            });
+        }
+        self.pending_from.get_or_insert(self.q_path.len() - 1);
+        Ok(())
+    }
+}

@@ -1,0 +1,215 @@
+//! Planning (§3, Fig. 8 and the baselines): a [`Problem`] and [`PlannerSettings`] in, a
+//! [`PlanReport`] out, through one interface ([`plan`] with a [`PlannerKind`]).
+//!
+//! The stages share one context and one early-return type ([`context`]):
+//! resolve → motion (flange path → follow → fallback for "apf"; RRT-Connect; Jia's A*) →
+//! smooth → finish (validation). Settings are nested by stage ([`settings`]).
+
+mod context;
+mod fallback;
+mod finish;
+mod flange_path;
+mod follow;
+pub mod jia_astar;
+mod planners;
+mod problem;
+mod report;
+mod resolve;
+pub mod rrt_connect;
+pub mod settings;
+mod smooth;
+mod status;
+
+pub use flange_path::SEARCH_MARGIN_M;
+pub use planners::{plan, PlannerKind, PLANNERS};
+pub use problem::{Endpoint, Problem};
+pub use report::{PlanReport, StageTimes};
+pub use settings::{
+    FallbackStage, JiaStage, PlannerSettings, PostureStage, SearchStage, SmoothingStage,
+    ValidationStage,
+};
+pub use status::{FaultKind, PlanStatus};
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::arm::{ArmWorld, ValidationSettings, Validator};
+    use crate::geometry::{ConvexPolyhedron, Scene};
+    use crate::kinematics::{JointVector, RobotModel};
+    use crate::math::{Point3, Rotation3, Vector3};
+    use std::time::Instant;
+
+    pub(crate) fn case_scene(case: u8) -> Scene {
+        let b = |c: [f64; 3], s: [f64; 3]| {
+            ConvexPolyhedron::from_box(&Point3::from(c), &Vector3::from(s), &Rotation3::identity())
+                .unwrap()
+        };
+        let boxes = if case == 1 {
+            vec![
+                b([-0.72, 0.12, 0.225], [0.5, 0.1, 0.45]),
+                b([-0.95, 0.5, 0.16], [0.3, 0.3, 0.32]),
+            ]
+        } else {
+            vec![
+                b([-0.55, 0.185, 0.15], [0.1, 0.5, 0.3]),
+                b([-0.22, 0.42, 0.08], [0.2, 0.2, 0.16]),
+            ]
+        };
+        Scene::new(boxes, 0.0).unwrap()
+    }
+
+    pub(crate) fn case_q(case: u8) -> (JointVector, JointVector) {
+        if case == 1 {
+            (
+                [
+                    0.11606810254028366,
+                    0.06480116445468731,
+                    -2.3692110114874025,
+                    0.7075804776477028,
+                    1.6868644293351789,
+                    0.0,
+                ],
+                [
+                    -0.7290359175048113,
+                    0.49239686686325834,
+                    -1.2134270293821388,
+                    1.4357687573443956,
+                    0.8417604092900781,
+                    0.0,
+                ],
+            )
+        } else {
+            (
+                [
+                    -1.842166452725018,
+                    -0.1751561113134299,
+                    -2.4924903983810847,
+                    0.8242583665221384,
+                    -0.2713701259301189,
+                    0.0,
+                ],
+                [
+                    -0.2524239868040361,
+                    0.5565244598793004,
+                    -1.7659599684405083,
+                    0.8191082252699844,
+                    1.3183723399908613,
+                    0.0,
+                ],
+            )
+        }
+    }
+
+    fn run(
+        robot: &RobotModel,
+        scene: &Scene,
+        qs: JointVector,
+        qg: JointVector,
+        s: &PlannerSettings,
+        planner: PlannerKind,
+    ) -> PlanReport {
+        let problem = Problem {
+            robot,
+            scene,
+            start: Endpoint::Joints(qs),
+            goal: Endpoint::Joints(qg),
+        };
+        plan(&problem, s, planner, &s.budget().unwrap()).unwrap()
+    }
+
+    #[test]
+    fn paper_cases_succeed_and_validate() {
+        let robot = RobotModel::aubo_i10();
+        for case in [1u8, 2] {
+            let scene = case_scene(case);
+            let (qs, qg) = case_q(case);
+            for (fallback, posture) in [(true, true), (false, true), (true, false)] {
+                let mut s = PlannerSettings::default();
+                s.fallback.enabled = fallback;
+                s.posture.enabled = posture;
+                let t = Instant::now();
+                let out = run(&robot, &scene, qs, qg, &s, PlannerKind::Apf);
+                println!(
+                    "case {case} fallback {fallback} posture {posture}: {:?} {} n={} adj={} stretches={:?} clr={:.4} {:?} {:.3} ms",
+                    out.status, out.message, out.q_path.len(), out.posture_adjustments, out.fallback_stretches,
+                    out.min_clearance_m, out.times, t.elapsed().as_secs_f64() * 1e3
+                );
+                if fallback {
+                    assert_eq!(out.status, PlanStatus::Success);
+                }
+                if out.status == PlanStatus::Success {
+                    assert_independently_valid(&robot, &scene, &s, &out, qs, qg);
+                }
+            }
+        }
+    }
+
+    fn assert_independently_valid(
+        robot: &RobotModel,
+        scene: &Scene,
+        s: &PlannerSettings,
+        out: &PlanReport,
+        qs: JointVector,
+        qg: JointVector,
+    ) {
+        let mut v = Validator::new(
+            ArmWorld::new(robot, scene),
+            ValidationSettings {
+                clearance_m: s.validation.clearance_m,
+                ..ValidationSettings::default()
+            },
+        );
+        assert!(v.path(&out.q_path).valid);
+        assert_eq!(out.q_path.first(), Some(&qs));
+        assert_eq!(out.q_path.last(), Some(&qg));
+    }
+
+    #[test]
+    fn every_planner_runs_through_the_same_call() {
+        let robot = RobotModel::aubo_i10();
+        let scene = case_scene(1);
+        let (qs, qg) = case_q(1);
+        let s = PlannerSettings {
+            time_limit_secs: 60.0,
+            max_nodes: 2_000_000,
+            ..PlannerSettings::default()
+        };
+        for (kind, name) in PLANNERS {
+            assert_eq!(PlannerKind::from_name(name).unwrap(), kind);
+            assert_eq!(kind.name(), name);
+            let a = run(&robot, &scene, qs, qg, &s, kind);
+            let b = run(&robot, &scene, qs, qg, &s, kind);
+            assert_eq!(a.status, PlanStatus::Success, "{name}: {}", a.message);
+            assert_eq!(a.q_path, b.q_path, "{name} is deterministic");
+            assert_independently_valid(&robot, &scene, &s, &a, qs, qg);
+        }
+        assert!(PlannerKind::from_name("rrt").is_err());
+    }
+
+    #[test]
+    fn outcomes_name_their_culprit() {
+        let robot = RobotModel::aubo_i10();
+        let scene = case_scene(1);
+        let (qs, qg) = case_q(1);
+        let mut bad = qs;
+        bad[1] = 4.0;
+        let s = PlannerSettings::default();
+        let out = run(&robot, &scene, bad, qg, &s, PlannerKind::Apf);
+        assert_eq!(out.status, PlanStatus::StartOutOfLimits);
+        assert!(matches!(out.fault, Some(crate::arm::StateFault::OutOfLimits { joint: 1, .. })));
+        assert!(out.message.contains("joint 1"), "{}", out.message);
+        let cancel = crate::cancel::CancelFlag::new();
+        cancel.cancel();
+        for kind in [PlannerKind::Apf, PlannerKind::RrtConnect, PlannerKind::JiaAstar] {
+            let problem = Problem {
+                robot: &robot,
+                scene: &scene,
+                start: Endpoint::Joints(qs),
+                goal: Endpoint::Joints(qg),
+            };
+            let budget = s.budget().unwrap().with_cancel(cancel.clone());
+            let out = plan(&problem, &s, kind, &budget).unwrap();
+            assert_eq!(out.status, PlanStatus::TimeLimit, "{kind:?}: {}", out.message);
+        }
+    }
+}

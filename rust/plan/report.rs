@@ -1,0 +1,64 @@
+//! What a planner returns: one report, whichever planner ran.
+
+use super::status::PlanStatus;
+use crate::arm::StateFault;
+use crate::kinematics::JointVector;
+use crate::math::Point3;
+
+/// Wall time per stage (s).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StageTimes {
+    /// The flange-path search (or the whole joint-space search of a baseline).
+    pub search: f64,
+    /// IK of the endpoints and along the flange path.
+    pub ik: f64,
+    /// The potential field.
+    pub posture: f64,
+    /// RRT-Connect stretches.
+    pub fallback: f64,
+    /// Smoothing into the final trajectory.
+    pub smoothing: f64,
+    /// State and motion checks, the final validation included.
+    pub validation: f64,
+}
+
+/// The outcome of one plan.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanReport {
+    pub status: PlanStatus,
+    /// Why, in a sentence naming the culprit.
+    pub message: String,
+    /// The refused state's fault, when a state decided the outcome.
+    pub fault: Option<StateFault>,
+    /// Joint waypoints; every straight motion between them validated (on success).
+    pub q_path: Vec<JointVector>,
+    /// The flange path the search returned (before IK); empty for joint-space planners.
+    pub searched_tool_path: Vec<Point3>,
+    pub nodes_expanded: usize,
+    pub nodes_generated: usize,
+    /// APF orientation steps applied.
+    pub posture_adjustments: usize,
+    /// `(i, j)` index pairs into `q_path` of stretches made by the fallback.
+    pub fallback_stretches: Vec<(usize, usize)>,
+    pub times: StageTimes,
+    /// Smallest link–obstacle distance over the validated path, m (`nan` when not validated).
+    pub min_clearance_m: f64,
+}
+
+impl Default for PlanReport {
+    fn default() -> Self {
+        Self {
+            status: PlanStatus::NoPath,
+            message: String::new(),
+            fault: None,
+            q_path: Vec::new(),
+            searched_tool_path: Vec::new(),
+            nodes_expanded: 0,
+            nodes_generated: 0,
+            posture_adjustments: 0,
+            fallback_stretches: Vec::new(),
+            times: StageTimes::default(),
+            min_clearance_m: f64::NAN,
+        }
+    }
+}

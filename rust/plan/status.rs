@@ -1,0 +1,103 @@
+//! How a plan ended, and what was wrong when a state was refused.
+
+use crate::arm::StateFault;
+use crate::kinematics::RobotModel;
+
+/// How a plan ended (OMPL style: outcomes, not errors). `armplan.PlanStatus` is this enum.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PlanStatus {
+    Success,
+    StartInCollision,
+    GoalInCollision,
+    StartOutOfLimits,
+    GoalOutOfLimits,
+    IkNoSolution,
+    GoalUnreachable,
+    NoPath,
+    NodeLimit,
+    TimeLimit,
+    ValidationFailed,
+}
+
+impl PlanStatus {
+    /// The upper-snake-case name (as Python shows it).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            PlanStatus::Success => "SUCCESS",
+            PlanStatus::StartInCollision => "START_IN_COLLISION",
+            PlanStatus::GoalInCollision => "GOAL_IN_COLLISION",
+            PlanStatus::StartOutOfLimits => "START_OUT_OF_LIMITS",
+            PlanStatus::GoalOutOfLimits => "GOAL_OUT_OF_LIMITS",
+            PlanStatus::IkNoSolution => "IK_NO_SOLUTION",
+            PlanStatus::GoalUnreachable => "GOAL_UNREACHABLE",
+            PlanStatus::NoPath => "NO_PATH",
+            PlanStatus::NodeLimit => "NODE_LIMIT",
+            PlanStatus::TimeLimit => "TIME_LIMIT",
+            PlanStatus::ValidationFailed => "VALIDATION_FAILED",
+        }
+    }
+}
+
+/// Which kind of [`StateFault`] (the Python `FaultKind`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum FaultKind {
+    OutOfLimits,
+    Obstacle,
+    SelfCollision,
+}
+
+impl StateFault {
+    /// The kind of this fault.
+    #[must_use]
+    pub fn kind(&self) -> FaultKind {
+        match self {
+            StateFault::OutOfLimits { .. } => FaultKind::OutOfLimits,
+            StateFault::Obstacle { .. } => FaultKind::Obstacle,
+            StateFault::SelfCollision { .. } => FaultKind::SelfCollision,
+        }
+    }
+
+    /// A sentence naming the culprit by the robot's joint and link names.
+    #[must_use]
+    pub fn describe(&self, robot: &RobotModel) -> String {
+        let link = |i: usize| {
+            robot
+                .chain
+                .links()
+                .get(i)
+                .map_or_else(|| format!("link {i}"), |l| format!("link {i} ('{}')", l.name))
+        };
+        match *self {
+            StateFault::OutOfLimits {
+                joint,
+                position_rad,
+                lower_rad,
+                upper_rad,
+            } => {
+                let name = robot.chain.joints().get(joint).map_or("", |j| j.name.as_str());
+                format!(
+                    "joint {joint} ('{name}') at {position_rad:.4} rad is outside \
+                     [{lower_rad:.4}, {upper_rad:.4}] rad"
+                )
+            }
+            StateFault::Obstacle {
+                link: l,
+                obstacle,
+                distance_m,
+            } => format!(
+                "{} is {distance_m:.4} m from obstacle {obstacle}, closer than the clearance",
+                link(l)
+            ),
+            StateFault::SelfCollision {
+                link_a,
+                link_b,
+                distance_m,
+            } => format!(
+                "{} and {} collide (distance {distance_m:.4} m)",
+                link(link_a),
+                link(link_b)
+            ),
+        }
+    }
+}
