@@ -179,7 +179,7 @@ CATALOGUE: list[Bad] = [
         names=("time_limit_secs", "0.0")),
     Bad("plan-trajectory-step-zero",
         lambda _: ap.plan(UR5, EMPTY, start=np.zeros(6), goal=np.full(6, 0.3), settings=settings_with(trajectory_step_rad=0.0)), II,
-        names=("trajectory_step_rad", "0.0")),
+        names=("smoothing.sample_step_rad", "0.0")),
     Bad("plan-ik-step-tiny", lambda _: ap.plan(UR5, EMPTY, start=np.zeros(6), goal=UR5.fk(np.full(6, 0.3)),
                                                settings=settings_with(ik_step_m=1e-12)),
         status=PlanStatus.NODE_LIMIT, names=("ik_step_m", "1e-12", "max_nodes")),
@@ -192,7 +192,7 @@ CATALOGUE: list[Bad] = [
                                                                      settings=settings_with(validation_joint_step_rad=0.0)), II,
         names=("joint_step_rad", "0.0")),
     Bad("jia-step-nan", lambda _: ap.baselines.jia_astar(UR5, EMPTY, np.zeros(6), np.full(6, 0.3), step_rad=math.nan), II,
-        names=("step_rad", "nan")),
+        names=("jia.step_rad", "NaN")),
     # --- planning outcomes are statuses ------------------------------------------------------
     Bad("search-start-inside", lambda _: ap.search.grid_astar(SCENE, [0.5, 0, 0.3], [2, 2, 2]), status=SearchStatus.START_IN_COLLISION),
     Bad("search-goal-inside", lambda _: ap.search.improved_astar(SCENE, [2, 2, 2], [0.5, 0, 0.3]), status=SearchStatus.GOAL_IN_COLLISION),

@@ -3,7 +3,6 @@ ordinary exception, never a ``pyo3_runtime.PanicException`` (a Rust panic)."""
 
 from __future__ import annotations
 
-import dataclasses
 
 import numpy as np
 from hypothesis import given, settings
@@ -121,11 +120,19 @@ def test_core_planner_and_validator_never_panic(a, b, qa, qb, key, value, path, 
     def endpoint(kind, q):
         return q if kind == "q" else pose if kind == "pose" else np.zeros((2, 3))
 
-    d = {k: float(v) for k, v in dataclasses.asdict(ap.PlannerSettings(time_limit_secs=0.3, max_nodes=2000)).items()
-         if isinstance(v, float)}
-    d.update(max_delta=[0.2, 0.2, 0.1], max_nodes=2000, seed=0, use_fallback=True, use_posture_adjustment=True)
+    base = ap.PlannerSettings(time_limit_secs=0.3, max_nodes=2000)
     # Values the planner must either reject or honour; tiny steps are bounded by max_nodes.
-    d[key] = min(value, 0.3) if key == "time_limit_secs" and value == value else value
-    call(_core.plan_arm, ROBOT, SCENE, endpoint(a, qa), endpoint(b, qb), d)
+    v = min(value, 0.3) if key == "time_limit_secs" and value == value else value
+
+    def plan_with(planner):
+        _core.plan(ROBOT, SCENE, endpoint(a, qa), endpoint(b, qb), base.replace(**{key: v}), planner)
+
+    call(plan_with, "apf")
     call(_core.validate_q_path, ROBOT, SCENE, path, *steps)
-    call(_core.jia_astar_q, ROBOT, SCENE, qa, qb, 0.3, steps[0], steps[1], steps[2], 200, 0.2)
+    jia = ap.PlannerSettings(time_limit_secs=0.2, max_nodes=200, jia_step_rad=0.3)
+
+    def jia_with(clearance, joint_step, tool_step):
+        s = jia.replace(clearance_m=clearance, validation_joint_step_rad=joint_step, validation_tool_step_m=tool_step)
+        _core.plan(ROBOT, SCENE, qa, qb, s, "jia_astar")
+
+    call(jia_with, *steps)

@@ -224,3 +224,62 @@ def test_table7_queries_all_succeed_and_validate() -> None:
         q = ROBOT.ik(s, q_near=c.start_q)[0]
         r = ap.plan(ROBOT, c.scene(), start=q, goal=g)
         assert_valid_success(r, c.obstacles, 0.015)
+
+
+@pytest.mark.parametrize("planner", ap.PLANNERS)
+def test_every_planner_through_the_same_call(planner: str) -> None:
+    c = CASES["case1"]
+    s = ap.PlannerSettings(time_limit_secs=60.0, max_nodes=2_000_000)
+    r = ap.plan(ROBOT, c.scene(), start=c.start_q, goal=c.goal_q, settings=s, planner=planner)
+    assert_valid_success(r, c.obstacles, s.clearance_m)
+    np.testing.assert_array_equal(r.q_path[0], c.start_q)
+    np.testing.assert_array_equal(r.q_path[-1], c.goal_q)
+    again = ap.plan(ROBOT, c.scene(), start=c.start_q, goal=c.goal_q, settings=s, planner=planner)
+    np.testing.assert_array_equal(r.trajectory, again.trajectory)
+    with pytest.raises(ap.InvalidInputError, match="planner"):
+        ap.plan(ROBOT, c.scene(), start=c.start_q, goal=c.goal_q, planner="rrt")
+
+
+def test_settings_are_the_core_class_nested_by_stage() -> None:
+    import pickle
+
+    s = ap.PlannerSettings(clearance_m=0.01, use_fallback=False, posture=ap.PostureStage(d0_m=0.03))
+    assert type(s) is ap._core.PlannerSettings
+    assert s.validation.clearance_m == s.clearance_m == 0.01
+    assert s.fallback.enabled is False and s.use_fallback is False
+    assert s.posture.d0_m == 0.03 and s.posture.k_r == ap.PostureStage().k_r
+    assert pickle.loads(pickle.dumps(s)) == s
+    assert s.replace(seed=5) != s and s.replace(seed=5).fallback.seed == 5 and s.fallback.seed == 0
+    assert s.replace(smoothing=False).smoothing.enabled is False
+    assert "clearance_m=0.01" in repr(s) and "enabled=False" in repr(s)
+    with pytest.raises(ap.InvalidInputError, match="posture.d0_m"):
+        ap.PlannerSettings(d0_m=-1.0)
+    with pytest.raises(ap.InvalidInputError, match="max_nodes"):
+        ap.PlannerSettings(max_nodes=True)
+    with pytest.raises(ap.InvalidInputError, match="no_such"):
+        ap.PlannerSettings(no_such=1)
+
+
+def test_statuses_and_faults_are_core_classes() -> None:
+    import pickle
+
+    assert ap.PlanStatus is ap._core.PlanStatus
+    assert pickle.loads(pickle.dumps(ap.PlanStatus.NO_PATH)) is ap.PlanStatus.NO_PATH
+    assert ap.PlanStatus.from_name("TIME_LIMIT") is ap.PlanStatus.TIME_LIMIT
+    assert [m.name for m in ap.PlanStatus.members()][:2] == ["SUCCESS", "START_IN_COLLISION"]
+    c = CASES["case1"]
+    bad = c.start_q.copy()
+    bad[1] = 3.2
+    s = ap.PlannerSettings()
+    report = ap._core.plan(ROBOT._core, c.scene()._core, bad.reshape(1, 6), c.goal_q.reshape(1, 6), s)
+    assert report.status is ap.PlanStatus.START_OUT_OF_LIMITS
+    f = report.fault
+    assert f.kind is ap._core.FaultKind.OUT_OF_LIMITS and f.joint == 1 and f.position_rad == 3.2
+    lo, hi = ROBOT.joint_limits[1]
+    assert f.limits_rad == (lo, hi)
+    pos = ROBOT.fk(c.start_q)[:3, 3]
+    scene = ap.Scene((ap.Box(center=pos, size=[0.2, 0.2, 0.2]),))
+    report = ap._core.plan(ROBOT._core, scene._core, c.start_q.reshape(1, 6), c.goal_q.reshape(1, 6), s)
+    assert report.status is ap.PlanStatus.START_IN_COLLISION
+    assert report.fault.kind is ap._core.FaultKind.OBSTACLE and report.fault.obstacle == 0
+    assert report.fault.distance_m < s.clearance_m and len(report.fault.links) == 1

@@ -16,7 +16,8 @@ from .model.robot import Capsule, Robot
 from .model.scene import Box, ConvexPolyhedron, Cylinder, Scene, Sphere
 from .model.transforms import pose_from_xyz_rpy, rotation_from_rpy, xyz_rpy_from_pose
 from .planning import baselines, search
-from .planning.planner import PlannerSettings, plan
+from .planning.planner import (PLANNERS, FallbackStage, JiaStage, PlannerSettings, PostureStage, SearchStage,
+                               SmoothingStage, ValidationStage, plan)
 from .planning.result import PlanResult, PlanStats, PlanStatus
 from .planning.timing import TimedTrajectory
 from .io import trajectory_io
@@ -34,6 +35,13 @@ __all__ = [
     "trajectory_io",
     "plan",
     "PlannerSettings",
+    "PLANNERS",
+    "SearchStage",
+    "PostureStage",
+    "FallbackStage",
+    "ValidationStage",
+    "SmoothingStage",
+    "JiaStage",
     "PlanResult",
     "PlanStats",
     "PlanStatus",

@@ -147,8 +147,19 @@ impl<'a> Validator<'a> {
         if let Some(ci) = c.obstacle_slack.iter().position(|&s| s < 0.0) {
             let limit = self.settings.clearance_m + self.lookahead;
             let (obstacle, distance_m) = (0..self.world.scene.len())
-                .map(|j| (j, self.world.capsule_obstacle(ci, &self.caps[ci], j, limit).0.distance))
-                .fold((0, f64::INFINITY), |best, x| if x.1 < best.1 { x } else { best });
+                .map(|j| {
+                    (
+                        j,
+                        self.world
+                            .capsule_obstacle(ci, &self.caps[ci], j, limit)
+                            .0
+                            .distance,
+                    )
+                })
+                .fold(
+                    (0, f64::INFINITY),
+                    |best, x| if x.1 < best.1 { x } else { best },
+                );
             return Some(StateFault::Obstacle {
                 link: links(ci),
                 obstacle,

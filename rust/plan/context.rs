@@ -74,7 +74,11 @@ pub(crate) struct Ctx<'a> {
 }
 
 impl<'a> Ctx<'a> {
-    pub(crate) fn new(problem: Problem<'a>, settings: &'a PlannerSettings, budget: &'a Budget) -> Self {
+    pub(crate) fn new(
+        problem: Problem<'a>,
+        settings: &'a PlannerSettings,
+        budget: &'a Budget,
+    ) -> Self {
         let world = ArmWorld::new(problem.robot, problem.scene);
         Self {
             problem,
@@ -89,7 +93,10 @@ impl<'a> Ctx<'a> {
     /// Stops with the budget's status when it is spent (time or cancel), saying `where_`.
     pub(crate) fn check_time(&self, where_: impl FnOnce() -> String) -> Staged<()> {
         match self.budget.out_of_time() {
-            Some(stop) => Err(Stop::new(budget_status(stop), format!("time limit {}", where_()))),
+            Some(stop) => Err(Stop::new(
+                budget_status(stop),
+                format!("time limit {}", where_()),
+            )),
             None => Ok(()),
         }
     }

@@ -25,8 +25,14 @@ pub(crate) fn finish(ctx: &mut Ctx<'_>, q_path: Vec<JointVector>) -> Staged<()> 
     };
     ctx.report.times.validation += secs_since(t);
     if !valid {
-        let why = fault.map_or_else(|| "empty path".to_string(), |f| f.describe(ctx.problem.robot));
-        let message = format!("final validation failed at segment {}: {why}", bad.unwrap_or(0));
+        let why = fault.map_or_else(
+            || "empty path".to_string(),
+            |f| f.describe(ctx.problem.robot),
+        );
+        let message = format!(
+            "final validation failed at segment {}: {why}",
+            bad.unwrap_or(0)
+        );
         return Err(match fault {
             Some(f) => Stop::fault(PlanStatus::ValidationFailed, message, f),
             None => Stop::new(PlanStatus::ValidationFailed, message),

@@ -58,7 +58,11 @@ pub(crate) fn flange_path(
 /// First with a small extra margin, so the flange is not at exactly zero slack along the
 /// path (room for the smoothed trajectory); without it when that search fails (a start or
 /// goal within the margin).
-fn search_with_margin(ctx: &Ctx<'_>, p_start: &Point3, p_goal: &Point3) -> CoreResult<SearchResult> {
+fn search_with_margin(
+    ctx: &Ctx<'_>,
+    p_start: &Point3,
+    p_goal: &Point3,
+) -> CoreResult<SearchResult> {
     let robot = ctx.problem.robot;
     let flange_link = robot.chain.flange_link_index();
     let flange_radius = robot
@@ -67,7 +71,13 @@ fn search_with_margin(ctx: &Ctx<'_>, p_start: &Point3, p_goal: &Point3) -> CoreR
         .filter(|c| c.link == flange_link)
         .map(|c| c.radius)
         .fold(0.0, f64::max);
-    let raw: Vec<ConvexPolyhedron> = ctx.problem.scene.obstacles().iter().map(|o| o.raw.clone()).collect();
+    let raw: Vec<ConvexPolyhedron> = ctx
+        .problem
+        .scene
+        .obstacles()
+        .iter()
+        .map(|o| o.raw.clone())
+        .collect();
     let inflation = flange_radius + ctx.settings.validation.clearance_m;
     let settings = SearchSettings {
         step: ctx.settings.search.step_m,
@@ -80,7 +90,13 @@ fn search_with_margin(ctx: &Ctx<'_>, p_start: &Point3, p_goal: &Point3) -> CoreR
     if first.status == SearchStatus::Success {
         return Ok(first);
     }
-    search(&Scene::new(raw, inflation)?, p_start, p_goal, &settings, ctx.budget)
+    search(
+        &Scene::new(raw, inflation)?,
+        p_start,
+        p_goal,
+        &settings,
+        ctx.budget,
+    )
 }
 
 /// The one call into rust/search/ (adapts the budget to its signature).

@@ -35,7 +35,11 @@ pub(crate) fn follow(
         let seg = (f.dense[k] - f.dense[k - 1]).norm();
         f.arc += seg;
         let is_last = k == n_dense - 1;
-        let candidate = if is_last { Some(*qg) } else { f.candidate(ctx, k) };
+        let candidate = if is_last {
+            Some(*qg)
+        } else {
+            f.candidate(ctx, k)
+        };
         let (state_ok, motion_ok, seg_min) = f.check(ctx, candidate.as_ref());
         if !motion_ok && f.pending_from.is_none() && f.inserts_left > 0 && seg > 2.0 * f.min_seg {
             // Re-interpolate: a shorter step keeps the joint step small (near a wrist
@@ -146,7 +150,11 @@ impl Follow {
                 k_r: p.k_r,
                 d0_m: p.d0_m,
                 max_delta: p.max_delta(),
-                max_steps: if p.enabled { ApfSettings::default().max_steps } else { 0 },
+                max_steps: if p.enabled {
+                    ApfSettings::default().max_steps
+                } else {
+                    0
+                },
                 ..ApfSettings::default()
             },
             caps: Vec::new(),
@@ -210,7 +218,13 @@ impl Follow {
     }
 
     /// A valid state `q` to resume from: repair the stretch since the last good one.
-    fn repair(&mut self, ctx: &mut Ctx<'_>, q: &JointVector, k: usize, is_last: bool) -> Staged<()> {
+    fn repair(
+        &mut self,
+        ctx: &mut Ctx<'_>,
+        q: &JointVector,
+        k: usize,
+        is_last: bool,
+    ) -> Staged<()> {
         let n_dense = self.dense.len();
         if !ctx.settings.fallback.enabled {
             return Err(Stop::new(
@@ -234,7 +248,10 @@ impl Follow {
                 self.pending_from.get_or_insert(from);
                 return Ok(());
             }
-            let status = ctx.budget.out_of_time().map_or(PlanStatus::NoPath, budget_status);
+            let status = ctx
+                .budget
+                .out_of_time()
+                .map_or(PlanStatus::NoPath, budget_status);
             return Err(Stop::new(
                 status,
                 format!("joint-space fallback failed between flange nodes ({from} -> {k})"),
@@ -242,14 +259,21 @@ impl Follow {
         };
         self.q_path.extend(p.into_iter().skip(1));
         let begin = self.pending_from.take().unwrap_or(from);
-        ctx.report.fallback_stretches.push((begin, self.q_path.len() - 1));
+        ctx.report
+            .fallback_stretches
+            .push((begin, self.q_path.len() - 1));
         self.last_good = *q;
         self.offset = Vector3::zeros();
         Ok(())
     }
 
     /// No valid state at node `k`: a stretch begins here (or planning ends, fallback off).
-    fn stuck(&mut self, ctx: &mut Ctx<'_>, candidate: Option<&JointVector>, k: usize) -> Staged<()> {
+    fn stuck(
+        &mut self,
+        ctx: &mut Ctx<'_>,
+        candidate: Option<&JointVector>,
+        k: usize,
+    ) -> Staged<()> {
         if !ctx.settings.fallback.enabled {
             let n_dense = self.dense.len();
             let fault = candidate.and_then(|q| ctx.validator.state_fault(q));
@@ -257,8 +281,9 @@ impl Follow {
                 || "no IK solution near the previous configuration".to_string(),
                 |f| f.describe(ctx.problem.robot),
             );
-            let message =
-                format!("posture adjustment stuck at flange node {k} of {n_dense}: {why}; fallback off");
+            let message = format!(
+                "posture adjustment stuck at flange node {k} of {n_dense}: {why}; fallback off"
+            );
             return Err(match fault {
                 Some(f) => Stop::fault(PlanStatus::NoPath, message, f),
                 None => Stop::new(PlanStatus::NoPath, message),

@@ -163,9 +163,9 @@ pub fn jia_astar(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plan::tests::{case_q, case_scene};
     use crate::arm::{ArmWorld, ValidationSettings};
     use crate::kinematics::RobotModel;
+    use crate::plan::tests::{case_q, case_scene};
 
     #[test]
     fn finds_a_valid_path_on_case1() {

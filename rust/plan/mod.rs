@@ -196,11 +196,18 @@ pub(crate) mod tests {
         let s = PlannerSettings::default();
         let out = run(&robot, &scene, bad, qg, &s, PlannerKind::Apf);
         assert_eq!(out.status, PlanStatus::StartOutOfLimits);
-        assert!(matches!(out.fault, Some(crate::arm::StateFault::OutOfLimits { joint: 1, .. })));
+        assert!(matches!(
+            out.fault,
+            Some(crate::arm::StateFault::OutOfLimits { joint: 1, .. })
+        ));
         assert!(out.message.contains("joint 1"), "{}", out.message);
         let cancel = crate::cancel::CancelFlag::new();
         cancel.cancel();
-        for kind in [PlannerKind::Apf, PlannerKind::RrtConnect, PlannerKind::JiaAstar] {
+        for kind in [
+            PlannerKind::Apf,
+            PlannerKind::RrtConnect,
+            PlannerKind::JiaAstar,
+        ] {
             let problem = Problem {
                 robot: &robot,
                 scene: &scene,
@@ -209,7 +216,12 @@ pub(crate) mod tests {
             };
             let budget = s.budget().unwrap().with_cancel(cancel.clone());
             let out = plan(&problem, &s, kind, &budget).unwrap();
-            assert_eq!(out.status, PlanStatus::TimeLimit, "{kind:?}: {}", out.message);
+            assert_eq!(
+                out.status,
+                PlanStatus::TimeLimit,
+                "{kind:?}: {}",
+                out.message
+            );
         }
     }
 }

@@ -55,17 +55,32 @@ impl PlannerKind {
             .find(|(_, n)| *n == name)
             .map(|(k, _)| *k)
             .ok_or_else(|| {
-                CoreError::invalid("planner", name, "must be one of 'apf', 'rrt_connect', 'jia_astar'")
+                CoreError::invalid(
+                    "planner",
+                    name,
+                    "must be one of 'apf', 'rrt_connect', 'jia_astar'",
+                )
             })
     }
 
     /// The motion stage of this planner, between two valid joint states.
-    fn motion(self, ctx: &mut Ctx<'_>, qs: &JointVector, qg: &JointVector) -> Staged<Vec<JointVector>> {
+    fn motion(
+        self,
+        ctx: &mut Ctx<'_>,
+        qs: &JointVector,
+        qg: &JointVector,
+    ) -> Staged<Vec<JointVector>> {
         match self {
             PlannerKind::Apf => apf_motion(ctx, qs, qg),
             PlannerKind::RrtConnect => {
                 let samples = ctx.budget.max_nodes();
-                whole_motion(ctx, qs, qg, samples, "joint-space RRT-Connect found no path")
+                whole_motion(
+                    ctx,
+                    qs,
+                    qg,
+                    samples,
+                    "joint-space RRT-Connect found no path",
+                )
             }
             PlannerKind::JiaAstar => jia_motion(ctx, qs, qg),
         }
@@ -138,7 +153,10 @@ fn jia_motion(ctx: &mut Ctx<'_>, qs: &JointVector, qg: &JointVector) -> Staged<V
         Some(path) => Ok(path),
         None => {
             let status = out.stop.map_or(PlanStatus::NoPath, budget_status);
-            Err(Stop::new(status, format!("Jia joint-space A*: {}", status.name())))
+            Err(Stop::new(
+                status,
+                format!("Jia joint-space A*: {}", status.name()),
+            ))
         }
     }
 }

@@ -44,7 +44,11 @@ fn endpoint(
                         crate::arm::StateFault::OutOfLimits { .. } => limits_status,
                         _ => collision_status,
                     };
-                    Err(Stop::fault(status, format!("{who} {q:?}: {}", f.describe(robot)), f))
+                    Err(Stop::fault(
+                        status,
+                        format!("{who} {q:?}: {}", f.describe(robot)),
+                        f,
+                    ))
                 }
             }
         }
@@ -99,7 +103,11 @@ fn no_ik_solution(ctx: &Ctx<'_>, pose: &crate::math::Isometry3, is_start: bool) 
             p.x,
             p.y,
             p.z,
-            if unreachable { " (beyond the arm's reach)" } else { "" }
+            if unreachable {
+                " (beyond the arm's reach)"
+            } else {
+                ""
+            }
         ),
     )
 }

@@ -62,11 +62,10 @@ impl StateFault {
     #[must_use]
     pub fn describe(&self, robot: &RobotModel) -> String {
         let link = |i: usize| {
-            robot
-                .chain
-                .links()
-                .get(i)
-                .map_or_else(|| format!("link {i}"), |l| format!("link {i} ('{}')", l.name))
+            robot.chain.links().get(i).map_or_else(
+                || format!("link {i}"),
+                |l| format!("link {i} ('{}')", l.name),
+            )
         };
         match *self {
             StateFault::OutOfLimits {
@@ -75,7 +74,11 @@ impl StateFault {
                 lower_rad,
                 upper_rad,
             } => {
-                let name = robot.chain.joints().get(joint).map_or("", |j| j.name.as_str());
+                let name = robot
+                    .chain
+                    .joints()
+                    .get(joint)
+                    .map_or("", |j| j.name.as_str());
                 format!(
                     "joint {joint} ('{name}') at {position_rad:.4} rad is outside \
                      [{lower_rad:.4}, {upper_rad:.4}] rad"

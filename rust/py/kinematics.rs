@@ -95,16 +95,6 @@ fn poses_to<'py>(py: Python<'py>, ts: &[Isometry3]) -> Bound<'py, PyArray3<f64>>
     PyArray3::from_owned_array(py, a)
 }
 
-fn qs_to<'py>(py: Python<'py>, qs: &[JointVector]) -> Bound<'py, PyArray2<f64>> {
-    let mut a = Array2::<f64>::zeros((qs.len(), DOF));
-    for (i, q) in qs.iter().enumerate() {
-        for k in 0..DOF {
-            a[[i, k]] = q[k];
-        }
-    }
-    PyArray2::from_owned_array(py, a)
-}
-
 fn matrix_to<'py, const R: usize, const C: usize>(
     py: Python<'py>,
     m: &nalgebra::SMatrix<f64, R, C>,
@@ -413,7 +403,7 @@ impl PyRobot {
         let t = pose_from("world_from_flange", &world_from_flange)?;
         let qn = q_near.map(|a| q_from("q_near", &a)).transpose()?;
         let sols = py.detach(|| chain(self).ik(&t, qn.as_ref()))?;
-        Ok(qs_to(py, &sols))
+        Ok(super::convert::joints_to(py, &sols))
     }
 
     /// `(S, 6)` one IK solution per branch (the 2π copy nearest `q_near`), nearest first.
@@ -427,7 +417,7 @@ impl PyRobot {
         let t = pose_from("world_from_flange", &world_from_flange)?;
         let qn = q_near.map(|a| q_from("q_near", &a)).transpose()?;
         let sols = py.detach(|| chain(self).ik_branches(&t, qn.as_ref()))?;
-        Ok(qs_to(py, &sols))
+        Ok(super::convert::joints_to(py, &sols))
     }
 }
 

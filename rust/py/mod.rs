@@ -1,13 +1,15 @@
 //! The only PyO3 code: the `armplan._core` extension module. Bindings convert arrays, release
 //! the GIL around real work and call the core; they hold no logic of their own.
 
-mod arm;
 mod convert;
 mod errors;
 mod geometry;
 mod interrupt;
 mod kinematics;
+mod plan;
 mod search;
+mod settings;
+mod validate;
 
 use pyo3::prelude::*;
 
@@ -19,6 +21,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     search::register(m)?;
     interrupt::register(m)?;
     kinematics::register(m)?;
-    arm::register(m)?;
+    settings::register(m)?;
+    plan::register(m)?;
+    validate::register(m)?;
     Ok(())
 }

@@ -243,8 +243,8 @@ def from_dict(doc: dict[str, Any], *, robot: Any = None, scene: Any = None, sour
     if scene is not None and digest is not None and scene.digest() != digest:
         raise InvalidInputError(f"{source}: the trajectory was planned in another scene (digest {digest[:16]}…, given {scene.digest()[:16]}…)")
     try:
-        status = PlanStatus[doc["status"]]
-    except KeyError:
+        status = PlanStatus.from_name(doc["status"])
+    except (KeyError, TypeError):
         raise InvalidInputError(f"{source}: status {doc.get('status')!r} is not a PlanStatus name") from None
     wp, tr = doc.get("waypoints") or {}, doc.get("trajectory") or {}
     q_path = _matrix(wp, "waypoints", "q", (6,))

@@ -1,110 +1,44 @@
-"""Whole-arm planning: ``plan(robot, scene, start=..., goal=...)`` (the paper's Fig. 8, plus a
-joint-space fallback, smoothing and validation of the final trajectory).
+"""Whole-arm planning: ``plan(robot, scene, start=..., goal=..., planner="apf")`` (the paper's
+Fig. 8, plus a joint-space fallback, smoothing and validation of the final trajectory; or a
+baseline planner through the same call).
 
-The per-node work (search, IK, potential field, fallback, validation) runs in the Rust core
-with the GIL released; this module holds the policy: settings, smoothing, the result.
+The planning stages run in the Rust core in one call with the GIL released; this module
+smooths the validated waypoints (until the core does) and wraps the result.
+
+``PlannerSettings`` is the core's class (``armplan._core.PlannerSettings``), nested by stage
+(``search``, ``posture``, ``fallback``, ``validation``, ``smoothing``, ``jia``; see
+``rust/plan/settings.rs`` for every default). The common settings also have flat keyword names,
+accepted by the constructor and ``replace`` and readable as attributes::
+
+    PlannerSettings(clearance_m=0.01, use_fallback=False)   # validation.clearance_m, fallback.enabled
+    PlannerSettings(posture=PostureStage(d0_m=0.03))
+
+Flat names: step_m, goal_tolerance_m (search); clearance_m, validation_joint_step_rad,
+validation_tool_step_m (validation); k_r, d0_m, max_delta_alpha/beta/gamma, ik_step_m,
+use_posture_adjustment (posture); use_fallback, seed (fallback); smoothing (a bool),
+trajectory_step_rad (smoothing); jia_step_rad (jia).
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
 
 from .. import _core
+from .._core import (FallbackStage, JiaStage, PlannerSettings, PostureStage, SearchStage, SmoothingStage,
+                     ValidationStage)
 from .._validate import FloatArray, as_array, as_pose
 from ..errors import InvalidInputError
 from .result import PlanResult, PlanStats, PlanStatus
 from .smoothing import densify_linear, smooth_joint_path
 
-__all__ = ["PlannerSettings", "plan", "validate_q_path"]
+__all__ = ["PlannerSettings", "SearchStage", "PostureStage", "FallbackStage", "ValidationStage", "SmoothingStage",
+           "JiaStage", "PLANNERS", "plan", "validate_q_path"]
 
-
-@dataclass(frozen=True)
-class PlannerSettings:
-    """Settings of :func:`plan` (SI units: metres, radians, seconds).
-
-    Attributes
-    ----------
-    step_m : float
-        Improved-A* straight-line step of the flange path search (m).
-    goal_tolerance_m : float
-        The search ends within this distance of the goal (the path then ends exactly on it).
-    clearance_m : float
-        Required distance between every link capsule and every raw obstacle (m). The flange
-        path keeps the flange capsule radius plus this from the obstacles.
-    k_r : float
-        Repulsive gain of the potential field (Eq. 21).
-    d0_m : float
-        Repulsive range d0 (m) beyond ``clearance_m``: links closer than clearance + d0 are
-        pushed away by orientation changes (self-collision pairs: a fixed 0.03 m).
-    max_delta_alpha, max_delta_beta, max_delta_gamma : float
-        Eq. 31 bounds on one orientation adjustment (rad; the paper's 0.2, 0.2, 0.1).
-    validation_joint_step_rad, validation_tool_step_m : float
-        Resolution of the final validation (rad per joint, m of flange travel).
-    max_nodes : int
-        Node limit of the flange search and of the fallback.
-    time_limit_secs : float
-        Wall-clock budget of the core.
-    seed : int
-        Seed of the fallback (same seed, same plan).
-    use_fallback : bool
-        Repair stretches where the potential field is stuck with RRT-Connect in joint space.
-    use_posture_adjustment : bool
-        Apply the potential field (off: orientation follows the start-goal slerp).
-    ik_step_m : float
-        Spacing of IK nodes along the flange path (m), so joint steps stay small.
-    smoothing : bool
-        Cubic B-spline smoothing of the joint path (re-validated; else piecewise linear).
-    trajectory_step_rad : float
-        Largest joint change between trajectory samples (rad).
-    """
-
-    step_m: float = 0.05
-    goal_tolerance_m: float = 0.05
-    clearance_m: float = 0.015
-    k_r: float = 1.0
-    d0_m: float = 0.02
-    max_delta_alpha: float = 0.2
-    max_delta_beta: float = 0.2
-    max_delta_gamma: float = 0.1
-    validation_joint_step_rad: float = 0.005
-    validation_tool_step_m: float = 0.002
-    max_nodes: int = 100_000
-    time_limit_secs: float = 10.0
-    seed: int = 0
-    use_fallback: bool = True
-    use_posture_adjustment: bool = True
-    ik_step_m: float = 0.02
-    smoothing: bool = True
-    trajectory_step_rad: float = 0.05
-
-    def _core_dict(self) -> dict[str, Any]:
-        d = asdict(self)
-        for k in ("max_nodes", "seed"):
-            if not isinstance(d[k], (int, np.integer)) or isinstance(d[k], bool) or d[k] < 0:
-                raise InvalidInputError(f"{k} must be a non-negative int, got {d[k]!r}")
-        for k in ("use_fallback", "use_posture_adjustment", "smoothing"):
-            if not isinstance(d[k], (bool, np.bool_)):
-                raise InvalidInputError(f"{k} must be a bool, got {d[k]!r}")
-        for k, v in d.items():
-            if isinstance(v, float) and not np.isfinite(v) and k != "time_limit_secs":
-                raise InvalidInputError(f"{k} must be finite, got {v!r}")
-        # Used in Python only (smoothing): checked here, or 0 was a ZeroDivisionError.
-        if not (isinstance(self.trajectory_step_rad, (int, float, np.floating)) and self.trajectory_step_rad > 0):
-            raise InvalidInputError(f"trajectory_step_rad must be finite and > 0, got {self.trajectory_step_rad!r}")
-        d["max_delta"] = [float(self.max_delta_alpha), float(self.max_delta_beta), float(self.max_delta_gamma)]
-        d["time_limit_secs"] = float(min(self.time_limit_secs, 1e6))
-        d["max_nodes"] = int(self.max_nodes)
-        d["seed"] = int(self.seed)
-        for k in ("step_m", "goal_tolerance_m", "clearance_m", "k_r", "d0_m", "validation_joint_step_rad",
-                  "validation_tool_step_m", "ik_step_m"):
-            d[k] = float(d[k])
-        d["use_fallback"] = bool(d["use_fallback"])
-        d["use_posture_adjustment"] = bool(d["use_posture_adjustment"])
-        return d
+#: The planners ``plan(..., planner=...)`` accepts.
+PLANNERS = ("apf", "rrt_connect", "jia_astar")
 
 
 def _endpoint(name: str, value: Any) -> FloatArray:
@@ -143,7 +77,8 @@ def _fk_points(robot: Any, q: FloatArray) -> tuple[FloatArray, FloatArray]:
     return poses, poses[:, :3, 3].copy()
 
 
-def plan(robot: Any, scene: Any, *, start: Any, goal: Any, settings: PlannerSettings | None = None) -> PlanResult:
+def plan(robot: Any, scene: Any, *, start: Any, goal: Any, settings: PlannerSettings | None = None,
+         planner: str = "apf") -> PlanResult:
     """Plan a collision-free, validated motion of the whole arm.
 
     Parameters
@@ -156,6 +91,8 @@ def plan(robot: Any, scene: Any, *, start: Any, goal: Any, settings: PlannerSett
     goal : (4, 4) ``world_from_flange`` pose or (6,) joint vector
         With a pose, the collision-free IK solution nearest the start configuration.
     settings : PlannerSettings, optional
+    planner : {"apf", "rrt_connect", "jia_astar"}
+        The paper's Fig. 8 planner, plain joint-space RRT-Connect, or Jia's joint-space A*.
 
     Returns
     -------
@@ -166,66 +103,72 @@ def plan(robot: Any, scene: Any, *, start: Any, goal: Any, settings: PlannerSett
     s = settings if settings is not None else PlannerSettings()
     if not isinstance(s, PlannerSettings):
         raise InvalidInputError(f"settings must be a PlannerSettings, got {type(s).__name__}")
-    core_settings = s._core_dict()
+    if planner not in PLANNERS:
+        raise InvalidInputError(f"planner must be one of {', '.join(PLANNERS)}, got {planner!r}")
     a = _endpoint("start", start)
     b = _endpoint("goal", goal)
-    out = _core.plan_arm(robot._core, scene._core, a, b, core_settings)
-    status = PlanStatus[out["status"]]
-    times = dict(out["times"])
-    times.setdefault("smoothing", 0.0)
-    q_path = np.asarray(out["q_path"], dtype=np.float64).reshape(-1, 6)
-    stats_kw: dict[str, Any] = dict(
-        nodes_expanded=int(out["nodes_expanded"]),
-        nodes_generated=int(out["nodes_generated"]),
-        posture_adjustments=int(out["posture_adjustments"]),
-        fallback_stretches=tuple((int(i), int(j)) for i, j in out["fallback_stretches"]),
-        validation_joint_step_rad=s.validation_joint_step_rad,
-        validation_tool_step_m=s.validation_tool_step_m,
-    )
-    message = str(out["message"])
-    trajectory = np.zeros((0, 6))
-    traj_s = np.zeros((0,))
-    min_clearance = float("nan")
+    report = _core.plan(robot._core, scene._core, a, b, s, planner)
+    return _result(robot, scene, s, report, t0)
+
+
+def _trajectory(robot: Any, scene: Any, s: PlannerSettings, q_path: FloatArray,
+                times: dict[str, float]) -> tuple[FloatArray, FloatArray, float, str]:
+    """The smoothed (or densified) trajectory through the validated waypoints, validated:
+    ``(trajectory, s, min_clearance_m, problem)`` with ``problem`` empty on success."""
+    ts = time.perf_counter()
+    v = s.validation
+    # The last report of the core validator, keyed by the exact array it checked: the accepted
+    # spline is not validated twice (same function, same input, same answer).
+    last: dict[str, Any] = {}
+
+    def check(dense: FloatArray) -> tuple[bool, int | None]:
+        rep = _core.validate_q_path(robot._core, scene._core, dense, v.clearance_m, v.joint_step_rad, v.tool_step_m)
+        last["array"], last["report"] = dense, rep
+        return bool(rep[0]), rep[1]
+
+    note = ""
+    if s.smoothing.enabled:
+        trajectory, traj_s, smoothed = smooth_joint_path(q_path, check, sample_step_rad=s.smoothing.sample_step_rad)
+        if not smoothed:
+            note = "; smoothing fell back to the piecewise-linear path"
+    else:
+        trajectory, traj_s = densify_linear(q_path, s.smoothing.sample_step_rad)
+    times["smoothing"] += time.perf_counter() - ts
+    tv = time.perf_counter()
+    if last.get("array") is trajectory:
+        ok, bad, min_clearance, _n, fault = last["report"]
+    else:
+        ok, bad, min_clearance, _n, fault = _core.validate_q_path(
+            robot._core, scene._core, trajectory, v.clearance_m, v.joint_step_rad, v.tool_step_m)
+    times["validation"] += time.perf_counter() - tv
+    if not ok:
+        return np.zeros((0, 6)), np.zeros((0,)), float("nan"), f"final trajectory failed validation at sample {bad}: {fault!r}"
+    return trajectory, traj_s, float(min_clearance), note
+
+
+def _result(robot: Any, scene: Any, s: PlannerSettings, report: Any, t0: float) -> PlanResult:
+    status = report.status
+    times = dict(report.time_per_stage_secs)
+    q_path = report.q_path
+    message = report.message
+    trajectory, traj_s, min_clearance = np.zeros((0, 6)), np.zeros((0,)), float("nan")
     if status is PlanStatus.SUCCESS:
-        ts = time.perf_counter()
-
-        # The last report of the core validator, keyed by the exact array it checked: the
-        # accepted spline is not validated twice (same function, same input, same answer).
-        last: dict[str, Any] = {}
-
-        def check(dense: FloatArray) -> tuple[bool, int | None]:
-            rep = _core.validate_q_path(robot._core, scene._core, dense, s.clearance_m,
-                                        s.validation_joint_step_rad, s.validation_tool_step_m)
-            last["array"], last["report"] = dense, rep
-            return bool(rep[0]), rep[1]
-
-        if s.smoothing:
-            trajectory, traj_s, smoothed = smooth_joint_path(q_path, check, sample_step_rad=s.trajectory_step_rad)
-            if not smoothed:
-                message += "; smoothing fell back to the piecewise-linear path"
+        trajectory, traj_s, min_clearance, problem = _trajectory(robot, scene, s, q_path, times)
+        if len(trajectory) == 0:
+            status, message = PlanStatus.VALIDATION_FAILED, problem
         else:
-            trajectory, traj_s = densify_linear(q_path, s.trajectory_step_rad)
-        times["smoothing"] = time.perf_counter() - ts
-        tv = time.perf_counter()
-        if last.get("array") is trajectory:
-            ok, bad, min_clearance, _n, fault = last["report"]
-        else:
-            ok, bad, min_clearance, _n, fault = _core.validate_q_path(
-                robot._core, scene._core, trajectory, s.clearance_m, s.validation_joint_step_rad,
-                s.validation_tool_step_m)
-        times["validation"] = times.get("validation", 0.0) + time.perf_counter() - tv
-        if not ok:
-            status = PlanStatus.VALIDATION_FAILED
-            message = f"final trajectory failed validation at sample {bad}: {fault}"
-            trajectory, traj_s = np.zeros((0, 6)), np.zeros((0,))
+            message += problem
     waypoints, tool_points = _fk_points(robot, q_path)
     _, tool_traj = _fk_points(robot, trajectory)
     tool_len = float(np.sum(np.linalg.norm(np.diff(tool_traj, axis=0), axis=1))) if len(tool_traj) > 1 else 0.0
     joint_len = float(np.sum(np.linalg.norm(np.diff(trajectory, axis=0), axis=1))) if len(trajectory) > 1 else 0.0
-    stats = PlanStats(tool_path_length_m=tool_len, joint_path_length_rad=joint_len, min_clearance_m=float(min_clearance),
-                      time_per_stage_secs={k: float(times.get(k, 0.0)) for k in
-                                           ("search", "ik", "posture", "fallback", "smoothing", "validation")},
-                      total_time_secs=time.perf_counter() - t0, **stats_kw)
+    stats = PlanStats(nodes_expanded=report.nodes_expanded, nodes_generated=report.nodes_generated,
+                      posture_adjustments=report.posture_adjustments,
+                      fallback_stretches=tuple(report.fallback_stretches),
+                      validation_joint_step_rad=s.validation.joint_step_rad,
+                      validation_tool_step_m=s.validation.tool_step_m,
+                      tool_path_length_m=tool_len, joint_path_length_rad=joint_len, min_clearance_m=min_clearance,
+                      time_per_stage_secs=times, total_time_secs=time.perf_counter() - t0)
     return PlanResult(status=status, message=message, robot=robot, scene=scene, q_path=q_path, tool_points=tool_points,
                       waypoints=waypoints, trajectory=trajectory, trajectory_s=traj_s, tool_trajectory=tool_traj,
                       stats=stats)

@@ -7,12 +7,13 @@ obstacle with the required clearance, self-collision, joint limits, at the state
 
 from __future__ import annotations
 
-import enum
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
+
+from .._core import PlanStatus  # defined once, in the core (rust/py/plan.rs)
 
 if TYPE_CHECKING:  # pragma: no cover
     from pathlib import Path
@@ -20,22 +21,6 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = ["PlanStatus", "PlanStats", "PlanResult"]
 
 FloatArray = NDArray[np.float64]
-
-
-class PlanStatus(enum.Enum):
-    """How a plan ended (OMPL style: outcomes, not exceptions). Members are only ever added."""
-
-    SUCCESS = "SUCCESS"
-    START_IN_COLLISION = "START_IN_COLLISION"
-    GOAL_IN_COLLISION = "GOAL_IN_COLLISION"
-    START_OUT_OF_LIMITS = "START_OUT_OF_LIMITS"
-    GOAL_OUT_OF_LIMITS = "GOAL_OUT_OF_LIMITS"
-    IK_NO_SOLUTION = "IK_NO_SOLUTION"
-    GOAL_UNREACHABLE = "GOAL_UNREACHABLE"
-    NO_PATH = "NO_PATH"
-    NODE_LIMIT = "NODE_LIMIT"
-    TIME_LIMIT = "TIME_LIMIT"
-    VALIDATION_FAILED = "VALIDATION_FAILED"
 
 
 STAGES = ("search", "ik", "posture", "fallback", "smoothing", "validation")
