@@ -117,7 +117,7 @@ def test_ctrl_c_interrupts_a_long_search_within_a_second():
 
 def test_ctrl_c_interrupts_a_long_plan_within_a_second():
     # A fine IK spacing makes the flange path ~1e6 IK + potential-field nodes: a plan of
-    # several seconds with a 60 s limit. plan_arm runs under run_interruptible with the cancel
+    # several seconds with a 60 s limit. _core.plan runs under run_interruptible with the cancel
     # flag polled wherever the planner checks its deadline.
     code = textwrap.dedent(
         """
