@@ -3,13 +3,17 @@
 //!
 //! `cargo bench --bench arm -- --warm-up-time 0.5 --measurement-time 3`
 
-use armplan::arm::fallback::{shortcut, RrtSettings, SplitMix64};
-use armplan::arm::planner::{plan, Endpoint, PlanStatus, PlannerSettings};
-use armplan::arm::smooth::{densify_linear, smooth_path, SmoothingSettings, SplineParameter};
 use armplan::arm::{ArmWorld, ValidationSettings, Validator};
+use armplan::budget::Budget;
 use armplan::geometry::{ConvexPolyhedron, Scene};
 use armplan::kinematics::{JointVector, RobotModel};
 use armplan::math::{Point3, Rotation3, Vector3};
+use armplan::plan::rrt_connect::{shortcut, RrtSettings};
+use armplan::plan::spline_smoothing::{
+    densify_linear, smooth_path, SmoothingSettings, SplineParameter,
+};
+use armplan::plan::{plan, Endpoint, PlanStatus, PlannerKind, PlannerSettings, Problem};
+use armplan::rng::SplitMix64;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
 type Case = (
@@ -87,21 +91,15 @@ fn smoothing(c: &mut Criterion) {
             .collect();
         let scene = Scene::new(obstacles, 0.0).expect("a scene");
         let ps = PlannerSettings::default();
-        let out = plan(
-            &robot,
-            &scene,
-            &Endpoint::Joints(qs),
-            &Endpoint::Joints(qg),
-            &ps,
-        )
-        .expect("a plan");
-        assert_eq!(out.status, PlanStatus::Success);
-        let vs = ValidationSettings {
-            clearance_m: ps.clearance_m,
-            joint_step_rad: ps.validation_joint_step_rad,
-            tool_step_m: ps.validation_tool_step_m,
-            self_clearance_m: 0.0,
+        let problem = Problem {
+            robot: &robot,
+            scene: &scene,
+            start: Endpoint::Joints(qs),
+            goal: Endpoint::Joints(qg),
         };
+        let out = plan(&problem, &ps, PlannerKind::Apf, &Budget::unlimited()).expect("a plan");
+        assert_eq!(out.status, PlanStatus::Success);
+        let vs = ps.validation.validator_settings();
         let mut v = Validator::new(ArmWorld::new(&robot, &scene), vs);
         for (label, parameter) in [
             ("centripetal", SplineParameter::Centripetal),

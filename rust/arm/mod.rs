@@ -3,7 +3,6 @@
 
 pub mod link_distance;
 pub mod posture_apf;
-pub mod smooth;
 pub mod validate;
 
 pub use link_distance::{ArmWorld, LinkObstacleDistance};

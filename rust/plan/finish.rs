@@ -1,4 +1,4 @@
-//! Stage 6: validation of the whole path; only then SUCCESS.
+//! Stage 5: validation of the whole waypoint path; then the trajectory ([`super::smooth`]).
 
 use std::time::Instant;
 

@@ -18,6 +18,7 @@ mod resolve;
 pub mod rrt_connect;
 pub mod settings;
 mod smooth;
+pub mod spline_smoothing;
 mod status;
 
 pub use flange_path::SEARCH_MARGIN_M;

@@ -112,6 +112,8 @@ pub fn plan(
             report.message = message;
             report.fault = fault;
             report.q_path.clear();
+            report.trajectory.clear();
+            report.trajectory_s.clear();
             report.min_clearance_m = f64::NAN;
             Ok(report)
         }
@@ -121,8 +123,8 @@ pub fn plan(
 fn run_stages(ctx: &mut Ctx<'_>, planner: PlannerKind) -> Staged<()> {
     let (qs, qg) = resolve::endpoints(ctx)?;
     let q_path = planner.motion(ctx, &qs, &qg)?;
-    let q_path = smooth::smooth(ctx, q_path)?;
-    finish::finish(ctx, q_path)
+    finish::finish(ctx, q_path)?;
+    smooth::smooth(ctx)
 }
 
 fn apf_motion(ctx: &mut Ctx<'_>, qs: &JointVector, qg: &JointVector) -> Staged<Vec<JointVector>> {

@@ -32,6 +32,13 @@ pub struct PlanReport {
     pub fault: Option<StateFault>,
     /// Joint waypoints; every straight motion between them validated (on success).
     pub q_path: Vec<JointVector>,
+    /// The final trajectory's samples (smoothed, or the waypoint polyline sampled), validated
+    /// as a curve (see `plan::spline_smoothing`); what the robot is given.
+    pub trajectory: Vec<JointVector>,
+    /// The trajectory's path parameter in `[0, 1]`, one per sample.
+    pub trajectory_s: Vec<f64>,
+    /// Spans of the spline the smoothing had to leave straight (0: smooth throughout).
+    pub smoothing_linear_spans: usize,
     /// The flange path the search returned (before IK); empty for joint-space planners.
     pub searched_tool_path: Vec<Point3>,
     pub nodes_expanded: usize,
@@ -52,6 +59,9 @@ impl Default for PlanReport {
             message: String::new(),
             fault: None,
             q_path: Vec::new(),
+            trajectory: Vec::new(),
+            trajectory_s: Vec::new(),
+            smoothing_linear_spans: 0,
             searched_tool_path: Vec::new(),
             nodes_expanded: 0,
             nodes_generated: 0,

@@ -1,14 +1,65 @@
-//! Stage 5: smoothing into the final trajectory.
-//!
-//! The cubic B-spline smoothing still runs in Python after the core call
-//! (`armplan.smoothing`); once `arm::smooth::smooth_path` lands in the core this stage calls
-//! it, and [`super::finish`] validates what it returns.
+//! Stage 6: the final trajectory — the validated waypoints smoothed into a cubic spline
+//! ([`smooth_path`]: shortcut, spline, validation as a curve, local repair), or, with smoothing
+//! off, the waypoint polyline itself sampled at the trajectory step.
 
-use super::context::{Ctx, Staged};
-use crate::kinematics::JointVector;
+use std::time::Instant;
 
-/// The path to validate: today the waypoints themselves.
-#[allow(clippy::unnecessary_wraps)]
-pub(crate) fn smooth(_ctx: &mut Ctx<'_>, q_path: Vec<JointVector>) -> Staged<Vec<JointVector>> {
-    Ok(q_path)
+use super::context::{secs_since, Ctx, Staged, Stop};
+use super::spline_smoothing::{densify_linear, smooth_path, SmoothingSettings};
+use super::status::PlanStatus;
+
+/// Fills `report.trajectory` / `trajectory_s` from the validated `report.q_path`.
+///
+/// With smoothing off the samples lie on the validated straight motions, so the waypoints'
+/// validation covers them. Smoothed, the curve is validated by [`smooth_path`] (module doc
+/// of [`super::spline_smoothing`]): a failure there is VALIDATION_FAILED, never a silent
+/// fall-back to the polyline.
+pub(crate) fn smooth(ctx: &mut Ctx<'_>) -> Staged<()> {
+    let t = Instant::now();
+    let stage = ctx.settings.smoothing;
+    let waypoints = std::mem::take(&mut ctx.report.q_path);
+    let outcome = if stage.enabled {
+        let settings = SmoothingSettings {
+            sample_step_rad: stage.sample_step_rad,
+            seed: ctx.settings.fallback.seed,
+            ..SmoothingSettings::default()
+        };
+        smooth_path(&waypoints, &settings, &mut ctx.validator).map(Some)
+    } else {
+        densify_linear(&waypoints, stage.sample_step_rad).map(|(q, s)| {
+            ctx.report.trajectory = q;
+            ctx.report.trajectory_s = s;
+            None
+        })
+    };
+    ctx.report.q_path = waypoints;
+    ctx.report.times.smoothing += secs_since(t);
+    let Some(out) = outcome? else {
+        return Ok(());
+    };
+    if !out.report.valid {
+        let why = out.report.fault.map_or_else(
+            || "empty path".to_string(),
+            |f| f.describe(ctx.problem.robot),
+        );
+        let message = format!(
+            "the smoothed trajectory failed validation at sample {}: {why}",
+            out.report.first_bad_segment.unwrap_or(0)
+        );
+        return Err(match out.report.fault {
+            Some(f) => Stop::fault(PlanStatus::ValidationFailed, message, f),
+            None => Stop::new(PlanStatus::ValidationFailed, message),
+        });
+    }
+    ctx.report.min_clearance_m = ctx.report.min_clearance_m.min(out.report.min_clearance_m);
+    ctx.report.smoothing_linear_spans = out.linear_spans;
+    if out.has_linear_stretch() {
+        ctx.report.message = format!(
+            "{}; smoothing left {} of the spline's spans linear",
+            ctx.report.message, out.linear_spans
+        );
+    }
+    ctx.report.trajectory = out.samples;
+    ctx.report.trajectory_s = out.s;
+    Ok(())
 }

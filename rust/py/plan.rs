@@ -273,6 +273,22 @@ impl PyPlanReport {
     fn q_path<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         joints_to(py, &self.report.q_path)
     }
+    /// `(M, 6)` samples of the final trajectory (rad), validated as a curve; empty unless
+    /// SUCCESS.
+    #[getter]
+    fn trajectory<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        joints_to(py, &self.report.trajectory)
+    }
+    /// `(M,)` path parameter of the trajectory samples in `[0, 1]`.
+    #[getter]
+    fn trajectory_s<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        numpy::PyArray1::from_slice(py, &self.report.trajectory_s)
+    }
+    /// Spans of the spline the smoothing left straight (0: smooth throughout).
+    #[getter]
+    fn smoothing_linear_spans(&self) -> usize {
+        self.report.smoothing_linear_spans
+    }
     /// `(M, 3)` flange path of the search, world frame (m); empty for joint-space planners.
     #[getter]
     fn searched_tool_path<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {

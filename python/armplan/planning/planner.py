@@ -2,8 +2,8 @@
 Fig. 8, plus a joint-space fallback, smoothing and validation of the final trajectory; or a
 baseline planner through the same call).
 
-The planning stages run in the Rust core in one call with the GIL released; this module
-smooths the validated waypoints (until the core does) and wraps the result.
+Every stage — resolve, motion, validation, smoothing into the final trajectory validated as a
+curve — runs in the Rust core in one call with the GIL released; this module wraps the report.
 
 ``PlannerSettings`` is the core's class (``armplan._core.PlannerSettings``), nested by stage
 (``search``, ``posture``, ``fallback``, ``validation``, ``smoothing``, ``jia``; see
@@ -32,7 +32,6 @@ from .._core import (FallbackStage, JiaStage, PlannerSettings, PostureStage, Sea
 from .._validate import FloatArray, as_array, as_pose
 from ..errors import InvalidInputError
 from .result import PlanResult, PlanStats, PlanStatus
-from .smoothing import densify_linear, smooth_joint_path
 
 __all__ = ["PlannerSettings", "SearchStage", "PostureStage", "FallbackStage", "ValidationStage", "SmoothingStage",
            "JiaStage", "PLANNERS", "plan", "validate_q_path"]
@@ -111,53 +110,13 @@ def plan(robot: Any, scene: Any, *, start: Any, goal: Any, settings: PlannerSett
     return _result(robot, scene, s, report, t0)
 
 
-def _trajectory(robot: Any, scene: Any, s: PlannerSettings, q_path: FloatArray,
-                times: dict[str, float]) -> tuple[FloatArray, FloatArray, float, str]:
-    """The smoothed (or densified) trajectory through the validated waypoints, validated:
-    ``(trajectory, s, min_clearance_m, problem)`` with ``problem`` empty on success."""
-    ts = time.perf_counter()
-    v = s.validation
-    # The last report of the core validator, keyed by the exact array it checked: the accepted
-    # spline is not validated twice (same function, same input, same answer).
-    last: dict[str, Any] = {}
-
-    def check(dense: FloatArray) -> tuple[bool, int | None]:
-        rep = _core.validate_q_path(robot._core, scene._core, dense, v.clearance_m, v.joint_step_rad, v.tool_step_m)
-        last["array"], last["report"] = dense, rep
-        return bool(rep[0]), rep[1]
-
-    note = ""
-    if s.smoothing.enabled:
-        trajectory, traj_s, smoothed = smooth_joint_path(q_path, check, sample_step_rad=s.smoothing.sample_step_rad)
-        if not smoothed:
-            note = "; smoothing fell back to the piecewise-linear path"
-    else:
-        trajectory, traj_s = densify_linear(q_path, s.smoothing.sample_step_rad)
-    times["smoothing"] += time.perf_counter() - ts
-    tv = time.perf_counter()
-    if last.get("array") is trajectory:
-        ok, bad, min_clearance, _n, fault = last["report"]
-    else:
-        ok, bad, min_clearance, _n, fault = _core.validate_q_path(
-            robot._core, scene._core, trajectory, v.clearance_m, v.joint_step_rad, v.tool_step_m)
-    times["validation"] += time.perf_counter() - tv
-    if not ok:
-        return np.zeros((0, 6)), np.zeros((0,)), float("nan"), f"final trajectory failed validation at sample {bad}: {fault!r}"
-    return trajectory, traj_s, float(min_clearance), note
-
-
 def _result(robot: Any, scene: Any, s: PlannerSettings, report: Any, t0: float) -> PlanResult:
     status = report.status
     times = dict(report.time_per_stage_secs)
     q_path = report.q_path
     message = report.message
-    trajectory, traj_s, min_clearance = np.zeros((0, 6)), np.zeros((0,)), float("nan")
-    if status is PlanStatus.SUCCESS:
-        trajectory, traj_s, min_clearance, problem = _trajectory(robot, scene, s, q_path, times)
-        if len(trajectory) == 0:
-            status, message = PlanStatus.VALIDATION_FAILED, problem
-        else:
-            message += problem
+    # Smoothed (or sampled) and validated as a curve in the core, in the same call.
+    trajectory, traj_s, min_clearance = report.trajectory, report.trajectory_s, report.min_clearance_m
     waypoints, tool_points = _fk_points(robot, q_path)
     _, tool_traj = _fk_points(robot, trajectory)
     tool_len = float(np.sum(np.linalg.norm(np.diff(tool_traj, axis=0), axis=1))) if len(tool_traj) > 1 else 0.0

@@ -16,7 +16,7 @@
 //!   C² function on a sub-interval of length `δ`; `q''` of a cubic is linear, so its maximum is
 //!   at the piece's ends);
 //! - the samples are validated with the clearance raised by `margin_m = max over capsules c of
-//!   Σ_j dev_j · reach_cj` ([`ArmWorld::motion_bound`](super::ArmWorld::motion_bound)), and
+//!   Σ_j dev_j · reach_cj` ([`ArmWorld::motion_bound`](crate::arm::ArmWorld::motion_bound)), and
 //!   the self clearance by twice that: no capsule of the continuous curve is farther than
 //!   `margin_m` from the same capsule on the validated chord, so the *continuous spline* keeps
 //!   `clearance_m` (and the self clearance) wherever its chords do.
@@ -28,10 +28,11 @@
 // Joint-indexed arrays read more plainly with an index `j` than with zipped iterators.
 #![allow(clippy::needless_range_loop)]
 
-use super::fallback::{shortcut, RrtSettings, SplitMix64};
-use super::validate::{PathReport, Validator};
+use super::rrt_connect::{shortcut, RrtSettings};
+use crate::arm::{PathReport, Validator};
 use crate::error::{check_positive, CoreError, CoreResult};
 use crate::kinematics::{check_joint_vector, JointVector, DOF};
+use crate::rng::SplitMix64;
 
 /// How the spline's parameter advances from knot to knot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -830,10 +831,11 @@ impl Combined {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::arm::planner::tests::{case_q, case_scene};
-    use crate::arm::planner::{plan, Endpoint, PlanStatus, PlannerSettings};
     use crate::arm::{ArmWorld, ValidationSettings};
+    use crate::budget::Budget;
     use crate::kinematics::RobotModel;
+    use crate::plan::tests::{case_q, case_scene};
+    use crate::plan::{plan, Endpoint, PlanStatus, PlannerKind, PlannerSettings, Problem};
 
     fn random_knots(seed: u64, n: usize) -> Vec<JointVector> {
         let mut rng = SplitMix64::new(seed);
@@ -1005,16 +1007,15 @@ mod tests {
         let scene = case_scene(case);
         let (qs, qg) = case_q(case);
         let s = PlannerSettings::default();
-        let out = plan(
-            &robot,
-            &scene,
-            &Endpoint::Joints(qs),
-            &Endpoint::Joints(qg),
-            &s,
-        )
-        .unwrap();
+        let problem = Problem {
+            robot: &robot,
+            scene: &scene,
+            start: Endpoint::Joints(qs),
+            goal: Endpoint::Joints(qg),
+        };
+        let out = plan(&problem, &s, PlannerKind::Apf, &Budget::unlimited()).unwrap();
         assert_eq!(out.status, PlanStatus::Success);
-        (scene, out.q_path, s.clearance_m)
+        (scene, out.q_path, s.validation.clearance_m)
     }
 
     /// The paper cases (the tool passes between two boxes): smoothed, validated, every knot
