@@ -1,13 +1,17 @@
-//! Obstacles and the queries on them: convex polyhedra (half-spaces, inflation, Eq. 2-3),
+//! Obstacles and the queries on them: convex polyhedra (half-spaces, inflation, Eq. 2-3) and
+//! their construction (boxes, hulls, round primitives, clipped half-spaces, decompositions),
 //! segment tests and distances, and the [`Scene`] that holds many obstacles behind a BVH.
 //!
 //! One file per operation and shape pair, after parry's layout.
 
+mod convex_decomposition;
 mod distance_segment_polyhedron;
 mod intersection_test_segment_polyhedron;
 mod polyhedron;
+mod primitives;
 mod scene;
 
+pub use convex_decomposition::{convex_decomposition, VHACD_RESOLUTION};
 pub use distance_segment_polyhedron::{
     distance_point_polyhedron, distance_segment_polyhedron, SignedDistance,
 };
@@ -15,4 +19,5 @@ pub use intersection_test_segment_polyhedron::{
     intersection_test_segment_polyhedron, segment_polyhedron_interval,
 };
 pub use polyhedron::{ConvexPolyhedron, Plane};
+pub use primitives::{HALF_SPACE_CLIP_HALF_EXTENT_M, ROUND_FACETS, SPHERE_SUBDIVISIONS};
 pub use scene::{box_box_distance, Obstacle, Scene, SegmentHit};

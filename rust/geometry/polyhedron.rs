@@ -43,10 +43,11 @@ pub struct ConvexPolyhedron {
 impl ConvexPolyhedron {
     /// The convex hull of `points`. Fewer than 4 points, NaN, or a flat set is an error.
     ///
-    /// The hull comes from parry; it is then rebuilt from its face planes and checked to
-    /// enclose every input point, because parry's hull collapses very thin sets (a 1 cm plate
-    /// of 10 m, tilted) to a flat polygon. Such a set is an error here, never a wrong shape:
-    /// give those obstacles as planes ([`ConvexPolyhedron::from_planes`]) or as a box.
+    /// parry's hull collapses very thin sets (a 1 cm plate of 10 m, tilted) to a flat polygon,
+    /// so the hull is taken of the points *whitened* (centred and scaled along their principal
+    /// axes to unit spread: an affine map, which maps hulls to hulls) and its face planes are
+    /// mapped back. The result is rebuilt from those planes and checked to enclose every input
+    /// point: a set too thin even so is an error here, never a wrong shape.
     pub fn from_points(points: &[Point3]) -> CoreResult<Self> {
         if points.len() < 4 {
             return Err(CoreError::degenerate(
@@ -62,19 +63,29 @@ impl ConvexPolyhedron {
             ));
         }
         check_not_flat(points)?;
-        let hull = ParryPolyhedron::from_convex_hull(points).ok_or_else(|| {
+        let (centroid, whiten) = whitening(points)?;
+        let whitened: Vec<Point3> = points
+            .iter()
+            .map(|p| Point3::from(whiten * (p - centroid)))
+            .collect();
+        let hull = ParryPolyhedron::from_convex_hull(&whitened).ok_or_else(|| {
             CoreError::degenerate("vertices", "the convex hull could not be built (flat set?)")
         })?;
         let hull_points = hull.points();
         let adj = hull.vertices_adj_to_face();
+        // A face m · y <= o in whitened y = W (x - c) is (Wᵀ m) · x <= o + (Wᵀ m) · c.
         let planes: Vec<Plane> = hull
             .faces()
             .iter()
             .map(|face| {
-                let normal = face.normal.into_inner();
+                let m = face.normal.into_inner();
                 let first = face.first_vertex_or_edge as usize;
-                let offset = normal.dot(&hull_points[adj[first] as usize].coords);
-                Plane { normal, offset }
+                let o = m.dot(&hull_points[adj[first] as usize].coords);
+                let normal = whiten.transpose() * m;
+                Plane {
+                    normal,
+                    offset: o + normal.dot(&centroid.coords),
+                }
             })
             .collect();
         let poly = Self::from_planes(&planes)?;
@@ -333,6 +344,31 @@ fn bounds(points: &[Point3]) -> (Point3, Point3) {
     (mins, maxs)
 }
 
+/// The centroid `c` and the map `W` with `W (x − c)` of unit spread along every principal axis.
+fn whitening(points: &[Point3]) -> CoreResult<(Point3, nalgebra::Matrix3<f64>)> {
+    let n = points.len() as f64;
+    let centroid = Point3::from(
+        points
+            .iter()
+            .fold(Vector3::zeros(), |acc, p| acc + p.coords)
+            / n,
+    );
+    let covariance = points.iter().fold(nalgebra::Matrix3::zeros(), |acc, p| {
+        let d = p - centroid;
+        acc + d * d.transpose()
+    }) / n;
+    let eigen = covariance.symmetric_eigen();
+    let largest = eigen.eigenvalues.max();
+    if !(largest > 0.0) || eigen.eigenvalues.min() <= 1e-24 * largest {
+        return Err(CoreError::degenerate(
+            "vertices",
+            "the points span no volume (their spread across some direction is zero)",
+        ));
+    }
+    let scale = nalgebra::Matrix3::from_diagonal(&eigen.eigenvalues.map(|l| 1.0 / l.sqrt()));
+    Ok((centroid, scale * eigen.eigenvectors.transpose()))
+}
+
 /// Rejects point sets that span no volume (all on a plane, a line or a point).
 fn check_not_flat(points: &[Point3]) -> CoreResult<()> {
     let (mins, maxs) = bounds(points);
@@ -564,11 +600,20 @@ mod tests {
             -0.005,
             epsilon = 1e-12
         );
-        // From its corners, the hull is either right or an error, never a flat shape.
-        match ConvexPolyhedron::from_points(plate.vertices()) {
-            Ok(p) => assert!(p.contains_point(&Point3::origin())),
-            Err(e) => assert!(matches!(e, CoreError::DegenerateGeometry { .. })),
-        }
+        // From its corners, the hull is the plate again: six faces, 5 mm either side.
+        let hull = ConvexPolyhedron::from_points(plate.vertices()).unwrap();
+        assert_eq!(hull.planes().len(), 6);
+        assert_relative_eq!(
+            hull.max_plane_distance(&Point3::origin()),
+            -0.005,
+            epsilon = 1e-9
+        );
+        // Thinner still (10 µm of 10 m): whitened, parry's hull keeps it too.
+        let foil =
+            ConvexPolyhedron::from_box(&Point3::origin(), &Vector3::new(7.0, 1e-5, 10.0), &rot)
+                .unwrap();
+        let hull = ConvexPolyhedron::from_points(foil.vertices()).unwrap();
+        assert_eq!(hull.planes().len(), 6);
     }
 
     #[test]

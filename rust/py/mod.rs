@@ -8,6 +8,7 @@ mod geometry;
 mod interrupt;
 mod kinematics;
 mod search;
+mod shapes;
 
 use pyo3::prelude::*;
 
@@ -16,6 +17,7 @@ use pyo3::prelude::*;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     geometry::register(m)?;
+    shapes::register(m)?;
     search::register(m)?;
     interrupt::register(m)?;
     kinematics::register(m)?;
