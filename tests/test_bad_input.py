@@ -26,6 +26,7 @@ from armplan.search import SearchStatus
 
 UR5 = ap.robots.ur5()
 BOX = ap.Box(center=[0.5, 0.0, 0.3], size=[0.2, 0.2, 0.2])
+TETRA = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
 SCENE = ap.Scene([BOX])
 EMPTY = ap.Scene([])
 Q_OK = np.array([0.3, -1.2, 1.3, -1.6, -1.57, 0.0])
@@ -145,8 +146,19 @@ CATALOGUE: list[Bad] = [
                                  0.0), GE, names=("obstacles[0]", "do not bound a solid")),
     Bad("inflation-negative", lambda _: ap.Scene([BOX], inflation=-0.1), II, names=("inflation", "-0.1")),
     # --- huge coordinates --------------------------------------------------------------------
+    # The core builds the box when it is made, so the error names the box rather than its index.
     Bad("tiny-box-at-1e12", lambda _: ap.Scene([ap.Box(center=[1e12, 0, 0], size=[1, 1, 1])]), GE,
-        names=("obstacles[0]", "1e12", "precision")),
+        names=("Box(center=[1000000000000.0", "1e12", "precision")),
+    Bad("cone-radius-zero", lambda _: ap.Cone(center=[0, 0, 0], radius=0, height=1), II, names=("Cone.radius", "0")),
+    Bad("cone-facets-two", lambda _: ap.Cone(center=[0, 0, 0], radius=1, height=1, facets=2), II, names=("Cone.facets", "2")),
+    Bad("half-space-normal-zero", lambda _: ap.HalfSpace(normal=[0, 0, 0], offset=1), GE, names=("HalfSpace.normal", "0.0")),
+    Bad("half-space-normal-nan", lambda _: ap.HalfSpace(normal=[0, np.nan, 1], offset=1), II, names=("HalfSpace.normal", "nan")),
+    Bad("half-space-outside-clip", lambda _: ap.HalfSpace(normal=[0, 0, 1], offset=-60), GE,
+        names=("HalfSpace", "outside the clipping cube")),
+    Bad("decomposition-index-negative", lambda _: ap.model.scene.convex_decomposition(TETRA, [[0, 1, -2]]), II,
+        names=("triangles[0]", "-2")),
+    Bad("decomposition-triangles-float", lambda _: ap.model.scene.convex_decomposition(TETRA, [[0.0, 1.0, 2.0]]), II,
+        names=("triangles", "integer")),
     Bad("search-at-1e12", lambda _: ap.search.improved_astar(
         ap.Scene([ap.Box(center=[1e12, 0, 0], size=[1e9, 1e9, 1e9])]), [1e12 - 1e9, 0, 0], [1e12 + 1e9, 0, 0], step=1e8, goal_tolerance=1e8),
         status=SearchStatus.SUCCESS),

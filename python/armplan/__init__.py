@@ -13,12 +13,13 @@ from . import errors, paper, robots
 from ._core import __version__
 from .errors import ArmplanError, GeometryError, InvalidInputError, RobotModelError, SceneError
 from .model.robot import Capsule, Robot
-from .model.scene import Box, ConvexPolyhedron, Cylinder, Scene, Sphere
+from .model.scene import Box, Cone, ConvexPolyhedron, Cylinder, HalfSpace, Scene, Sphere
 from .model.transforms import pose_from_xyz_rpy, rotation_from_rpy, xyz_rpy_from_pose
 from .planning import baselines, search
 from .planning.planner import PlannerSettings, plan
 from .planning.result import PlanResult, PlanStats, PlanStatus
 from .planning.timing import TimedTrajectory
+from . import io
 from .io import trajectory_io
 from .batch import QueryError, plan_many
 
@@ -50,7 +51,10 @@ __all__ = [
     "Capsule",
     "Robot",
     "ConvexPolyhedron",
+    "Cone",
     "Cylinder",
+    "HalfSpace",
+    "io",
     "Scene",
     "Sphere",
     "pose_from_xyz_rpy",

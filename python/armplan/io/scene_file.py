@@ -31,7 +31,6 @@ from typing import Annotated, Any, Literal, Optional, Union
 import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
-from scipy.spatial.transform import Rotation
 
 from ..errors import ArmplanError, SceneError
 from ..model.scene import Box, ConvexPolyhedron, Cylinder, Obstacle, Scene, Sphere
@@ -118,8 +117,9 @@ class LoadedScene:
     source: str = ""
 
 
-def load_scene_file(path: str | PathLike[str]) -> LoadedScene:
-    """Reads an armplan or MoveIt scene file (.yaml, .yml or .json)."""
+def load_scene_file(path: str | PathLike[str], *, mesh: str = "hull") -> LoadedScene:
+    """Reads an armplan or MoveIt scene file (.yaml, .yml or .json); `mesh` ("hull" or
+    "decompose") says how MoveIt mesh shapes become obstacles."""
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")
@@ -129,13 +129,13 @@ def load_scene_file(path: str | PathLike[str]) -> LoadedScene:
         data = json.loads(text) if p.suffix.lower() == ".json" else yaml.safe_load(text)
     except (json.JSONDecodeError, yaml.YAMLError) as exc:
         raise SceneError(f"{p}: not valid {'JSON' if p.suffix.lower() == '.json' else 'YAML'}: {exc}") from exc
-    return parse_scene(data, source=str(p))
+    return parse_scene(data, source=str(p), mesh=mesh)
 
 
-def parse_scene(data: Any, *, source: str = "<scene>") -> LoadedScene:
+def parse_scene(data: Any, *, source: str = "<scene>", mesh: str = "hull") -> LoadedScene:
     """Builds a scene from already-parsed YAML/JSON data (armplan schema or MoveIt)."""
     if isinstance(data, dict) and "world" in data:
-        return _parse_moveit(data, source)
+        return _parse_moveit(data, source, mesh)
     if not isinstance(data, dict):
         raise SceneError(f"{source}: a scene file must hold a mapping at the top level, got {type(data).__name__}")
     try:
@@ -206,71 +206,18 @@ def _describe(source: str, exc: ValidationError) -> str:
 
 
 # --------------------------------------------------------------------------- MoveIt
-_MOVEIT_TYPES = {1: "box", 2: "sphere", 3: "cylinder", 4: "cone"}
+def _parse_moveit(data: dict[str, Any], source: str, mesh: str = "hull") -> LoadedScene:
+    from .planning_scene import parse_planning_scene
 
-
-def _parse_moveit(data: dict[str, Any], source: str) -> LoadedScene:
-    world = data.get("world") or {}
-    if not isinstance(world, dict):
-        raise SceneError(f"{source}: world must be a mapping, got {type(world).__name__}")
-    objects = world.get("collision_objects") or []
-    if not isinstance(objects, list):
-        raise SceneError(f"{source}: world.collision_objects must be a list, got {type(objects).__name__}")
-    obstacles: list[Obstacle] = []
-    for i, obj in enumerate(objects):
-        where = f"world.collision_objects[{i}]"
-        if not isinstance(obj, dict):
-            raise SceneError(f"{source}: {where} must be a mapping, got {obj!r}")
-        if obj.get("meshes"):
-            raise SceneError(f"{source}: {where}.meshes: mesh obstacles are not supported (id {obj.get('id')!r}); use primitives")
-        world_from_object = _moveit_pose(obj.get("pose"), f"{where}.pose", source) if "pose" in obj else np.eye(4)
-        prims = obj.get("primitives") or []
-        poses = obj.get("primitive_poses") or []
-        for key, value in (("primitives", prims), ("primitive_poses", poses)):
-            if not isinstance(value, list):  # `primitives: true` was a TypeError (hypothesis)
-                raise SceneError(f"{source}: {where}.{key} must be a list, got {value!r}")
-        if len(prims) != len(poses):
-            raise SceneError(f"{source}: {where}: {len(prims)} primitives but {len(poses)} primitive_poses")
-        for j, (prim, pose) in enumerate(zip(prims, poses)):
-            pw = f"{where}.primitives[{j}]"
-            if not isinstance(prim, dict):
-                raise SceneError(f"{source}: {pw} must be a mapping, got {prim!r}")
-            kind = prim.get("type")
-            kind = _MOVEIT_TYPES.get(kind, kind) if isinstance(kind, int) else str(kind).lower()
-            dims = prim.get("dimensions")
-            if not isinstance(dims, list) or not all(isinstance(d, (int, float)) and not isinstance(d, bool) for d in dims):
-                raise SceneError(f"{source}: {pw}.dimensions must be a list of numbers, got {dims!r}")
-            t = world_from_object @ _moveit_pose(pose, f"{where}.primitive_poses[{j}]", source)
-            center = t[:3, 3]
-            rpy = Rotation.from_matrix(t[:3, :3]).as_euler("xyz")
-            name = str(obj.get("id", f"object{i}"))
-            try:
-                if kind == "box" and len(dims) == 3:
-                    obstacles.append(Box(center=center, size=dims, rpy=rpy, name=name))
-                elif kind == "sphere" and len(dims) >= 1:
-                    obstacles.append(Sphere(center=center, radius=dims[0], name=name))
-                elif kind == "cylinder" and len(dims) == 2:
-                    obstacles.append(Cylinder(center=center, radius=dims[1], height=dims[0], rpy=rpy, name=name))
-                else:
-                    raise SceneError(f"{source}: {pw}: unsupported primitive type {prim.get('type')!r} with dimensions {dims!r} (box [x,y,z], sphere [r], cylinder [h,r])")
-            except ArmplanError as exc:
-                if isinstance(exc, SceneError):
-                    raise
-                raise SceneError(f"{source}: {pw}: {exc}") from None
-    return LoadedScene(scene=Scene(obstacles), meta={"format": "moveit", "name": data.get("name", "")}, source=source)
-
-
-def _moveit_pose(pose: Any, where: str, source: str) -> np.ndarray:
-    try:
-        p = pose["position"]
-        o = pose.get("orientation", {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0})
-        xyz = [float(p[a]) for a in "xyz"]
-        quat_xyzw = np.array([float(o[a]) for a in "xyzw"])
-    except (KeyError, TypeError, ValueError, AttributeError, OverflowError) as exc:
-        raise SceneError(f"{source}: {where} must have position {{x,y,z}} and orientation {{x,y,z,w}}, got {pose!r}") from exc
-    if not np.all(np.isfinite(xyz)) or not np.all(np.isfinite(quat_xyzw)) or np.linalg.norm(quat_xyzw) < 1e-9:
-        raise SceneError(f"{source}: {where}: position and orientation must be finite and the quaternion non-zero, got {pose!r}")
-    t = np.eye(4)
-    t[:3, :3] = Rotation.from_quat(quat_xyzw / np.linalg.norm(quat_xyzw)).as_matrix()
-    t[:3, 3] = xyz
-    return t
+    loaded = parse_planning_scene(data, source=source, mesh=mesh)  # type: ignore[arg-type]
+    if loaded.attached:
+        ids = [(a.id, a.link_name) for a in loaded.attached]
+        raise SceneError(
+            f"{source}: robot_state.attached_collision_objects: objects attached to the robot {ids} are not planned"
+            " with yet; read the file with armplan.io.read_planning_scene to get them (.attached) rather than drop them"
+        )
+    return LoadedScene(
+        scene=loaded.scene,
+        meta={"format": "moveit", "name": loaded.name, "robot_model_name": loaded.robot_model_name},
+        source=source,
+    )

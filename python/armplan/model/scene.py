@@ -1,9 +1,12 @@
 """Obstacles and scenes.
 
-Every obstacle is a convex polyhedron. Boxes are exact; cylinders and spheres become
-*conservative* polyhedra (they contain the true shape), so a plan that clears the polyhedron
-clears the shape. A :class:`Scene` inflates every obstacle by ``inflation`` (each face plane
-moved out, the paper's "expansion") for the searches, and keeps the raw shapes for distances.
+Every obstacle is a convex polyhedron, built by the Rust core (the one owner of shape
+construction). Boxes are exact; cylinders, cones and spheres become *conservative* polyhedra
+(they contain the true shape), so a plan that clears the polyhedron clears the shape; a
+half-space (a floor, a MoveIt plane) is clipped to a cube of ±``HALF_SPACE_CLIP_HALF_EXTENT_M``
+around the world origin. A :class:`Scene` inflates every obstacle by ``inflation`` (each face
+plane moved out, the paper's "expansion") for the searches, and keeps the raw shapes for
+distances.
 """
 
 from __future__ import annotations
@@ -12,22 +15,23 @@ import hashlib
 import json
 from dataclasses import dataclass
 from os import PathLike
-from typing import Any, Iterable, Sequence, Union
+from typing import Any, Callable, Iterable, Sequence, Union
 
 import numpy as np
-from scipy.spatial import ConvexHull, QhullError
 
 from .. import _core
 from .._validate import _show, FloatArray, as_array, as_point, as_points, as_positive
-from ..errors import GeometryError, InvalidInputError
+from ..errors import ArmplanError, GeometryError, InvalidInputError
 from .transforms import rotation_from_rpy
 
-__all__ = ["Box", "ConvexPolyhedron", "Cylinder", "Sphere", "Obstacle", "Scene"]
+__all__ = ["Box", "Cone", "ConvexPolyhedron", "Cylinder", "HalfSpace", "Sphere", "Obstacle", "Scene", "convex_decomposition"]
 
-#: Side facets of the prism that stands in for a cylinder.
-CYLINDER_FACETS = 16
+#: Side facets of the prism (cylinder) or pyramid (cone) that stands in for a round shape.
+CYLINDER_FACETS: int = _core.ROUND_FACETS
 #: Subdivisions of the icosphere that stands in for a sphere (1 → 80 faces).
-SPHERE_SUBDIVISIONS = 1
+SPHERE_SUBDIVISIONS: int = _core.SPHERE_SUBDIVISIONS
+#: Half the edge (m) of the cube around the world origin that a half-space is clipped to.
+HALF_SPACE_CLIP_HALF_EXTENT_M: float = _core.HALF_SPACE_CLIP_HALF_EXTENT_M
 
 
 def _freeze(obj: Any, name: str, value: Any) -> None:
@@ -38,8 +42,33 @@ def _tuple(arr: FloatArray) -> tuple[Any, ...]:
     return tuple(map(tuple, arr)) if arr.ndim == 2 else tuple(float(v) for v in arr)
 
 
+def _pose(center: Sequence[float], rpy: Sequence[float]) -> FloatArray:
+    t = np.eye(4)
+    t[:3, :3] = rotation_from_rpy(rpy)
+    t[:3, 3] = center
+    return t
+
+
+def _built(obj: Any, what: str, build: Callable[[], Any]) -> None:
+    """Stores the core's face planes of `obj`, naming the shape in a core error."""
+    try:
+        planes = np.asarray(build())
+    except ArmplanError as exc:
+        raise type(exc)(f"{what}: {exc}") from None
+    planes.setflags(write=False)
+    _freeze(obj, "_planes", planes)
+
+
+class _Shape:
+    """The face planes, shared by every obstacle kind."""
+
+    def half_spaces(self) -> FloatArray:
+        """(F, 4) rows [nx, ny, nz, d], unit normals: the shape is {x : n · x ≤ d} for every row."""
+        return np.array(self._planes)  # type: ignore[attr-defined]
+
+
 @dataclass(frozen=True)
-class Box:
+class Box(_Shape):
     """An oriented box: `center` (3,), full edge lengths `size` (3,) along its own axes, and
     `rpy` (3,) in radians (extrinsic x-y-z), lengths in the scene's unit."""
 
@@ -55,16 +84,14 @@ class Box:
             raise GeometryError(f"Box.size must be > 0 along every axis, got {size.tolist()}")
         _freeze(self, "size", _tuple(size))
         _freeze(self, "rpy", _tuple(as_array("Box.rpy", self.rpy, (3,))))
-
-    def half_spaces(self) -> FloatArray:
-        """(6, 4) rows [nx, ny, nz, d]: the box is {x : n · x ≤ d} for every row."""
-        rot = rotation_from_rpy(self.rpy)
-        return _planes_around(np.asarray(self.center), np.concatenate([rot.T, -rot.T]), np.tile(np.asarray(self.size) / 2.0, 2))
+        _built(self, f"Box(center={list(self.center)}, size={list(self.size)})",
+               lambda: _core.box_half_spaces(_pose(self.center, self.rpy), np.asarray(self.size)))
 
 
 @dataclass(frozen=True)
-class ConvexPolyhedron:
-    """The convex hull of `vertices` (N, 3): N ≥ 4 points, not all on one plane."""
+class ConvexPolyhedron(_Shape):
+    """The convex hull of `vertices` (N, 3): N ≥ 4 points, not all on one plane. Thin sets
+    (a tilted plate) keep their thickness: the core hulls them along their principal axes."""
 
     vertices: Any
     name: str = ""
@@ -74,31 +101,24 @@ class ConvexPolyhedron:
         if len(pts) < 4:
             raise GeometryError(f"ConvexPolyhedron.vertices needs at least 4 points, got {len(pts)}")
         _freeze(self, "vertices", _tuple(pts))
-        _freeze(self, "_planes", self._hull_planes(pts))
-
-    def half_spaces(self) -> FloatArray:
-        """(F, 4) face planes of the hull (Qhull), coplanar facets merged."""
-        return np.array(self._planes)  # type: ignore[attr-defined]
-
-    @staticmethod
-    def _hull_planes(pts: FloatArray) -> FloatArray:
         try:
-            eq = ConvexHull(pts).equations
-        except (QhullError, ValueError) as exc:
+            planes = np.asarray(_core.hull_half_spaces(pts))
+        except GeometryError as exc:
             raise GeometryError(
-                f"ConvexPolyhedron.vertices span no volume (flat, collinear or coincident), got {_show(pts)}"
-                f" (qhull: {str(exc).splitlines()[0]})"
+                f"ConvexPolyhedron.vertices span no volume (flat, collinear or coincident) or are too thin for a"
+                f" stable hull, got {_show(pts)} ({exc})"
             ) from None
-        planes = np.c_[eq[:, :3], -eq[:, 3]]
-        keep: list[np.ndarray] = []
-        for p in planes:
-            if not any(np.allclose(p, q, atol=1e-9 * (1 + abs(p[3]))) for q in keep):
-                keep.append(p)
-        return np.asarray(keep)
+        planes.setflags(write=False)
+        _freeze(self, "_planes", planes)
+
+
+def _check_facets(kind: str, facets: Any) -> None:
+    if isinstance(facets, bool) or not isinstance(facets, (int, np.integer)) or not 3 <= facets <= 256:
+        raise InvalidInputError(f"{kind}.facets must be an integer in [3, 256], got {facets!r}")
 
 
 @dataclass(frozen=True)
-class Cylinder:
+class Cylinder(_Shape):
     """A cylinder of `radius` and `height` along its local z axis, centred at `center`, as a
     circumscribed prism of `facets` sides (conservative: it contains the cylinder)."""
 
@@ -114,20 +134,36 @@ class Cylinder:
         _freeze(self, "radius", as_positive("Cylinder.radius", self.radius))
         _freeze(self, "height", as_positive("Cylinder.height", self.height))
         _freeze(self, "rpy", _tuple(as_array("Cylinder.rpy", self.rpy, (3,))))
-        if isinstance(self.facets, bool) or not isinstance(self.facets, (int, np.integer)) or self.facets < 3:
-            raise InvalidInputError(f"Cylinder.facets must be an integer >= 3, got {self.facets!r}")
-
-    def half_spaces(self) -> FloatArray:
-        """(facets + 2, 4): side planes tangent to the cylinder, and the two caps."""
-        n = int(self.facets)
-        ang = 2 * np.pi * (np.arange(n) + 0.5) / n
-        local = np.concatenate([np.c_[np.cos(ang), np.sin(ang), np.zeros(n)], [[0, 0, 1], [0, 0, -1]]])
-        reach = np.r_[np.full(n, self.radius), self.height / 2.0, self.height / 2.0]
-        return _planes_around(np.asarray(self.center), local @ rotation_from_rpy(self.rpy).T, reach)
+        _check_facets("Cylinder", self.facets)
+        _built(self, "Cylinder", lambda: _core.cylinder_half_spaces(
+            _pose(self.center, self.rpy), self.radius, self.height, int(self.facets)))
 
 
 @dataclass(frozen=True)
-class Sphere:
+class Cone(_Shape):
+    """A cone of base `radius` and `height` along its local z axis, centred at `center` as
+    MoveIt defines it (tip at +height/2, base at −height/2), as the circumscribed pyramid of
+    `facets` sides (conservative)."""
+
+    center: Sequence[float]
+    radius: float
+    height: float
+    rpy: Sequence[float] = (0.0, 0.0, 0.0)
+    facets: int = CYLINDER_FACETS
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        _freeze(self, "center", _tuple(as_point("Cone.center", self.center)))
+        _freeze(self, "radius", as_positive("Cone.radius", self.radius))
+        _freeze(self, "height", as_positive("Cone.height", self.height))
+        _freeze(self, "rpy", _tuple(as_array("Cone.rpy", self.rpy, (3,))))
+        _check_facets("Cone", self.facets)
+        _built(self, "Cone", lambda: _core.cone_half_spaces(
+            _pose(self.center, self.rpy), self.radius, self.height, int(self.facets)))
+
+
+@dataclass(frozen=True)
+class Sphere(_Shape):
     """A sphere, as a circumscribed icosphere (80 faces; conservative)."""
 
     center: Sequence[float]
@@ -137,20 +173,61 @@ class Sphere:
     def __post_init__(self) -> None:
         _freeze(self, "center", _tuple(as_point("Sphere.center", self.center)))
         _freeze(self, "radius", as_positive("Sphere.radius", self.radius))
-
-    def half_spaces(self) -> FloatArray:
-        """(80, 4): planes tangent to the sphere along the facet normals of an icosphere."""
-        normals = ConvexHull(_icosphere(SPHERE_SUBDIVISIONS)).equations[:, :3]
-        return _planes_around(np.asarray(self.center), normals, np.full(len(normals), self.radius))
+        _built(self, "Sphere", lambda: _core.sphere_half_spaces(np.asarray(self.center), self.radius))
 
 
-def _planes_around(center: FloatArray, normals: FloatArray, reach: FloatArray) -> FloatArray:
-    """Rows [n, n · center + reach]: planes at distance `reach` from `center` along unit `normals`."""
-    normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
-    return np.c_[normals, normals @ center + reach]
+@dataclass(frozen=True)
+class HalfSpace(_Shape):
+    """The solid half-space {x : normal · x < offset} (a floor: ``normal=(0, 0, 1), offset=0``),
+    clipped to the cube |x_k| ≤ `clip_half_extent_m` around the world origin so that it stays
+    a bounded polyhedron. Nothing of it beyond that cube is an obstacle."""
+
+    normal: Sequence[float]
+    offset: float
+    clip_half_extent_m: float = HALF_SPACE_CLIP_HALF_EXTENT_M
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        normal = as_array("HalfSpace.normal", self.normal, (3,))
+        if np.linalg.norm(normal) < 1e-12:
+            raise GeometryError(f"HalfSpace.normal must be non-zero, got {normal.tolist()}")
+        _freeze(self, "normal", _tuple(normal))
+        _freeze(self, "offset", float(as_array("HalfSpace.offset", self.offset, ())))
+        _freeze(self, "clip_half_extent_m", as_positive("HalfSpace.clip_half_extent_m", self.clip_half_extent_m))
+        _built(self, "HalfSpace", lambda: _core.half_space_half_spaces(normal, self.offset, self.clip_half_extent_m))
 
 
-Obstacle = Union[Box, ConvexPolyhedron, Cylinder, Sphere]
+Obstacle = Union[Box, ConvexPolyhedron, Cylinder, Cone, Sphere, HalfSpace]
+_OBSTACLE_TYPES = (Box, ConvexPolyhedron, Cylinder, Cone, Sphere, HalfSpace)
+
+
+def convex_decomposition(vertices: Any, triangles: Any, *, resolution: int = _core.VHACD_RESOLUTION,
+                         name: str = "") -> list[ConvexPolyhedron]:
+    """Convex pieces of a (non-convex) triangle mesh, by parry's VHACD.
+
+    Parameters
+    ----------
+    vertices : (V, 3) array_like
+        Mesh vertices, in the scene's frame and unit.
+    triangles : (T, 3) array_like of int
+        Vertex indices of each triangle.
+    resolution : int
+        Voxels along the mesh's longest axis (2 to 256): finer keeps more concavity.
+
+    Returns
+    -------
+    list of ConvexPolyhedron
+        Pieces whose union approximates the mesh; each is the hull of the mesh's triangles
+        clipped to one voxel part.
+    """
+    pts = as_points("vertices", vertices)
+    tris = np.asarray(triangles)
+    if tris.ndim != 2 or tris.shape[1:] != (3,) or not np.issubdtype(tris.dtype, np.integer):
+        raise InvalidInputError(f"triangles must be an integer array of shape (T, 3), got {_show(triangles)}")
+    if isinstance(resolution, bool) or not isinstance(resolution, (int, np.integer)):
+        raise InvalidInputError(f"resolution must be an integer, got {resolution!r}")
+    pieces = _core.convex_decomposition_vertices(pts, np.ascontiguousarray(tris, dtype=np.int64), int(resolution))
+    return [ConvexPolyhedron(vertices=np.asarray(p), name=name) for p in pieces]
 
 
 class Scene:
@@ -159,7 +236,7 @@ class Scene:
     Parameters
     ----------
     obstacles
-        Boxes, polyhedra, cylinders and spheres, in one length unit (metres for arm scenes).
+        Boxes, polyhedra, cylinders, cones, spheres and half-spaces, in one length unit (metres for arm scenes).
     inflation
         Margin (≥ 0, same unit) every face plane is moved out by: the tool radius plus a
         clearance for arm planning, the paper's 0.5 for its grid scenes.
@@ -170,8 +247,9 @@ class Scene:
         self._inflation = as_positive("inflation", inflation, allow_zero=True)
         half_spaces = []
         for i, ob in enumerate(self._obstacles):
-            if not isinstance(ob, (Box, ConvexPolyhedron, Cylinder, Sphere)):
-                raise InvalidInputError(f"obstacles[{i}] must be a Box, ConvexPolyhedron, Cylinder or Sphere, got {type(ob).__name__}")
+            if not isinstance(ob, _OBSTACLE_TYPES):
+                raise InvalidInputError(
+                    f"obstacles[{i}] must be a Box, ConvexPolyhedron, Cylinder, Cone, Sphere or HalfSpace, got {type(ob).__name__}")
             try:
                 half_spaces.append(ob.half_spaces())
             except InvalidInputError as exc:
@@ -180,11 +258,16 @@ class Scene:
 
     # ----------------------------------------------------------------- construction
     @classmethod
-    def from_file(cls, path: str | PathLike[str]) -> "Scene":
-        """Loads a scene file (.yaml/.yml/.json, armplan schema or MoveIt planning scene)."""
+    def from_file(cls, path: str | PathLike[str], *, mesh: str = "hull") -> "Scene":
+        """Loads a scene file (.yaml/.yml/.json, armplan schema or MoveIt planning scene).
+
+        `mesh` is how MoveIt mesh shapes become obstacles: "hull" (their convex hull) or
+        "decompose" (convex pieces by VHACD). For a MoveIt file's start state, ACM and attached
+        objects use :func:`armplan.io.read_planning_scene`.
+        """
         from ..io.scene_file import load_scene_file
 
-        return load_scene_file(path).scene
+        return load_scene_file(path, mesh=mesh).scene
 
     # ----------------------------------------------------------------- properties
     @property
@@ -266,26 +349,3 @@ class Scene:
         """(N,) signed distances from segments (N, 3)→(N, 3) to the nearest raw obstacle."""
         return np.asarray(self._core.distance_to_segments(as_points("p0", p0), as_points("p1", p1)))
 
-
-def _icosphere(subdivisions: int) -> FloatArray:
-    t = (1.0 + 5**0.5) / 2.0
-    verts = [(-1, t, 0), (1, t, 0), (-1, -t, 0), (1, -t, 0), (0, -1, t), (0, 1, t), (0, -1, -t), (0, 1, -t),
-             (t, 0, -1), (t, 0, 1), (-t, 0, -1), (-t, 0, 1)]
-    pts = np.array(verts, dtype=np.float64)
-    pts /= np.linalg.norm(pts, axis=1, keepdims=True)
-    for _ in range(subdivisions):
-        try:
-            faces = ConvexHull(pts).simplices
-        except QhullError as exc:  # pragma: no cover - the icosahedron is never degenerate
-            raise GeometryError(str(exc)) from exc
-        mids = {}
-        new = list(pts)
-        for f in faces:
-            for a, b in ((f[0], f[1]), (f[1], f[2]), (f[2], f[0])):
-                key = (min(a, b), max(a, b))
-                if key not in mids:
-                    m = (pts[a] + pts[b]) / 2.0
-                    mids[key] = len(new)
-                    new.append(m / np.linalg.norm(m))
-        pts = np.array(new)
-    return pts
