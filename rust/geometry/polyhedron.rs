@@ -359,7 +359,7 @@ fn whitening(points: &[Point3]) -> CoreResult<(Point3, nalgebra::Matrix3<f64>)> 
     }) / n;
     let eigen = covariance.symmetric_eigen();
     let largest = eigen.eigenvalues.max();
-    if !(largest > 0.0) || eigen.eigenvalues.min() <= 1e-24 * largest {
+    if !largest.is_finite() || largest <= 0.0 || eigen.eigenvalues.min() <= 1e-24 * largest {
         return Err(CoreError::degenerate(
             "vertices",
             "the points span no volume (their spread across some direction is zero)",
