@@ -71,24 +71,49 @@ impl ConvexPolyhedron {
         let hull = ParryPolyhedron::from_convex_hull(&whitened).ok_or_else(|| {
             CoreError::degenerate("vertices", "the convex hull could not be built (flat set?)")
         })?;
-        let hull_points = hull.points();
+        // The polyhedron is taken from the hull's own topology (linear in its size), not
+        // rebuilt from its planes (cubic in the face count: a detailed mesh's hull would hang).
+        let unwhiten = whiten.try_inverse().ok_or_else(|| {
+            CoreError::degenerate("vertices", "the points span no volume (singular spread)")
+        })?;
         let adj = hull.vertices_adj_to_face();
-        // A face m · y <= o in whitened y = W (x - c) is (Wᵀ m) · x <= o + (Wᵀ m) · c.
-        let planes: Vec<Plane> = hull
-            .faces()
-            .iter()
-            .map(|face| {
-                let m = face.normal.into_inner();
-                let first = face.first_vertex_or_edge as usize;
-                let o = m.dot(&hull_points[adj[first] as usize].coords);
-                let normal = whiten.transpose() * m;
-                Plane {
-                    normal,
-                    offset: o + normal.dot(&centroid.coords),
-                }
-            })
-            .collect();
-        let poly = Self::from_planes(&planes)?;
+        let mut ids_of_hull_point: Vec<Option<u32>> = vec![None; hull.points().len()];
+        let mut vertices: Vec<Point3> = Vec::new();
+        let mut planes = Vec::with_capacity(hull.faces().len());
+        let mut face_vertices = Vec::with_capacity(hull.faces().len());
+        for face in hull.faces() {
+            let first = face.first_vertex_or_edge as usize;
+            let loop_ids = &adj[first..first + face.num_vertices_or_edges as usize];
+            let ids: Vec<u32> = loop_ids
+                .iter()
+                .map(|&k| {
+                    *ids_of_hull_point[k as usize].get_or_insert_with(|| {
+                        let y = hull.points()[k as usize];
+                        vertices.push(centroid + unwhiten * y.coords);
+                        (vertices.len() - 1) as u32
+                    })
+                })
+                .collect();
+            // A face m · y <= o in whitened y = W (x - c) is (Wᵀ m) · x <= o + (Wᵀ m) · c.
+            let m = face.normal.into_inner();
+            let o = m.dot(&hull.points()[loop_ids[0] as usize].coords);
+            let normal = whiten.transpose() * m;
+            let n = normal.norm();
+            let plane = Plane {
+                normal: normal / n,
+                offset: (o + normal.dot(&centroid.coords)) / n,
+            };
+            face_vertices.push(sort_ccw(&ids, &vertices, &plane.normal));
+            planes.push(plane);
+        }
+        let edges = edges_of(&face_vertices);
+        if vertices.len() as i64 - edges.len() as i64 + planes.len() as i64 != 2 {
+            return Err(CoreError::degenerate(
+                "vertices",
+                "the convex hull is not a closed polyhedron",
+            ));
+        }
+        let poly = Self::assemble(planes, face_vertices, edges, vertices, "vertices")?;
         let tol = 1e-7 * poly.scale();
         if let Some(i) = points.iter().position(|p| poly.max_plane_distance(p) > tol) {
             return Err(CoreError::degenerate(
@@ -152,17 +177,7 @@ impl ConvexPolyhedron {
                 kept.push(*plane);
             }
         }
-        let mut edges: Vec<[u32; 2]> = face_vertices
-            .iter()
-            .flat_map(|ids| {
-                (0..ids.len()).map(move |k| {
-                    let (a, b) = (ids[k], ids[(k + 1) % ids.len()]);
-                    [a.min(b), a.max(b)]
-                })
-            })
-            .collect();
-        edges.sort_unstable();
-        edges.dedup();
+        let edges = edges_of(&face_vertices);
         // Euler's formula V − E + F = 2 holds only for a closed polyhedron.
         let euler = vertices.len() as i64 - edges.len() as i64 + kept.len() as i64;
         if vertices.len() < 4 || kept.len() < 4 || euler != 2 {
@@ -187,16 +202,28 @@ impl ConvexPolyhedron {
                 ),
             ));
         }
+        Self::assemble(kept, face_vertices, edges, vertices, "planes")
+    }
+
+    /// The polyhedron of a closed convex face structure: checks it spans a volume and builds
+    /// parry's shape and the bounds.
+    fn assemble(
+        planes: Vec<Plane>,
+        face_vertices: Vec<Vec<u32>>,
+        edges: Vec<[u32; 2]>,
+        vertices: Vec<Point3>,
+        field: &str,
+    ) -> CoreResult<Self> {
         check_not_flat(&vertices)?;
         let triangles: Vec<[u32; 3]> = face_vertices
             .iter()
             .flat_map(|ids| (1..ids.len() - 1).map(move |k| [ids[0], ids[k], ids[k + 1]]))
             .collect();
         let shape = ParryPolyhedron::from_convex_mesh(vertices.clone(), &triangles)
-            .ok_or_else(|| CoreError::degenerate("planes", "parry rejected the polyhedron mesh"))?;
+            .ok_or_else(|| CoreError::degenerate(field, "parry rejected the polyhedron mesh"))?;
         let (mins, maxs) = bounds(&vertices);
         Ok(Self {
-            planes: kept,
+            planes,
             face_vertices,
             edges,
             vertices,
@@ -332,6 +359,22 @@ impl ConvexPolyhedron {
     pub fn parry_shape(&self) -> &ParryPolyhedron {
         &self.shape
     }
+}
+
+/// Each edge of the face loops once, as a sorted pair of vertex indices.
+fn edges_of(face_vertices: &[Vec<u32>]) -> Vec<[u32; 2]> {
+    let mut edges: Vec<[u32; 2]> = face_vertices
+        .iter()
+        .flat_map(|ids| {
+            (0..ids.len()).map(move |k| {
+                let (a, b) = (ids[k], ids[(k + 1) % ids.len()]);
+                [a.min(b), a.max(b)]
+            })
+        })
+        .collect();
+    edges.sort_unstable();
+    edges.dedup();
+    edges
 }
 
 fn bounds(points: &[Point3]) -> (Point3, Point3) {
@@ -653,6 +696,27 @@ mod tests {
             ConvexPolyhedron::from_planes(&nan),
             Err(CoreError::InvalidInput { .. })
         ));
+    }
+
+    /// 5 000 points on a sphere: a hull of thousands of faces, built from parry's topology
+    /// (rebuilding it from its planes is cubic in the face count and would not finish).
+    #[test]
+    fn detailed_hull_is_built_and_encloses_its_points() {
+        let n = 5_000;
+        let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+        let pts: Vec<Point3> = (0..n)
+            .map(|i| {
+                let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+                let r = (1.0 - z * z).sqrt();
+                let a = golden * i as f64;
+                Point3::new(r * a.cos(), r * a.sin(), z)
+            })
+            .collect();
+        let hull = ConvexPolyhedron::from_points(&pts).unwrap();
+        assert!(hull.planes().len() > 5_000, "{}", hull.planes().len());
+        assert!(pts.iter().all(|p| hull.max_plane_distance(p) <= 1e-9));
+        assert!(hull.contains_point(&Point3::new(0.0, 0.0, 0.999)));
+        assert!(!hull.contains_point(&Point3::new(0.0, 0.0, 1.001)));
     }
 
     #[test]
