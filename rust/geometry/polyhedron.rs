@@ -9,6 +9,9 @@ use parry3d_f64::shape::ConvexPolyhedron as ParryPolyhedron;
 use crate::error::{CoreError, CoreResult};
 use crate::math::{is_valid_point, Point3, Rotation3, Vector3, PLANE_EPS};
 
+/// Most point-plane tests the hull's enclosure check makes (about 50 ms).
+const MAX_ENCLOSURE_CHECKS: usize = 50_000_000;
+
 /// A face plane `{x : normal · x = offset}` with outward unit normal.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Plane {
@@ -115,7 +118,22 @@ impl ConvexPolyhedron {
         }
         let poly = Self::assemble(planes, face_vertices, edges, vertices, "vertices")?;
         let tol = 1e-7 * poly.scale();
-        if let Some(i) = points.iter().position(|p| poly.max_plane_distance(p) > tol) {
+        // Every input point inside the hull. That costs points × faces; for huge sets (a
+        // detailed mesh) an evenly strided subset is checked, plus the extremes along the
+        // principal axes, which are what a collapsed (flat) hull loses first.
+        let stride = (points.len() * poly.planes.len())
+            .div_ceil(MAX_ENCLOSURE_CHECKS)
+            .max(1);
+        let extremes = (0..3).flat_map(|axis| {
+            let along = |p: &Point3| (whiten * (p - centroid))[axis];
+            let lo =
+                (0..points.len()).min_by(|&a, &b| along(&points[a]).total_cmp(&along(&points[b])));
+            let hi =
+                (0..points.len()).max_by(|&a, &b| along(&points[a]).total_cmp(&along(&points[b])));
+            [lo, hi].into_iter().flatten()
+        });
+        let mut checked = (0..points.len()).step_by(stride).chain(extremes);
+        if let Some(i) = checked.find(|&i| poly.max_plane_distance(&points[i]) > tol) {
             return Err(CoreError::degenerate(
                 "vertices",
                 format!(
