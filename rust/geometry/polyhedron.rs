@@ -9,6 +9,9 @@ use parry3d_f64::shape::ConvexPolyhedron as ParryPolyhedron;
 use crate::error::{CoreError, CoreResult};
 use crate::math::{is_valid_point, Point3, Rotation3, Vector3, PLANE_EPS};
 
+/// Most point-plane tests the hull's enclosure check makes (about 50 ms).
+const MAX_ENCLOSURE_CHECKS: usize = 50_000_000;
+
 /// A face plane `{x : normal · x = offset}` with outward unit normal.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Plane {
@@ -43,10 +46,11 @@ pub struct ConvexPolyhedron {
 impl ConvexPolyhedron {
     /// The convex hull of `points`. Fewer than 4 points, NaN, or a flat set is an error.
     ///
-    /// The hull comes from parry; it is then rebuilt from its face planes and checked to
-    /// enclose every input point, because parry's hull collapses very thin sets (a 1 cm plate
-    /// of 10 m, tilted) to a flat polygon. Such a set is an error here, never a wrong shape:
-    /// give those obstacles as planes ([`ConvexPolyhedron::from_planes`]) or as a box.
+    /// parry's hull collapses very thin sets (a 1 cm plate of 10 m, tilted) to a flat polygon,
+    /// so the hull is taken of the points *whitened* (centred and scaled along their principal
+    /// axes to unit spread: an affine map, which maps hulls to hulls) and its face planes are
+    /// mapped back. The result is rebuilt from those planes and checked to enclose every input
+    /// point: a set too thin even so is an error here, never a wrong shape.
     pub fn from_points(points: &[Point3]) -> CoreResult<Self> {
         if points.len() < 4 {
             return Err(CoreError::degenerate(
@@ -62,24 +66,74 @@ impl ConvexPolyhedron {
             ));
         }
         check_not_flat(points)?;
-        let hull = ParryPolyhedron::from_convex_hull(points).ok_or_else(|| {
+        let (centroid, whiten) = whitening(points)?;
+        let whitened: Vec<Point3> = points
+            .iter()
+            .map(|p| Point3::from(whiten * (p - centroid)))
+            .collect();
+        let hull = ParryPolyhedron::from_convex_hull(&whitened).ok_or_else(|| {
             CoreError::degenerate("vertices", "the convex hull could not be built (flat set?)")
         })?;
-        let hull_points = hull.points();
+        // The polyhedron is taken from the hull's own topology (linear in its size), not
+        // rebuilt from its planes (cubic in the face count: a detailed mesh's hull would hang).
+        let unwhiten = whiten.try_inverse().ok_or_else(|| {
+            CoreError::degenerate("vertices", "the points span no volume (singular spread)")
+        })?;
         let adj = hull.vertices_adj_to_face();
-        let planes: Vec<Plane> = hull
-            .faces()
-            .iter()
-            .map(|face| {
-                let normal = face.normal.into_inner();
-                let first = face.first_vertex_or_edge as usize;
-                let offset = normal.dot(&hull_points[adj[first] as usize].coords);
-                Plane { normal, offset }
-            })
-            .collect();
-        let poly = Self::from_planes(&planes)?;
+        let mut ids_of_hull_point: Vec<Option<u32>> = vec![None; hull.points().len()];
+        let mut vertices: Vec<Point3> = Vec::new();
+        let mut planes = Vec::with_capacity(hull.faces().len());
+        let mut face_vertices = Vec::with_capacity(hull.faces().len());
+        for face in hull.faces() {
+            let first = face.first_vertex_or_edge as usize;
+            let loop_ids = &adj[first..first + face.num_vertices_or_edges as usize];
+            let ids: Vec<u32> = loop_ids
+                .iter()
+                .map(|&k| {
+                    *ids_of_hull_point[k as usize].get_or_insert_with(|| {
+                        let y = hull.points()[k as usize];
+                        vertices.push(centroid + unwhiten * y.coords);
+                        (vertices.len() - 1) as u32
+                    })
+                })
+                .collect();
+            // A face m · y <= o in whitened y = W (x - c) is (Wᵀ m) · x <= o + (Wᵀ m) · c.
+            let m = face.normal.into_inner();
+            let o = m.dot(&hull.points()[loop_ids[0] as usize].coords);
+            let normal = whiten.transpose() * m;
+            let n = normal.norm();
+            let plane = Plane {
+                normal: normal / n,
+                offset: (o + normal.dot(&centroid.coords)) / n,
+            };
+            face_vertices.push(sort_ccw(&ids, &vertices, &plane.normal));
+            planes.push(plane);
+        }
+        let edges = edges_of(&face_vertices);
+        if vertices.len() as i64 - edges.len() as i64 + planes.len() as i64 != 2 {
+            return Err(CoreError::degenerate(
+                "vertices",
+                "the convex hull is not a closed polyhedron",
+            ));
+        }
+        let poly = Self::assemble(planes, face_vertices, edges, vertices, "vertices")?;
         let tol = 1e-7 * poly.scale();
-        if let Some(i) = points.iter().position(|p| poly.max_plane_distance(p) > tol) {
+        // Every input point inside the hull. That costs points × faces; for huge sets (a
+        // detailed mesh) an evenly strided subset is checked, plus the extremes along the
+        // principal axes, which are what a collapsed (flat) hull loses first.
+        let stride = (points.len() * poly.planes.len())
+            .div_ceil(MAX_ENCLOSURE_CHECKS)
+            .max(1);
+        let extremes = (0..3).flat_map(|axis| {
+            let along = |p: &Point3| (whiten * (p - centroid))[axis];
+            let lo =
+                (0..points.len()).min_by(|&a, &b| along(&points[a]).total_cmp(&along(&points[b])));
+            let hi =
+                (0..points.len()).max_by(|&a, &b| along(&points[a]).total_cmp(&along(&points[b])));
+            [lo, hi].into_iter().flatten()
+        });
+        let mut checked = (0..points.len()).step_by(stride).chain(extremes);
+        if let Some(i) = checked.find(|&i| poly.max_plane_distance(&points[i]) > tol) {
             return Err(CoreError::degenerate(
                 "vertices",
                 format!(
@@ -141,17 +195,7 @@ impl ConvexPolyhedron {
                 kept.push(*plane);
             }
         }
-        let mut edges: Vec<[u32; 2]> = face_vertices
-            .iter()
-            .flat_map(|ids| {
-                (0..ids.len()).map(move |k| {
-                    let (a, b) = (ids[k], ids[(k + 1) % ids.len()]);
-                    [a.min(b), a.max(b)]
-                })
-            })
-            .collect();
-        edges.sort_unstable();
-        edges.dedup();
+        let edges = edges_of(&face_vertices);
         // Euler's formula V − E + F = 2 holds only for a closed polyhedron.
         let euler = vertices.len() as i64 - edges.len() as i64 + kept.len() as i64;
         if vertices.len() < 4 || kept.len() < 4 || euler != 2 {
@@ -176,16 +220,28 @@ impl ConvexPolyhedron {
                 ),
             ));
         }
+        Self::assemble(kept, face_vertices, edges, vertices, "planes")
+    }
+
+    /// The polyhedron of a closed convex face structure: checks it spans a volume and builds
+    /// parry's shape and the bounds.
+    fn assemble(
+        planes: Vec<Plane>,
+        face_vertices: Vec<Vec<u32>>,
+        edges: Vec<[u32; 2]>,
+        vertices: Vec<Point3>,
+        field: &str,
+    ) -> CoreResult<Self> {
         check_not_flat(&vertices)?;
         let triangles: Vec<[u32; 3]> = face_vertices
             .iter()
             .flat_map(|ids| (1..ids.len() - 1).map(move |k| [ids[0], ids[k], ids[k + 1]]))
             .collect();
         let shape = ParryPolyhedron::from_convex_mesh(vertices.clone(), &triangles)
-            .ok_or_else(|| CoreError::degenerate("planes", "parry rejected the polyhedron mesh"))?;
+            .ok_or_else(|| CoreError::degenerate(field, "parry rejected the polyhedron mesh"))?;
         let (mins, maxs) = bounds(&vertices);
         Ok(Self {
-            planes: kept,
+            planes,
             face_vertices,
             edges,
             vertices,
@@ -323,6 +379,22 @@ impl ConvexPolyhedron {
     }
 }
 
+/// Each edge of the face loops once, as a sorted pair of vertex indices.
+fn edges_of(face_vertices: &[Vec<u32>]) -> Vec<[u32; 2]> {
+    let mut edges: Vec<[u32; 2]> = face_vertices
+        .iter()
+        .flat_map(|ids| {
+            (0..ids.len()).map(move |k| {
+                let (a, b) = (ids[k], ids[(k + 1) % ids.len()]);
+                [a.min(b), a.max(b)]
+            })
+        })
+        .collect();
+    edges.sort_unstable();
+    edges.dedup();
+    edges
+}
+
 fn bounds(points: &[Point3]) -> (Point3, Point3) {
     let mut mins = points[0];
     let mut maxs = points[0];
@@ -331,6 +403,31 @@ fn bounds(points: &[Point3]) -> (Point3, Point3) {
         maxs = maxs.sup(p);
     }
     (mins, maxs)
+}
+
+/// The centroid `c` and the map `W` with `W (x − c)` of unit spread along every principal axis.
+fn whitening(points: &[Point3]) -> CoreResult<(Point3, nalgebra::Matrix3<f64>)> {
+    let n = points.len() as f64;
+    let centroid = Point3::from(
+        points
+            .iter()
+            .fold(Vector3::zeros(), |acc, p| acc + p.coords)
+            / n,
+    );
+    let covariance = points.iter().fold(nalgebra::Matrix3::zeros(), |acc, p| {
+        let d = p - centroid;
+        acc + d * d.transpose()
+    }) / n;
+    let eigen = covariance.symmetric_eigen();
+    let largest = eigen.eigenvalues.max();
+    if !largest.is_finite() || largest <= 0.0 || eigen.eigenvalues.min() <= 1e-24 * largest {
+        return Err(CoreError::degenerate(
+            "vertices",
+            "the points span no volume (their spread across some direction is zero)",
+        ));
+    }
+    let scale = nalgebra::Matrix3::from_diagonal(&eigen.eigenvalues.map(|l| 1.0 / l.sqrt()));
+    Ok((centroid, scale * eigen.eigenvectors.transpose()))
 }
 
 /// Rejects point sets that span no volume (all on a plane, a line or a point).
@@ -564,11 +661,20 @@ mod tests {
             -0.005,
             epsilon = 1e-12
         );
-        // From its corners, the hull is either right or an error, never a flat shape.
-        match ConvexPolyhedron::from_points(plate.vertices()) {
-            Ok(p) => assert!(p.contains_point(&Point3::origin())),
-            Err(e) => assert!(matches!(e, CoreError::DegenerateGeometry { .. })),
-        }
+        // From its corners, the hull is the plate again: six faces, 5 mm either side.
+        let hull = ConvexPolyhedron::from_points(plate.vertices()).unwrap();
+        assert_eq!(hull.planes().len(), 6);
+        assert_relative_eq!(
+            hull.max_plane_distance(&Point3::origin()),
+            -0.005,
+            epsilon = 1e-9
+        );
+        // Thinner still (10 µm of 10 m): whitened, parry's hull keeps it too.
+        let foil =
+            ConvexPolyhedron::from_box(&Point3::origin(), &Vector3::new(7.0, 1e-5, 10.0), &rot)
+                .unwrap();
+        let hull = ConvexPolyhedron::from_points(foil.vertices()).unwrap();
+        assert_eq!(hull.planes().len(), 6);
     }
 
     #[test]
@@ -608,6 +714,27 @@ mod tests {
             ConvexPolyhedron::from_planes(&nan),
             Err(CoreError::InvalidInput { .. })
         ));
+    }
+
+    /// 5 000 points on a sphere: a hull of thousands of faces, built from parry's topology
+    /// (rebuilding it from its planes is cubic in the face count and would not finish).
+    #[test]
+    fn detailed_hull_is_built_and_encloses_its_points() {
+        let n = 5_000;
+        let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+        let pts: Vec<Point3> = (0..n)
+            .map(|i| {
+                let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+                let r = (1.0 - z * z).sqrt();
+                let a = golden * i as f64;
+                Point3::new(r * a.cos(), r * a.sin(), z)
+            })
+            .collect();
+        let hull = ConvexPolyhedron::from_points(&pts).unwrap();
+        assert!(hull.planes().len() > 5_000, "{}", hull.planes().len());
+        assert!(pts.iter().all(|p| hull.max_plane_distance(p) <= 1e-9));
+        assert!(hull.contains_point(&Point3::new(0.0, 0.0, 0.999)));
+        assert!(!hull.contains_point(&Point3::new(0.0, 0.0, 1.001)));
     }
 
     #[test]

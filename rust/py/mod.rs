@@ -9,6 +9,7 @@ mod kinematics;
 mod plan;
 mod search;
 mod settings;
+mod shapes;
 mod validate;
 
 use pyo3::prelude::*;
@@ -18,6 +19,7 @@ use pyo3::prelude::*;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     geometry::register(m)?;
+    shapes::register(m)?;
     search::register(m)?;
     interrupt::register(m)?;
     kinematics::register(m)?;
