@@ -1,0 +1,283 @@
+#!/usr/bin/env python
+"""armplan, OMPL and VAMP on MotionBenchMaker-kind problems, every success re-checked independently (issue 11 item 9).
+
+    python benches/realistic.py                      # 100 problems per family, written to --out
+    python benches/realistic.py --quick              # 5 per family (smoke run)
+    python benches/realistic.py --n 20 --families cage,box --out /tmp/rp
+
+Problems: benches/realistic_scenes.py (seeded; MoveIt PlanningScene YAML + start/goal JSON per
+problem in --out, so anyone can rerun them). Planners, one problem at a time, interleaved:
+
+- armplan ``ap.plan`` with the robot of :func:`armplan_robot` (today the built-in UR5 capsules on
+  the pedestal plus two tool capsules around the FT-300 + 2F-85; one function to switch to the
+  mesh robot when it lands) and default settings;
+- OMPL RRTConnect + ``simplifySolution`` with armplan's core validator as its state and motion
+  checker (benches/peers.py's OmplJoint/CoreChecker), armplan's default clearance;
+- VAMP ``rrtc`` + ``simplify`` (its own sphere model of this robot) when ``import vamp`` works;
+  wall time from Python and its own ``nanoseconds``.
+
+Every success is judged by tests/oracle (coal on the meshes, own FK, SRDF self-collision pairs)
+at --resolution (0.001 rad): "violations" counts successes it finds in collision.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import sys
+import time
+from collections import Counter, defaultdict
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(HERE.parent / "tests"))
+
+import armplan as ap  # noqa: E402
+import realistic_scenes as rs  # noqa: E402
+from oracle import default_checker  # noqa: E402
+from oracle.checker import densify  # noqa: E402
+
+#: FT-300 + open 2F-85 in the flange frame (p0, p1, radius): they enclose every vertex of the
+#: gripper's collision meshes (fingertips reach z = 0.194 m, x = ±0.071 m)
+GRIPPER_CAPSULES = [((0.0, 0.0, 0.0), (0.0, 0.0, 0.08), 0.06), ((-0.035, 0.0, 0.14), (0.035, 0.0, 0.14), 0.07)]
+
+
+def armplan_robot() -> Any:
+    """The robot armplan plans with: the one place to switch to the mesh + gripper model."""
+    base = default_checker().model.link_poses(np.zeros((1, 6)))["base_link"][0]
+    return ap.robots.ur5(joint_limited=True, world_from_base=base, tool_capsules=GRIPPER_CAPSULES)
+
+
+def planner_solids(problem: rs.Problem) -> list[tuple[str, np.ndarray, list[float]]]:
+    """(kind, world_from_solid, dims) of every primitive of the scene (the same the oracle judges)."""
+    out = []
+    for ob in problem.objects:
+        w_o = ob.world_from_object()
+        for s in ob.solids:
+            t = np.eye(4)
+            t[:3, :3] = rs.rot_z(s.yaw)
+            t[:3, 3] = s.xyz
+            out.append((s.kind, w_o @ t, list(s.dims)))
+    return out
+
+
+def armplan_scene(problem: rs.Problem) -> ap.Scene:
+    obstacles: list[Any] = []
+    for kind, pose, dims in planner_solids(problem):
+        xyz, rpy = ap.xyz_rpy_from_pose(pose)
+        if kind == "box":
+            obstacles.append(ap.Box(center=xyz, size=dims, rpy=rpy))
+        else:
+            obstacles.append(ap.Cylinder(center=xyz, radius=dims[1], height=dims[0], rpy=rpy))
+    return ap.Scene(obstacles)
+
+
+@dataclass
+class Outcome:
+    ok: bool
+    time_s: float
+    q_path: np.ndarray
+    own_time_s: float = float("nan")  # VAMP's own timer
+    fell_back: bool = False
+    status: str = ""
+
+
+@dataclass
+class Cell:
+    runs: list[Outcome] = field(default_factory=list)
+    violations: int = 0
+    violation_notes: list[str] = field(default_factory=list)
+    joint_lengths: list[float] = field(default_factory=list)
+    tool_lengths: list[float] = field(default_factory=list)
+    statuses: Counter = field(default_factory=Counter)
+
+
+def run_armplan(robot: Any, scene: ap.Scene, problem: rs.Problem) -> Outcome:
+    t0 = time.perf_counter()
+    res = ap.plan(robot, scene, start=problem.start_q, goal=problem.goal_q)
+    dt = time.perf_counter() - t0
+    ok = bool(res)
+    q = np.zeros((0, 6))
+    if ok:
+        traj = np.asarray(res.trajectory, float).reshape(-1, 6)
+        q = traj if len(traj) else np.asarray(res.q_path, float).reshape(-1, 6)
+    return Outcome(ok, dt, q, fell_back="fell back" in str(res.message), status=res.status.name)
+
+
+class VampRunner:
+    def __init__(self, vamp: Any, problem: rs.Problem) -> None:
+        self.mod, self.plan_fn, self.plan_settings, self.simp_settings = vamp.configure_robot_and_planner_with_kwargs("ur5", "rrtc")
+        env = vamp.Environment()
+        for kind, pose, dims in planner_solids(problem):
+            yaw = float(np.arctan2(pose[1, 0], pose[0, 0]))  # every solid here turns about z only
+            center = [float(v) for v in pose[:3, 3]]
+            if kind == "box":
+                env.add_cuboid(vamp.Cuboid(center, [0.0, 0.0, yaw], [d / 2 for d in dims]))
+            else:
+                # VAMP has capsules, not cylinders: the capsule around the cylinder (conservative)
+                env.add_capsule(vamp.Cylinder(center, [0.0, 0.0, yaw], dims[1], dims[0]))
+        self.env = env
+        self.start = [float(v) for v in problem.start_q]
+        self.goal = [float(v) for v in problem.goal_q]
+
+    def run(self) -> Outcome:
+        sampler = self.mod.halton()
+        t0 = time.perf_counter()
+        result = self.plan_fn(self.start, self.goal, self.env, self.plan_settings, sampler)
+        ok = bool(result.solved)
+        own = float(result.nanoseconds) * 1e-9
+        q = np.zeros((0, 6))
+        if ok:
+            simple = self.mod.simplify(result.path, self.env, self.simp_settings, sampler)
+            own += float(simple.nanoseconds) * 1e-9
+            q = np.asarray(simple.path.numpy(), dtype=float).reshape(-1, 6)
+        return Outcome(ok, time.perf_counter() - t0, q, own_time_s=own, status="SOLVED" if ok else "FAILED")
+
+
+def tool_path_length(q_path: np.ndarray) -> float:
+    """TCP path length (m) along the joint polyline, FK by the oracle's own kinematics."""
+    dense = densify(q_path, 0.01)
+    t = default_checker().model.link_poses(dense)["tool0"]
+    tcp = t[:, :3, 3] + t[:, :3, 2] * rs.TCP_OFFSET_M
+    return float(np.sum(np.linalg.norm(np.diff(tcp, axis=0), axis=1)))
+
+
+def record(cell: Cell, out: Outcome, problem: rs.Problem, resolution_rad: float, label: str) -> None:
+    cell.runs.append(out)
+    cell.statuses[out.status] += 1
+    if not out.ok:
+        return
+    q = out.q_path
+    if not (np.allclose(q[0], problem.start_q, atol=1e-6) and np.allclose(q[-1], problem.goal_q, atol=1e-3)):
+        cell.violations += 1
+        cell.violation_notes.append(f"{label} {problem.name}: path does not join start and goal")
+        return
+    rep = default_checker().check_path(q, problem.scene_spec(), resolution_rad)
+    if not rep.ok:
+        cell.violations += 1
+        where = rep.first_collision.pair if rep.first_collision else rep.limit_violation
+        cell.violation_notes.append(f"{label} {problem.name}: {where} ({rep.min_distance_m * 1e3:.1f} mm)")
+    cell.joint_lengths.append(float(np.sum(np.linalg.norm(np.diff(q, axis=0), axis=1))))
+    cell.tool_lengths.append(tool_path_length(q))
+
+
+def pct(xs: list[float], p: float) -> float:
+    return float(np.percentile(xs, p)) if xs else float("nan")
+
+
+def machine() -> str:
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, numpy {np.__version__}"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap_ = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap_.add_argument("--n", type=int, default=100, help="problems per family (default 100)")
+    ap_.add_argument("--quick", action="store_true", help="5 problems per family, OMPL timeout 2 s")
+    ap_.add_argument("--families", default=",".join(rs.FAMILIES), help="comma-separated subset")
+    ap_.add_argument("--seed", type=int, default=0)
+    ap_.add_argument("--out", type=Path, default=Path("/tmp/armplan_realistic"), help="where problems are written")
+    ap_.add_argument("--resolution", type=float, default=0.001, help="independent check resolution (rad)")
+    ap_.add_argument("--ompl-timeout", type=float, default=10.0, help="seconds per OMPL solve")
+    ap_.add_argument("--no-ompl", action="store_true")
+    ap_.add_argument("--no-vamp", action="store_true")
+    args = ap_.parse_args(argv)
+    n = 5 if args.quick else args.n
+    ompl_timeout = min(args.ompl_timeout, 2.0) if args.quick else args.ompl_timeout
+    families = [f for f in args.families.split(",") if f]
+    unknown = [f for f in families if f not in rs.FAMILIES]
+    if unknown:
+        ap_.error(f"unknown families {unknown}; known: {', '.join(rs.FAMILIES)}")
+
+    sys.path.insert(0, str(HERE))
+    import peers  # benches/peers.py: OMPL wiring and armplan's core checker as OMPL's callbacks
+
+    ompl = None if args.no_ompl else peers.load_ompl()[0]
+    vamp = None if args.no_vamp else peers.load_vamp()[0]
+    print(f"# machine: {machine()}")
+    print(f"# command: python benches/realistic.py {' '.join(argv if argv is not None else sys.argv[1:])}")
+    print(f"# {n} problems per family, seed {args.seed}, problems in {args.out}; independent check at {args.resolution:g} rad")
+    print(f"# OMPL: {'RRTConnect + simplifySolution, armplan core validator callbacks, timeout %g s' % ompl_timeout if ompl else 'not run'}")
+    print(f"# VAMP: {'ur5 rrtc + simplify' if vamp else 'not run (not importable or --no-vamp)'}")
+    robot = armplan_robot()
+    clearance = ap.PlannerSettings().clearance_m
+    cells: dict[tuple[str, str], Cell] = defaultdict(Cell)
+    t_start = time.perf_counter()
+    t_gen = 0.0
+    t_check = 0.0
+    for family in families:
+        for i in range(n):
+            tg = time.perf_counter()
+            problem = rs.generate(family, i, args.seed)
+            rs.write_problem(problem, args.out / family)
+            t_gen += time.perf_counter() - tg
+            scene = armplan_scene(problem)
+            todo: list[tuple[str, Any]] = [("armplan", lambda: run_armplan(robot, scene, problem))]
+            if ompl is not None:
+                checker = peers.CoreChecker(robot, scene, clearance)
+                prob = peers.ArmProblem(problem.name, "ur5", scene, problem.start_q, np.eye(4), problem.goal_q, clearance)
+                oj = peers.OmplJoint(ompl, robot, checker, prob, np.asarray(robot.joint_limits, float), 0.005)
+
+                def ompl_run(oj: Any = oj) -> Outcome:
+                    r = oj.run(ompl_timeout)
+                    return Outcome(r.ok, r.time_s, r.q_path if r.q_path is not None else np.zeros((0, 6)),
+                                   status="SOLVED" if r.ok else "FAILED")
+
+                todo.append(("OMPL RRTConnect", ompl_run))
+            if vamp is not None:
+                vr = VampRunner(vamp, problem)
+                todo.append(("VAMP rrtc", vr.run))
+            for label, fn in todo:
+                out = fn()
+                tc = time.perf_counter()
+                record(cells[(family, label)], out, problem, args.resolution, label)
+                t_check += time.perf_counter() - tc
+        print(f"#   {family}: done ({time.perf_counter() - t_start:.0f} s)", file=sys.stderr, flush=True)
+
+    print()
+    print("| family | planner | success | median ms | p95 ms | own median ms | fell back | joint len (rad) | tool len (m) | violations | failures |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for (family, label), c in cells.items():
+        times = [r.time_s * 1e3 for r in c.runs]
+        own = [r.own_time_s * 1e3 for r in c.runs if np.isfinite(r.own_time_s)]
+        n_ok = sum(r.ok for r in c.runs)
+        fb = sum(r.fell_back for r in c.runs if r.ok)
+        fails = ", ".join(f"{k} {v}" for k, v in c.statuses.most_common() if k not in ("SUCCESS", "SOLVED"))
+        print(f"| {family} | {label} | {n_ok}/{len(c.runs)} | {statistics.median(times):.1f} | {pct(times, 95):.1f} | "
+              f"{statistics.median(own):.2f} | " if own else
+              f"| {family} | {label} | {n_ok}/{len(c.runs)} | {statistics.median(times):.1f} | {pct(times, 95):.1f} | - | ",
+              end="")
+        print(f"{fb if label == 'armplan' else '-'} | {statistics.median(c.joint_lengths) if c.joint_lengths else float('nan'):.2f} | "
+              f"{statistics.median(c.tool_lengths) if c.tool_lengths else float('nan'):.2f} | {c.violations} | {fails or '-'} |")
+    notes = [note for c in cells.values() for note in c.violation_notes]
+    if notes:
+        print()
+        print("# independent-check violations (first 30):")
+        for note in notes[:30]:
+            print(f"#   {note}")
+    print()
+    print(f"# total {time.perf_counter() - t_start:.0f} s (generation {t_gen:.0f} s, independent checks {t_check:.0f} s)")
+    summary = {f"{f}/{m}": {"success": sum(r.ok for r in c.runs), "n": len(c.runs), "violations": c.violations}
+               for (f, m), c in cells.items()}
+    (args.out / "summary.json").write_text(json.dumps(summary, indent=1), encoding="utf-8")
+    sys.stdout.flush()
+    os._exit(0)  # OMPL's nanobind module reports leaked types at exit (see peers.py)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

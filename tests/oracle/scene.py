@@ -1,0 +1,97 @@
+"""Obstacle primitives from a moveit_msgs/PlanningScene (YAML lists form), read independently of armplan."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+FloatArray = np.ndarray
+
+REMOVE = (1, "1", "REMOVE", "remove")
+
+
+@dataclass(frozen=True)
+class Primitive:
+    """A solid obstacle: ``kind`` box (sides x, y, z), sphere (radius,), cylinder (height, radius) along z."""
+
+    object_id: str
+    kind: str
+    world_from_shape: FloatArray
+    size: tuple[float, ...]
+
+
+def pose_matrix(pose: Any) -> FloatArray:
+    """4x4 from a geometry_msgs/Pose with ``position`` [x, y, z] and ``orientation`` [x, y, z, w] (lists or mappings)."""
+    pose = pose or {}
+    p = pose.get("position", [0, 0, 0])
+    o = pose.get("orientation", [0, 0, 0, 1])
+    if isinstance(p, dict):
+        p = [p.get("x", 0), p.get("y", 0), p.get("z", 0)]
+    if isinstance(o, dict):
+        o = [o.get("x", 0), o.get("y", 0), o.get("z", 0), o.get("w", 1)]
+    x, y, z, w = (float(v) for v in o)
+    n = np.sqrt(x * x + y * y + z * z + w * w)
+    x, y, z, w = x / n, y / n, z / n, w / n
+    out = np.eye(4)
+    out[:3, :3] = [
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ]
+    out[:3, 3] = [float(v) for v in p]
+    return out
+
+
+def load_scene_spec(spec: Any) -> dict[str, Any]:
+    """A PlanningScene mapping, or the path of its YAML file."""
+    if isinstance(spec, (str, Path)):
+        return yaml.safe_load(Path(spec).read_text(encoding="utf-8"))  # type: ignore[no-any-return]
+    return dict(spec)
+
+
+def primitives_from_moveit(spec: Any) -> tuple[list[Primitive], set[frozenset[str]]]:
+    """The scene's obstacles (after ADD/REMOVE) and the (object, link) pairs its ACM allows.
+
+    Only frame ``world`` (or none) and box / sphere / cylinder primitives are read; anything else
+    raises ValueError rather than being dropped.
+    """
+    scene = load_scene_spec(spec)
+    objects: dict[str, list[Primitive]] = {}
+    for obj in (scene.get("world") or {}).get("collision_objects") or []:
+        oid = str(obj.get("id", ""))
+        if obj.get("operation", 0) in REMOVE:
+            objects.pop(oid, None)
+            continue
+        frame = (obj.get("header") or {}).get("frame_id", "world")
+        if frame not in ("world", "", "/world"):
+            raise ValueError(f"object {oid!r}: frame_id {frame!r} is not supported by the oracle (world only)")
+        for key in ("planes", "meshes"):
+            if obj.get(key):
+                raise ValueError(f"object {oid!r}: {key} are not supported by the oracle")
+        world_from_object = pose_matrix(obj["pose"]) if "pose" in obj else np.eye(4)
+        prims = obj.get("primitives") or []
+        poses = obj.get("primitive_poses") or []
+        if len(prims) != len(poses):
+            raise ValueError(f"object {oid!r}: {len(prims)} primitives but {len(poses)} primitive_poses")
+        out = objects.setdefault(oid, [])
+        for prim, pose in zip(prims, poses):
+            kind = str(prim.get("type", "")).lower()
+            dims = tuple(float(v) for v in prim.get("dimensions", []))
+            want = {"box": 3, "sphere": 1, "cylinder": 2}.get(kind)
+            if want is None or len(dims) != want:
+                raise ValueError(f"object {oid!r}: primitive {kind!r} with dimensions {dims} is not supported")
+            out.append(Primitive(oid, kind, world_from_object @ pose_matrix(pose), dims))
+    allowed: set[frozenset[str]] = set()
+    acm = scene.get("allowed_collision_matrix") or {}
+    names = acm.get("entry_names") or []
+    for i, row in enumerate(acm.get("entry_values") or []):
+        if isinstance(row, dict):  # moveit_msgs/AllowedCollisionEntry
+            row = row.get("enabled") or []
+        for j, value in enumerate(row):
+            if value:
+                allowed.add(frozenset((str(names[i]), str(names[j]))))
+    return [p for prims in objects.values() for p in prims], allowed
