@@ -10,9 +10,10 @@ problem in --out, so anyone can rerun them). Planners, one problem at a time, in
 
 - armplan ``ap.plan`` with the robot of :func:`armplan_robot` (today the built-in UR5 capsules on
   the pedestal plus two tool capsules around the FT-300 + 2F-85; one function to switch to the
-  mesh robot when it lands) and default settings;
+  mesh robot when it lands), default settings but ``clearance_m`` from --clearances (default:
+  armplan's default 0.015 m, and 0);
 - OMPL RRTConnect + ``simplifySolution`` with armplan's core validator as its state and motion
-  checker (benches/peers.py's OmplJoint/CoreChecker), armplan's default clearance;
+  checker (benches/peers.py's OmplJoint/CoreChecker) at the same clearances;
 - VAMP ``rrtc`` + ``simplify`` (its own sphere model of this robot) when ``import vamp`` works;
   wall time from Python and its own ``nanoseconds``.
 
@@ -23,6 +24,7 @@ at --resolution (0.001 rad): "violations" counts successes it finds in collision
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import os
 import platform
@@ -100,9 +102,9 @@ class Cell:
     statuses: Counter = field(default_factory=Counter)
 
 
-def run_armplan(robot: Any, scene: ap.Scene, problem: rs.Problem) -> Outcome:
+def run_armplan(robot: Any, scene: ap.Scene, problem: rs.Problem, settings: Any = None) -> Outcome:
     t0 = time.perf_counter()
-    res = ap.plan(robot, scene, start=problem.start_q, goal=problem.goal_q)
+    res = ap.plan(robot, scene, start=problem.start_q, goal=problem.goal_q, settings=settings)
     dt = time.perf_counter() - t0
     ok = bool(res)
     q = np.zeros((0, 6))
@@ -173,6 +175,10 @@ def pct(xs: list[float], p: float) -> float:
     return float(np.percentile(xs, p)) if xs else float("nan")
 
 
+def fmt(x: float | None, spec: str) -> str:
+    return "-" if x is None else format(x, spec)
+
+
 def machine() -> str:
     cpu = platform.processor() or platform.machine()
     try:
@@ -194,6 +200,8 @@ def main(argv: list[str] | None = None) -> int:
     ap_.add_argument("--out", type=Path, default=Path("/tmp/armplan_realistic"), help="where problems are written")
     ap_.add_argument("--resolution", type=float, default=0.001, help="independent check resolution (rad)")
     ap_.add_argument("--ompl-timeout", type=float, default=10.0, help="seconds per OMPL solve")
+    ap_.add_argument("--clearances", default=f"{ap.PlannerSettings().clearance_m:g},0",
+                     help="clearance_m values for armplan and OMPL's checker (default: armplan's default, and 0)")
     ap_.add_argument("--no-ompl", action="store_true")
     ap_.add_argument("--no-vamp", action="store_true")
     args = ap_.parse_args(argv)
@@ -215,7 +223,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"# OMPL: {'RRTConnect + simplifySolution, armplan core validator callbacks, timeout %g s' % ompl_timeout if ompl else 'not run'}")
     print(f"# VAMP: {'ur5 rrtc + simplify' if vamp else 'not run (not importable or --no-vamp)'}")
     robot = armplan_robot()
-    clearance = ap.PlannerSettings().clearance_m
+    clearances = [float(c) for c in args.clearances.split(",")]
     cells: dict[tuple[str, str], Cell] = defaultdict(Cell)
     t_start = time.perf_counter()
     t_gen = 0.0
@@ -227,18 +235,27 @@ def main(argv: list[str] | None = None) -> int:
             rs.write_problem(problem, args.out / family)
             t_gen += time.perf_counter() - tg
             scene = armplan_scene(problem)
-            todo: list[tuple[str, Any]] = [("armplan", lambda: run_armplan(robot, scene, problem))]
-            if ompl is not None:
+            todo: list[tuple[str, Any]] = []
+            for clearance in clearances:
+                tag = f" c={clearance * 1e3:g}mm"
+                settings = ap.PlannerSettings(clearance_m=clearance)
+                todo.append(("armplan" + tag, functools.partial(run_armplan, robot, scene, problem, settings)))
+                if ompl is None:
+                    continue
                 checker = peers.CoreChecker(robot, scene, clearance)
                 prob = peers.ArmProblem(problem.name, "ur5", scene, problem.start_q, np.eye(4), problem.goal_q, clearance)
                 oj = peers.OmplJoint(ompl, robot, checker, prob, np.asarray(robot.joint_limits, float), 0.005)
 
-                def ompl_run(oj: Any = oj) -> Outcome:
+                def ompl_run(oj: Any = oj, checker: Any = checker) -> Outcome:
+                    # OMPL would spend its whole timeout on an invalid end: say so instead
+                    for end, q in (("START", problem.start_q), ("GOAL", problem.goal_q)):
+                        if not checker.state_valid(q):
+                            return Outcome(False, 0.0, np.zeros((0, 6)), status=f"{end}_INVALID")
                     r = oj.run(ompl_timeout)
                     return Outcome(r.ok, r.time_s, r.q_path if r.q_path is not None else np.zeros((0, 6)),
                                    status="SOLVED" if r.ok else "FAILED")
 
-                todo.append(("OMPL RRTConnect", ompl_run))
+                todo.append(("OMPL RRTConnect" + tag, ompl_run))
             if vamp is not None:
                 vr = VampRunner(vamp, problem)
                 todo.append(("VAMP rrtc", vr.run))
@@ -250,20 +267,20 @@ def main(argv: list[str] | None = None) -> int:
         print(f"#   {family}: done ({time.perf_counter() - t_start:.0f} s)", file=sys.stderr, flush=True)
 
     print()
-    print("| family | planner | success | median ms | p95 ms | own median ms | fell back | joint len (rad) | tool len (m) | violations | failures |")
+    print("Times are medians / p95 over the solved problems (ms, wall from Python); VAMP's own timer beside it.")
+    print()
+    print("| family | planner | solved | median ms | p95 ms | VAMP own median ms | fell back | joint len rad | tool len m | violations | failures |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for (family, label), c in cells.items():
-        times = [r.time_s * 1e3 for r in c.runs]
-        own = [r.own_time_s * 1e3 for r in c.runs if np.isfinite(r.own_time_s)]
-        n_ok = sum(r.ok for r in c.runs)
-        fb = sum(r.fell_back for r in c.runs if r.ok)
+        solved = [r for r in c.runs if r.ok]
+        times = [r.time_s * 1e3 for r in solved]
+        own = [r.own_time_s * 1e3 for r in solved if np.isfinite(r.own_time_s)]
+        fb = sum(r.fell_back for r in solved)
         fails = ", ".join(f"{k} {v}" for k, v in c.statuses.most_common() if k not in ("SUCCESS", "SOLVED"))
-        print(f"| {family} | {label} | {n_ok}/{len(c.runs)} | {statistics.median(times):.1f} | {pct(times, 95):.1f} | "
-              f"{statistics.median(own):.2f} | " if own else
-              f"| {family} | {label} | {n_ok}/{len(c.runs)} | {statistics.median(times):.1f} | {pct(times, 95):.1f} | - | ",
-              end="")
-        print(f"{fb if label == 'armplan' else '-'} | {statistics.median(c.joint_lengths) if c.joint_lengths else float('nan'):.2f} | "
-              f"{statistics.median(c.tool_lengths) if c.tool_lengths else float('nan'):.2f} | {c.violations} | {fails or '-'} |")
+        print(f"| {family} | {label} | {len(solved)}/{len(c.runs)} | {fmt(statistics.median(times) if times else None, '.1f')} | "
+              f"{fmt(pct(times, 95) if times else None, '.1f')} | {fmt(statistics.median(own) if own else None, '.2f')} | "
+              f"{fb if label.startswith('armplan') else '-'} | {fmt(statistics.median(c.joint_lengths) if c.joint_lengths else None, '.2f')} | "
+              f"{fmt(statistics.median(c.tool_lengths) if c.tool_lengths else None, '.2f')} | {c.violations} | {fails or '-'} |")
     notes = [note for c in cells.values() for note in c.violation_notes]
     if notes:
         print()
