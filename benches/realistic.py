@@ -47,9 +47,14 @@ import realistic_scenes as rs  # noqa: E402
 from oracle import default_checker  # noqa: E402
 from oracle.checker import densify  # noqa: E402
 
-#: FT-300 + open 2F-85 in the flange frame (p0, p1, radius): they enclose every vertex of the
-#: gripper's collision meshes (fingertips reach z = 0.194 m, x = ±0.071 m)
-GRIPPER_CAPSULES = [((0.0, 0.0, 0.0), (0.0, 0.0, 0.08), 0.06), ((-0.035, 0.0, 0.14), (0.035, 0.0, 0.14), 0.07)]
+#: FT-300 + open 2F-85 in the flange frame (p0, p1, radius), m: one capsule for sensor + palm, one per
+#: finger; each is the principal axis of its meshes' vertices (tool0 frame, q-independent) with the
+#: radius that encloses every vertex, + 1 mm (computed once from the STLs; fingertips reach z = 0.194 m)
+GRIPPER_CAPSULES = [
+    ((-0.0024, 0.0151, -0.0022), (0.0008, -0.0040, 0.1299), 0.0531),
+    ((0.0511, -0.0006, 0.1938), (0.0509, -0.0005, 0.0899), 0.0494),
+    ((-0.0509, -0.0006, 0.1942), (-0.0510, -0.0006, 0.0898), 0.0494),
+]
 
 
 def armplan_robot() -> Any:

@@ -267,11 +267,12 @@ def table_pick(rng: np.random.Generator) -> tuple[list[SceneObject], list[np.nda
     ob = SceneObject("table", front, yaw, solids)
     inward = _to_world(ob, [0, 1, 0]) - _to_world(ob, [0, 0, 0])
 
-    def grasp() -> np.ndarray:  # side grasp of a can: TCP at its centre, approach from the robot's side
+    def grasp() -> np.ndarray:  # pre-grasp of a can from the robot's side, fingertips 4 cm short of it
         x, y, hgt, r = cans[int(rng.integers(len(cans)))]
         p = _to_world(ob, [x, y, table_h + hgt / 2])
-        # the can itself is the object to pick: the fingers close around it, so the TCP sits in front
-        return tcp_pose(p - inward / np.linalg.norm(inward) * (r + 0.005), inward, 0.0)
+        # the last approach (fingers around the can) is a straight move, not a planning problem
+        standoff = r + (0.194 - TCP_OFFSET_M) + 0.04
+        return tcp_pose(p - inward / np.linalg.norm(inward) * standoff, inward, 0.0)
 
     def above() -> np.ndarray:
         p = _to_world(ob, [rng.uniform(-w / 3, w / 3), rng.uniform(-d / 3, d / 3), table_h + rng.uniform(0.3, 0.4)])
