@@ -79,7 +79,7 @@ def planner_solids(problem: rs.Problem) -> list[tuple[str, np.ndarray, list[floa
 def armplan_scene(problem: rs.Problem) -> ap.Scene:
     obstacles: list[Any] = []
     for kind, pose, dims in planner_solids(problem):
-        xyz, rpy = ap.xyz_rpy_from_pose(pose)
+        xyz, rpy = (list(map(float, v)) for v in ap.xyz_rpy_from_pose(pose))
         if kind == "box":
             obstacles.append(ap.Box(center=xyz, size=dims, rpy=rpy))
         else:

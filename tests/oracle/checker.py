@@ -175,10 +175,10 @@ class MeshChecker:
         self.model: RobotModel = load_robot(urdf_path, srdf_path)
         self.bodies = [_robot_body(g) for g in self.model.geometries]
         limits = {}
-        for j in ET.parse(urdf_path).getroot().findall("joint"):
-            lim = j.find("limit")
-            if j.get("type") == "revolute" and lim is not None:
-                limits[j.get("name", "")] = (float(lim.get("lower", "-inf")), float(lim.get("upper", "inf")))
+        for el in ET.parse(urdf_path).getroot().findall("joint"):
+            lim = el.find("limit")
+            if el.get("type") == "revolute" and lim is not None:
+                limits[el.get("name", "")] = (float(lim.get("lower", "-inf")), float(lim.get("upper", "inf")))
         self.joint_limits = np.array([limits.get(n, (-np.inf, np.inf)) for n in self.model.joint_names])
         moving = self._moving_body_of_links()
         self.self_pairs: list[tuple[int, int]] = []

@@ -122,13 +122,13 @@ def load_robot(urdf_path: Path, srdf_path: Path | None = None) -> RobotModel:
     urdf_path = Path(urdf_path)
     tree = ET.parse(urdf_path).getroot()
     joints: dict[str, Joint] = {}
-    for j in tree.findall("joint"):
-        axis_el = j.find("axis")
+    for el in tree.findall("joint"):
+        axis_el = el.find("axis")
         axis = np.array((axis_el.get("xyz", "1 0 0") if axis_el is not None else "1 0 0").split(), float)
-        parent, child = j.find("parent"), j.find("child")
-        assert parent is not None and child is not None, f"joint {j.get('name')} lacks parent/child"
-        joints[child.get("link", "")] = Joint(j.get("name", ""), j.get("type", ""), parent.get("link", ""),
-                                             child.get("link", ""), pose_from_origin(j.find("origin")), axis)
+        parent, child = el.find("parent"), el.find("child")
+        assert parent is not None and child is not None, f"joint {el.get('name')} lacks parent/child"
+        joints[child.get("link", "")] = Joint(el.get("name", ""), el.get("type", ""), parent.get("link", ""),
+                                             child.get("link", ""), pose_from_origin(el.find("origin")), axis)
     links = [link.get("name", "") for link in tree.findall("link")]
     roots = [n for n in links if n not in joints]
     if len(roots) != 1:
@@ -136,12 +136,12 @@ def load_robot(urdf_path: Path, srdf_path: Path | None = None) -> RobotModel:
     ordered: list[Joint] = []
     frontier = [roots[0]]
     while frontier:
-        parent = frontier.pop(0)
+        parent_link = frontier.pop(0)
         for j in joints.values():
-            if j.parent == parent:
+            if j.parent == parent_link:
                 ordered.append(j)
                 frontier.append(j.child)
-    actuated = [j.get("name", "") for j in tree.findall("joint") if j.get("type") in ("revolute", "continuous")]
+    actuated = [el.get("name", "") for el in tree.findall("joint") if el.get("type") in ("revolute", "continuous")]
     geoms: list[Geometry] = []
     for link in tree.findall("link"):
         for col in link.findall("collision"):
