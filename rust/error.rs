@@ -21,6 +21,14 @@ pub enum CoreError {
     /// A robot description is not what the kinematics needs (not a 6R serial chain, ...).
     #[error("robot model: {reason}")]
     RobotModel { reason: String },
+    /// A robot description file (URDF, SRDF, mesh) is missing, unreadable or wrong: names the
+    /// file and the element (link, collision, disable_collisions ...) that is at fault.
+    #[error("robot file {file}: {element}: {reason}")]
+    RobotFile {
+        file: String,
+        element: String,
+        reason: String,
+    },
 }
 
 /// Result alias for the core.

@@ -16,6 +16,7 @@ pub mod error;
 pub mod geometry;
 pub mod kinematics;
 pub mod math;
+pub mod robot;
 pub mod search;
 
 #[cfg(feature = "python")]

@@ -6,6 +6,7 @@ use serde::Deserialize;
 use super::serial_chain::{JointVector, SerialChain, DOF};
 use crate::error::{CoreError, CoreResult};
 use crate::math::{Isometry3, Point3};
+use crate::robot::{CollisionModel, LoadedRobot};
 
 /// A capsule (segment `p0`–`p1` swept by a sphere of `radius`) rigidly attached to a link.
 #[derive(Debug, Clone, PartialEq)]
@@ -38,6 +39,11 @@ pub struct RobotModel {
     pub velocity_limits: [f64; DOF],
     /// Joint acceleration limits (rad/s²) when known.
     pub acceleration_limits: Option<[f64; DOF]>,
+    /// The exact collision model (hulls, bounds, allowed-collision matrix) of a robot read
+    /// with its meshes ([`RobotModel::from_description`]); `None` for capsule-only robots.
+    /// When present, `capsules` are its per-link bounding capsules (one per collision link,
+    /// same order) and `self_collision_ignore` is its matrix.
+    pub collision: Option<CollisionModel>,
 }
 
 #[derive(Deserialize)]
@@ -165,7 +171,52 @@ impl RobotModel {
             self_collision_ignore: ignore,
             velocity_limits,
             acceleration_limits,
+            collision: None,
         })
+    }
+
+    /// A robot read with its collision geometry ([`crate::robot::load_urdf`]): the capsules
+    /// are the collision links' bounding capsules (so capsule-based checks stay
+    /// conservative), riding on the chain link of the same joint frame, and capsule pair
+    /// `(i, j)` is ignored exactly when the collision model does not check links `i`, `j`.
+    pub fn from_description(
+        loaded: LoadedRobot,
+        velocity_limits: Option<[f64; DOF]>,
+        acceleration_limits: Option<[f64; DOF]>,
+    ) -> CoreResult<Self> {
+        let LoadedRobot {
+            chain, collision, ..
+        } = loaded;
+        let mut capsules = Vec::with_capacity(collision.links().len());
+        for cl in collision.links() {
+            // The last chain link on the same frame (the flange for frame 6).
+            let Some(m) = chain.links().iter().rposition(|l| l.frame == cl.frame) else {
+                return Err(CoreError::RobotModel {
+                    reason: format!(
+                        "collision link '{}' rides on joint frame {} which has no chain link",
+                        cl.name, cl.frame
+                    ),
+                });
+            };
+            let chain_link_from_link =
+                chain.links()[m].frame_from_link.inverse() * cl.frame_from_link;
+            capsules.push(LinkCapsule {
+                link: m,
+                p0: chain_link_from_link * cl.capsule.p0,
+                p1: chain_link_from_link * cl.capsule.p1,
+                radius: cl.capsule.radius,
+            });
+        }
+        let mut model =
+            RobotModel::new(chain, capsules, &[], velocity_limits, acceleration_limits)?;
+        let n = collision.links().len();
+        let checked = collision.pair_indices();
+        model.self_collision_ignore = (0..n)
+            .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+            .filter(|p| !checked.contains(p))
+            .collect();
+        model.collision = Some(collision);
+        Ok(model)
     }
 
     /// Builds a model from URDF text and a capsule file in the format of the shipped

@@ -336,6 +336,16 @@ impl SerialChain {
         self
     }
 
+    /// The same chain ending at a tool centre point: FK, Jacobians and IK are then about
+    /// `world_from_tcp = world_from_flange · flange_from_tcp` (the IK solver is re-detected:
+    /// the closed form handles any fixed tool tail).
+    pub fn with_tcp(self, flange_from_tcp: &Isometry3) -> CoreResult<Self> {
+        check_isometry("tcp", flange_from_tcp)?;
+        let world_from_base = self.world_from_base;
+        let tail = self.joint6_from_flange * flange_from_tcp;
+        Ok(Self::from_joints(self.joints, self.links, tail)?.with_world_from_base(world_from_base))
+    }
+
     /// The IK method [`SerialChain::ik`] dispatches to.
     #[must_use]
     pub fn ik_solver(&self) -> &IkSolver {

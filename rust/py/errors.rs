@@ -36,7 +36,7 @@ impl From<CoreErr> for PyErr {
         let class = match &e {
             CoreError::InvalidInput { .. } => "InvalidInputError",
             CoreError::DegenerateGeometry { .. } => "GeometryError",
-            CoreError::RobotModel { .. } => "RobotModelError",
+            CoreError::RobotModel { .. } | CoreError::RobotFile { .. } => "RobotModelError",
         };
         armplan_error(class, e.to_string())
     }

@@ -23,7 +23,7 @@ pub struct PyRobot {
     pub(crate) inner: RobotModel,
 }
 
-fn q_from(name: &str, a: &PyReadonlyArray1<'_, f64>) -> PyCoreResult<JointVector> {
+pub(crate) fn q_from(name: &str, a: &PyReadonlyArray1<'_, f64>) -> PyCoreResult<JointVector> {
     let v = a.as_array();
     if v.len() != DOF {
         return Err(invalid(name, v.shape(), "must have shape (6,)"));
@@ -47,7 +47,7 @@ fn qs_from(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyCoreResult<Vec<JointV
     Ok(out)
 }
 
-fn limits_from(
+pub(crate) fn limits_from(
     name: &str,
     a: Option<PyReadonlyArray1<'_, f64>>,
 ) -> PyCoreResult<Option<[f64; DOF]>> {
@@ -59,7 +59,7 @@ fn limits_from(
     Ok(Some(std::array::from_fn(|i| v[i])))
 }
 
-fn pose_from(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyCoreResult<Isometry3> {
+pub(crate) fn pose_from(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyCoreResult<Isometry3> {
     let v = a.as_array();
     if v.shape() != [4, 4] {
         return Err(invalid(name, v.shape(), "must have shape (4, 4)"));

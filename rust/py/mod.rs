@@ -7,6 +7,7 @@ mod errors;
 mod geometry;
 mod interrupt;
 mod kinematics;
+mod robot_description;
 mod search;
 
 use pyo3::prelude::*;
@@ -19,6 +20,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     search::register(m)?;
     interrupt::register(m)?;
     kinematics::register(m)?;
+    robot_description::register(m)?;
     arm::register(m)?;
     Ok(())
 }

@@ -1,0 +1,206 @@
+//! Bindings for robots read with their collision geometry: `Robot.from_description`, the
+//! checked link pairs, and clearance queries on the exact shapes.
+
+use std::path::PathBuf;
+
+use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::prelude::*;
+
+use super::errors::{invalid, PyCoreResult};
+use super::geometry::PyScene;
+use super::kinematics::{limits_from, pose_from, q_from, PyRobot};
+use crate::kinematics::RobotModel;
+use crate::robot::{load_urdf, Decomposition, Other, PairClearance, SrdfChoice, UrdfOptions};
+
+/// One clearance row: `(link, other_kind, other, distance_m, point_on_link, point_on_other,
+/// exact)`; `other_kind` is "obstacle" (other = index as str) or "link" (other = name).
+type ClearanceRow<'py> = (
+    String,
+    &'static str,
+    String,
+    f64,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    bool,
+);
+
+fn row<'py>(py: Python<'py>, r: &PyRobot, p: &PairClearance) -> Option<ClearanceRow<'py>> {
+    let links = r.inner.collision.as_ref()?.links();
+    let (kind, other) = match p.other {
+        Other::Obstacle(i) => ("obstacle", i.to_string()),
+        Other::Link(j) => ("link", links.get(j)?.name.clone()),
+    };
+    let pt = |x: &crate::math::Point3| PyArray1::from_vec(py, vec![x.x, x.y, x.z]);
+    Some((
+        links.get(p.link)?.name.clone(),
+        kind,
+        other,
+        p.gap.distance_m,
+        pt(&p.gap.point_a),
+        pt(&p.gap.point_b),
+        p.gap.exact,
+    ))
+}
+
+/// Reads a robot with its collision geometry from the URDF file at `urdf_path`. See
+/// `armplan.Robot.from_urdf` for the arguments; `srdf` is a path, "auto" (the same-stem
+/// `.srdf` beside the URDF if any) or "compute"; `decomposition` is "hull" or "vhacd".
+#[pyfunction]
+#[pyo3(signature = (urdf_path, *, base_link=None, flange_link=None, package_dirs=Vec::new(), srdf="auto".to_string(), decomposition="hull", vhacd_resolution=64, vhacd_max_hulls=16, acm_samples=crate::robot::DEFAULT_ACM_SAMPLES, tcp=None, world_from_base=None, velocity_limits=None, acceleration_limits=None))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn robot_from_description(
+    py: Python<'_>,
+    urdf_path: PathBuf,
+    base_link: Option<String>,
+    flange_link: Option<String>,
+    package_dirs: Vec<(String, PathBuf)>,
+    srdf: String,
+    decomposition: &str,
+    vhacd_resolution: u32,
+    vhacd_max_hulls: u32,
+    acm_samples: usize,
+    tcp: Option<PyReadonlyArray2<'_, f64>>,
+    world_from_base: Option<PyReadonlyArray2<'_, f64>>,
+    velocity_limits: Option<PyReadonlyArray1<'_, f64>>,
+    acceleration_limits: Option<PyReadonlyArray1<'_, f64>>,
+) -> PyCoreResult<PyRobot> {
+    let decomposition = match decomposition {
+        "hull" => Decomposition::Hull,
+        "vhacd" => Decomposition::Vhacd {
+            resolution: vhacd_resolution,
+            max_hulls: vhacd_max_hulls,
+        },
+        other => return Err(invalid("decomposition", other, "must be 'hull' or 'vhacd'")),
+    };
+    let srdf = match srdf.as_str() {
+        "auto" => SrdfChoice::Auto,
+        "compute" => SrdfChoice::Compute,
+        path => SrdfChoice::File(PathBuf::from(path)),
+    };
+    let tcp = tcp.map(|a| pose_from("tcp", &a)).transpose()?;
+    let base = world_from_base
+        .map(|a| pose_from("world_from_base", &a))
+        .transpose()?;
+    let vel = limits_from("velocity_limits", velocity_limits)?;
+    let acc = limits_from("acceleration_limits", acceleration_limits)?;
+    let options = UrdfOptions {
+        base_link,
+        flange_link,
+        package_dirs,
+        srdf,
+        decomposition,
+        acm_samples,
+        ..UrdfOptions::default()
+    };
+    let inner = py.detach(move || -> PyCoreResult<RobotModel> {
+        let mut loaded = load_urdf(&urdf_path, &options)?;
+        if let Some(b) = base {
+            loaded.chain.set_world_from_base(b);
+        }
+        if let Some(t) = tcp {
+            loaded.chain = loaded.chain.with_tcp(&t)?;
+        }
+        Ok(RobotModel::from_description(loaded, vel, acc)?)
+    })?;
+    Ok(PyRobot { inner })
+}
+
+/// True when the robot carries its exact collision model (read with its meshes).
+#[pyfunction]
+pub(crate) fn robot_has_collision_model(robot: &PyRobot) -> bool {
+    robot.inner.collision.is_some()
+}
+
+/// Names of the links with collision geometry (each has one bounding capsule, same
+/// order), empty for capsule-only robots.
+#[pyfunction]
+pub(crate) fn robot_collision_link_names(robot: &PyRobot) -> Vec<String> {
+    robot
+        .inner
+        .collision
+        .as_ref()
+        .map(|c| c.links().iter().map(|l| l.name.clone()).collect())
+        .unwrap_or_default()
+}
+
+/// Link name pairs checked for self-collision (mesh model), or None for capsule robots.
+#[pyfunction]
+pub(crate) fn robot_collision_pairs(robot: &PyRobot) -> Option<Vec<(String, String)>> {
+    robot.inner.collision.as_ref().map(|c| c.collision_pairs())
+}
+
+/// `(link1, link2, reason)` pairs never checked (the allowed-collision matrix).
+#[pyfunction]
+pub(crate) fn robot_allowed_collision_pairs(robot: &PyRobot) -> Vec<(String, String, String)> {
+    robot
+        .inner
+        .collision
+        .as_ref()
+        .map(|c| {
+            c.allowed_pairs()
+                .iter()
+                .map(|p| (p.links.0.clone(), p.links.1.clone(), p.reason.clone()))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// Where the allowed-collision matrix came from: "srdf:<path>",
+/// "sampled:<n>:<seed>", or None for capsule robots.
+#[pyfunction]
+pub(crate) fn robot_acm_source(robot: &PyRobot) -> Option<String> {
+    use crate::robot::AcmSource;
+    robot
+        .inner
+        .collision
+        .as_ref()
+        .map(|c| match c.acm_source() {
+            AcmSource::Srdf(p) => format!("srdf:{p}"),
+            AcmSource::Sampled { samples, seed } => format!("sampled:{samples}:{seed}"),
+        })
+}
+
+/// Clearance rows of state `q` on the exact shapes, within `max_distance_m`: each
+/// link's nearest obstacle, then each checked self pair. Rows are `(link, other_kind,
+/// other, distance_m, point_on_link (3,), point_on_other (3,), exact)`, world frame.
+#[pyfunction]
+#[pyo3(signature = (robot, q, scene, max_distance_m))]
+pub(crate) fn robot_state_clearance<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    q: PyReadonlyArray1<'_, f64>,
+    scene: &PyScene,
+    max_distance_m: f64,
+) -> PyCoreResult<Vec<ClearanceRow<'py>>> {
+    let q = q_from("q", &q)?;
+    if !(max_distance_m >= 0.0) {
+        return Err(invalid("max_distance_m", max_distance_m, "must be >= 0"));
+    }
+    let Some(c) = robot.inner.collision.as_ref() else {
+        return Err(invalid(
+            "robot",
+            "capsule model",
+            "has no collision meshes: read it with Robot.from_urdf(..., collision='mesh')",
+        ));
+    };
+    let chain = &robot.inner.chain;
+    let sc = &scene.inner;
+    let result = py.detach(|| c.state_clearance(chain, &q, sc, max_distance_m));
+    Ok(result
+        .obstacles
+        .iter()
+        .chain(&result.self_pairs)
+        .filter_map(|p| row(py, robot, p))
+        .collect())
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(robot_from_description, m)?)?;
+    m.add_function(wrap_pyfunction!(robot_has_collision_model, m)?)?;
+    m.add_function(wrap_pyfunction!(robot_collision_link_names, m)?)?;
+    m.add_function(wrap_pyfunction!(robot_collision_pairs, m)?)?;
+    m.add_function(wrap_pyfunction!(robot_allowed_collision_pairs, m)?)?;
+    m.add_function(wrap_pyfunction!(robot_acm_source, m)?)?;
+    m.add_function(wrap_pyfunction!(robot_state_clearance, m)?)?;
+    Ok(())
+}

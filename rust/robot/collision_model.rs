@@ -1,0 +1,185 @@
+//! The robot's own collision geometry: per link, its convex shapes (exact, what validation
+//! judges) and the bounds in front of them (a capsule and a sphere chain), and which link
+//! pairs are checked for self-collision (every pair not in the allowed-collision matrix).
+
+use serde::{Deserialize, Serialize};
+
+use super::bounds::{fit_capsule, spheres_covering, CapsuleBound, SphereBound};
+use super::link_shape::LinkShape;
+use crate::error::{CoreError, CoreResult};
+use crate::kinematics::{JointVector, SerialChain, DOF};
+use crate::math::{Isometry3, Point3};
+
+/// One link with collision geometry, rigidly attached to a joint frame of the chain.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CollisionLink {
+    /// The URDF link name.
+    pub name: String,
+    /// Joint frame it rides on: 0 = base, `k` = after joint `k` (gripper links: 6).
+    pub frame: usize,
+    /// `frame_from_link`.
+    pub frame_from_link: Isometry3,
+    /// Convex shapes with their `link_from_shape`.
+    pub shapes: Vec<(Isometry3, LinkShape)>,
+    /// A capsule containing every shape (link frame).
+    pub capsule: CapsuleBound,
+    /// Spheres that together contain the capsule (link frame).
+    pub spheres: Vec<SphereBound>,
+    /// A sphere containing every shape (link frame): the first, cheapest test.
+    pub bounding_sphere: SphereBound,
+}
+
+impl CollisionLink {
+    /// A link from its shapes; the bounds are fitted here. `None` when `shapes` is empty.
+    #[must_use]
+    pub fn new(
+        name: String,
+        frame: usize,
+        frame_from_link: Isometry3,
+        shapes: Vec<(Isometry3, LinkShape)>,
+    ) -> Option<Self> {
+        let mut pts: Vec<(Point3, f64)> = Vec::new();
+        for (link_from_shape, s) in &shapes {
+            let (p, rho) = s.bounding_points();
+            pts.extend(p.iter().map(|q| (link_from_shape * q, rho)));
+        }
+        let capsule = fit_capsule(&pts)?;
+        let spheres = spheres_covering(&capsule);
+        let (mut lo, mut hi) = (pts[0].0, pts[0].0);
+        for (p, _) in &pts {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        let center = nalgebra::center(&lo, &hi);
+        let radius = pts
+            .iter()
+            .map(|(p, rho)| (p - center).norm() + rho)
+            .fold(0.0, f64::max)
+            * (1.0 + 1e-9);
+        Some(CollisionLink {
+            name,
+            frame,
+            frame_from_link,
+            shapes,
+            capsule,
+            spheres,
+            bounding_sphere: SphereBound { center, radius },
+        })
+    }
+}
+
+/// Where the allowed-collision matrix came from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum AcmSource {
+    /// `disable_collisions` of this SRDF file, plus rigidly joined pairs.
+    Srdf(String),
+    /// Computed as MoveIt's setup assistant does, from this many seeded random states.
+    Sampled { samples: usize, seed: u64 },
+}
+
+/// A link pair never checked, and why (SRDF reason or `Adjacent`, `Rigid`, `Never`,
+/// `Always`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AllowedPair {
+    /// Link names.
+    pub links: (String, String),
+    /// Why the pair is not checked.
+    pub reason: String,
+}
+
+/// Collision links, checked self-collision pairs and the allowed-collision matrix.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CollisionModel {
+    links: Vec<CollisionLink>,
+    /// Index pairs `(i, j)`, `i < j`, into `links`, checked for self-collision.
+    pairs: Vec<(usize, usize)>,
+    allowed: Vec<AllowedPair>,
+    acm_source: AcmSource,
+}
+
+impl CollisionModel {
+    /// Assembles a model: every link pair whose names are not in `allowed` is checked.
+    /// Errors name an allowed pair naming no collision link... is not an error (SRDFs list
+    /// geometry-less links); a link frame > 6 is.
+    pub fn new(
+        links: Vec<CollisionLink>,
+        allowed: Vec<AllowedPair>,
+        acm_source: AcmSource,
+    ) -> CoreResult<Self> {
+        if let Some(l) = links.iter().find(|l| l.frame > DOF) {
+            return Err(CoreError::invalid(
+                format!("link '{}'.frame", l.name),
+                l.frame,
+                "must be <= 6",
+            ));
+        }
+        let is_allowed = |a: &str, b: &str| {
+            allowed
+                .iter()
+                .any(|p| (p.links.0 == a && p.links.1 == b) || (p.links.0 == b && p.links.1 == a))
+        };
+        let mut pairs = Vec::new();
+        for i in 0..links.len() {
+            for j in i + 1..links.len() {
+                if !is_allowed(&links[i].name, &links[j].name) {
+                    pairs.push((i, j));
+                }
+            }
+        }
+        Ok(CollisionModel {
+            links,
+            pairs,
+            allowed,
+            acm_source,
+        })
+    }
+
+    /// The links with geometry, in URDF order.
+    #[must_use]
+    pub fn links(&self) -> &[CollisionLink] {
+        &self.links
+    }
+
+    /// Link index pairs checked for self-collision.
+    #[must_use]
+    pub fn pair_indices(&self) -> &[(usize, usize)] {
+        &self.pairs
+    }
+
+    /// Link name pairs checked for self-collision.
+    #[must_use]
+    pub fn collision_pairs(&self) -> Vec<(String, String)> {
+        self.pairs
+            .iter()
+            .map(|&(i, j)| (self.links[i].name.clone(), self.links[j].name.clone()))
+            .collect()
+    }
+
+    /// The pairs never checked, with their reasons.
+    #[must_use]
+    pub fn allowed_pairs(&self) -> &[AllowedPair] {
+        &self.allowed
+    }
+
+    /// Where the allowed-collision matrix came from.
+    #[must_use]
+    pub fn acm_source(&self) -> &AcmSource {
+        &self.acm_source
+    }
+
+    /// `world_from_link` of every collision link at `q`.
+    #[must_use]
+    pub fn link_poses(&self, chain: &SerialChain, q: &JointVector) -> Vec<Isometry3> {
+        let f = chain.joint_frames(q);
+        self.link_poses_from_frames(&f)
+    }
+
+    /// [`Self::link_poses`] from frames of [`SerialChain::joint_frames`].
+    #[must_use]
+    pub fn link_poses_from_frames(&self, f: &[Isometry3; DOF + 1]) -> Vec<Isometry3> {
+        self.links
+            .iter()
+            .map(|l| f[l.frame.min(DOF)] * l.frame_from_link)
+            .collect()
+    }
+}

@@ -1,0 +1,165 @@
+//! The convex hull of a mesh's vertices, checked to be a solid that contains them all.
+//!
+//! parry's quickhull can collapse a very thin set to a flat polygon (see
+//! `geometry/polyhedron.rs`); the hull is therefore checked against every input point and a
+//! hull that lost one is an error, never a shape thinner than the part. Large meshes are
+//! first reduced to the points outside the hull of their extreme points (Akl–Toussaint), so
+//! a 10⁶-triangle mesh costs one linear pass plus a hull of its outer shell.
+
+use parry3d_f64::shape::ConvexPolyhedron;
+
+use crate::error::{CoreError, CoreResult};
+use crate::math::{Point3, Vector3};
+
+/// Face planes `(unit normal, offset)` of a parry hull: inside is `n·x <= offset`.
+fn planes(hull: &ConvexPolyhedron) -> Vec<(Vector3, f64)> {
+    let pts = hull.points();
+    let adj = hull.vertices_adj_to_face();
+    hull.faces()
+        .iter()
+        .filter_map(|f| {
+            let n = f.normal.into_inner();
+            let v = adj.get(f.first_vertex_or_edge as usize)?;
+            let p = pts.get(*v as usize)?;
+            Some((n, n.dot(&p.coords)))
+        })
+        .collect()
+}
+
+fn max_plane_distance(planes: &[(Vector3, f64)], p: &Point3) -> f64 {
+    planes
+        .iter()
+        .map(|(n, o)| n.dot(&p.coords) - o)
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// The points of `points` that may be hull vertices: those not strictly inside the hull of
+/// the extreme points along 13 axis pairs (a safe reduction: anything strictly inside a
+/// sub-hull is inside the hull).
+fn outer_candidates(points: &[Point3]) -> Vec<Point3> {
+    if points.len() < 1000 {
+        return points.to_vec();
+    }
+    let mut dirs = Vec::with_capacity(26);
+    for x in -1i8..=1 {
+        for y in -1i8..=1 {
+            for z in -1i8..=1 {
+                if (x, y, z) != (0, 0, 0) {
+                    dirs.push(Vector3::new(f64::from(x), f64::from(y), f64::from(z)));
+                }
+            }
+        }
+    }
+    let extremes: Vec<Point3> = dirs
+        .iter()
+        .filter_map(|d| {
+            points
+                .iter()
+                .max_by(|a, b| d.dot(&a.coords).total_cmp(&d.dot(&b.coords)))
+                .copied()
+        })
+        .collect();
+    let Some(inner) = ConvexPolyhedron::from_convex_hull(&extremes) else {
+        return points.to_vec();
+    };
+    let inner_planes = planes(&inner);
+    let scale = bbox_diagonal(points);
+    let margin = -1e-9 * scale.max(1e-300);
+    let mut out: Vec<Point3> = points
+        .iter()
+        .filter(|p| max_plane_distance(&inner_planes, p) >= margin)
+        .copied()
+        .collect();
+    out.extend(extremes);
+    out
+}
+
+fn bbox_diagonal(points: &[Point3]) -> f64 {
+    let mut lo = points[0];
+    let mut hi = points[0];
+    for p in points {
+        lo = lo.inf(p);
+        hi = hi.sup(p);
+    }
+    (hi - lo).norm()
+}
+
+/// The convex hull of `points` as a parry polyhedron that contains every point.
+///
+/// Errors ([`CoreError::DegenerateGeometry`] naming `element`): fewer than 4 points, all
+/// points on a plane or a line, or a set too thin for a stable hull.
+pub fn solid_hull(points: &[Point3], element: &str) -> CoreResult<ConvexPolyhedron> {
+    super::link_shape::check_points(element, points)?;
+    if points.len() < 4 {
+        return Err(CoreError::degenerate(
+            element,
+            format!("a hull needs at least 4 points, got {}", points.len()),
+        ));
+    }
+    let scale = bbox_diagonal(points);
+    let candidates = outer_candidates(points);
+    let hull = ConvexPolyhedron::from_convex_hull(&candidates).ok_or_else(|| {
+        CoreError::degenerate(
+            element,
+            "the vertices span no volume (all on one plane or line): the mesh is degenerate",
+        )
+    })?;
+    let hull_planes = planes(&hull);
+    if hull_planes.len() < 4 {
+        return Err(CoreError::degenerate(
+            element,
+            "the convex hull is flat: the mesh is degenerate",
+        ));
+    }
+    let tol = 1e-7 * scale;
+    // The check against all points, not only the candidates: a point dropped by the
+    // reduction is inside the inner hull, so inside this one if this one is right.
+    if let Some(i) = points
+        .iter()
+        .position(|p| max_plane_distance(&hull_planes, p) > tol)
+    {
+        return Err(CoreError::degenerate(
+            element,
+            format!(
+                "the convex hull lost vertex {i} = {:?}: the part is too thin for a stable hull; give it as a box",
+                points[i]
+            ),
+        ));
+    }
+    Ok(hull)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hull_of_cube_points_keeps_corners_and_drops_inner_points() {
+        let mut pts = Vec::new();
+        for i in 0..11 {
+            for j in 0..11 {
+                for k in 0..11 {
+                    pts.push(Point3::new(
+                        f64::from(i) * 0.1,
+                        f64::from(j) * 0.1,
+                        f64::from(k) * 0.1,
+                    ));
+                }
+            }
+        }
+        let hull = solid_hull(&pts, "cube").unwrap();
+        assert_eq!(hull.points().len(), 8);
+    }
+
+    #[test]
+    fn flat_points_are_a_degenerate_error_naming_the_element() {
+        let pts: Vec<Point3> = (0..10)
+            .map(|i| Point3::new(f64::from(i), f64::from(i * i % 7), 0.0))
+            .collect();
+        let e = solid_hull(&pts, "link 'plate' collision[0]").unwrap_err();
+        assert!(
+            matches!(&e, CoreError::DegenerateGeometry { field, .. } if field.contains("plate")),
+            "{e}"
+        );
+    }
+}

@@ -1,0 +1,299 @@
+//! Tests of the model on the UR5 + Robotiq description (shipped in the Python package) and
+//! on bad robot files written here.
+
+use std::path::{Path, PathBuf};
+
+use super::*;
+use crate::error::CoreError;
+use crate::geometry::{ConvexPolyhedron, Scene};
+use crate::math::{Point3, Rotation3, Vector3};
+
+fn ur5_robotiq_urdf() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("python/armplan/robots/data/ur5_robotiq/ur5_robotiq.urdf")
+}
+
+fn load(options: &UrdfOptions) -> LoadedRobot {
+    load_urdf(&ur5_robotiq_urdf(), options).unwrap()
+}
+
+#[test]
+fn ur5_robotiq_loads_with_no_argument_gripper_on_the_last_joint() {
+    let r = load(&UrdfOptions::default());
+    let names: Vec<&str> = r.chain.links().iter().map(|l| l.name.as_str()).collect();
+    assert_eq!(names.first(), Some(&"base_link"));
+    assert_eq!(names.last(), Some(&"tool0"));
+    assert_eq!(r.root_link, "offset_link");
+    // The pedestal is folded into world_from_base: 0.9144 m up.
+    assert!((r.chain.world_from_base().translation.z - 0.9144).abs() < 1e-12);
+    let links = r.collision.links();
+    for g in [
+        "robotiq_85_base_link",
+        "robotiq_85_left_finger_tip_link",
+        "fts_robotside",
+        "ee_link",
+    ] {
+        let l = links.iter().find(|l| l.name == g).unwrap();
+        assert_eq!(l.frame, 6, "{g}");
+    }
+    assert_eq!(links.len(), 7 + 1 + 1 + 9);
+    assert!(matches!(r.collision.acm_source(), AcmSource::Srdf(_)));
+}
+
+#[test]
+fn srdf_pairs_are_not_checked_and_others_are() {
+    let r = load(&UrdfOptions::default());
+    let pairs = r.collision.collision_pairs();
+    let has = |a: &str, b: &str| {
+        pairs
+            .iter()
+            .any(|(x, y)| (x == a && y == b) || (x == b && y == a))
+    };
+    // Disabled in the SRDF ("Adjacent").
+    assert!(!has("base_link", "shoulder_link"));
+    assert!(!has("upper_arm_link", "forearm_link"));
+    // A real risk the old "3 frames apart" rule never checked, and the gripper vs the arm.
+    assert!(has("robotiq_85_left_finger_tip_link", "upper_arm_link"));
+    assert!(has("robotiq_85_base_link", "base_link"));
+}
+
+#[test]
+fn every_shape_is_inside_its_link_bounds() {
+    let r = load(&UrdfOptions::default());
+    for l in r.collision.links() {
+        for (link_from_shape, s) in &l.shapes {
+            let (pts, rho) = s.bounding_points();
+            for p in pts {
+                let w = link_from_shape * p;
+                assert!((w - l.bounding_sphere.center).norm() + rho <= l.bounding_sphere.radius);
+                let seg = |a: &Point3, b: &Point3, x: &Point3| {
+                    let ab = b - a;
+                    let t = if ab.norm_squared() > 0.0 {
+                        ((x - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0)
+                    } else {
+                        0.0
+                    };
+                    (x - (a + ab * t)).norm()
+                };
+                assert!(seg(&l.capsule.p0, &l.capsule.p1, &w) + rho <= l.capsule.radius + 1e-12);
+            }
+        }
+    }
+}
+
+fn box_scene(center: Point3, size: Vector3) -> Scene {
+    let b = ConvexPolyhedron::from_box(&center, &size, &Rotation3::identity()).unwrap();
+    Scene::new(vec![b], 0.0).unwrap()
+}
+
+#[test]
+fn a_box_around_the_gripper_is_a_contact_named_by_the_gripper_link() {
+    let r = load(&UrdfOptions::default());
+    let q = [0.0, -1.2, 1.0, -1.4, -1.57, 0.0];
+    let poses = r.collision.link_poses(&r.chain, &q);
+    let links = r.collision.links();
+    let i = links
+        .iter()
+        .position(|l| l.name == "robotiq_85_left_finger_tip_link")
+        .unwrap();
+    let tip = poses[i] * links[i].bounding_sphere.center;
+    let scene = box_scene(tip, Vector3::new(0.02, 0.02, 0.02));
+    let hit = r.collision.contact(&r.chain, &q, &scene).unwrap();
+    assert!(hit.gap.distance_m < 0.0);
+    assert!(links[hit.link].name.starts_with("robotiq_85"));
+    // The same box 30 cm away is no contact, and its clearance is about right.
+    let far = box_scene(
+        tip + Vector3::new(0.0, 0.0, 0.5),
+        Vector3::new(0.02, 0.02, 0.02),
+    );
+    let c = r.collision.state_clearance(&r.chain, &q, &far, 1.0);
+    assert!(c.min_distance_m() > 0.0);
+    assert!(r.collision.contact(&r.chain, &q, &far).is_none());
+}
+
+#[test]
+fn computed_matrix_disables_adjacent_and_rigid_pairs_and_keeps_risky_ones() {
+    let r = load(&UrdfOptions {
+        srdf: SrdfChoice::Compute,
+        acm_samples: 300,
+        ..UrdfOptions::default()
+    });
+    let allowed = r.collision.allowed_pairs();
+    let reason = |a: &str, b: &str| {
+        allowed
+            .iter()
+            .find(|p| (p.links.0 == a && p.links.1 == b) || (p.links.0 == b && p.links.1 == a))
+            .map(|p| p.reason.clone())
+    };
+    assert_eq!(
+        reason("base_link", "shoulder_link").as_deref(),
+        Some("Adjacent")
+    );
+    assert_eq!(
+        reason("robotiq_85_base_link", "robotiq_85_left_finger_link").as_deref(),
+        Some("Rigid")
+    );
+    assert!(reason("forearm_link", "robotiq_85_base_link").is_none());
+    assert!(matches!(
+        r.collision.acm_source(),
+        AcmSource::Sampled { samples: 300, .. }
+    ));
+    // Deterministic: the same matrix again.
+    let again = load(&UrdfOptions {
+        srdf: SrdfChoice::Compute,
+        acm_samples: 300,
+        ..UrdfOptions::default()
+    });
+    assert_eq!(again.collision.allowed_pairs(), allowed);
+}
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("armplan_robot_{tag}_{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The shipped URDF with its mesh paths pointing into `dir` (meshes copied or broken there).
+fn urdf_in(dir: &Path, edit: impl Fn(String) -> String) -> PathBuf {
+    let src = std::fs::read_to_string(ur5_robotiq_urdf()).unwrap();
+    let data = ur5_robotiq_urdf().parent().unwrap().to_path_buf();
+    let xml = src
+        .replace(
+            "package://meshes/",
+            &format!("file://{}/meshes/", data.display()),
+        )
+        .replace("\"meshes/", &format!("\"file://{}/meshes/", data.display()));
+    let p = dir.join("robot.urdf");
+    std::fs::write(&p, edit(xml)).unwrap();
+    p
+}
+
+fn robot_file_error(e: &CoreError) -> (&str, &str) {
+    match e {
+        CoreError::RobotFile {
+            file,
+            element,
+            reason,
+        } => {
+            let _ = reason;
+            (file.as_str(), element.as_str())
+        }
+        other => panic!("expected a RobotFile error, got {other:?}"),
+    }
+}
+
+#[test]
+fn missing_mesh_names_the_urdf_and_the_link() {
+    let d = temp_dir("missing");
+    let p = urdf_in(&d, |x| {
+        x.replace("collision/forearm.stl", "collision/nope.stl")
+    });
+    let e = load_urdf(&p, &UrdfOptions::default()).unwrap_err();
+    let (file, element) = robot_file_error(&e);
+    assert!(file.ends_with("nope.stl"), "{e}");
+    assert!(element.contains("forearm_link"), "{e}");
+}
+
+#[test]
+fn truncated_and_degenerate_stl_are_typed_errors() {
+    let d = temp_dir("truncated");
+    let bytes = std::fs::read(
+        ur5_robotiq_urdf()
+            .parent()
+            .unwrap()
+            .join("meshes/ur5/collision/wrist1.stl"),
+    )
+    .unwrap();
+    std::fs::write(d.join("cut.stl"), &bytes[..bytes.len() / 2]).unwrap();
+    let e = load_mesh(&d.join("cut.stl"), [1.0; 3], "link 'x' collision[0]").unwrap_err();
+    assert!(e.to_string().contains("truncated"), "{e}");
+    // A flat STL (one triangle): no volume.
+    let flat = "solid f\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid f\n";
+    std::fs::write(d.join("flat.stl"), flat).unwrap();
+    let p = urdf_in(&d, |x| {
+        x.replace(
+            &format!(
+                "file://{}/meshes/ur5/collision/wrist2.stl",
+                ur5_robotiq_urdf().parent().unwrap().display()
+            ),
+            &d.join("flat.stl").display().to_string(),
+        )
+    });
+    let e = load_urdf(&p, &UrdfOptions::default()).unwrap_err();
+    let (file, element) = robot_file_error(&e);
+    assert!(
+        file.ends_with("flat.stl") && element.contains("wrist_2_link"),
+        "{e}"
+    );
+}
+
+#[test]
+fn srdf_naming_an_unknown_link_is_a_typed_error() {
+    let d = temp_dir("srdf");
+    let p = urdf_in(&d, |x| x);
+    let srdf = d.join("robot.srdf");
+    std::fs::write(
+        &srdf,
+        "<robot name='r'><disable_collisions link1='base_link' link2='no_such_link' reason='Never'/></robot>",
+    )
+    .unwrap();
+    let e = load_urdf(&p, &UrdfOptions::default()).unwrap_err();
+    let (file, element) = robot_file_error(&e);
+    assert!(
+        file.ends_with("robot.srdf") && element.contains("disable_collisions[0]"),
+        "{e}"
+    );
+    assert!(e.to_string().contains("no_such_link"));
+}
+
+#[test]
+fn a_chain_that_is_not_6r_is_a_robot_model_error_naming_the_joints() {
+    let d = temp_dir("not6r");
+    let p = urdf_in(&d, |x| {
+        x.replacen(
+            "name=\"wrist_3_joint\" type=\"revolute\"",
+            "name=\"wrist_3_joint\" type=\"fixed\"",
+            1,
+        )
+    });
+    let e = load_urdf(&p, &UrdfOptions::default()).unwrap_err();
+    assert!(matches!(e, CoreError::RobotModel { .. }), "{e}");
+    assert!(e.to_string().contains("wrist_2_joint"), "{e}");
+}
+
+#[test]
+fn vhacd_on_request_gives_several_parts_inside_the_hull_bound() {
+    let d = temp_dir("vhacd");
+    let mesh = ur5_robotiq_urdf()
+        .parent()
+        .unwrap()
+        .join("meshes/ur5/collision/forearm.stl");
+    let _ = d;
+    let hull = load_urdf(&ur5_robotiq_urdf(), &UrdfOptions::default()).unwrap();
+    let fore = hull
+        .collision
+        .links()
+        .iter()
+        .find(|l| l.name == "forearm_link")
+        .unwrap()
+        .clone();
+    let tm = load_mesh(&mesh, [1.0; 3], "forearm").unwrap();
+    assert!(tm.triangles.len() > 100);
+    let parts = parry3d_f64::transformation::vhacd::VHACD::decompose(
+        &parry3d_f64::transformation::vhacd::VHACDParameters {
+            resolution: 32,
+            max_convex_hulls: 8,
+            ..Default::default()
+        },
+        &tm.vertices,
+        &tm.triangles,
+        true,
+    )
+    .compute_exact_convex_hulls(&tm.vertices, &tm.triangles);
+    assert!(parts.len() > 1);
+    for (pts, _) in parts {
+        for p in pts {
+            assert!((p - fore.bounding_sphere.center).norm() <= fore.bounding_sphere.radius + 1e-9);
+        }
+    }
+}
