@@ -208,7 +208,7 @@ def test_numeric_fallback_for_a_user_urdf(tmp_path) -> None:  # type: ignore[no-
     xml = AUBO_URDF.replace('<origin xyz="0 0.1025 0"', '<origin xyz="0.03 0.1025 0"')
     path = tmp_path / "bent.urdf"
     path.write_text(xml)
-    robot = ap.Robot.from_urdf(path, base_link="base_link", flange_link="wrist3_Link")
+    robot = ap.Robot.from_urdf(path, base_link="base_link", flange_link="wrist3_Link", collision="capsules")
     assert robot.ik_solver == "numeric" and robot.dh_parameters is None
     assert robot.capsule_radii.shape == (0,) and robot.link_capsules(np.zeros(6)).shape == (0, 2, 3)
     for q in _random_q(robot, 3, 3):

@@ -1,5 +1,7 @@
 """Type stubs of the compiled core (checked by ``python -m mypy.stubtest armplan._core``)."""
 
+from os import PathLike
+
 import numpy as np
 from numpy.typing import NDArray
 from typing_extensions import final
@@ -145,3 +147,29 @@ def jia_astar_q(
 
 def _cancel_all() -> None: ...
 def _reset_cancel_all() -> None: ...
+
+def urdf_discover_chain(urdf: str) -> tuple[str, str]: ...
+def robot_from_description(
+    urdf_path: str | PathLike[str],
+    *,
+    base_link: str | None = None,
+    flange_link: str | None = None,
+    package_dirs: list[tuple[str, str]] = ...,
+    srdf: str = "auto",
+    decomposition: str = "hull",
+    vhacd_resolution: int = 64,
+    vhacd_max_hulls: int = 16,
+    acm_samples: int = 10000,
+    tcp: NDArray[np.float64] | None = None,
+    world_from_base: NDArray[np.float64] | None = None,
+    velocity_limits: NDArray[np.float64] | None = None,
+    acceleration_limits: NDArray[np.float64] | None = None,
+) -> Robot: ...
+def robot_has_collision_model(robot: Robot) -> bool: ...
+def robot_collision_link_names(robot: Robot) -> list[str]: ...
+def robot_collision_pairs(robot: Robot) -> list[tuple[str, str]] | None: ...
+def robot_allowed_collision_pairs(robot: Robot) -> list[tuple[str, str, str]]: ...
+def robot_acm_source(robot: Robot) -> str | None: ...
+def robot_state_clearance(
+    robot: Robot, q: NDArray[np.float64], scene: Scene, max_distance_m: float
+) -> list[tuple[str, str, str, float, NDArray[np.float64], NDArray[np.float64], bool]]: ...

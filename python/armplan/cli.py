@@ -94,7 +94,7 @@ def load_robot(spec: str, *, capsules: str | None = None, base_link: str | None 
                 raise InvalidInputError(f"--capsules: cannot read {capsules!r}: {exc}") from None
         return Robot.from_urdf(spec, base_link=base_link or "base_link", flange_link=flange or "tool0",
                                capsules=capsules, name=Path(spec).stem)
-    names = [n for n in getattr(robots, "__all__", ("aubo_i10", "ur5")) if n != "data_text"]
+    names = [n for n in getattr(robots, "__all__", ("aubo_i10", "ur5")) if n not in ("data_text", "data_path")]
     raise InvalidInputError(f"--robot must be one of {names} or a .urdf path, got {spec!r}")
 
 

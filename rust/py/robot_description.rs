@@ -194,7 +194,19 @@ pub(crate) fn robot_state_clearance<'py>(
         .collect())
 }
 
+/// `(base_link, flange_link)` of the URDF text's 6-joint chain when it is unambiguous.
+#[pyfunction]
+pub(crate) fn urdf_discover_chain(urdf: &str) -> PyCoreResult<(String, String)> {
+    let robot = urdf_rs::read_from_string(urdf).map_err(|e| {
+        super::errors::CoreErr(crate::CoreError::RobotModel {
+            reason: format!("malformed URDF: {e}"),
+        })
+    })?;
+    Ok(crate::robot::discover_chain(&robot)?)
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(urdf_discover_chain, m)?)?;
     m.add_function(wrap_pyfunction!(robot_from_description, m)?)?;
     m.add_function(wrap_pyfunction!(robot_has_collision_model, m)?)?;
     m.add_function(wrap_pyfunction!(robot_collision_link_names, m)?)?;

@@ -93,7 +93,10 @@ pub fn solid_hull(points: &[Point3], element: &str) -> CoreResult<ConvexPolyhedr
     if points.len() < 4 {
         return Err(CoreError::degenerate(
             element,
-            format!("a hull needs at least 4 points, got {}", points.len()),
+            format!(
+                "the mesh is degenerate: a hull needs at least 4 points, got {}",
+                points.len()
+            ),
         ));
     }
     let scale = bbox_diagonal(points);

@@ -297,3 +297,54 @@ fn vhacd_on_request_gives_several_parts_inside_the_hull_bound() {
         }
     }
 }
+
+/// A binary STL of a UV sphere (radius 0.1 m) with `2 n²` triangles.
+fn sphere_stl(path: &Path, n: usize) {
+    let p = |i: usize, j: usize| {
+        let th = std::f64::consts::PI * i as f64 / n as f64;
+        let ph = 2.0 * std::f64::consts::PI * j as f64 / n as f64;
+        [
+            (0.1 * th.sin() * ph.cos()) as f32,
+            (0.1 * th.sin() * ph.sin()) as f32,
+            (0.1 * th.cos()) as f32,
+        ]
+    };
+    let mut bytes = vec![0u8; 80];
+    bytes.extend(u32::try_from(2 * n * n).unwrap().to_le_bytes());
+    for i in 0..n {
+        for j in 0..n {
+            let (a, b, c, d) = (p(i, j), p(i + 1, j), p(i + 1, j + 1), p(i, j + 1));
+            for t in [[a, b, c], [a, c, d]] {
+                bytes.extend([0u8; 12]);
+                for v in t {
+                    for x in v {
+                        bytes.extend(x.to_le_bytes());
+                    }
+                }
+                bytes.extend([0u8; 2]);
+            }
+        }
+    }
+    std::fs::write(path, bytes).unwrap();
+}
+
+#[test]
+fn a_large_mesh_loads_to_a_hull_containing_every_vertex() {
+    // 2·300² = 180 000 triangles: the load path of the 10⁶ bench, at test size.
+    let d = temp_dir("large");
+    let path = d.join("sphere.stl");
+    sphere_stl(&path, 300);
+    let mesh = load_mesh(&path, [2.0, 2.0, 2.0], "big").unwrap();
+    assert_eq!(mesh.triangles.len(), 180_000);
+    let hull = solid_hull(&mesh.vertices, "big").unwrap();
+    let shape = LinkShape::new(
+        ShapeSpec::Hull {
+            points: hull.points().iter().map(|p| [p.x, p.y, p.z]).collect(),
+        },
+        "big",
+    )
+    .unwrap();
+    // Scaled by 2: radius 0.2 m, and the hull is inside the sphere and close to it.
+    assert!((shape.radius_about_origin() - 0.2).abs() < 1e-6);
+    assert!(hull.points().iter().all(|p| p.coords.norm() <= 0.2 + 1e-6));
+}

@@ -157,7 +157,7 @@ pub fn resolve_mesh_path(
         urdf_file,
         element,
         format!(
-            "cannot find the mesh '{filename}': package '{package}' is not in package_dirs; tried {}",
+            "cannot find the mesh '{filename}': no file at {} (package '{package}' is not in package_dirs)",
             tried.join(", ")
         ),
     ))

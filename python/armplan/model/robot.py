@@ -58,6 +58,21 @@ def _read_urdf(source: UrdfSource) -> str:
         raise InvalidInputError(f"urdf: cannot read file {str(path)!r}: {exc.strerror}") from exc
 
 
+def _bound_capsules(core: Any, names: Sequence[str], link_names: Sequence[str]) -> list[Capsule]:
+    """The mesh model's bounding capsules as :class:`Capsule` (on the chain link they ride on)."""
+    q0 = np.zeros(6)
+    frames = core.link_frames(q0)
+    world = core.link_capsules(q0)
+    out = []
+    for k, li in enumerate(core.capsule_links):
+        inv = np.linalg.inv(frames[li])
+        p0 = inv[:3, :3] @ world[k, 0] + inv[:3, 3]
+        p1 = inv[:3, :3] @ world[k, 1] + inv[:3, 3]
+        out.append(Capsule(link_names[li], tuple(p0), tuple(p1), float(core.capsule_radii[k])))
+    del names
+    return out
+
+
 def _capsule(name: str, spec: Any, default_link: str | None = None) -> Capsule:
     if isinstance(spec, Capsule):
         return spec
@@ -97,8 +112,14 @@ class Robot:
         cls,
         urdf: UrdfSource,
         *,
-        base_link: str,
-        flange_link: str,
+        base_link: str | None = None,
+        flange_link: str | None = None,
+        collision: str | None = None,
+        package_dirs: Mapping[str, UrdfSource] | None = None,
+        srdf: UrdfSource | bool | None = None,
+        tcp: Any = None,
+        decomposition: str = "hull",
+        acm_samples: int | None = None,
         capsules: Any = None,
         tool_capsules: Any = None,
         world_from_base: Any = None,
@@ -107,15 +128,42 @@ class Robot:
         disabled_collision_pairs: Sequence[tuple[str, str]] | None = None,
         name: str = "",
     ) -> Robot:
-        """Reads the chain ``base_link → flange_link`` from a URDF.
+        """Reads a robot from a URDF: the 6R chain and its collision model.
+
+        ``Robot.from_urdf("robot.urdf")`` alone reads every link's ``<collision>`` geometry
+        (meshes as convex hulls), the links fixed beyond the flange (sensor, gripper), and the
+        allowed-collision matrix of ``robot.srdf`` beside it (or a computed one).
 
         Parameters
         ----------
         urdf : str or path-like
-            URDF text (anything containing ``<``) or the path of a URDF file. Meshes are never loaded.
-        base_link, flange_link : str
-            End links of the chain; it must hold exactly six revolute/continuous joints
-            (fixed joints are folded in).
+            URDF text (anything containing ``<``) or the path of a URDF file. The mesh model
+            needs the path (mesh files are found relative to its folder).
+        base_link, flange_link : str, optional
+            End links of the chain (exactly six revolute/continuous joints, fixed joints folded
+            in). Found when the URDF has one 6-joint chain: the base is the parent of its first
+            joint, the flange ``tool0``/``flange`` fixed to the last joint's link, else that link.
+        collision : {"mesh", "capsules"}, optional
+            ``"mesh"`` (default for a URDF path without capsules): convex shapes of the ``<collision>``
+            elements; each link also gets a bounding capsule (so capsule-based checks stay
+            conservative). ``"capsules"``: only the capsules given by ``capsules=`` (meshes never
+            loaded).
+        package_dirs : mapping of str to path, optional
+            ``package://name/...`` resolves to ``package_dirs[name]/...``; then
+            ``ROS_PACKAGE_PATH``; then the URDF's folder (``<urdf dir>/name/...``).
+        srdf : path, False or None
+            MoveIt's SRDF, whose ``disable_collisions`` pairs are not checked. None (default):
+            the SRDF of the same stem beside the URDF (``robot.urdf`` → ``robot.srdf``) when
+            there is one, else computed; False: computed as MoveIt's setup assistant does
+            (adjacent links, rigidly joined links, and pairs in contact in all or none of
+            ``acm_samples`` seeded random states, 10 000 by default). See
+            :attr:`collision_pairs`.
+        tcp : (4, 4) array_like, optional
+            ``flange_from_tcp``: FK, IK and goals are then about the tool centre point.
+        decomposition : {"hull", "vhacd"}
+            Each mesh as its convex hull, or decomposed into convex parts (parry's VHACD).
+        acm_samples : int, optional
+            Random states of a computed allowed-collision matrix (default 10 000).
         capsules : sequence of Capsule or mappings, or mapping, or path, optional
             Link capsules, each in its link's URDF frame (metres). A mapping or a JSON file in
             the format of the shipped ``*_capsules.json`` (keys ``capsules``, optionally
@@ -138,10 +186,40 @@ class Robot:
         InvalidInputError
             An argument has the wrong shape, a NaN, or names an unknown link.
         """
-        xml = _read_urdf(urdf)
         for arg, value in (("base_link", base_link), ("flange_link", flange_link)):
-            if not isinstance(value, str) or not value:
+            if value is not None and (not isinstance(value, str) or not value):
                 raise InvalidInputError(f"{arg} must be a link name, got {value!r}")
+        if collision is None:
+            is_text = isinstance(urdf, str) and "<" in urdf
+            collision = "capsules" if (is_text or capsules is not None or tool_capsules is not None) else "mesh"
+        if collision == "mesh":
+            return cls._from_description(
+                urdf,
+                base_link=base_link,
+                flange_link=flange_link,
+                package_dirs=package_dirs,
+                srdf=srdf,
+                tcp=tcp,
+                decomposition=decomposition,
+                acm_samples=acm_samples,
+                capsules=capsules,
+                tool_capsules=tool_capsules,
+                world_from_base=world_from_base,
+                velocity_limits=velocity_limits,
+                acceleration_limits=acceleration_limits,
+                disabled_collision_pairs=disabled_collision_pairs,
+                name=name,
+            )
+        if collision != "capsules":
+            raise InvalidInputError(f"collision must be 'mesh' or 'capsules', got {collision!r}")
+        for arg, value in (("tcp", tcp), ("package_dirs", package_dirs), ("srdf", srdf)):
+            if value is not None:
+                raise InvalidInputError(f"{arg} is for collision='mesh'; the capsule model takes none (got {value!r})")
+        xml = _read_urdf(urdf)
+        if base_link is None or flange_link is None:
+            found_base, found_flange = _core.urdf_discover_chain(xml)
+            base_link = found_base if base_link is None else base_link
+            flange_link = found_flange if flange_link is None else flange_link
         caps: list[Capsule] = []
         pairs: list[tuple[str, str]] = []
         vel = velocity_limits
@@ -187,6 +265,155 @@ class Robot:
             None if world_from_base is None else as_pose("world_from_base", world_from_base),
         )
         return cls(core, name=name, capsules=caps)
+
+    @classmethod
+    def _from_description(
+        cls,
+        urdf: UrdfSource,
+        *,
+        base_link: str | None,
+        flange_link: str | None,
+        package_dirs: Mapping[str, UrdfSource] | None,
+        srdf: UrdfSource | bool | None,
+        tcp: Any,
+        decomposition: str,
+        acm_samples: int | None,
+        capsules: Any,
+        tool_capsules: Any,
+        world_from_base: Any,
+        velocity_limits: Any,
+        acceleration_limits: Any,
+        disabled_collision_pairs: Any,
+        name: str,
+    ) -> Robot:
+        """The mesh model (see :meth:`from_urdf`)."""
+        for arg, value in (
+            ("capsules", capsules),
+            ("tool_capsules", tool_capsules),
+            ("disabled_collision_pairs", disabled_collision_pairs),
+        ):
+            if value is not None:
+                raise InvalidInputError(
+                    f"{arg} is for collision='capsules'; the mesh model reads the link geometry and "
+                    f"the SRDF (got {value!r})"
+                )
+        if isinstance(urdf, str) and "<" in urdf:
+            raise InvalidInputError(
+                "urdf: collision='mesh' needs the URDF's file path (its meshes are found relative to "
+                "it), got URDF text; pass the path, or collision='capsules' with capsules="
+            )
+        if not isinstance(urdf, (str, PathLike)):
+            raise InvalidInputError(f"urdf must be URDF text or a path, got {type(urdf).__name__}")
+        path = Path(urdf)
+        if not path.is_file():
+            raise InvalidInputError(f"urdf: no such file {str(path)!r}")
+        dirs: list[tuple[str, str]] = []
+        for pkg, d in (package_dirs or {}).items():
+            if not isinstance(pkg, str) or not isinstance(d, (str, PathLike)):
+                raise InvalidInputError(f"package_dirs must map package names to folders, got {pkg!r}: {d!r}")
+            dirs.append((pkg, str(d)))
+        if srdf is None or srdf is True:
+            srdf_arg = "auto"
+        elif srdf is False:
+            srdf_arg = "compute"
+        elif isinstance(srdf, (str, PathLike)):
+            srdf_arg = str(srdf)
+            if srdf_arg in ("auto", "compute") or not Path(srdf_arg).is_file():
+                raise InvalidInputError(f"srdf: no such file {srdf_arg!r}")
+        else:
+            raise InvalidInputError(f"srdf must be a path, False or None, got {srdf!r}")
+        if decomposition not in ("hull", "vhacd"):
+            raise InvalidInputError(f"decomposition must be 'hull' or 'vhacd', got {decomposition!r}")
+        samples = 10_000 if acm_samples is None else acm_samples
+        if isinstance(samples, bool) or not isinstance(samples, int) or samples < 0:
+            raise InvalidInputError(f"acm_samples must be an int >= 0, got {acm_samples!r}")
+        core = _core.robot_from_description(
+            str(path),
+            base_link=base_link,
+            flange_link=flange_link,
+            package_dirs=dirs,
+            srdf=srdf_arg,
+            decomposition=decomposition,
+            acm_samples=samples,
+            tcp=None if tcp is None else as_pose("tcp", tcp),
+            world_from_base=None if world_from_base is None else as_pose("world_from_base", world_from_base),
+            velocity_limits=None if velocity_limits is None else as_array("velocity_limits", velocity_limits, (6,)),
+            acceleration_limits=(
+                None if acceleration_limits is None else as_array("acceleration_limits", acceleration_limits, (6,))
+            ),
+        )
+        names = _core.robot_collision_link_names(core)
+        link_names = core.link_names
+        caps = _bound_capsules(core, names, link_names)
+        return cls(core, name=name or path.stem, capsules=caps)
+
+    @property
+    def collision_model(self) -> str:
+        """``"mesh"`` (convex shapes of the URDF's collision elements) or ``"capsules"``."""
+        return "mesh" if _core.robot_has_collision_model(self._core) else "capsules"
+
+    @property
+    def collision_link_names(self) -> list[str]:
+        """Links with collision geometry (mesh model), URDF order; empty for capsule robots."""
+        return list(_core.robot_collision_link_names(self._core))
+
+    @property
+    def collision_pairs(self) -> list[tuple[str, str]]:
+        """Link name pairs checked for self-collision: every pair of links with geometry not in
+        the allowed-collision matrix (mesh model). For capsule robots, the link pairs of the
+        capsule pairs that are checked."""
+        pairs = _core.robot_collision_pairs(self._core)
+        if pairs is not None:
+            return [(a, b) for a, b in pairs]
+        links = self._core.link_names
+        cl = self._core.capsule_links
+        ignore = set(self._core.self_collision_ignore)
+        out: list[tuple[str, str]] = []
+        for i in range(len(cl)):
+            for j in range(i + 1, len(cl)):
+                pair = (links[cl[i]], links[cl[j]])
+                if (i, j) not in ignore and pair not in out:
+                    out.append(pair)
+        return out
+
+    @property
+    def allowed_collision_pairs(self) -> list[tuple[str, str, str]]:
+        """``(link1, link2, reason)`` never checked (mesh model): SRDF pairs, or ``Adjacent``,
+        ``Rigid``, ``Never``, ``Always`` when computed."""
+        return [(a, b, r) for a, b, r in _core.robot_allowed_collision_pairs(self._core)]
+
+    @property
+    def acm_source(self) -> str | None:
+        """``"srdf:<path>"`` or ``"sampled:<n>:<seed>"`` (mesh model), None for capsule robots."""
+        src: str | None = _core.robot_acm_source(self._core)
+        return src
+
+    def clearance(self, q: Any, scene: Any, *, max_distance_m: float = 0.1) -> list[dict[str, Any]]:
+        """Signed distances at ``q`` on the exact shapes (mesh model), within ``max_distance_m``.
+
+        One row per link with an obstacle within reach (its nearest), then one per checked
+        self-collision pair within reach: ``{"link", "other_kind" ("obstacle"|"link"),
+        "other" (obstacle index or link name), "distance_m" (negative = penetration),
+        "point_on_link" (3,), "point_on_other" (3,) (world frame, m), "exact"}`` (``exact``
+        False: the distance is a lower bound). Sorted by distance.
+        """
+        qa = as_array("q", q, (6,))
+        core_scene = getattr(scene, "_core", scene)
+        rows = _core.robot_state_clearance(self._core, qa, core_scene, float(max_distance_m))
+        out = [
+            {
+                "link": link,
+                "other_kind": kind,
+                "other": int(other) if kind == "obstacle" else other,
+                "distance_m": d,
+                "point_on_link": pa,
+                "point_on_other": pb,
+                "exact": exact,
+            }
+            for link, kind, other, d, pa, pb, exact in rows
+        ]
+        out.sort(key=lambda r: r["distance_m"])
+        return out
 
     # --- properties ---------------------------------------------------------------------
 

@@ -10,16 +10,38 @@ from __future__ import annotations
 
 import json
 from importlib import resources
+from pathlib import Path
 from typing import Any
 
 from ..model.robot import Robot
 
-__all__ = ["aubo_i10", "ur5", "data_text"]
+__all__ = ["aubo_i10", "ur5", "ur5_robotiq", "data_path", "data_text"]
 
 
 def data_text(name: str) -> str:
     """The text of a shipped data file (e.g. ``"aubo_i10.urdf"``)."""
     return resources.files(__name__).joinpath("data").joinpath(name).read_text(encoding="utf-8")
+
+
+def data_path(name: str) -> Path:
+    """The path of a shipped data file or folder (e.g. ``"ur5_robotiq/ur5_robotiq.urdf"``)."""
+    return Path(str(resources.files(__name__).joinpath("data").joinpath(name)))
+
+
+def ur5_robotiq(*, tcp: Any = None, world_from_base: Any = None, srdf: Any = None) -> Robot:
+    """The UR5 + Robotiq FT-300 sensor + 2F-85 gripper (open) of the MotionBenchMaker problems,
+    with its collision meshes and SRDF (see ``data/ur5_robotiq/LICENSE-NOTICE.txt``).
+
+    The world frame is the URDF root ``offset_link``: the base sits on a 0.9144 m pedestal.
+    The flange is ``tool0``; ``tcp`` (``flange_from_tcp``, 4x4) moves FK/IK to a tool point.
+    """
+    return Robot.from_urdf(
+        data_path("ur5_robotiq/ur5_robotiq.urdf"),
+        tcp=tcp,
+        world_from_base=world_from_base,
+        srdf=srdf,
+        name="ur5_robotiq",
+    )
 
 
 def _builtin(urdf: str, capsules: str, base_link: str, flange_link: str, name: str, **kwargs: Any) -> Robot:

@@ -1,0 +1,164 @@
+"""Robots read with their own collision geometry: the UR5 + Robotiq loads from its URDF alone,
+the SRDF decides which pairs are checked, the gripper's contact with a box is found on the
+meshes, the tool centre point moves FK/IK, and bad robot files give typed errors."""
+
+from __future__ import annotations
+
+import shutil
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import armplan as ap
+from armplan.robots import data_path
+
+URDF = data_path("ur5_robotiq/ur5_robotiq.urdf")
+Q = np.array([0.0, -1.2, 1.0, -1.4, -1.57, 0.0])
+GRIPPER = [
+    "fts_robotside",
+    "robotiq_85_base_link",
+    "robotiq_85_left_knuckle_link",
+    "robotiq_85_right_finger_tip_link",
+]
+
+
+@pytest.fixture(scope="module")
+def robot() -> ap.Robot:
+    return ap.Robot.from_urdf(URDF)
+
+
+def test_loads_from_the_urdf_alone_with_its_gripper(robot: ap.Robot) -> None:
+    assert robot.collision_model == "mesh"
+    assert robot.link_names[0] == "base_link" and robot.link_names[-1] == "tool0"
+    for g in GRIPPER:
+        assert g in robot.collision_link_names
+    # The pedestal offset_link (0.9144 m) is folded into the base pose.
+    assert robot.world_from_base[2, 3] == pytest.approx(0.9144)
+    assert robot.acm_source is not None and robot.acm_source.startswith("srdf:")
+    # One conservative capsule per collision link, for capsule-based checks.
+    assert len(robot.capsules) == len(robot.collision_link_names)
+    assert ap.robots.ur5_robotiq().collision_link_names == robot.collision_link_names
+
+
+def test_srdf_disabled_pairs_are_not_checked(robot: ap.Robot) -> None:
+    srdf = ET.parse(URDF.with_suffix(".srdf")).getroot()
+    disabled = {frozenset((e.get("link1"), e.get("link2"))) for e in srdf.iter("disable_collisions")}
+    checked = {frozenset(p) for p in robot.collision_pairs}
+    assert disabled and not (disabled & checked)
+    # Everything else between moving bodies is checked: the gripper against the upper arm.
+    assert frozenset(("robotiq_85_left_finger_tip_link", "upper_arm_link")) in checked
+    reasons = {frozenset(p[:2]): p[2] for p in robot.allowed_collision_pairs}
+    assert reasons[frozenset(("base_link", "shoulder_link"))].startswith("SRDF")
+
+
+def test_gripper_inside_a_box_is_a_contact_and_a_far_box_is_not(robot: ap.Robot) -> None:
+    world_from_tool0 = robot.fk(Q)
+    # 10 cm out of the flange along its z: inside the gripper body.
+    inside = world_from_tool0 @ np.array([0.0, 0.0, 0.10, 1.0])
+    scene = ap.Scene([ap.Box(center=inside[:3], size=(0.03, 0.03, 0.03))])
+    rows = robot.clearance(Q, scene, max_distance_m=0.0)
+    assert rows and rows[0]["distance_m"] < 0.0
+    assert rows[0]["other_kind"] == "obstacle" and rows[0]["link"].startswith(("robotiq", "fts"))
+    far = ap.Scene([ap.Box(center=inside[:3] + np.array([0.0, 0.0, 0.6]), size=(0.03, 0.03, 0.03))])
+    rows = robot.clearance(Q, far, max_distance_m=1.0)
+    obstacle_rows = [r for r in rows if r["other_kind"] == "obstacle"]
+    assert obstacle_rows and all(r["distance_m"] > 0.0 for r in obstacle_rows)
+    nearest = obstacle_rows[0]
+    gap = np.linalg.norm(nearest["point_on_link"] - nearest["point_on_other"])
+    assert gap == pytest.approx(nearest["distance_m"], abs=1e-9)
+
+
+def test_tcp_moves_fk_and_ik_to_the_tool_point() -> None:
+    flange_from_tcp = np.eye(4)
+    flange_from_tcp[2, 3] = 0.15
+    with_tcp = ap.Robot.from_urdf(URDF, tcp=flange_from_tcp)
+    plain = ap.Robot.from_urdf(URDF)
+    np.testing.assert_allclose(with_tcp.fk(Q), plain.fk(Q) @ flange_from_tcp, atol=1e-12)
+    sols = with_tcp.ik(with_tcp.fk(Q), q_near=Q)
+    np.testing.assert_allclose(with_tcp.fk(sols[0]), with_tcp.fk(Q), atol=1e-9)
+
+
+def test_capsule_builtins_keep_working_and_list_their_pairs() -> None:
+    ur5 = ap.robots.ur5()
+    assert ur5.collision_model == "capsules"
+    assert ur5.collision_pairs and ur5.acm_source is None
+
+
+def test_computed_matrix_when_there_is_no_srdf() -> None:
+    r = ap.Robot.from_urdf(URDF, srdf=False, acm_samples=200)
+    assert r.acm_source is not None and r.acm_source.startswith("sampled:200:")
+    reasons = {frozenset(p[:2]): p[2] for p in r.allowed_collision_pairs}
+    assert reasons[frozenset(("base_link", "shoulder_link"))] == "Adjacent"
+    assert frozenset(("forearm_link", "robotiq_85_base_link")) not in reasons
+
+
+# --- bad robot files ---------------------------------------------------------------------
+
+
+@pytest.fixture()
+def robot_dir(tmp_path: Path) -> Path:
+    """A writable copy of the shipped description."""
+    dst = tmp_path / "ur5_robotiq"
+    shutil.copytree(URDF.parent, dst)
+    for p in dst.rglob("*"):
+        p.chmod(0o644 if p.is_file() else 0o755)
+    return dst
+
+
+def _edit(path: Path, old: str, new: str) -> None:
+    text = path.read_text(encoding="utf-8")
+    assert old in text
+    path.write_text(text.replace(old, new, 1), encoding="utf-8")
+
+
+def test_missing_mesh_names_the_file_and_link(robot_dir: Path) -> None:
+    (robot_dir / "meshes/ur5/collision/forearm.stl").unlink()
+    with pytest.raises(ap.RobotModelError, match=r"forearm_link.*forearm\.stl"):
+        ap.Robot.from_urdf(robot_dir / "ur5_robotiq.urdf")
+
+
+def test_truncated_stl_is_a_typed_error(robot_dir: Path) -> None:
+    mesh = robot_dir / "meshes/ur5/collision/wrist1.stl"
+    data = mesh.read_bytes()
+    mesh.write_bytes(data[: len(data) // 3])
+    with pytest.raises(ap.RobotModelError, match=r"wrist1\.stl.*wrist_1_link.*truncated"):
+        ap.Robot.from_urdf(robot_dir / "ur5_robotiq.urdf")
+
+
+def test_flat_mesh_is_a_typed_error(robot_dir: Path) -> None:
+    flat = "solid f\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid f\n"
+    (robot_dir / "meshes/ur5/collision/wrist2.stl").write_text(flat, encoding="ascii")
+    with pytest.raises(ap.RobotModelError, match=r"wrist2\.stl.*wrist_2_link.*degenerate"):
+        ap.Robot.from_urdf(robot_dir / "ur5_robotiq.urdf")
+
+
+def test_srdf_naming_an_unknown_link_is_a_typed_error(robot_dir: Path) -> None:
+    _edit(robot_dir / "ur5_robotiq.srdf", 'link1="base_link"', 'link1="no_such_link"')
+    with pytest.raises(ap.RobotModelError, match=r"ur5_robotiq\.srdf.*disable_collisions.*no_such_link"):
+        ap.Robot.from_urdf(robot_dir / "ur5_robotiq.urdf")
+
+
+def test_not_6r_is_a_typed_error_naming_the_joints(robot_dir: Path) -> None:
+    _edit(robot_dir / "ur5_robotiq.urdf", 'name="wrist_3_joint" type="revolute"', 'name="wrist_3_joint" type="fixed"')
+    with pytest.raises(ap.RobotModelError, match=r"no chain of 6 moving joints.*wrist_2_joint"):
+        ap.Robot.from_urdf(robot_dir / "ur5_robotiq.urdf")
+
+
+def test_mesh_model_needs_the_path_not_the_text() -> None:
+    with pytest.raises(ap.InvalidInputError, match="file path"):
+        ap.Robot.from_urdf(URDF.read_text(encoding="utf-8"), collision="mesh")
+    with pytest.raises(ap.InvalidInputError, match="collision"):
+        ap.Robot.from_urdf(URDF, collision="voxels")
+
+
+def test_package_dirs_resolve_package_urls(robot_dir: Path, tmp_path: Path) -> None:
+    urdf = robot_dir / "ur5_robotiq.urdf"
+    urdf.write_text(urdf.read_text(encoding="utf-8").replace('"meshes/', '"package://meshes/'), encoding="utf-8")
+    moved = tmp_path / "elsewhere"
+    shutil.move(str(robot_dir / "meshes"), str(moved))
+    with pytest.raises(ap.RobotModelError, match="'meshes' is not in package_dirs"):
+        ap.Robot.from_urdf(urdf)
+    r = ap.Robot.from_urdf(urdf, package_dirs={"meshes": moved})
+    assert "robotiq_85_base_link" in r.collision_link_names
