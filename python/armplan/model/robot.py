@@ -58,7 +58,7 @@ def _read_urdf(source: UrdfSource) -> str:
         raise InvalidInputError(f"urdf: cannot read file {str(path)!r}: {exc.strerror}") from exc
 
 
-def _bound_capsules(core: Any, names: Sequence[str], link_names: Sequence[str]) -> list[Capsule]:
+def _bound_capsules(core: Any) -> list[Capsule]:
     """The mesh model's bounding capsules as :class:`Capsule` (on the chain link they ride on)."""
     q0 = np.zeros(6)
     frames = core.link_frames(q0)
@@ -68,8 +68,7 @@ def _bound_capsules(core: Any, names: Sequence[str], link_names: Sequence[str]) 
         inv = np.linalg.inv(frames[li])
         p0 = inv[:3, :3] @ world[k, 0] + inv[:3, 3]
         p1 = inv[:3, :3] @ world[k, 1] + inv[:3, 3]
-        out.append(Capsule(link_names[li], tuple(p0), tuple(p1), float(core.capsule_radii[k])))
-    del names
+        out.append(Capsule(core.link_names[li], tuple(p0), tuple(p1), float(core.capsule_radii[k])))
     return out
 
 
@@ -212,7 +211,8 @@ class Robot:
             )
         if collision != "capsules":
             raise InvalidInputError(f"collision must be 'mesh' or 'capsules', got {collision!r}")
-        for arg, value in (("tcp", tcp), ("package_dirs", package_dirs), ("srdf", srdf)):
+        mesh_only: dict[str, Any] = {"tcp": tcp, "package_dirs": package_dirs, "srdf": srdf}
+        for arg, value in mesh_only.items():
             if value is not None:
                 raise InvalidInputError(f"{arg} is for collision='mesh'; the capsule model takes none (got {value!r})")
         xml = _read_urdf(urdf)
@@ -342,9 +342,7 @@ class Robot:
                 None if acceleration_limits is None else as_array("acceleration_limits", acceleration_limits, (6,))
             ),
         )
-        names = _core.robot_collision_link_names(core)
-        link_names = core.link_names
-        caps = _bound_capsules(core, names, link_names)
+        caps = _bound_capsules(core)
         return cls(core, name=name or path.stem, capsules=caps)
 
     @property
