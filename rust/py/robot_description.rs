@@ -173,7 +173,7 @@ pub(crate) fn robot_state_clearance<'py>(
     max_distance_m: f64,
 ) -> PyCoreResult<Vec<ClearanceRow<'py>>> {
     let q = q_from("q", &q)?;
-    if !(max_distance_m >= 0.0) {
+    if max_distance_m.is_nan() || max_distance_m < 0.0 {
         return Err(invalid("max_distance_m", max_distance_m, "must be >= 0"));
     }
     let Some(c) = robot.inner.collision.as_ref() else {

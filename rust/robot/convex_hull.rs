@@ -1,8 +1,9 @@
 //! The convex hull of a mesh's vertices, checked to be a solid that contains them all.
 //!
 //! parry's quickhull can collapse a very thin set to a flat polygon (see
-//! `geometry/polyhedron.rs`); the hull is therefore checked against every input point and a
-//! hull that lost one is an error, never a shape thinner than the part. Large meshes are
+//! `geometry/polyhedron.rs`); the hull is therefore checked to reach as far as the input
+//! points along the principal axes and 26 fixed directions, and a hull that falls short is
+//! an error, never a shape thinner than the part. Large meshes are
 //! first reduced to the points outside the hull of their extreme points (Akl–Toussaint), so
 //! a 10⁶-triangle mesh costs one linear pass plus a hull of its outer shell.
 
@@ -84,6 +85,36 @@ fn bbox_diagonal(points: &[Point3]) -> f64 {
     (hi - lo).norm()
 }
 
+/// Unit directions for the reach check: ±(axis combinations) and ± the principal axes.
+fn test_directions(points: &[Point3]) -> Vec<Vector3> {
+    let n = points.len() as f64;
+    let mean = points.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / n;
+    let mut cov = nalgebra::Matrix3::zeros();
+    for p in points {
+        let d = p.coords - mean;
+        cov += d * d.transpose();
+    }
+    let eig = nalgebra::SymmetricEigen::new(cov);
+    let mut dirs = Vec::with_capacity(32);
+    for k in 0..3 {
+        let v = eig.eigenvectors.column(k).into_owned();
+        if v.norm() > 1e-12 && v.iter().all(|x| x.is_finite()) {
+            dirs.push(v.normalize());
+            dirs.push(-v.normalize());
+        }
+    }
+    for x in -1i8..=1 {
+        for y in -1i8..=1 {
+            for z in -1i8..=1 {
+                if (x, y, z) != (0, 0, 0) {
+                    dirs.push(Vector3::new(f64::from(x), f64::from(y), f64::from(z)).normalize());
+                }
+            }
+        }
+    }
+    dirs
+}
+
 /// The convex hull of `points` as a parry polyhedron that contains every point.
 ///
 /// Errors ([`CoreError::DegenerateGeometry`] naming `element`): fewer than 4 points, all
@@ -115,19 +146,28 @@ pub fn solid_hull(points: &[Point3], element: &str) -> CoreResult<ConvexPolyhedr
         ));
     }
     let tol = 1e-7 * scale;
-    // The check against all points, not only the candidates: a point dropped by the
-    // reduction is inside the inner hull, so inside this one if this one is right.
-    if let Some(i) = points
-        .iter()
-        .position(|p| max_plane_distance(&hull_planes, p) > tol)
-    {
-        return Err(CoreError::degenerate(
-            element,
-            format!(
-                "the convex hull lost vertex {i} = {:?}: the part is too thin for a stable hull; give it as a box",
-                points[i]
-            ),
-        ));
+    // The hull must reach as far as the points in every test direction: the 26 axis
+    // combinations and the principal axes (a thin part's normal is its least principal
+    // axis, the direction a collapsed hull loses). O(directions × points), unlike a check of
+    // every point against every face.
+    let hull_points = hull.points();
+    for d in test_directions(points) {
+        let reach = |pts: &[Point3]| {
+            pts.iter()
+                .map(|p| d.dot(&p.coords))
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        let (want, got) = (reach(points), reach(hull_points));
+        if want > got + tol {
+            return Err(CoreError::degenerate(
+                element,
+                format!(
+                    "the convex hull falls {:.3e} m short of the vertices along {:?}: the part is too thin for a stable hull; give it as a box",
+                    want - got,
+                    [d.x, d.y, d.z]
+                ),
+            ));
+        }
     }
     Ok(hull)
 }
