@@ -18,6 +18,7 @@ pub mod kinematics;
 pub mod math;
 pub mod plan;
 pub mod rng;
+pub mod robot;
 pub mod search;
 
 #[cfg(feature = "python")]

@@ -7,6 +7,7 @@ mod geometry;
 mod interrupt;
 mod kinematics;
 mod plan;
+mod robot_description;
 mod search;
 mod settings;
 mod shapes;
@@ -26,5 +27,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     settings::register(m)?;
     plan::register(m)?;
     validate::register(m)?;
+    robot_description::register(m)?;
     Ok(())
 }
