@@ -4,6 +4,7 @@
 //!
 //! `cargo bench --bench search -- --warm-up-time 0.5 --measurement-time 2`
 
+use armplan::budget::Budget;
 use armplan::geometry::{ConvexPolyhedron, Scene};
 use armplan::math::{Point3, Rotation3, Vector3};
 use armplan::search::{grid_astar, improved_astar, SearchSettings};
@@ -119,17 +120,66 @@ fn bench_table1(c: &mut Criterion) {
     for (name, (s, g, boxes)) in table1() {
         let scene = boxes_scene(&boxes);
         let (s, g) = (Point3::from(s), Point3::from(g));
-        let imp = improved_astar(&scene, &s, &g, &settings).expect("valid");
-        let grid = grid_astar(&scene, &s, &g, &settings).expect("valid");
+        let imp = improved_astar(&scene, &s, &g, &settings, &Budget::unlimited()).expect("valid");
+        let grid = grid_astar(&scene, &s, &g, &settings, &Budget::unlimited()).expect("valid");
         eprintln!(
             "{name}: improved {} nodes, length {:.3}; grid {} nodes, length {:.3}",
             imp.nodes_expanded, imp.length, grid.nodes_expanded, grid.length
         );
         group.bench_function(format!("improved/{name}"), |b| {
-            b.iter(|| improved_astar(black_box(&scene), &s, &g, &settings))
+            b.iter(|| improved_astar(black_box(&scene), &s, &g, &settings, &Budget::unlimited()))
         });
         group.bench_function(format!("grid/{name}"), |b| {
-            b.iter(|| grid_astar(black_box(&scene), &s, &g, &settings))
+            b.iter(|| grid_astar(black_box(&scene), &s, &g, &settings, &Budget::unlimited()))
+        });
+    }
+    group.finish();
+}
+
+/// Table III's cases (from the package's `paper_table3.json`, the scenes
+/// `benches/test_search_bench.py` times from Python).
+fn table3() -> Vec<(String, Env)> {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/python/armplan/data/paper_table3.json"
+    );
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).expect("data file")).expect("json");
+    let xyz = |v: &serde_json::Value| -> [f64; 3] {
+        std::array::from_fn(|k| v[k].as_f64().expect("number"))
+    };
+    let mut out = Vec::new();
+    for env in doc["envs"].as_object().expect("envs").values() {
+        let boxes: Vec<([f64; 3], [f64; 3])> = env["boxes"]
+            .as_array()
+            .expect("boxes")
+            .iter()
+            .map(|b| (xyz(&b["center"]), xyz(&b["size"])))
+            .collect();
+        for (name, case) in env["cases"].as_object().expect("cases") {
+            out.push((
+                name.clone(),
+                (xyz(&case["start"]), xyz(&case["goal"]), boxes.clone()),
+            ));
+        }
+    }
+    out.sort_by(|a, b| a.0.cmp(&b.0));
+    out
+}
+
+fn bench_table3(c: &mut Criterion) {
+    let settings = SearchSettings::default();
+    let mut group = c.benchmark_group("table3");
+    for (name, (s, g, boxes)) in table3() {
+        let scene = boxes_scene(&boxes);
+        let (s, g) = (Point3::from(s), Point3::from(g));
+        let imp = improved_astar(&scene, &s, &g, &settings, &Budget::unlimited()).expect("valid");
+        eprintln!(
+            "{name}: improved {} nodes, {} checks, length {:.3}",
+            imp.nodes_expanded, imp.collision_checks, imp.length
+        );
+        group.bench_function(format!("improved/{name}"), |b| {
+            b.iter(|| improved_astar(black_box(&scene), &s, &g, &settings, &Budget::unlimited()))
         });
     }
     group.finish();
@@ -140,8 +190,8 @@ fn bench_scaling(c: &mut Criterion) {
     let mut group = c.benchmark_group("scaling");
     for n in [10usize, 100, 1000] {
         let (scene, s, g) = random_world(n, 7);
-        let imp = improved_astar(&scene, &s, &g, &settings).expect("valid");
-        let grid = grid_astar(&scene, &s, &g, &settings).expect("valid");
+        let imp = improved_astar(&scene, &s, &g, &settings, &Budget::unlimited()).expect("valid");
+        let grid = grid_astar(&scene, &s, &g, &settings, &Budget::unlimited()).expect("valid");
         eprintln!(
             "{n} boxes: improved {:?} {} nodes length {:.3}; grid {:?} {} nodes length {:.3}",
             imp.status,
@@ -152,14 +202,14 @@ fn bench_scaling(c: &mut Criterion) {
             grid.length
         );
         group.bench_function(format!("improved/{n}"), |b| {
-            b.iter(|| improved_astar(black_box(&scene), &s, &g, &settings))
+            b.iter(|| improved_astar(black_box(&scene), &s, &g, &settings, &Budget::unlimited()))
         });
         group.bench_function(format!("grid/{n}"), |b| {
-            b.iter(|| grid_astar(black_box(&scene), &s, &g, &settings))
+            b.iter(|| grid_astar(black_box(&scene), &s, &g, &settings, &Budget::unlimited()))
         });
     }
     group.finish();
 }
 
-criterion_group!(benches, bench_table1, bench_scaling);
+criterion_group!(benches, bench_table1, bench_table3, bench_scaling);
 criterion_main!(benches);

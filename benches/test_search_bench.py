@@ -1,7 +1,8 @@
 """Python-side timings of the end-effector searches (pytest-benchmark; not part of ``pytest tests``).
 
 Run: pytest benches/test_search_bench.py --benchmark-columns=min,median,mean,max
-Target (issue 3): improved A* from Python <= 20 us per query on the Table I environments.
+Target (issue 12): improved A* from Python <= 20 us median per query on every Table I/III scene,
+and <= 2 us above the core's own time (criterion, `cargo bench --bench search -- "table"`, same scenes).
 """
 
 from __future__ import annotations

@@ -5,6 +5,9 @@
 //! counter; nothing else decides when to stop. The Python bindings build one per call (the
 //! caller's `time_limit_secs` / `max_nodes`, and a cancel flag that Ctrl-C sets).
 
+use std::fmt;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use crate::cancel::CancelFlag;
@@ -27,12 +30,55 @@ pub const MAX_FINITE_TIME_LIMIT_SECS: f64 = 1e6;
 
 /// A deadline, a cancel flag and a node limit, shared by one call and everything it calls.
 ///
-/// Cheap to query: [`Budget::exhausted`] reads the clock only when a deadline is set.
+/// Cheap to query: [`Budget::exhausted`] reads the clock only when a deadline or a poll hook
+/// is set.
 #[derive(Debug, Clone)]
 pub struct Budget {
     deadline: Option<Instant>,
     cancel: Option<CancelFlag>,
     max_nodes: usize,
+    poll: Option<PollHook>,
+}
+
+/// A caller's hook run from [`Budget::exhausted`] at most once per interval; returning true
+/// cancels the budget. The Python bindings use it to re-attach the interpreter and check for
+/// Ctrl-C on the calling thread, so a call needs no watcher thread.
+#[derive(Clone)]
+struct PollHook {
+    hook: Arc<dyn Fn() -> bool + Send + Sync>,
+    every_nanos: u64,
+    /// Nanoseconds since `epoch` at which the hook is next due (shared by clones).
+    next_due_nanos: Arc<AtomicU64>,
+    epoch: Instant,
+}
+
+impl fmt::Debug for PollHook {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("PollHook")
+            .field("every_nanos", &self.every_nanos)
+            .finish_non_exhaustive()
+    }
+}
+
+impl PollHook {
+    /// Runs the hook when it is due; true when it asked to stop.
+    fn due_and_stop(&self) -> bool {
+        let now = u64::try_from(self.epoch.elapsed().as_nanos()).unwrap_or(u64::MAX);
+        let due = self.next_due_nanos.load(Ordering::Relaxed);
+        if now < due {
+            return false;
+        }
+        // One caller runs it per interval, even when several threads share the budget.
+        let next = now.saturating_add(self.every_nanos);
+        if self
+            .next_due_nanos
+            .compare_exchange(due, next, Ordering::Relaxed, Ordering::Relaxed)
+            .is_err()
+        {
+            return false;
+        }
+        (self.hook)()
+    }
 }
 
 impl Default for Budget {
@@ -50,6 +96,7 @@ impl Budget {
             deadline: None,
             cancel: None,
             max_nodes: usize::MAX,
+            poll: None,
         }
     }
 
@@ -73,7 +120,29 @@ impl Budget {
             deadline,
             cancel: None,
             max_nodes,
+            poll: None,
         })
+    }
+
+    /// The same budget, also running `hook` from [`Budget::exhausted`] at most once per
+    /// `every` (the first time `every` after this call); when the hook returns true the
+    /// budget's cancel flag is set (one is added if there was none), so every later query
+    /// says [`BudgetStop::Cancelled`].
+    #[must_use]
+    pub fn with_poll(
+        mut self,
+        every: Duration,
+        hook: impl Fn() -> bool + Send + Sync + 'static,
+    ) -> Self {
+        let every_nanos = u64::try_from(every.as_nanos()).unwrap_or(u64::MAX);
+        self.cancel.get_or_insert_with(CancelFlag::new);
+        self.poll = Some(PollHook {
+            hook: Arc::new(hook),
+            every_nanos,
+            next_due_nanos: Arc::new(AtomicU64::new(every_nanos)),
+            epoch: Instant::now(),
+        });
+        self
     }
 
     /// The same budget, also stopped by `cancel`.
@@ -112,12 +181,6 @@ impl Budget {
         })
     }
 
-    /// The cancel flag, if any (for callees that take one directly).
-    #[must_use]
-    pub fn cancel_flag(&self) -> Option<&CancelFlag> {
-        self.cancel.as_ref()
-    }
-
     /// True once the cancel flag is set.
     #[must_use]
     pub fn is_cancelled(&self) -> bool {
@@ -128,6 +191,11 @@ impl Budget {
     /// the deadline, the deadline over the node limit.
     #[must_use]
     pub fn exhausted(&self, nodes_used: usize) -> Option<BudgetStop> {
+        if let (Some(poll), Some(cancel)) = (&self.poll, &self.cancel) {
+            if poll.due_and_stop() {
+                cancel.cancel();
+            }
+        }
         if self.is_cancelled() {
             Some(BudgetStop::Cancelled)
         } else if self.deadline.is_some_and(|d| Instant::now() > d) {
@@ -186,6 +254,25 @@ mod tests {
         assert_eq!(c.out_of_time(), None);
         flag.cancel();
         assert_eq!(c.out_of_time(), Some(BudgetStop::Cancelled));
+    }
+
+    #[test]
+    fn a_poll_hook_runs_at_its_interval_and_can_cancel() {
+        let calls = Arc::new(AtomicU64::new(0));
+        let seen = calls.clone();
+        let b = Budget::unlimited().with_poll(Duration::from_millis(20), move || {
+            seen.fetch_add(1, Ordering::Relaxed) >= 1
+        });
+        assert_eq!(b.exhausted(0), None); // not yet due
+        assert_eq!(calls.load(Ordering::Relaxed), 0);
+        std::thread::sleep(Duration::from_millis(25));
+        assert_eq!(b.exhausted(0), None); // first call: hook says go on
+        assert_eq!(b.exhausted(0), None); // not due again yet
+        assert_eq!(calls.load(Ordering::Relaxed), 1);
+        std::thread::sleep(Duration::from_millis(25));
+        assert_eq!(b.clone().exhausted(0), Some(BudgetStop::Cancelled));
+        assert_eq!(b.exhausted(0), Some(BudgetStop::Cancelled)); // stays cancelled
+        assert_eq!(calls.load(Ordering::Relaxed), 2);
     }
 
     #[test]

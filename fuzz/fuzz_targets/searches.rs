@@ -2,6 +2,7 @@
 //! success a free path from start to goal, every failure empty, limits honoured.
 #![no_main]
 
+use armplan::budget::Budget;
 use armplan::geometry::Scene;
 use armplan::search::{grid_astar, improved_astar, shortcut_path, SearchSettings, SearchStatus};
 use libfuzzer_sys::fuzz_target;
@@ -27,22 +28,28 @@ fuzz_target!(
             SearchSettings {
                 step: f64::from(step) - 8.0,
                 goal_tolerance: f64::from(tol) - 8.0,
-                max_nodes: usize::from(max_nodes % 64),
-                time_limit_secs: 0.5,
             }
         } else {
             SearchSettings {
                 step: 0.05 + f64::from(step) / 100.0,
                 goal_tolerance: 0.05 + f64::from(tol) / 100.0,
-                max_nodes: 1 + usize::from(max_nodes % 4000),
-                time_limit_secs: 0.5,
             }
         };
+        let max_nodes = if raw_settings {
+            usize::from(max_nodes % 64)
+        } else {
+            1 + usize::from(max_nodes % 4000)
+        };
+        // A zero node limit is a bad budget, refused with an error naming max_nodes.
+        let Ok(budget) = Budget::new(0.5, max_nodes) else {
+            assert_eq!(max_nodes, 0);
+            return;
+        };
         for f in [grid_astar, improved_astar] {
-            let Ok(r) = f(&scene, &s, &g, &settings) else {
+            let Ok(r) = f(&scene, &s, &g, &settings, &budget) else {
                 continue;
             };
-            assert!(r.nodes_expanded <= settings.max_nodes);
+            assert!(r.nodes_expanded <= max_nodes);
             if r.status != SearchStatus::Success {
                 assert!(r.points.is_empty());
                 continue;

@@ -4,7 +4,7 @@ from os import PathLike
 
 import numpy as np
 from numpy.typing import NDArray
-from typing import ClassVar
+from typing import Any, ClassVar
 
 from typing_extensions import final
 
@@ -50,9 +50,24 @@ def convex_decomposition_vertices(
 ) -> list[NDArray[np.float64]]: ...
 
 @final
+class SearchStatus:
+    SUCCESS: ClassVar[SearchStatus]
+    START_IN_COLLISION: ClassVar[SearchStatus]
+    GOAL_IN_COLLISION: ClassVar[SearchStatus]
+    NO_PATH: ClassVar[SearchStatus]
+    NODE_LIMIT: ClassVar[SearchStatus]
+    TIME_LIMIT: ClassVar[SearchStatus]
+    CANCELLED: ClassVar[SearchStatus]
+    @property
+    def name(self) -> str: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+    def __int__(self) -> int: ...
+
+@final
 class SearchResult:
     @property
-    def status(self) -> str: ...
+    def status(self) -> SearchStatus: ...
     @property
     def points(self) -> NDArray[np.float64]: ...
     @property
@@ -67,24 +82,25 @@ class SearchResult:
     def turns(self) -> int: ...
     @property
     def time_secs(self) -> float: ...
+    def __bool__(self) -> bool: ...
 
 def improved_astar(
-    scene: Scene,
-    start: NDArray[np.float64],
-    goal: NDArray[np.float64],
-    step: float,
-    goal_tolerance: float,
-    max_nodes: int,
-    time_limit_secs: float,
+    scene: Any,
+    start: Any,
+    goal: Any,
+    step: Any,
+    goal_tolerance: Any,
+    max_nodes: Any,
+    time_limit_secs: Any,
 ) -> SearchResult: ...
 def grid_astar(
-    scene: Scene,
-    start: NDArray[np.float64],
-    goal: NDArray[np.float64],
-    step: float,
-    goal_tolerance: float,
-    max_nodes: int,
-    time_limit_secs: float,
+    scene: Any,
+    start: Any,
+    goal: Any,
+    step: Any,
+    goal_tolerance: Any,
+    max_nodes: Any,
+    time_limit_secs: Any,
     shortcut: bool,
 ) -> SearchResult: ...
 

@@ -5,11 +5,10 @@ use std::time::Instant;
 
 use super::context::{secs_since, Ctx, Staged, Stop};
 use super::status::PlanStatus;
-use crate::budget::Budget;
 use crate::error::CoreResult;
 use crate::geometry::{ConvexPolyhedron, Scene};
 use crate::math::Point3;
-use crate::search::{improved_astar_cancellable, SearchResult, SearchSettings, SearchStatus};
+use crate::search::{improved_astar, SearchResult, SearchSettings, SearchStatus};
 
 /// Extra margin (m) the flange path keeps beyond flange radius + clearance when it can.
 pub const SEARCH_MARGIN_M: f64 = 0.003;
@@ -82,34 +81,17 @@ fn search_with_margin(
     let settings = SearchSettings {
         step: ctx.settings.search.step_m,
         goal_tolerance: ctx.settings.search.goal_tolerance_m,
-        max_nodes: ctx.budget.max_nodes(),
-        time_limit_secs: ctx.settings.time_limit_secs,
     };
     let with_margin = Scene::new(raw.clone(), inflation + SEARCH_MARGIN_M)?;
-    let first = search(&with_margin, p_start, p_goal, &settings, ctx.budget)?;
+    let first = improved_astar(&with_margin, p_start, p_goal, &settings, ctx.budget)?;
     if first.status == SearchStatus::Success {
         return Ok(first);
     }
-    search(
+    improved_astar(
         &Scene::new(raw, inflation)?,
         p_start,
         p_goal,
         &settings,
         ctx.budget,
     )
-}
-
-/// The one call into rust/search/ (adapts the budget to its signature).
-fn search(
-    scene: &Scene,
-    p_start: &Point3,
-    p_goal: &Point3,
-    settings: &SearchSettings,
-    budget: &Budget,
-) -> CoreResult<SearchResult> {
-    let settings = SearchSettings {
-        time_limit_secs: budget.remaining_secs().max(1e-9),
-        ..*settings
-    };
-    improved_astar_cancellable(scene, p_start, p_goal, &settings, budget.cancel_flag())
 }

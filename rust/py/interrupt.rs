@@ -1,76 +1,51 @@
 //! Ctrl-C during a long core call.
 //!
 //! A core call that releases the GIL cannot see Python signals: the interpreter only runs its
-//! SIGINT handler when some thread calls `PyErr_CheckSignals`. [`run_interruptible`] runs the
-//! call on a scoped worker thread while the calling thread waits on a channel, waking every
-//! [`POLL_INTERVAL`] to re-acquire the GIL and call `py.check_signals()`. When that raises
-//! (`KeyboardInterrupt`, or whatever a user's handler raised) the [`CancelFlag`] is set, the
-//! worker stops at its next poll (the searches read it beside their clock) and the exception
-//! propagates. A panic in the worker is resumed on the calling thread, where PyO3 turns it into
-//! `PanicException` as usual.
+//! SIGINT handler when some thread calls `PyErr_CheckSignals`. [`detach_interruptible`] runs
+//! the call on the calling thread with the GIL released and gives it a budget whose poll hook
+//! re-attaches every [`POLL_INTERVAL`] to call `py.check_signals()`; when that raises
+//! (`KeyboardInterrupt`, or whatever a user's handler raised) the budget is cancelled, the work
+//! stops at its next budget check and the exception propagates. No thread per call.
 
-use std::sync::mpsc;
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use pyo3::prelude::*;
 
-use crate::cancel::CancelFlag;
+use crate::budget::Budget;
 
 /// How often the waiting thread checks for signals.
 pub(crate) const POLL_INTERVAL: Duration = Duration::from_millis(50);
 
-/// Runs `work` with the GIL released, honouring Ctrl-C (see the module doc).
-///
-/// `work` receives the cancel flag it must poll; its result is returned unless a signal
-/// handler raised, in which case that exception is returned and the result discarded.
-pub(crate) fn run_interruptible<T, F>(py: Python<'_>, work: F) -> PyResult<T>
+/// Runs `work` on the calling thread with the GIL released, within `budget`, honouring
+/// Ctrl-C without a watcher thread: the budget's poll hook re-attaches the interpreter every
+/// [`POLL_INTERVAL`] (from the work's own budget checks) and calls `check_signals()`; when that
+/// raises, the budget is cancelled, the work stops at its next check and the exception is
+/// returned in place of the result.
+pub(crate) fn detach_interruptible<T, F>(py: Python<'_>, budget: Budget, work: F) -> PyResult<T>
 where
     T: Send,
-    F: FnOnce(&CancelFlag) -> T + Send,
+    F: FnOnce(&Budget) -> T + Send,
 {
-    let cancel = CancelFlag::new();
-    py.detach(|| {
-        std::thread::scope(|scope| {
-            let (tx, rx) = mpsc::channel::<T>();
-            let worker_cancel = &cancel;
-            let handle = scope.spawn(move || {
-                // The receiver may be gone after an interrupt; the result is then dropped.
-                let _ = tx.send(work(worker_cancel));
-            });
-            loop {
-                match rx.recv_timeout(POLL_INTERVAL) {
-                    Ok(value) => {
-                        join_or_resume(handle);
-                        return Ok(value);
-                    }
-                    Err(mpsc::RecvTimeoutError::Disconnected) => {
-                        // The worker ended without sending: it panicked.
-                        join_or_resume(handle);
-                        unreachable_worker_exit();
-                    }
-                    Err(mpsc::RecvTimeoutError::Timeout) => {
-                        if let Err(e) = Python::attach(|py| py.check_signals()) {
-                            cancel.cancel();
-                            join_or_resume(handle);
-                            return Err(e);
-                        }
-                    }
+    let raised: Arc<Mutex<Option<PyErr>>> = Arc::default();
+    let slot = Arc::clone(&raised);
+    let budget = budget.with_poll(POLL_INTERVAL, move || {
+        Python::attach(|py| match py.check_signals() {
+            Ok(()) => false,
+            Err(e) => {
+                if let Ok(mut s) = slot.lock() {
+                    *s = Some(e);
                 }
+                true
             }
         })
-    })
-}
-
-fn join_or_resume(handle: std::thread::ScopedJoinHandle<'_, ()>) {
-    if let Err(payload) = handle.join() {
-        std::panic::resume_unwind(payload);
+    });
+    let out = py.detach(|| work(&budget));
+    let pending = raised.lock().ok().and_then(|mut s| s.take());
+    match pending {
+        Some(e) => Err(e),
+        None => Ok(out),
     }
-}
-
-/// A worker that neither sent nor panicked cannot happen (`send` precedes its return).
-#[cold]
-fn unreachable_worker_exit() -> ! {
-    panic!("armplan: worker thread ended without a result (bug)")
 }
 
 /// Every running core call that polls a cancel flag stops (batch Ctrl-C; see

@@ -8,7 +8,7 @@ use pyo3::types::{PyDict, PyTuple};
 use super::convert::{endpoint_from, joints_to, points_to};
 use super::errors::CoreErr;
 use super::geometry::PyScene;
-use super::interrupt::run_interruptible;
+use super::interrupt::detach_interruptible;
 use super::kinematics::PyRobot;
 use super::settings::PyPlannerSettings;
 use crate::arm::StateFault;
@@ -365,15 +365,10 @@ fn plan<'py>(
     };
     let s = settings.0;
     let budget = s.budget().map_err(CoreErr)?;
-    let report = run_interruptible(py, |cancel| {
-        plan_core(
-            &problem,
-            &s,
-            kind,
-            &budget.clone().with_cancel(cancel.clone()),
-        )
-    })?
-    .map_err(CoreErr)?;
+    // On the calling thread with the GIL released; Ctrl-C is checked every 50 ms by the
+    // budget's poll hook (no thread per call).
+    let report = detach_interruptible(py, budget, |budget| plan_core(&problem, &s, kind, budget))?
+        .map_err(CoreErr)?;
     Ok(PyPlanReport {
         report,
         planner: kind.name(),

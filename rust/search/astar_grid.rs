@@ -13,7 +13,7 @@ use std::collections::{BinaryHeap, HashMap};
 
 use super::result::{check_inputs, SearchResult, SearchSettings, SearchStats, SearchStatus};
 use super::util::{FastHash, OpenEntry};
-use crate::cancel::CancelFlag;
+use crate::budget::Budget;
 use crate::error::CoreResult;
 use crate::geometry::Scene;
 use crate::math::{Point3, Vector3};
@@ -30,7 +30,8 @@ struct Node {
     closed: bool,
 }
 
-/// The traditional A* on a 26-connected lattice (see the module doc).
+/// The traditional A* on a 26-connected lattice (see the module doc), within `budget`
+/// (node limit on expansions, deadline, cancel flag).
 ///
 /// Errors only for invalid input (non-finite points, bad settings); every planning outcome is a
 /// [`SearchStatus`] in the result.
@@ -39,21 +40,10 @@ pub fn grid_astar(
     start: &Point3,
     goal: &Point3,
     settings: &SearchSettings,
-) -> CoreResult<SearchResult> {
-    grid_astar_cancellable(scene, start, goal, settings, None)
-}
-
-/// [`grid_astar`] that also stops with [`SearchStatus::Cancelled`] once `cancel` is set
-/// (polled with the clock, every few dozen expansions).
-pub fn grid_astar_cancellable(
-    scene: &Scene,
-    start: &Point3,
-    goal: &Point3,
-    settings: &SearchSettings,
-    cancel: Option<&CancelFlag>,
+    budget: &Budget,
 ) -> CoreResult<SearchResult> {
     check_inputs(start, goal, settings)?;
-    let mut stats = SearchStats::start(cancel);
+    let mut stats = SearchStats::start(budget);
     stats.checks += 2;
     if scene.contains_point(start) {
         return Ok(SearchResult::failure(
@@ -112,7 +102,7 @@ pub fn grid_astar_cancellable(
         if nodes[id].closed {
             continue;
         }
-        if let Some(status) = stats.limit_reached(settings) {
+        if let Some(status) = stats.limit_reached() {
             return Ok(SearchResult::failure(status, &stats));
         }
         nodes[id].closed = true;

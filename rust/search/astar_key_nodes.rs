@@ -39,12 +39,18 @@
 //!   never reopened, an open one is updated when reached more cheaply.
 //!
 //! # The path
-//! The A* path (start, steps, key nodes, goal) is optimised as in Fig. 4 by the farthest-visible
-//! shortcut ([`super::shortcut_path`]); then every surviving key node is slid along its own edge
-//! to the point that minimises the length through its two neighbours (the same exact 1-D
-//! minimum as Eq. 5, accepted only when both new segments are free and the path gets shorter),
-//! sweeping until nothing moves, and the shortcut is applied once more. This pulls the path
-//! taut over the obstacle edges, which the visibility-graph reference in the tests measures.
+//! The first path found (greedy order) is refined before it is returned: the open nodes that
+//! could still lead to a shorter path (distance over the visibility graph of the nodes found,
+//! plus the straight distance to the goal, below the best length so far) are expanded too,
+//! and the path is the shortest chain over all the search's nodes (that graph, segments tested
+//! lazily and remembered), for a few rounds. This finds the ways round overlapping obstacles
+//! that the greedy order passed by (Table III cases 2-4 were 3.5-8.8% long without it). The
+//! chain is then optimised as in Fig. 4: every key node is slid along its own edge to the
+//! point that minimises the length through its two neighbours (the same exact 1-D minimum as
+//! Eq. 5, accepted only when both new segments are free and the path gets shorter), sweeping
+//! until nothing moves, and the farthest-visible shortcut ([`super::shortcut_path`]) is
+//! applied. This pulls the path taut over the obstacle edges, which the visibility-graph
+//! reference in the tests measures.
 //!
 //! `nodes_expanded` counts nodes taken off the open list and expanded, the paper's "nodes
 //! searched" (Table II); `nodes_generated` counts children pushed.
@@ -54,7 +60,7 @@ use std::collections::{BinaryHeap, HashMap};
 use super::result::{check_inputs, SearchResult, SearchSettings, SearchStats, SearchStatus};
 use super::shortcut::shortcut_counting;
 use super::util::{FastHash, OpenEntry};
-use crate::cancel::CancelFlag;
+use crate::budget::Budget;
 use crate::error::CoreResult;
 use crate::geometry::{ConvexPolyhedron, Scene};
 use crate::math::{Point3, Vector3};
@@ -79,6 +85,11 @@ pub const KEY_NODE_SNAP: f64 = 0.25;
 /// bounding the search's own suboptimality, and the final path is pulled taut afterwards,
 /// so the lengths on Table I are the same as with `w = 1`.
 pub const HEURISTIC_WEIGHT: f64 = 2.0;
+/// The refinement stops starting new rounds once the search has made this many times the
+/// collision checks it took to find the first path (its cost stays proportional).
+const REFINE_CHECKS_FACTOR: usize = 20;
+/// Rounds of expanding the open nodes that could still shorten the first path.
+const MAX_REFINE_ROUNDS: usize = 8;
 /// Sweeps of the key-node relaxation.
 const RELAX_SWEEPS: usize = 32;
 
@@ -103,7 +114,8 @@ const START: u32 = 0;
 const GOAL: u32 = 1;
 const NONE: u32 = u32::MAX;
 
-/// The improved A* (see the module doc).
+/// The improved A* (see the module doc), within `budget` (node limit on expansions,
+/// deadline, cancel flag).
 ///
 /// Errors only for invalid input (non-finite points, bad settings); every planning outcome is a
 /// [`SearchStatus`] in the result.
@@ -112,28 +124,18 @@ pub fn improved_astar(
     start: &Point3,
     goal: &Point3,
     settings: &SearchSettings,
-) -> CoreResult<SearchResult> {
-    improved_astar_cancellable(scene, start, goal, settings, None)
-}
-
-/// [`improved_astar`] that also stops with [`SearchStatus::Cancelled`] once `cancel` is set
-/// (polled with the clock, every few dozen expansions).
-pub fn improved_astar_cancellable(
-    scene: &Scene,
-    start: &Point3,
-    goal: &Point3,
-    settings: &SearchSettings,
-    cancel: Option<&CancelFlag>,
+    budget: &Budget,
 ) -> CoreResult<SearchResult> {
     check_inputs(start, goal, settings)?;
     let mut search = Search {
         scene,
         goal: *goal,
         settings,
-        stats: SearchStats::start(cancel),
+        stats: SearchStats::start(budget),
         nodes: Vec::with_capacity(64),
         index: HashMap::default(),
         open: BinaryHeap::new(),
+        visible: HashMap::default(),
     };
     search.stats.checks += 2;
     if scene.contains_point(start) {
@@ -155,10 +157,12 @@ struct Search<'a> {
     scene: &'a Scene,
     goal: Point3,
     settings: &'a SearchSettings,
-    stats: SearchStats,
+    stats: SearchStats<'a>,
     nodes: Vec<Node>,
     index: HashMap<[i64; 3], u32, FastHash>,
     open: BinaryHeap<OpenEntry>,
+    /// Segment tests between nodes made by the final refinement.
+    visible: HashMap<(u32, u32), bool, FastHash>,
 }
 
 fn quantise(p: &Point3) -> [i64; 3] {
@@ -216,18 +220,66 @@ impl Search<'_> {
             if self.nodes[id as usize].closed {
                 continue;
             }
-            if let Some(status) = self.stats.limit_reached(self.settings) {
+            if let Some(status) = self.stats.limit_reached() {
                 return Ok(SearchResult::failure(status, &self.stats));
             }
             self.nodes[id as usize].closed = true;
             self.stats.expanded += 1;
             if id == GOAL {
                 let points = self.finish();
+                let points = self.explore_shorter(points);
                 return Ok(SearchResult::success(points, &self.stats));
             }
             self.expand(id);
         }
         Ok(SearchResult::failure(SearchStatus::NoPath, &self.stats))
+    }
+
+    /// After the first path (length `L`): the open nodes that could still lead to a shorter
+    /// one (`d + h < L`, `d` their distance over the visibility graph of the nodes found,
+    /// `h` the straight distance to the goal, a lower bound) are expanded too, so the ways
+    /// round the obstacles that the greedy order passed by are looked at; then the shortest
+    /// chain over all nodes is taken again, until no open node can help (at most
+    /// [`MAX_REFINE_ROUNDS`] rounds). Stops early, keeping the best path, when the budget
+    /// runs out.
+    fn explore_shorter(&mut self, mut best: Vec<Point3>) -> Vec<Point3> {
+        let mut bound = super::shortcut::path_length(&best);
+        let check_cap = self.stats.checks.saturating_mul(REFINE_CHECKS_FACTOR);
+        for _ in 0..MAX_REFINE_ROUNDS {
+            if self.stats.checks >= check_cap {
+                break;
+            }
+            let (dist, _) = self.distances_over_nodes(bound);
+            if self.stats.budget_stop().is_some() {
+                break;
+            }
+            let hopeful: Vec<u32> = (0..self.nodes.len() as u32)
+                .filter(|&v| {
+                    let node = &self.nodes[v as usize];
+                    !node.closed && dist[v as usize] + (self.goal - node.pos).norm() < bound
+                })
+                .collect();
+            if hopeful.is_empty() {
+                break;
+            }
+            for v in hopeful {
+                if self.stats.limit_reached().is_some() {
+                    return best;
+                }
+                let node = &mut self.nodes[v as usize];
+                node.g = node.g.min(dist[v as usize]);
+                node.closed = true;
+                self.stats.expanded += 1;
+                self.expand(v);
+            }
+            let again = self.finish();
+            let len = super::shortcut::path_length(&again);
+            if !again.is_empty() && len < bound {
+                best = again;
+                bound = len;
+            }
+        }
+        best
     }
 
     fn expand(&mut self, id: u32) {
@@ -357,17 +409,14 @@ impl Search<'_> {
         self.stats.generated += 1;
     }
 
-    /// The path to the goal, shortcut, relaxed over its edges and shortcut again.
+    /// The path to the goal: the shortest chain through the search's own nodes (a visibility
+    /// graph on the key nodes found, which holds the ways round each obstacle the A* looked at,
+    /// not only the one it took), relaxed over its edges and shortcut.
     fn finish(&mut self) -> Vec<Point3> {
-        let mut chain: Vec<(Point3, Option<EdgeTag>)> = Vec::new();
-        let mut k = GOAL;
-        while k != NONE {
-            let n = &self.nodes[k as usize];
-            chain.push((n.pos, n.edge));
-            k = n.parent;
+        let chain = self.shortest_over_nodes();
+        if chain.is_empty() {
+            return Vec::new();
         }
-        chain.reverse();
-        let chain = self.shortcut_tagged(&chain);
         let chain = self.relax(chain);
         let points: Vec<Point3> = chain.iter().map(|c| c.0).collect();
         let (points, checks) = shortcut_counting(self.scene, &points);
@@ -375,29 +424,90 @@ impl Search<'_> {
         points
     }
 
-    fn shortcut_tagged(
-        &mut self,
-        chain: &[(Point3, Option<EdgeTag>)],
-    ) -> Vec<(Point3, Option<EdgeTag>)> {
-        let n = chain.len();
-        if n < 3 {
-            return chain.to_vec();
+    /// The shortest chain from the start to the goal over every node the search generated,
+    /// any two joined when the segment between them is free.
+    fn shortest_over_nodes(&mut self) -> Vec<(Point3, Option<EdgeTag>)> {
+        let (_, parent) = self.distances_over_nodes(f64::INFINITY);
+        let mut chain = Vec::new();
+        let mut k = GOAL;
+        while k != NONE {
+            let node = &self.nodes[k as usize];
+            chain.push((node.pos, node.edge));
+            k = parent[k as usize];
         }
-        let mut out = vec![chain[0]];
-        let mut i = 0;
-        while i < n - 1 {
-            let mut next = i + 1;
-            for j in (i + 2..n).rev() {
-                self.stats.checks += 1;
-                if !self.scene.segment_collides(&chain[i].0, &chain[j].0) {
-                    next = j;
-                    break;
-                }
+        if chain.last().map(|c| c.0) != Some(self.nodes[START as usize].pos) {
+            // The goal was cut off by the bound; unreachable with an infinite one.
+            return Vec::new();
+        }
+        chain.reverse();
+        chain
+    }
+
+    /// Distances from the start over the visibility graph of the generated nodes (segments
+    /// tested lazily, only when they would improve a node) and the parents, for the nodes whose
+    /// distance plus straight distance to the goal is below `bound` (the rest stay infinite).
+    fn distances_over_nodes(&mut self, bound: f64) -> (Vec<f64>, Vec<u32>) {
+        let n = self.nodes.len();
+        let mut g = vec![f64::INFINITY; n];
+        let mut parent = vec![NONE; n];
+        let mut done = vec![false; n];
+        let h: Vec<f64> = self
+            .nodes
+            .iter()
+            .map(|v| (self.goal - v.pos).norm())
+            .collect();
+        let mut open = BinaryHeap::new();
+        g[START as usize] = 0.0;
+        open.push(OpenEntry::new(0.0, 0.0, 0, START));
+        let mut seq = 1u64;
+        let mut popped = 0usize;
+        while let Some(e) = open.pop() {
+            let u = e.id as usize;
+            if done[u] {
+                continue;
             }
-            out.push(chain[next]);
-            i = next;
+            done[u] = true;
+            popped += 1;
+            // Only after the first path: a stopped budget then keeps the best path so far.
+            if bound.is_finite() && popped % 32 == 0 && self.stats.budget_stop().is_some() {
+                break;
+            }
+            let pu = self.nodes[u].pos;
+            for v in 0..n {
+                if done[v] {
+                    continue;
+                }
+                let pv = self.nodes[v].pos;
+                let gv = g[u] + (pv - pu).norm();
+                if gv >= g[v] || gv + h[v] >= bound {
+                    continue;
+                }
+                if !self.sees(u as u32, v as u32) {
+                    continue;
+                }
+                g[v] = gv;
+                parent[v] = u as u32;
+                // Dijkstra order (not A*): every node's distance is final when popped.
+                open.push(OpenEntry::new(gv, h[v], seq, v as u32));
+                seq += 1;
+            }
         }
-        out
+        (g, parent)
+    }
+
+    /// Whether the segment between nodes `a` and `b` is free, remembered across the
+    /// refinement rounds (nodes never move, so neither does the answer).
+    fn sees(&mut self, a: u32, b: u32) -> bool {
+        let key = (a.min(b), a.max(b));
+        if let Some(&free) = self.visible.get(&key) {
+            return free;
+        }
+        self.stats.checks += 1;
+        let free = !self
+            .scene
+            .segment_collides(&self.nodes[a as usize].pos, &self.nodes[b as usize].pos);
+        self.visible.insert(key, free);
+        free
     }
 
     /// Slides each key node along its edge to the shortest free position between its

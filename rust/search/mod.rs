@@ -16,10 +16,10 @@ mod tests;
 #[cfg(test)]
 mod tests_reliability;
 
-pub use astar_grid::{grid_astar, grid_astar_cancellable};
+pub use astar_grid::grid_astar;
 pub use astar_key_nodes::{
-    improved_astar, improved_astar_cancellable, DEDUPE_TOL, HEURISTIC_WEIGHT, KEY_NODE_PUSH,
-    KEY_NODE_SNAP, MAX_OBSTACLES_PER_EXPANSION,
+    improved_astar, DEDUPE_TOL, HEURISTIC_WEIGHT, KEY_NODE_PUSH, KEY_NODE_SNAP,
+    MAX_OBSTACLES_PER_EXPANSION,
 };
 pub use result::{SearchResult, SearchSettings, SearchStatus};
 pub use shortcut::{count_turns, path_length, shortcut_path};

@@ -1,6 +1,6 @@
 //! The settings and result shared by every end-effector search.
 
-use crate::cancel::CancelFlag;
+use crate::budget::{Budget, BudgetStop};
 use crate::error::{CoreError, CoreResult};
 use crate::math::{is_valid_point, Point3};
 
@@ -15,12 +15,22 @@ pub enum SearchStatus {
     GoalInCollision,
     /// The search space was exhausted without reaching the goal.
     NoPath,
-    /// `max_nodes` expansions were spent.
+    /// The budget's node limit was spent.
     NodeLimit,
-    /// `time_limit_secs` elapsed.
+    /// The budget's deadline passed.
     TimeLimit,
-    /// The caller's [`CancelFlag`] was set (Ctrl-C in Python).
+    /// The budget's cancel flag was set (Ctrl-C in Python).
     Cancelled,
+}
+
+impl From<BudgetStop> for SearchStatus {
+    fn from(stop: BudgetStop) -> Self {
+        match stop {
+            BudgetStop::NodeLimit => SearchStatus::NodeLimit,
+            BudgetStop::TimeLimit => SearchStatus::TimeLimit,
+            BudgetStop::Cancelled => SearchStatus::Cancelled,
+        }
+    }
 }
 
 impl SearchStatus {
@@ -39,8 +49,8 @@ impl SearchStatus {
     }
 }
 
-/// Settings shared by both searches, as plain data. Validate with [`SearchSettings::validate`]
-/// (the searches do it for you).
+/// The geometry of both searches, as plain data; how long they may run is the caller's
+/// [`Budget`]. Validate with [`SearchSettings::validate`] (the searches do it for you).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SearchSettings {
     /// Grid spacing of the traditional A*, straight-line step `d` of the improved A* (Eq. 4),
@@ -48,20 +58,14 @@ pub struct SearchSettings {
     pub step: f64,
     /// A node this close to the goal (and seeing it) ends the search. Finite and > 0.
     pub goal_tolerance: f64,
-    /// Upper bound on node expansions; ≥ 1.
-    pub max_nodes: usize,
-    /// Wall-clock budget in seconds; > 0, `f64::INFINITY` for none.
-    pub time_limit_secs: f64,
 }
 
 impl Default for SearchSettings {
-    /// The paper's settings: step 1, tolerance 1; a million nodes, ten seconds.
+    /// The paper's settings: step 1, tolerance 1.
     fn default() -> Self {
         Self {
             step: 1.0,
             goal_tolerance: 1.0,
-            max_nodes: 1_000_000,
-            time_limit_secs: 10.0,
         }
     }
 }
@@ -81,21 +85,6 @@ impl SearchSettings {
                 "goal_tolerance",
                 self.goal_tolerance,
                 "must be finite and > 0",
-            ));
-        }
-        if self.max_nodes < 1 {
-            return Err(CoreError::invalid(
-                "max_nodes",
-                self.max_nodes,
-                "must be >= 1",
-            ));
-        }
-        // NaN fails the comparison; +inf is allowed ("no limit").
-        if self.time_limit_secs.is_nan() || self.time_limit_secs <= 0.0 {
-            return Err(CoreError::invalid(
-                "time_limit_secs",
-                self.time_limit_secs,
-                "must be > 0 (or infinite)",
             ));
         }
         Ok(())
@@ -156,26 +145,28 @@ impl SearchResult {
     }
 }
 
-/// Counters and the clock of a running search.
-pub(crate) struct SearchStats {
+/// Counters of a running search and its budget.
+pub(crate) struct SearchStats<'b> {
     pub expanded: usize,
     pub generated: usize,
     pub checks: usize,
+    /// For `time_secs` only; when to stop is the budget's call.
     started: std::time::Instant,
-    cancel: Option<CancelFlag>,
+    budget: &'b Budget,
 }
 
-/// The clock (and the cancel flag) is read once per this many expansions.
+/// The budget's clock and cancel flag are read once per this many expansions (the node limit
+/// at every one).
 pub(crate) const TIME_CHECK_EVERY: usize = 32;
 
-impl SearchStats {
-    pub fn start(cancel: Option<&CancelFlag>) -> Self {
+impl<'b> SearchStats<'b> {
+    pub fn start(budget: &'b Budget) -> Self {
         Self {
             expanded: 0,
             generated: 0,
             checks: 0,
             started: std::time::Instant::now(),
-            cancel: cancel.cloned(),
+            budget,
         }
     }
 
@@ -183,18 +174,15 @@ impl SearchStats {
         self.started.elapsed().as_secs_f64()
     }
 
+    /// The budget's deadline or cancel flag, read now (for loops that expand nothing).
+    pub fn budget_stop(&self) -> Option<SearchStatus> {
+        self.budget.out_of_time().map(SearchStatus::from)
+    }
+
     /// The limit status to stop with before the next expansion, if any.
-    pub fn limit_reached(&self, settings: &SearchSettings) -> Option<SearchStatus> {
-        if self.expanded >= settings.max_nodes {
-            return Some(SearchStatus::NodeLimit);
-        }
-        if self.expanded % TIME_CHECK_EVERY == 0 {
-            if self.cancel.as_ref().is_some_and(CancelFlag::is_cancelled) {
-                return Some(SearchStatus::Cancelled);
-            }
-            if settings.time_limit_secs.is_finite() && self.elapsed() > settings.time_limit_secs {
-                return Some(SearchStatus::TimeLimit);
-            }
+    pub fn limit_reached(&self) -> Option<SearchStatus> {
+        if self.expanded >= self.budget.max_nodes() || self.expanded % TIME_CHECK_EVERY == 0 {
+            return self.budget.exhausted(self.expanded).map(SearchStatus::from);
         }
         None
     }
@@ -238,21 +226,6 @@ mod tests {
                 },
                 "goal_tolerance",
             ),
-            (SearchSettings { max_nodes: 0, ..ok }, "max_nodes"),
-            (
-                SearchSettings {
-                    time_limit_secs: 0.0,
-                    ..ok
-                },
-                "time_limit_secs",
-            ),
-            (
-                SearchSettings {
-                    time_limit_secs: f64::NAN,
-                    ..ok
-                },
-                "time_limit_secs",
-            ),
         ];
         for (s, field) in cases {
             match s.validate() {
@@ -260,10 +233,5 @@ mod tests {
                 other => panic!("{field}: {other:?}"),
             }
         }
-        let inf = SearchSettings {
-            time_limit_secs: f64::INFINITY,
-            ..ok
-        };
-        assert!(inf.validate().is_ok());
     }
 }

@@ -1,10 +1,21 @@
 //! Test fixtures shared by the search tests: the Table I scenes, seeded random box scenes,
 //! an exact path checker and a visibility-graph shortest-path reference.
 
+use crate::budget::Budget;
 use crate::geometry::{ConvexPolyhedron, Scene};
 use crate::math::{Point3, Rotation3, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+
+/// The budget the searches had by default before they took one: 10 s, a million nodes.
+pub fn budget() -> Budget {
+    nodes(1_000_000)
+}
+
+/// 10 s and `max_nodes` nodes.
+pub fn nodes(max_nodes: usize) -> Budget {
+    Budget::new(10.0, max_nodes).unwrap()
+}
 
 /// A Table I environment: start, goal, boxes as (centre, size).
 pub struct PaperEnv {
@@ -215,5 +226,46 @@ pub fn enclosure(c: [f64; 3], r: f64) -> Vec<ConvexPolyhedron> {
             out.push(aa_box(centre, size));
         }
     }
+    out
+}
+
+/// A Table III case: its environment's boxes (centre, size), start and goal, as in
+/// `paper_table3.json` (the package's copy, read at test time; margin 0.5).
+pub struct Table3Case {
+    pub name: String,
+    pub scene: Scene,
+    pub start: Point3,
+    pub goal: Point3,
+}
+
+/// The four Table III cases from the package's data file.
+pub fn table3() -> Vec<Table3Case> {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/python/armplan/data/paper_table3.json"
+    );
+    let text = std::fs::read_to_string(path).unwrap();
+    let doc: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let margin = doc["collision_margin"].as_f64().unwrap();
+    let xyz =
+        |v: &serde_json::Value| -> [f64; 3] { std::array::from_fn(|k| v[k].as_f64().unwrap()) };
+    let mut out = Vec::new();
+    for env in doc["envs"].as_object().unwrap().values() {
+        let boxes: Vec<ConvexPolyhedron> = env["boxes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|b| aa_box(xyz(&b["center"]), xyz(&b["size"])))
+            .collect();
+        for (name, case) in env["cases"].as_object().unwrap() {
+            out.push(Table3Case {
+                name: name.clone(),
+                scene: Scene::new(boxes.clone(), margin).unwrap(),
+                start: Point3::from(xyz(&case["start"])),
+                goal: Point3::from(xyz(&case["goal"])),
+            });
+        }
+    }
+    out.sort_by(|a, b| a.name.cmp(&b.name));
     out
 }

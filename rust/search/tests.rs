@@ -3,11 +3,13 @@
 
 use super::test_support::*;
 use super::*;
+use crate::budget::Budget;
 use crate::geometry::Scene;
 use crate::math::Point3;
 use proptest::prelude::*;
 
-type SearchFn = fn(&Scene, &Point3, &Point3, &SearchSettings) -> crate::CoreResult<SearchResult>;
+type SearchFn =
+    fn(&Scene, &Point3, &Point3, &SearchSettings, &Budget) -> crate::CoreResult<SearchResult>;
 const BOTH: [(&str, SearchFn); 2] = [("grid", grid_astar), ("improved", improved_astar)];
 
 /// Table II, improved A*: nodes searched.
@@ -19,8 +21,8 @@ fn table1_paths_are_free_short_and_cheap() {
     for (env, paper_nodes) in TABLE1.iter().zip(PAPER_IMPROVED_NODES) {
         let scene = env.scene();
         let (s, g) = (env.start(), env.goal());
-        let grid = grid_astar(&scene, &s, &g, &settings).unwrap();
-        let imp = improved_astar(&scene, &s, &g, &settings).unwrap();
+        let grid = grid_astar(&scene, &s, &g, &settings, &budget()).unwrap();
+        let imp = improved_astar(&scene, &s, &g, &settings, &budget()).unwrap();
         assert_eq!(grid.status, SearchStatus::Success, "{}", env.name);
         assert_eq!(imp.status, SearchStatus::Success, "{}", env.name);
         assert_free_path(&scene, &grid.points, &s, &g);
@@ -44,9 +46,43 @@ fn table1_paths_are_free_short_and_cheap() {
         );
         assert!(imp.length <= grid.length + 1e-9, "{}", env.name);
         assert!(
-            imp.length <= 1.02 * reference,
+            imp.length <= NEAR_SHORTEST * reference,
             "{}: {} vs {reference}",
             env.name,
+            imp.length
+        );
+    }
+}
+
+/// The improved A*'s paths are within 1% of the visibility-graph reference (issue 12).
+const NEAR_SHORTEST: f64 = 1.01;
+
+/// Table III (Table V's cases): free, within 1% of the reference, far fewer nodes than the
+/// grid A*.
+#[test]
+fn table3_paths_are_free_and_near_shortest() {
+    let settings = SearchSettings::default();
+    for case in table3() {
+        let (scene, s, g) = (&case.scene, case.start, case.goal);
+        let imp = improved_astar(scene, &s, &g, &settings, &budget()).unwrap();
+        assert_eq!(imp.status, SearchStatus::Success, "{}", case.name);
+        assert_free_path(scene, &imp.points, &s, &g);
+        let reference = visibility_reference(scene, &s, &g, 24);
+        eprintln!(
+            "{}: improved {} nodes ({} gen, {} checks, {:.1} us) len {:.4}; reference {:.4}; ratio {:.4}",
+            case.name,
+            imp.nodes_expanded,
+            imp.nodes_generated,
+            imp.collision_checks,
+            imp.time_secs * 1e6,
+            imp.length,
+            reference,
+            imp.length / reference
+        );
+        assert!(
+            imp.length <= NEAR_SHORTEST * reference,
+            "{}: {} vs {reference}",
+            case.name,
             imp.length
         );
     }
@@ -58,10 +94,24 @@ fn start_and_goal_in_collision() {
     let scene = env.scene();
     let inside = Point3::new(30.0, 25.0, 34.0);
     for (name, f) in BOTH {
-        let r = f(&scene, &inside, &env.goal(), &SearchSettings::default()).unwrap();
+        let r = f(
+            &scene,
+            &inside,
+            &env.goal(),
+            &SearchSettings::default(),
+            &budget(),
+        )
+        .unwrap();
         assert_eq!(r.status, SearchStatus::StartInCollision, "{name}");
         assert!(r.points.is_empty());
-        let r = f(&scene, &env.start(), &inside, &SearchSettings::default()).unwrap();
+        let r = f(
+            &scene,
+            &env.start(),
+            &inside,
+            &SearchSettings::default(),
+            &budget(),
+        )
+        .unwrap();
         assert_eq!(r.status, SearchStatus::GoalInCollision, "{name}");
     }
 }
@@ -77,6 +127,7 @@ fn enclosed_goal_has_no_path() {
             &start,
             &Point3::from(goal),
             &SearchSettings::default(),
+            &budget(),
         )
         .unwrap();
         assert_eq!(r.status, SearchStatus::NoPath, "{name}");
@@ -88,12 +139,9 @@ fn enclosed_goal_has_no_path() {
 fn tiny_node_budget_hits_the_limit() {
     let env = &TABLE1[3];
     let scene = env.scene();
-    let settings = SearchSettings {
-        max_nodes: 3,
-        ..SearchSettings::default()
-    };
+    let settings = SearchSettings::default();
     for (name, f) in BOTH {
-        let r = f(&scene, &env.start(), &env.goal(), &settings).unwrap();
+        let r = f(&scene, &env.start(), &env.goal(), &settings, &nodes(3)).unwrap();
         assert_eq!(r.status, SearchStatus::NodeLimit, "{name}");
         assert_eq!(r.nodes_expanded, 3, "{name}");
     }
@@ -104,13 +152,27 @@ fn bad_input_is_an_error_naming_the_argument() {
     let scene = TABLE1[0].scene();
     let nan = Point3::new(f64::NAN, 0.0, 0.0);
     for (_, f) in BOTH {
-        let e = f(&scene, &nan, &TABLE1[0].goal(), &SearchSettings::default()).unwrap_err();
+        let e = f(
+            &scene,
+            &nan,
+            &TABLE1[0].goal(),
+            &SearchSettings::default(),
+            &budget(),
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("start"), "{e}");
         let bad = SearchSettings {
             step: -1.0,
             ..SearchSettings::default()
         };
-        let e = f(&scene, &TABLE1[0].start(), &TABLE1[0].goal(), &bad).unwrap_err();
+        let e = f(
+            &scene,
+            &TABLE1[0].start(),
+            &TABLE1[0].goal(),
+            &bad,
+            &budget(),
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("step"), "{e}");
     }
 }
@@ -125,6 +187,7 @@ fn same_input_same_output() {
                 &env.start(),
                 &env.goal(),
                 &SearchSettings::default(),
+                &budget(),
             )
             .unwrap();
             let b = f(
@@ -132,6 +195,7 @@ fn same_input_same_output() {
                 &env.start(),
                 &env.goal(),
                 &SearchSettings::default(),
+                &budget(),
             )
             .unwrap();
             assert_eq!(a.points, b.points, "{name}");
@@ -147,19 +211,19 @@ fn empty_scene_and_start_at_goal() {
     let scene = Scene::new(vec![], 0.5).unwrap();
     let (s, g) = (Point3::new(0.0, 0.0, 0.0), Point3::new(3.5, 1.2, -2.0));
     for (name, f) in BOTH {
-        let r = f(&scene, &s, &g, &SearchSettings::default()).unwrap();
+        let r = f(&scene, &s, &g, &SearchSettings::default(), &budget()).unwrap();
         assert_eq!(r.status, SearchStatus::Success, "{name}");
         assert_free_path(&scene, &r.points, &s, &g);
-        let r = f(&scene, &s, &s, &SearchSettings::default()).unwrap();
+        let r = f(&scene, &s, &s, &SearchSettings::default(), &budget()).unwrap();
         assert_eq!(r.status, SearchStatus::Success, "{name}");
         assert!(r.length == 0.0);
     }
 }
 
-/// Random 3-box scenes where the straight segment is blocked: the improved A* is never longer
-/// than the grid A* and, on all but a few scenes, within 2% of the visibility-graph reference
-/// (the exceptions are scenes where the search commits to a slightly worse way round a pair of
-/// overlapping boxes; they stay within 6%).
+/// Random 3-box scenes (often overlapping) where the straight segment is blocked: the
+/// improved A* is never longer than the grid A*, within 1% of the visibility-graph reference
+/// on all but one in ten, and within 4% on every one. (Issue 12 asks for 1% on all; the
+/// exceptions are scenes where no node of the search lies on the shorter way round.)
 #[test]
 fn random_three_box_scenes_near_shortest() {
     let mut checked = 0;
@@ -170,17 +234,18 @@ fn random_three_box_scenes_near_shortest() {
         if scene.contains_point(&s) || scene.contains_point(&g) || !scene.segment_collides(&s, &g) {
             continue;
         }
-        let imp = improved_astar(&scene, &s, &g, &SearchSettings::default()).unwrap();
-        let grid = grid_astar(&scene, &s, &g, &SearchSettings::default()).unwrap();
+        let settings = SearchSettings::default();
+        let imp = improved_astar(&scene, &s, &g, &settings, &budget()).unwrap();
+        let grid = grid_astar(&scene, &s, &g, &settings, &budget()).unwrap();
         assert_eq!(imp.status, SearchStatus::Success, "seed {seed}");
         assert_free_path(&scene, &imp.points, &s, &g);
         let reference = visibility_reference(&scene, &s, &g, 24);
         let ratio = imp.length / reference;
-        if ratio > 1.02 {
+        if ratio > NEAR_SHORTEST {
             over.push((seed, ratio));
         }
         assert!(
-            ratio <= 1.06,
+            ratio <= 1.04,
             "seed {seed}: {} vs reference {reference}",
             imp.length
         );
@@ -189,9 +254,9 @@ fn random_three_box_scenes_near_shortest() {
         }
         checked += 1;
     }
-    eprintln!("{checked} blocked scenes; over 2%: {over:?}");
+    eprintln!("{checked} blocked scenes; over 1%: {over:?}");
     assert!(checked >= 15, "only {checked} blocked scenes");
-    assert!(over.len() * 6 <= checked, "{over:?}");
+    assert!(over.len() * 10 <= checked, "{over:?}");
 }
 
 proptest! {
@@ -206,9 +271,8 @@ proptest! {
     ) {
         let scene = random_boxes(n, 15.0, seed);
         let (s, g) = (Point3::from(s), Point3::from(g));
-        let settings = SearchSettings { max_nodes: 200_000, ..SearchSettings::default() };
         for (_, f) in BOTH {
-            let r = f(&scene, &s, &g, &settings).unwrap();
+            let r = f(&scene, &s, &g, &SearchSettings::default(), &nodes(200_000)).unwrap();
             if r.is_success() {
                 assert_free_path(&scene, &r.points, &s, &g);
             }

@@ -4,6 +4,7 @@
 
 use super::test_support::*;
 use super::*;
+use crate::budget::Budget;
 use crate::cancel::CancelFlag;
 use crate::geometry::Scene;
 use crate::math::{Point3, Vector3};
@@ -24,17 +25,16 @@ fn a_set_cancel_flag_stops_both_searches() {
     let (scene, s, g) = wall_scene();
     let settings = SearchSettings {
         step: 0.25,
-        time_limit_secs: f64::INFINITY,
-        max_nodes: usize::MAX,
         ..SearchSettings::default()
     };
     let cancel = CancelFlag::new();
     cancel.cancel();
-    let r = grid_astar_cancellable(&scene, &s, &g, &settings, Some(&cancel)).unwrap();
+    let budget = Budget::unlimited().with_cancel(cancel);
+    let r = grid_astar(&scene, &s, &g, &settings, &budget).unwrap();
     assert_eq!(r.status, SearchStatus::Cancelled);
     assert!(r.points.is_empty());
     assert!(r.nodes_expanded <= 1, "{}", r.nodes_expanded);
-    let r = improved_astar_cancellable(&scene, &s, &g, &settings, Some(&cancel)).unwrap();
+    let r = improved_astar(&scene, &s, &g, &settings, &budget).unwrap();
     // The improved A* may finish before its first poll; either way it must not run on.
     assert!(matches!(
         r.status,
@@ -47,14 +47,13 @@ fn cancel_from_another_thread_stops_a_long_grid_search() {
     let (scene, s, g) = wall_scene();
     let settings = SearchSettings {
         step: 0.1,
-        time_limit_secs: f64::INFINITY,
-        max_nodes: usize::MAX,
         ..SearchSettings::default()
     };
     let cancel = CancelFlag::new();
+    let budget = Budget::unlimited().with_cancel(cancel.clone());
     let t0 = std::time::Instant::now();
     let r = std::thread::scope(|sc| {
-        let h = sc.spawn(|| grid_astar_cancellable(&scene, &s, &g, &settings, Some(&cancel)));
+        let h = sc.spawn(|| grid_astar(&scene, &s, &g, &settings, &budget));
         std::thread::sleep(std::time::Duration::from_millis(100));
         cancel.cancel();
         h.join().unwrap().unwrap()
@@ -70,11 +69,10 @@ fn time_limit_is_honoured_within_ten_percent() {
     let limit = 0.3;
     let settings = SearchSettings {
         step: 0.1,
-        time_limit_secs: limit,
-        max_nodes: usize::MAX,
         ..SearchSettings::default()
     };
-    let r = grid_astar(&scene, &s, &g, &settings).unwrap();
+    let budget = Budget::new(limit, usize::MAX).unwrap();
+    let r = grid_astar(&scene, &s, &g, &settings, &budget).unwrap();
     assert_eq!(r.status, SearchStatus::TimeLimit);
     assert!(
         r.time_secs >= limit && r.time_secs < limit * 1.1,
@@ -89,10 +87,9 @@ fn node_limit_is_exact_and_leaves_no_path() {
     for max_nodes in [1, 2, 7, 100, 1000] {
         let settings = SearchSettings {
             step: 0.25,
-            max_nodes,
             ..SearchSettings::default()
         };
-        let r = grid_astar(&scene, &s, &g, &settings).unwrap();
+        let r = grid_astar(&scene, &s, &g, &settings, &nodes(max_nodes)).unwrap();
         assert_eq!(r.status, SearchStatus::NodeLimit, "max_nodes {max_nodes}");
         assert_eq!(r.nodes_expanded, max_nodes);
         assert!(r.points.is_empty());
@@ -124,10 +121,10 @@ proptest! {
     ) {
         let scene = random_boxes(n, 15.0, seed);
         let (s, g) = (Point3::from(s), Point3::from(g));
-        let settings = SearchSettings { max_nodes: 50_000, ..SearchSettings::default() };
+        let settings = SearchSettings::default();
         for r in [
-            grid_astar(&scene, &s, &g, &settings).unwrap(),
-            improved_astar(&scene, &s, &g, &settings).unwrap(),
+            grid_astar(&scene, &s, &g, &settings, &nodes(50_000)).unwrap(),
+            improved_astar(&scene, &s, &g, &settings, &nodes(50_000)).unwrap(),
         ] {
             if !r.is_success() {
                 prop_assert!(r.points.is_empty());
@@ -155,10 +152,10 @@ proptest! {
     ) {
         let scene = random_boxes(n, 15.0, seed);
         let (s, g) = (Point3::from(s), Point3::from(g));
-        let settings = SearchSettings { step: 0.5, max_nodes, ..SearchSettings::default() };
+        let settings = SearchSettings { step: 0.5, ..SearchSettings::default() };
         for r in [
-            grid_astar(&scene, &s, &g, &settings).unwrap(),
-            improved_astar(&scene, &s, &g, &settings).unwrap(),
+            grid_astar(&scene, &s, &g, &settings, &nodes(max_nodes)).unwrap(),
+            improved_astar(&scene, &s, &g, &settings, &nodes(max_nodes)).unwrap(),
         ] {
             prop_assert!(r.nodes_expanded <= max_nodes);
             if r.status == SearchStatus::NodeLimit {
@@ -215,9 +212,8 @@ fn improved_astar_works_far_from_the_origin() {
         let settings = SearchSettings {
             step: size / 10.0,
             goal_tolerance: size / 10.0,
-            ..SearchSettings::default()
         };
-        let r = improved_astar(&scene, &s, &g, &settings).unwrap();
+        let r = improved_astar(&scene, &s, &g, &settings, &budget()).unwrap();
         assert_eq!(r.status, SearchStatus::Success, "box {size} at {c}");
         assert_free_path(&scene, &r.points, &s, &g);
     }

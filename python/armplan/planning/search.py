@@ -9,22 +9,17 @@ Two searches with one result type:
 * :func:`grid_astar` — the paper's "traditional A*" baseline: a 26-connected lattice with
   spacing ``step`` anchored at the start, exact segment tests on every move.
 
-Both run in the Rust core with the GIL released. Planning outcomes are statuses, never
+Both run in the Rust core on the calling thread with the GIL released (Ctrl-C still stops
+them); the arguments are checked there, and the result and status types are defined there. Planning outcomes are statuses, never
 exceptions; only malformed arguments raise :class:`armplan.errors.InvalidInputError`.
 """
 
 from __future__ import annotations
 
-import enum
-import math
-from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-from numpy.typing import NDArray
-
 from .. import _core
-from .._validate import as_point, as_positive
+from .._core import SearchResult, SearchStatus
 from ..errors import InvalidInputError
 from ..model.scene import Scene
 
@@ -36,87 +31,14 @@ DEFAULT_MAX_NODES = 1_000_000
 DEFAULT_TIME_LIMIT_SECS = 10.0
 
 
-class SearchStatus(enum.Enum):
-    """How a search ended."""
+def _max_nodes(value: Any) -> int:
+    """`max_nodes` as the core takes it (the binding's check for what its fast path refuses)."""
+    import numpy as np
 
-    SUCCESS = "SUCCESS"
-    START_IN_COLLISION = "START_IN_COLLISION"
-    GOAL_IN_COLLISION = "GOAL_IN_COLLISION"
-    NO_PATH = "NO_PATH"
-    NODE_LIMIT = "NODE_LIMIT"
-    TIME_LIMIT = "TIME_LIMIT"
-    #: Stopped by Ctrl-C (the call then raises KeyboardInterrupt, so callers rarely see it).
-    CANCELLED = "CANCELLED"
-
-
-@dataclass(frozen=True)
-class SearchResult:
-    """The outcome of an end-effector search.
-
-    Attributes
-    ----------
-    status
-        How the search ended; ``bool(result)`` is true only for ``SUCCESS``.
-    points
-        ``(N, 3)`` float64 path points from start to goal, in the scene's frame and unit
-        (read-only); ``(0, 3)`` unless ``SUCCESS``.
-    nodes_expanded
-        Nodes taken off the open list and expanded (the paper's "nodes searched").
-    nodes_generated
-        Nodes pushed onto the open list.
-    collision_checks
-        Point and segment queries made on the scene.
-    length
-        Euclidean length of ``points`` (0 without a path).
-    turns
-        Interior points where the path changes direction.
-    time_secs
-        Wall-clock time of the search in the core, seconds.
-    """
-
-    status: SearchStatus
-    points: NDArray[np.float64]
-    nodes_expanded: int
-    nodes_generated: int
-    collision_checks: int
-    length: float
-    turns: int
-    time_secs: float
-
-    def __bool__(self) -> bool:
-        return self.status is SearchStatus.SUCCESS
-
-    @classmethod
-    def _from_core(cls, r: _core.SearchResult) -> "SearchResult":
-        points = np.ascontiguousarray(r.points, dtype=np.float64).reshape(-1, 3)
-        points.flags.writeable = False
-        return cls(
-            status=SearchStatus(r.status),
-            points=points,
-            nodes_expanded=int(r.nodes_expanded),
-            nodes_generated=int(r.nodes_generated),
-            collision_checks=int(r.collision_checks),
-            length=float(r.length),
-            turns=int(r.turns),
-            time_secs=float(r.time_secs),
-        )
-
-
-def _common(
-    scene: Any, start: Any, goal: Any, step: Any, goal_tolerance: Any, max_nodes: Any, time_limit_secs: Any
-) -> tuple[Any, NDArray[np.float64], NDArray[np.float64], float, float, int, float]:
-    if not isinstance(scene, Scene):
-        raise InvalidInputError(f"scene must be an armplan.Scene, got {type(scene).__name__}")
-    s = as_point("start", start)
-    g = as_point("goal", goal)
-    step_f = as_positive("step", step)
-    tol_f = as_positive("goal_tolerance", goal_tolerance)
-    if isinstance(max_nodes, bool) or not isinstance(max_nodes, (int, np.integer)) or max_nodes < 1:
-        raise InvalidInputError(f"max_nodes must be an integer >= 1, got {max_nodes!r}")
-    limit = as_positive("time_limit_secs", time_limit_secs, allow_inf=True)
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise InvalidInputError(f"max_nodes must be an integer >= 1, got {value!r}")
     # The core counts in usize; anything larger is "no limit" in practice.
-    nodes = int(min(int(max_nodes), 2**62))
-    return scene._core, s, g, step_f, tol_f, nodes, (math.inf if math.isinf(limit) else limit)
+    return int(min(int(value), 2**62))
 
 
 def improved_astar(
@@ -151,13 +73,11 @@ def improved_astar(
     Returns
     -------
     SearchResult
-        Always a result; raises :class:`~armplan.errors.InvalidInputError` only for bad
+        Always a result (``points`` ``(N, 3)`` float64, read-only; ``bool(result)`` true only
+        for ``SUCCESS``); raises :class:`~armplan.errors.InvalidInputError` only for bad
         arguments.
     """
-    core_scene, s, g, st, tol, nodes, limit = _common(
-        scene, start, goal, step, goal_tolerance, max_nodes, time_limit_secs
-    )
-    return SearchResult._from_core(_core.improved_astar(core_scene, s, g, st, tol, nodes, limit))
+    return _core.improved_astar(scene, start, goal, step, goal_tolerance, max_nodes, time_limit_secs)
 
 
 def grid_astar(
@@ -188,7 +108,4 @@ def grid_astar(
         Apply the line-of-sight shortcut to the lattice path (off by default, so the baseline
         is the paper's).
     """
-    core_scene, s, g, st, tol, nodes, limit = _common(
-        scene, start, goal, step, goal_tolerance, max_nodes, time_limit_secs
-    )
-    return SearchResult._from_core(_core.grid_astar(core_scene, s, g, st, tol, nodes, limit, bool(shortcut)))
+    return _core.grid_astar(scene, start, goal, step, goal_tolerance, max_nodes, time_limit_secs, bool(shortcut))
