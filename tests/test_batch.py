@@ -156,3 +156,36 @@ def test_real_planner_is_deterministic_across_workers_and_ray():
     finally:
         ray.shutdown()
     assert all(same(a, b) for a, b in zip(one, distributed))
+
+
+def test_processes_take_a_urdf_robot_whose_files_are_gone(tmp_path):
+    """The robot reaches spawned workers pickled whole (chain, limits, capsules), not by a path."""
+    from armplan.robots import data_text
+
+    (tmp_path / "arm.urdf").write_text(data_text("aubo_i10.urdf"))
+    (tmp_path / "arm_capsules.json").write_text(data_text("aubo_i10_capsules.json"))
+    robot = ap.Robot.from_urdf(tmp_path / "arm.urdf", base_link="base_link", flange_link="wrist3_Link",
+                               capsules=tmp_path / "arm_capsules.json", name="my_arm")
+    (tmp_path / "arm.urdf").unlink()
+    (tmp_path / "arm_capsules.json").unlink()
+    scene = ap.paper.arm_cases()["case1"].scene()
+    starts, goals = ap.paper.table7_queries("case1", 0.05, 4)
+    here = plan_many(robot, scene, (starts, goals), workers=1, progress=False)
+    procs = plan_many(robot, scene, (starts, goals), workers=2, backend="processes", progress=False, chunk_size=2)
+    assert sum(bool(r) for r in here) >= 2
+    assert all(same(a, b) for a, b in zip(here, procs))
+    assert procs[0].robot is robot
+
+
+class _NoPickle:
+    def __reduce__(self):
+        raise TypeError("this object stays in its process")
+
+
+def test_unpicklable_arguments_are_named(setup):
+    robot, scene = setup
+    qs = queries(2)
+    with pytest.raises(ap.InvalidInputError, match=r"robot must pickle to reach backend='processes'.*stays in its process"):
+        plan_many(_NoPickle(), scene, qs, backend="processes", planner=fake_plan)
+    with pytest.raises(ap.InvalidInputError, match=r"settings must pickle to reach backend='processes'"):
+        plan_many(robot, scene, qs, backend="processes", planner=fake_plan, settings=_NoPickle())

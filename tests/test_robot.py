@@ -426,3 +426,87 @@ def test_ik_branches_track_q_near(name: str, q: list[float], use_near: bool) -> 
         assert len(br) >= 1
         if use_near:
             assert np.abs(br[0] - qa).max() < 1e-6, (qa, br[0])
+
+
+# --- pickling --------------------------------------------------------------------------------
+
+import pickle  # noqa: E402
+
+from armplan.planning.result import PlanResult  # noqa: E402
+
+
+def _urdf_robot(tmp_path, xml: str, flange: str, capsules: str, name: str) -> ap.Robot:  # type: ignore[no-untyped-def]
+    """A robot read from files that are gone afterwards: a pickle must carry the whole model."""
+    urdf, caps = tmp_path / f"{name}.urdf", tmp_path / f"{name}_capsules.json"
+    urdf.write_text(xml)
+    caps.write_text(data_text(capsules))
+    robot = ap.Robot.from_urdf(urdf, base_link="base_link", flange_link=flange, capsules=caps, name=name,
+                               tool_capsules=[((0, 0, 0), (0, 0, 0.1), 0.04)])
+    urdf.unlink()
+    caps.unlink()
+    return robot
+
+
+def _same_plan(a: PlanResult, b: PlanResult) -> bool:
+    return (a.status is b.status and a.message == b.message
+            and all(np.array_equal(getattr(a, f), getattr(b, f))
+                    for f in ("q_path", "tool_points", "trajectory", "trajectory_s", "tool_trajectory")))
+
+
+def _assert_same_model(a: ap.Robot, b: ap.Robot) -> None:
+    assert (a.name, a.joint_names, a.link_names, a.ik_solver, a.dh_parameters) == (
+        b.name, b.joint_names, b.link_names, b.ik_solver, b.dh_parameters)
+    assert a.capsules == b.capsules and a.capsule_links == b.capsule_links
+    assert a.self_collision_ignore == b.self_collision_ignore
+    for attr in ("joint_limits", "velocity_limits", "capsule_radii", "world_from_base"):
+        assert np.array_equal(getattr(a, attr), getattr(b, attr)), attr
+    assert (a.acceleration_limits is None) == (b.acceleration_limits is None)
+    if a.acceleration_limits is not None:
+        assert np.array_equal(a.acceleration_limits, b.acceleration_limits)
+    qs = _random_q(a, 5, 7)
+    assert np.array_equal(a.fk(qs), b.fk(qs)) and np.array_equal(a.link_capsules(qs), b.link_capsules(qs))
+    t = a.fk(qs[0])
+    assert np.array_equal(a.ik(t, q_near=qs[1]), b.ik(t, q_near=qs[1]))
+
+
+@pytest.mark.parametrize("which", ["aubo_i10", "ur5_joint_limited_moved", "aubo_urdf_file", "ur5_urdf_file", "bent_numeric_ik"])
+def test_pickle_round_trip_plans_bit_identically(which: str, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    case = ap.paper.arm_cases()["case1"]
+    scene = case.scene()
+    start, goal = case.start_q, ap.pose_from_xyz_rpy([-0.90, 0.45, 0.55], [-np.pi / 2, 0.0, np.pi / 2])
+    if which == "aubo_i10":
+        robot = ap.robots.aubo_i10()
+    elif which == "ur5_joint_limited_moved":
+        robot = ap.robots.ur5(joint_limited=True, world_from_base=ap.pose_from_xyz_rpy([0.1, -0.2, 0.05], [0, 0, 0.3]))
+        start, goal = np.array([0.0, -1.2, 1.4, 0.0, 1.57, 0.0]), np.array([1.0, -1.0, 1.0, 0.5, 1.0, 0.0])
+    elif which == "aubo_urdf_file":
+        robot = _urdf_robot(tmp_path, AUBO_URDF, "wrist3_Link", "aubo_i10_capsules.json", "my_aubo")
+    elif which == "ur5_urdf_file":
+        robot = _urdf_robot(tmp_path, data_text("ur5.urdf"), "tool0", "ur5_capsules.json", "my_ur5")
+        start, goal = np.array([0.0, -1.2, 1.4, 0.0, 1.57, 0.0]), np.array([1.0, -1.0, 1.0, 0.5, 1.0, 0.0])
+    else:
+        xml = AUBO_URDF.replace('<origin xyz="0 0.1025 0"', '<origin xyz="0.03 0.1025 0"')
+        robot = _urdf_robot(tmp_path, xml, "wrist3_Link", "aubo_i10_capsules.json", "bent")
+        assert robot.ik_solver == "numeric"
+    copy = pickle.loads(pickle.dumps(robot))
+    assert type(copy) is ap.Robot and copy is not robot
+    _assert_same_model(robot, copy)
+    before = ap.plan(robot, scene, start=start, goal=goal)
+    after = ap.plan(copy, scene, start=start, goal=goal)
+    assert _same_plan(before, after), (before.status, after.status)
+    if which in ("aubo_i10", "aubo_urdf_file"):
+        assert before  # the paper case plans: the comparison covers a whole validated trajectory
+
+
+def test_pickle_state_is_checked() -> None:
+    from armplan import _core
+
+    rebuild, (state,) = ap.robots.ur5()._core.__reduce__()
+    assert rebuild is _core._robot_from_state and isinstance(state, bytes)
+    assert _core._robot_from_state(state).joint_names == ap.robots.ur5().joint_names
+    for bad, why in ((b"", "is not an armplan Robot pickle state"), (state + b"\0", "1 trailing bytes"),
+                     (state[:-3], "does not hold a robot model"),
+                     (state.replace(b"armplan.Robot ", b"armplan.Robot 9"), "written by another armplan")):
+        with pytest.raises(ap.InvalidInputError, match="state") as info:
+            _core._robot_from_state(bad)
+        assert why in str(info.value)

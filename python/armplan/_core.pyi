@@ -1,5 +1,7 @@
 """Type stubs of the compiled core (checked by ``python -m mypy.stubtest armplan._core``)."""
 
+from typing import Callable
+
 import numpy as np
 from numpy.typing import NDArray
 from typing_extensions import final
@@ -79,6 +81,7 @@ class Robot:
         acceleration_limits: NDArray[np.float64] | None = None,
         world_from_base: NDArray[np.float64] | None = None,
     ) -> Robot: ...
+    def __reduce__(self) -> tuple[Callable[[bytes], Robot], tuple[bytes]]: ...
     @property
     def joint_names(self) -> list[str]: ...
     @property
@@ -116,6 +119,8 @@ class Robot:
     def ik_branches(
         self, world_from_flange: NDArray[np.float64], q_near: NDArray[np.float64] | None = None
     ) -> NDArray[np.float64]: ...
+
+def _robot_from_state(state: bytes) -> Robot: ...
 
 # Whole-arm planning (issue 5).
 def plan_arm(

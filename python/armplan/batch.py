@@ -10,8 +10,9 @@ or backend (each query is planned independently; the planner is deterministic). 
 raises (a malformed start, say) becomes a :class:`QueryError` in its slot; the batch goes on.
 
 Ray (``pip install "armplan[ray]"``): ``backend="ray"`` sends chunks of queries as tasks. The
-scene and the robot are put in the object store once (as rebuildable specs: obstacle shapes +
-inflation, and the robot itself or its built-in name). If Ray is not initialised yet,
+scene and the robot are put in the object store once (the scene as its obstacle shapes +
+inflation, the robot pickled whole: chain, limits and collision geometry, so any robot works,
+built-in or read from a URDF that the workers do not have). If Ray is not initialised yet,
 :func:`plan_many` calls ``ray.init()``, which starts a local instance — or joins the cluster
 named by the ``RAY_ADDRESS`` environment variable. To use an existing cluster explicitly,
 call ``ray.init(address="ray://head-node:10001")`` (or ``"auto"`` on a cluster node) before
@@ -132,8 +133,8 @@ def plan_many(
         Ray, the cluster's CPUs).
     backend
         ``"threads"`` or ``"processes"`` (this machine), or ``"ray"`` (a Ray cluster;
-        ``armplan[ray]``). Processes and Ray need a picklable `planner`, `settings` and robot (or
-        an unmodified built-in robot, rebuilt by name).
+        ``armplan[ray]``). Processes and Ray need a picklable `planner`, `settings` and `robot`
+        (every :class:`~armplan.Robot` pickles, URDF robots included).
     settings
         A :class:`~armplan.PlannerSettings` for every query; None: the defaults.
     progress
@@ -207,9 +208,9 @@ def plan_many(
 _WORKER: Any = None
 
 
-def _process_init(robot_spec: Any, scene_spec: Any, planner: Any, settings: Any) -> None:
+def _process_init(robot: Any, scene_spec: Any, planner: Any, settings: Any) -> None:
     global _WORKER
-    _WORKER = (_rebuild(robot_spec), _rebuild(scene_spec), planner, settings)
+    _WORKER = (robot, _rebuild_scene(scene_spec), planner, settings)
 
 
 def _process_chunk(chunk: list[tuple[int, Any, Any]]) -> list[Any]:
@@ -228,12 +229,13 @@ def _reattach(res: Any, robot: Any, scene: Any) -> Any:
 def _run_processes(planner: Any, robot: Any, scene: Any, settings: Any, pairs: list[tuple[Any, Any]],
                    chunks: list[range], nw: int, out: list[Any], bar: Any) -> None:
     """Worker processes (spawned: no fork of a threaded parent); the scene and the robot are
-    sent once per process, as specs, so no query waits on the GIL of another."""
+    sent once per process, so no query waits on the GIL of another."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
+    _check_picklable("processes", pickle.dumps, robot=robot, planner=planner, settings=settings)
     ctx = multiprocessing.get_context("spawn")
-    init = (_robot_spec(robot), _scene_spec(scene), planner, settings)
+    init = (robot, _scene_spec(scene), planner, settings)
     with ProcessPoolExecutor(max_workers=nw, mp_context=ctx, initializer=_process_init, initargs=init) as pool:
         futures = [(r, pool.submit(_process_chunk, [(i, *pairs[i]) for i in r])) for r in chunks]
         for r, fut in futures:
@@ -243,7 +245,7 @@ def _run_processes(planner: Any, robot: Any, scene: Any, settings: Any, pairs: l
                 bar.update(len(r))
 
 
-# ----------------------------------------------------------------------------- Ray
+# ----------------------------------------------------------------------------- what workers get
 
 
 def _scene_spec(scene: Any) -> Any:
@@ -251,71 +253,36 @@ def _scene_spec(scene: Any) -> Any:
     return ("scene", tuple(scene.obstacles), float(scene.inflation))
 
 
-def _robot_spec(robot: Any) -> Any:
-    try:
-        pickle.dumps(robot)
-        return ("object", robot)
-    except Exception:  # noqa: BLE001 - any pickling failure: fall back to the name
-        name = getattr(robot, "name", None)
-        from . import robots  # type: ignore[attr-defined]
-
-        factory = getattr(robots, str(name), None) if name in getattr(robots, "__all__", ()) and name != "data_text" else None
-        if callable(factory) and _same_robot(factory(), robot):
-            return ("builtin", str(name))
-        raise InvalidInputError(
-            f"robot {name!r} cannot be sent to Ray workers: it does not pickle and is not an unmodified built-in model"
-        ) from None
+def _check_picklable(backend: str, dumps: Callable[[Any], bytes], **objects: Any) -> None:
+    """Refuses up front, naming the argument, what the workers could not receive (`dumps`: the
+    pickler the backend uses, stdlib for processes, cloudpickle for Ray)."""
+    for name, obj in objects.items():
+        try:
+            dumps(obj)
+        except Exception as exc:  # noqa: BLE001 - any pickling failure is the caller's to fix
+            raise InvalidInputError(
+                f"{name} must pickle to reach backend={backend!r} workers, got {type(obj).__name__}: {exc}"
+            ) from None
 
 
-def _same_robot(a: Any, b: Any) -> bool:
-    """Same kinematics, capsules and limits (probed at a few configurations)."""
-    try:
-        if list(a.joint_names) != list(b.joint_names) or not np.array_equal(a.capsule_radii, b.capsule_radii):
-            return False
-        for attr in ("joint_limits", "velocity_limits", "acceleration_limits"):
-            x, y = getattr(a, attr, None), getattr(b, attr, None)
-            if x is None or y is None:
-                if x is not y:
-                    return False
-            elif not np.array_equal(x, y):
-                return False
-        rng = np.random.default_rng(0)
-        for q in rng.uniform(-3, 3, (3, 6)):
-            if not (np.array_equal(a.fk(q), b.fk(q)) and np.array_equal(a.link_capsules(q), b.link_capsules(q))):
-                return False
-        return True
-    except Exception:  # noqa: BLE001 - anything odd: not the same
-        return False
+_SCENES: dict[Any, Any] = {}
 
 
-_REBUILT: dict[Any, Any] = {}
-
-
-def _rebuild(spec: Any) -> Any:
-    """The object of a spec; scenes and built-in robots are built once per worker process."""
-    kind = spec[0]
-    if kind == "object":
-        return spec[1]
-    key = spec  # ("scene", obstacles, inflation) and ("builtin", name) are hashable
-    hit = _REBUILT.get(key)
-    if hit is not None:
-        return hit
-    if kind == "scene":
+def _rebuild_scene(spec: Any) -> Any:
+    """The scene of a spec, built once per worker process."""
+    hit = _SCENES.get(spec)
+    if hit is None:
         from .model.scene import Scene
 
-        obj = Scene(spec[1], inflation=spec[2])
-    elif kind == "builtin":
-        from . import robots  # type: ignore[attr-defined]
-
-        obj = getattr(robots, spec[1])()
-    else:
-        obj = spec[1]
-    _REBUILT[key] = obj
-    return obj
+        hit = _SCENES[spec] = Scene(spec[1], inflation=spec[2])
+    return hit
 
 
-def _ray_task(planner: Any, robot_spec: Any, scene_spec: Any, settings: Any, chunk: list[tuple[int, Any, Any]]) -> list[Any]:
-    robot, scene = _rebuild(robot_spec), _rebuild(scene_spec)
+# ----------------------------------------------------------------------------- Ray
+
+
+def _ray_task(planner: Any, robot: Any, scene_spec: Any, settings: Any, chunk: list[tuple[int, Any, Any]]) -> list[Any]:
+    scene = _rebuild_scene(scene_spec)
     results = _plan_chunk(planner, robot, scene, settings, chunk)
     # Results reference the robot and scene; ship them without (re-attached by the driver).
     return [_strip(r) for r in results]
@@ -335,12 +302,13 @@ def _plan_many_ray(planner: Any, robot: Any, scene: Any, settings: Any, pairs: l
         import ray
     except ImportError:
         raise InvalidInputError('backend="ray" needs Ray: pip install "armplan[ray]"') from None
+    _check_picklable("ray", ray.cloudpickle.dumps, robot=robot, planner=planner, settings=settings)
     if not ray.is_initialized():
         ray.init(include_dashboard=False, log_to_driver=False, configure_logging=False)
     n = len(pairs)
     nw = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
     size = chunk_size or max(1, min(64, -(-n // (4 * nw))))
-    robot_ref = ray.put(_robot_spec(robot))
+    robot_ref = ray.put(robot)
     scene_ref = ray.put(_scene_spec(scene))
     planner_ref = ray.put(planner)
     settings_ref = ray.put(settings)

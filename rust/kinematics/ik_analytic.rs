@@ -24,6 +24,7 @@
 //!   only known to ~sqrt(noise), ~1e-5 rad in that double corner.
 
 use nalgebra::{Matrix3, UnitQuaternion};
+use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use super::serial_chain::{JointVector, SerialChain, DOF};
@@ -46,7 +47,7 @@ const ELBOW_CLAMP_SLACK: f64 = 1e-6;
 const VERIFY_TOL: f64 = 1e-8;
 
 /// UR-style standard DH lengths (m).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct DhParams {
     pub d1: f64,
     pub a2: f64,
@@ -57,7 +58,7 @@ pub struct DhParams {
 }
 
 /// A chain recognised as a UR-type arm: its DH table and how it maps onto the URDF.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct UrFamily {
     /// DH lengths.
     pub dh: DhParams,

@@ -5,13 +5,14 @@
 //! [`NumericIkSettings::seed`], so the same inputs give the same solutions bit for bit.
 
 use nalgebra::{Matrix6, Vector6};
+use serde::{Deserialize, Serialize};
 
 use super::ik_analytic::wrap;
 use super::serial_chain::{push_limit_copies, JointVector, SerialChain, DOF};
 use crate::math::Isometry3;
 
 /// Knobs of the numeric solver.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NumericIkSettings {
     /// Number of random restarts after `q_near` and q = 0.
     pub restarts: usize,

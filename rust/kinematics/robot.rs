@@ -1,14 +1,14 @@
 //! A robot for planning: the serial chain plus its link capsules, self-collision filter and
 //! joint speed limits. Immutable and `Send + Sync`, shared read-only across threads.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use super::serial_chain::{JointVector, SerialChain, DOF};
 use crate::error::{CoreError, CoreResult};
 use crate::math::{Isometry3, Point3};
 
 /// A capsule (segment `p0`–`p1` swept by a sphere of `radius`) rigidly attached to a link.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LinkCapsule {
     /// Index into [`SerialChain::links`].
     pub link: usize,
@@ -24,7 +24,7 @@ pub struct LinkCapsule {
 pub type WorldCapsule = (Point3, Point3, f64);
 
 /// Chain, collision capsules and limits of one arm.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RobotModel {
     /// The kinematic chain.
     pub chain: SerialChain,

@@ -5,6 +5,7 @@
 //! product of 6 origins and 6 axis rotations, with no allocation.
 
 use nalgebra::{Matrix3x6, Matrix4, Matrix6, Unit, UnitQuaternion};
+use serde::{Deserialize, Serialize};
 
 use super::ik_analytic::UrFamily;
 use super::ik_numeric::{self, NumericIkSettings};
@@ -18,7 +19,7 @@ pub const DOF: usize = 6;
 pub type JointVector = [f64; DOF];
 
 /// Position, velocity and acceleration limits of one revolute joint (rad, rad/s, rad/s²).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct JointLimits {
     /// Lowest position (rad); `-inf` for a continuous joint.
     pub lower: f64,
@@ -31,7 +32,7 @@ pub struct JointLimits {
 }
 
 /// One revolute joint of the chain.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ChainJoint {
     /// The URDF joint name.
     pub name: String,
@@ -44,7 +45,7 @@ pub struct ChainJoint {
 }
 
 /// A link on the chain, and the joint frame it rides on.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ChainLink {
     /// The URDF link name.
     pub name: String,
@@ -56,7 +57,7 @@ pub struct ChainLink {
 }
 
 /// How [`SerialChain::ik`] solves.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum IkSolver {
     /// Closed form for UR-type arms (J2 ∥ J3 ∥ J4, offset wrist), up to 8 branches.
     Analytic(Box<UrFamily>),
@@ -67,7 +68,7 @@ pub enum IkSolver {
 /// A serial chain of exactly six revolute joints from a base link to a flange link.
 ///
 /// Immutable after construction except for [`SerialChain::set_world_from_base`]; `Send + Sync`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SerialChain {
     joints: Vec<ChainJoint>,
     origins: [Isometry3; DOF],

@@ -7,7 +7,9 @@
 use nalgebra::Matrix4;
 use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
+use pyo3::types::PyBytes;
 use rayon::prelude::*;
 
 use super::errors::{invalid, PyCoreResult};
@@ -116,6 +118,52 @@ fn chain(r: &PyRobot) -> &SerialChain {
     &r.inner.chain
 }
 
+/// Tag in front of every pickle state: a state from another armplan version (whose model may
+/// have other fields) is refused by name instead of being misread.
+const STATE_TAG: &str = concat!("armplan.Robot ", env!("CARGO_PKG_VERSION"));
+
+/// The whole model (chain, limits, capsules, base pose) as postcard bytes after [`STATE_TAG`]:
+/// derive-based, so every field of `RobotModel` travels, and exact for every f64.
+fn robot_state(model: &RobotModel) -> PyResult<Vec<u8>> {
+    postcard::to_stdvec(&(STATE_TAG, model))
+        .map_err(|e| PyRuntimeError::new_err(format!("cannot serialise the robot model: {e}")))
+}
+
+/// Inverse of [`robot_state`]; any other bytes are an `InvalidInputError` naming `state`.
+fn robot_from_state_bytes(state: &[u8]) -> PyCoreResult<RobotModel> {
+    let size = format!("{} bytes", state.len());
+    let (tag, rest) = postcard::take_from_bytes::<String>(state)
+        .map_err(|_| invalid("state", &size, "is not an armplan Robot pickle state"))?;
+    if tag != STATE_TAG {
+        return Err(invalid(
+            "state",
+            tag,
+            &format!("was written by another armplan; this is '{STATE_TAG}'"),
+        ));
+    }
+    match postcard::take_from_bytes::<RobotModel>(rest) {
+        Ok((model, [])) => Ok(model),
+        Ok((_, extra)) => Err(invalid(
+            "state",
+            &size,
+            &format!("has {} trailing bytes after the robot model", extra.len()),
+        )),
+        Err(e) => Err(invalid(
+            "state",
+            &size,
+            &format!("does not hold a robot model ({e})"),
+        )),
+    }
+}
+
+/// Rebuilds a pickled robot (the callable `Robot.__reduce__` names).
+#[pyfunction(name = "_robot_from_state")]
+fn robot_from_state(state: &[u8]) -> PyCoreResult<PyRobot> {
+    Ok(PyRobot {
+        inner: robot_from_state_bytes(state)?,
+    })
+}
+
 #[pymethods]
 impl PyRobot {
     /// Builds a robot from URDF text, the chain's end links, and capsules given by link name
@@ -191,6 +239,17 @@ impl PyRobot {
             Ok(RobotModel::new(ch, caps, &pairs, vel, acc)?)
         })?;
         Ok(Self { inner })
+    }
+
+    /// Pickle support: the whole model as bytes, so a robot reaches process and Ray workers
+    /// without the files it was read from.
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyBytes>,))> {
+        let rebuild = py.import("armplan._core")?.getattr("_robot_from_state")?;
+        let state = robot_state(&self.inner)?;
+        Ok((rebuild, (PyBytes::new(py, &state),)))
     }
 
     /// Names of the six joints, base first.
@@ -433,5 +492,6 @@ impl PyRobot {
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRobot>()?;
+    m.add_function(wrap_pyfunction!(robot_from_state, m)?)?;
     Ok(())
 }
