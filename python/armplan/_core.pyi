@@ -1,6 +1,7 @@
 """Type stubs of the compiled core (checked by ``python -m mypy.stubtest armplan._core``)."""
 
 from os import PathLike
+from typing import Callable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -120,6 +121,7 @@ class Robot:
         acceleration_limits: NDArray[np.float64] | None = None,
         world_from_base: NDArray[np.float64] | None = None,
     ) -> Robot: ...
+    def __reduce__(self) -> tuple[Callable[[bytes], Robot], tuple[bytes]]: ...
     @property
     def joint_names(self) -> list[str]: ...
     @property
@@ -157,6 +159,8 @@ class Robot:
     def ik_branches(
         self, world_from_flange: NDArray[np.float64], q_near: NDArray[np.float64] | None = None
     ) -> NDArray[np.float64]: ...
+
+def _robot_from_state(state: bytes) -> Robot: ...
 
 # Whole-arm planning (issue 5).
 @final
