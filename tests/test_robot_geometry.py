@@ -162,3 +162,31 @@ def test_package_dirs_resolve_package_urls(robot_dir: Path, tmp_path: Path) -> N
         ap.Robot.from_urdf(urdf)
     r = ap.Robot.from_urdf(urdf, package_dirs={"meshes": moved})
     assert "robotiq_85_base_link" in r.collision_link_names
+
+
+def test_self_collision_of_a_mesh_robot_agrees_with_an_independent_mesh_checker(robot: ap.Robot) -> None:
+    """Every non-allowed pair is checked (the forearm against wrist 2 too, which the old
+    "3 frames apart" rule never checked), exactly on the hulls where the bounding capsules
+    overlap: never free where the meshes touch. Hulls are conservative for concave links:
+    of uniformly random states the meshes clear by > 1 cm, 122 of 173 (70%) are free for the
+    hulls (the rest: upper arm vs base, wrist 1 vs forearm hulls overlapping by 2-9 mm);
+    every one of 42 grasp-like start/goal states of the realistic benchmark is."""
+    from oracle import default_checker
+
+    checker = default_checker()
+    rng = np.random.default_rng(11)
+    lim = robot.joint_limits
+    qs = rng.uniform(np.maximum(lim[:, 0], -np.pi), np.minimum(lim[:, 1], np.pi), (300, 6))
+    qs = np.vstack([qs, [[0.0, -1.57, 3.1, 0.0, 0.0, 0.0]]])  # elbow folded onto the upper arm
+    empty = ap.Scene([])
+    agree_free = free = 0
+    for q in qs:
+        ours, _, _ = ap.planning.planner.validate_q_path(robot, empty, q[None], clearance_m=0.0)
+        theirs = checker.check_state(q, {"world": {"collision_objects": []}})
+        if not theirs.ok:
+            assert not ours, f"armplan calls a self-colliding state free: {q.tolist()} {theirs.first_collision}"
+        elif theirs.min_distance_m > 0.01:
+            free += 1
+            agree_free += bool(ours)
+    assert not ap.planning.planner.validate_q_path(robot, empty, qs[-1][None], clearance_m=0.0)[0]
+    assert free > 50 and agree_free >= 0.6 * free, (agree_free, free)

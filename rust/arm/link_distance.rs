@@ -9,11 +9,13 @@ use crate::geometry::{box_box_distance, distance_segment_polyhedron, ConvexPolyh
 use crate::kinematics::{JointVector, RobotModel, WorldCapsule, DOF};
 use crate::math::{Point3, Vector3};
 
-/// Capsules on frames closer than this are never checked against each other. The coarse
-/// one-capsule-per-link models overlap there at ordinary configurations (AUBO-i10: forearm
-/// and wrist-2 capsules by 5 mm at the paper's case-1 goal), so checking them would reject
-/// feasible motions; the pairs that can really meet (upper arm, base, shoulder against wrist
-/// and tool) are 3+ frames apart.
+/// For capsule-only robots, capsules on frames closer than this are never checked against each
+/// other: the coarse one-capsule-per-link models overlap there at ordinary configurations
+/// (AUBO-i10: forearm and wrist-2 capsules by 5 mm at the paper's case-1 goal), so checking
+/// them would reject feasible motions. Robots loaded with their meshes check every pair their
+/// allowed-collision matrix does not allow: a capsule overlap there is settled by the exact
+/// hulls ([`crate::arm::Validator`]). The potential field keeps to the pairs this far apart for
+/// every robot (bounding capsules of neighbouring links overlap by design).
 pub const SELF_CHECK_MIN_FRAME_GAP: usize = 3;
 
 /// The closest approach between one link capsule and one obstacle.
@@ -43,9 +45,12 @@ pub struct ArmWorld<'a> {
     /// it). A joint motion `Δq` moves capsule `c` by at most `Σ_i |Δq_i| reach[c][i]`.
     pub reach: Vec<[f64; DOF]>,
     /// Capsule pairs checked for self-collision: not in the robot's ignore list (same or
-    /// adjacent frames, disabled pairs) and at least [`SELF_CHECK_MIN_FRAME_GAP`] joint frames
-    /// apart.
+    /// adjacent frames, disabled pairs, the allowed-collision matrix of a mesh robot); for
+    /// capsule-only robots also at least [`SELF_CHECK_MIN_FRAME_GAP`] joint frames apart.
     pub self_pairs: Vec<(usize, usize)>,
+    /// The pairs of `self_pairs` at least [`SELF_CHECK_MIN_FRAME_GAP`] frames apart: the
+    /// potential field's self-collision terms.
+    pub apf_self_pairs: Vec<(usize, usize)>,
     /// AABBs of the raw obstacles.
     obstacle_boxes: Vec<(Point3, Point3)>,
 }
@@ -67,6 +72,13 @@ impl<'a> ArmWorld<'a> {
                     .coords
                     .norm()
                     .max((link.frame_from_link * c.p1).coords.norm());
+                // A mesh robot's hulls lie within their bounding capsules: their points are up
+                // to the radius farther from a joint axis than the capsule's axis.
+                let local = if robot.collision.is_some() {
+                    local + c.radius
+                } else {
+                    local
+                };
                 let mut r = [0.0; DOF];
                 // Joint i (0-based) rotates frame i+1 and everything after it. The axis passes
                 // through the origin of frame i+1; frame k's origin is at most
@@ -85,13 +97,20 @@ impl<'a> ArmWorld<'a> {
             .collect();
         let n = robot.capsules.len();
         let mut self_pairs = Vec::new();
+        let mut apf_self_pairs = Vec::new();
+        let exact_hulls = robot.collision.is_some();
         for i in 0..n {
             for j in i + 1..n {
+                if robot.self_collision_ignore.contains(&(i, j)) {
+                    continue;
+                }
                 let gap = links[robot.capsules[i].link]
                     .frame
                     .abs_diff(links[robot.capsules[j].link].frame);
-                if gap >= SELF_CHECK_MIN_FRAME_GAP && !robot.self_collision_ignore.contains(&(i, j))
-                {
+                if gap >= SELF_CHECK_MIN_FRAME_GAP {
+                    apf_self_pairs.push((i, j));
+                }
+                if gap >= SELF_CHECK_MIN_FRAME_GAP || exact_hulls {
                     self_pairs.push((i, j));
                 }
             }
@@ -102,6 +121,7 @@ impl<'a> ArmWorld<'a> {
             scene,
             reach,
             self_pairs,
+            apf_self_pairs,
             obstacle_boxes,
         }
     }

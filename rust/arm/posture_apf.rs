@@ -281,7 +281,7 @@ pub fn clearance_potential(
             u += repulsive(best - clearance_m, s.d0_m, s.k_r);
         }
     }
-    for &(a, b) in &world.self_pairs {
+    for &(a, b) in &world.apf_self_pairs {
         let d = super::link_distance::capsule_capsule_distance(&caps[a], &caps[b]);
         u += repulsive(d, s.d0_self_m, s.k_r);
     }

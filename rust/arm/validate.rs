@@ -207,12 +207,26 @@ impl<'a> Validator<'a> {
             }
         }
         let sc = self.settings.self_clearance_m;
+        let robot = self.world.robot;
+        let mut link_poses: Option<Vec<crate::math::Isometry3>> = None;
         let self_slack = self
             .world
             .self_pairs
             .iter()
             .map(|&(a, b)| {
-                super::link_distance::capsule_capsule_distance(&self.caps[a], &self.caps[b]) - sc
+                let bound =
+                    super::link_distance::capsule_capsule_distance(&self.caps[a], &self.caps[b]);
+                match &robot.collision {
+                    // Bounding capsules that overlap decide nothing for a mesh robot: its
+                    // collision links (capsule k = collision link k) are measured exactly.
+                    Some(cm) if bound < sc => {
+                        let poses = link_poses.get_or_insert_with(|| cm.link_poses_from_frames(&f));
+                        // Exact within 5 cm beyond the clearance (room for the motion
+                        // bounds, whose reach includes the capsule radius for mesh robots).
+                        cm.pair_distance(poses, a, b, sc + 0.05) - sc
+                    }
+                    _ => bound - sc,
+                }
             })
             .collect();
         StateClearance {

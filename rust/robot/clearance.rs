@@ -163,6 +163,38 @@ impl CollisionModel {
         out
     }
 
+    /// Signed distance between collision links `i` and `j` at `poses` (exact below
+    /// `max_distance_m`, a value above it otherwise; a lower bound where EPA failed).
+    #[must_use]
+    pub fn pair_distance(
+        &self,
+        poses: &[Isometry3],
+        i: usize,
+        j: usize,
+        max_distance_m: f64,
+    ) -> f64 {
+        let links = self.links();
+        let (a, b) = (&links[i], &links[j]);
+        let mut best = f64::INFINITY;
+        for (fa, sa) in &a.shapes {
+            let pa = Posed::link_shape(&(poses[i] * fa), sa);
+            for (fb, sb) in &b.shapes {
+                let pb = Posed::link_shape(&(poses[j] * fb), sb);
+                let cutoff = best.min(max_distance_m);
+                let balls = (pa.ball.0 - pb.ball.0).norm() - pa.ball.1 - pb.ball.1;
+                if balls > cutoff {
+                    best = best.min(balls);
+                    continue;
+                }
+                match signed_distance(&pa, &pb, cutoff) {
+                    Some(gap) => best = best.min(gap.distance_m),
+                    None => best = best.min(balls.max(cutoff)),
+                }
+            }
+        }
+        best
+    }
+
     /// Obstacle and self clearances of state `q` within `max_distance_m`.
     #[must_use]
     pub fn state_clearance(
