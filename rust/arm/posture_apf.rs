@@ -1,40 +1,51 @@
 //! Posture adjustment by an artificial potential field on the tool orientation (§3.2-3.3,
 //! Eq. 21-31).
 //!
-//! The repulsive potential is `U = Σ_j ½ k_r (1/d_j − 1/d_0)²` over the obstacles `j` whose
-//! nearest link is within `d_0` (Eq. 21-22, `d_j` = Eq. 19). Its gradient in joint space is
-//! `∂U/∂q = Σ_j k_r (1/d_0 − 1/d_j)/d_j² · n_jᵀ J_j*(q)` with `n_j` the unit vector from the
-//! obstacle's closest point to the link's (Eq. 24-26; `J_j*` the point Jacobian of the
-//! link's closest point). Mapped to the tool, `f^X = J_X^{-T} ∂U/∂q` (Eq. 26); only its
-//! orientation part is used (Eq. 27-28): `δX = (0, 0, 0, δα, δβ, δγ)` along `−f^X_rot`,
-//! scaled so that `|δα|, |δβ| ≤ ε_α, ε_β` and `|δγ| ≤ ε_γ` (Eq. 31), then `δQ = J⁻¹ δX`
-//! (Eq. 30, damped near singularities). The small rotations `δα, δβ, δγ` are about the world
-//! x, y, z axes (the angular rows of the geometric Jacobian). After each step the tool
-//! position is restored exactly by closed-form IK on the nearest branch, so the flange stays
-//! on the searched path.
+//! What is implemented, per node of the flange path (Fig. 8):
+//! - `U` (Eq. 21-22) sums, per link capsule, `½ k_r (1/x − 1/d_0)²` of its nearest obstacle's
+//!   slack `x` = distance − required clearance (paper: one term per obstacle, its nearest
+//!   link, Eq. 19), plus the same term on the self-collision pairs the validator checks
+//!   (range `d0_self_m`; not in the paper). Below `x` = 1 mm the term is continued by its
+//!   tangent (the paper's is infinite at contact), so deeper violations still cost more.
+//! - The gradient is Eq. 24-26: `∂U/∂q = Σ dU/dx · nᵀ J*(q)` with the point Jacobian of each
+//!   capsule's closest point, mapped to the tool by a damped `J_X^{-T}`; its orientation rows
+//!   are `∂U/∂(α, β, γ)` (small rotations about the world x, y, z axes). Self-collision
+//!   terms are in `U` (so in the acceptance test) but not in this gradient.
+//! - The step (Eq. 27-28, 31) is `δ = −∂U/∂(α, β, γ)` in rad, so `k_r` is the step gain;
+//!   it is shrunk uniformly when a component exceeds `ε_α, ε_β, ε_γ`. With the default
+//!   `k_r` = 1 and `d_0` = 2 cm the gradient exceeds the bounds almost everywhere inside
+//!   `d_0`, so steps are mostly capped; smaller gains give gradient-proportional steps.
+//! - Departure from Eq. 29-30: instead of `δQ = J⁻¹ δX` (which drifts the flange off the
+//!   path to first order), the turned orientation is solved by closed-form IK at the node's
+//!   exact position on the branch nearest the previous node. A step is accepted only if `U`
+//!   decreases (halved up to 5 times otherwise).
+//! - The orientation is carried between nodes as an offset from the start-goal slerp,
+//!   decayed each node and bounded by `cap` (zero at the goal, so the goal pose is met).
+//!
+//! Chosen over forward differences through the IK (the former planner variant) by
+//! measurement: identical success on Table VII and the UR5 scenes, half the posture-stage
+//! time (benches/RESULTS.md, "APF: Jacobian gradient vs IK finite differences").
 
 use nalgebra::{Matrix6, UnitQuaternion, Vector3, Vector6};
 
-use super::link_distance::{ArmWorld, LinkObstacleDistance};
+use super::link_distance::{capsule_capsule_distance, ArmWorld};
 use crate::kinematics::{JointVector, WorldCapsule, DOF};
 use crate::math::{Isometry3, Point3};
 
 /// Settings of the potential field.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ApfSettings {
-    /// Gain `k_r` (Eq. 21). The step is normalised to the bounds, so it sets only the relative
-    /// weight of the obstacles' terms.
+    /// Gain `k_r` (Eq. 21), also the step gain: a step turns the tool by `−∂U/∂(α, β, γ)` rad
+    /// until Eq. 31 caps it, so a larger `k_r` takes larger steps far from the obstacles.
     pub k_r: f64,
-    /// Repulsive range `d_0` (m).
+    /// Repulsive range `d_0` (m) beyond the required clearance.
     pub d0_m: f64,
     /// `ε_α, ε_β, ε_γ` (rad), Eq. 31.
     pub max_delta: [f64; 3],
-    /// Adjustments per node before giving up.
+    /// Accepted steps per node before moving on.
     pub max_steps: usize,
-    /// Damping λ of the least-squares inverse (rad·m scale).
+    /// Damping λ of the least-squares `J_X^{-T}` (Eq. 26).
     pub damping: f64,
-    /// Largest joint change (rad, any joint) one adjustment may cause.
-    pub max_joint_step_rad: f64,
     /// Repulsive range of the self-collision pairs (m, surface to surface).
     pub d0_self_m: f64,
     /// Largest joint change (rad, any joint) between consecutive path nodes that
@@ -61,7 +72,6 @@ impl Default for ApfSettings {
             max_delta: [0.2, 0.2, 0.1],
             max_steps: 4,
             damping: 0.02,
-            max_joint_step_rad: 0.6,
             d0_self_m: 0.03,
             node_jump_rad: 0.2,
             wrist_jump_rad: 3.2,
@@ -72,188 +82,20 @@ impl Default for ApfSettings {
     }
 }
 
-/// The outcome at one node.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ApfOutcome {
-    /// The adjusted configuration (the input when nothing helped).
-    pub q: JointVector,
-    /// Adjustments applied.
-    pub steps: usize,
-    /// Smallest link–obstacle distance at `q` (m; `+inf` when nothing is within `d_0`).
-    pub min_distance: f64,
-}
+/// Below this slack (m) Eq. 21 is continued by its tangent, so `U` stays finite and keeps
+/// growing (linearly) with the depth of a violation.
+const SLACK_FLOOR_M: f64 = 1e-3;
 
-/// Reusable buffers for the iteration.
-#[derive(Debug, Default, Clone)]
-pub struct ApfBuffers {
-    caps: Vec<WorldCapsule>,
-    near: Vec<LinkObstacleDistance>,
-}
-
-fn potential(near: &[LinkObstacleDistance], s: &ApfSettings) -> (f64, f64) {
-    let mut u = 0.0;
-    let mut dmin = f64::INFINITY;
-    for d in near {
-        dmin = dmin.min(d.distance);
-        if d.distance <= s.d0_m {
-            let dj = d.distance.max(1e-3);
-            let e = 1.0 / dj - 1.0 / s.d0_m;
-            // Penetration counts more the deeper it is.
-            let extra = if d.distance < 0.0 {
-                -d.distance * 1e3
-            } else {
-                0.0
-            };
-            u += 0.5 * s.k_r * e * e + extra;
-        }
-    }
-    (u, dmin)
-}
-
-/// Damped `J⁻¹ v`.
-fn damped_solve(j: &Matrix6<f64>, v: &Vector6<f64>, lambda: f64) -> Vector6<f64> {
-    let jjt = j * j.transpose() + Matrix6::identity() * (lambda * lambda);
-    match jjt.cholesky() {
-        Some(c) => j.transpose() * c.solve(v),
-        None => Vector6::zeros(),
-    }
-}
-
-/// Damped `J^{-T} g`.
-fn damped_solve_t(j: &Matrix6<f64>, g: &Vector6<f64>, lambda: f64) -> Vector6<f64> {
-    let jtj = j.transpose() * j + Matrix6::identity() * (lambda * lambda);
-    match jtj.cholesky() {
-        Some(c) => j * c.solve(g),
-        None => Vector6::zeros(),
-    }
-}
-
-/// Adjusts the orientation at the tool position `tool_position` until every link is farther
-/// than `accept_m` from every obstacle, or until no bounded step lowers the potential.
-/// `q` must put the flange at `tool_position`.
-pub fn adjust_posture(
-    world: &ArmWorld<'_>,
-    q: &JointVector,
-    tool_position: &Point3,
-    accept_m: f64,
-    settings: &ApfSettings,
-    buf: &mut ApfBuffers,
-) -> ApfOutcome {
-    let chain = &world.robot.chain;
-    let cutoff = settings.d0_m.max(accept_m);
-    let mut q = *q;
-    world.capsules_at(&q, &mut buf.caps);
-    world.per_obstacle_nearest(&buf.caps, cutoff, &mut buf.near);
-    let (mut u, mut dmin) = potential(&buf.near, settings);
-    let mut steps = 0;
-    while steps < settings.max_steps && dmin < accept_m.max(settings.d0_m) {
-        if dmin >= accept_m && u <= 0.0 {
-            break;
-        }
-        // ∂U/∂q (Eq. 24-26).
-        let f = chain.joint_frames(&q);
-        let mut grad = Vector6::zeros();
-        for d in &buf.near {
-            if d.distance > settings.d0_m {
-                continue;
-            }
-            let dj = d.distance.max(1e-3);
-            let mut n = d.point_on_link - d.point_on_obstacle;
-            let len = n.norm();
-            if len < 1e-12 {
-                continue;
-            }
-            n /= len;
-            if d.distance + world.robot.capsules[d.capsule].radius < 0.0 {
-                n = -n; // the link's axis itself is inside: push it back out
-            }
-            let coef = settings.k_r * (1.0 / settings.d0_m - 1.0 / dj) / (dj * dj);
-            let link = world.robot.capsules[d.capsule].link;
-            let Ok(jp) = chain.point_jacobian_from_frames(&f, link, &d.point_on_link) else {
-                continue;
-            };
-            grad += (jp.transpose() * n) * coef;
-        }
-        let flange = f[DOF] * chain.joint6_from_flange();
-        let jx = chain.jacobian_from_frames(&f, &flange.translation.vector);
-        let fx = damped_solve_t(&jx, &grad, settings.damping);
-        let frot = [fx[3], fx[4], fx[5]];
-        let scale = (0..3)
-            .filter(|&k| frot[k].abs() > 1e-15)
-            .map(|k| settings.max_delta[k] / frot[k].abs())
-            .fold(f64::INFINITY, f64::min);
-        if !scale.is_finite() {
-            break;
-        }
-        let mut accepted = false;
-        let mut alpha = 1.0;
-        for _ in 0..5 {
-            let dx = Vector6::new(
-                0.0,
-                0.0,
-                0.0,
-                -frot[0] * scale * alpha,
-                -frot[1] * scale * alpha,
-                -frot[2] * scale * alpha,
-            );
-            let mut dq = damped_solve(&jx, &dx, settings.damping);
-            let big = dq.amax();
-            if big > settings.max_joint_step_rad {
-                dq *= settings.max_joint_step_rad / big;
-            }
-            let trial: JointVector = std::array::from_fn(|i| q[i] + dq[i]);
-            // Restore the exact tool position on the nearest IK branch.
-            let pose = chain.fk(&trial);
-            let target = Isometry3::from_parts((*tool_position).into(), pose.rotation);
-            let restored = match chain.ik_branches(&target, Some(&trial)) {
-                Ok(sols) => sols.into_iter().next(),
-                Err(_) => None,
-            };
-            let Some(qn) = restored else {
-                alpha *= 0.5;
-                continue;
-            };
-            let jump = (0..DOF).map(|i| (qn[i] - q[i]).abs()).fold(0.0, f64::max);
-            if jump > 2.0 * settings.max_joint_step_rad {
-                alpha *= 0.5;
-                continue;
-            }
-            world.capsules_at(&qn, &mut buf.caps);
-            let mut near = std::mem::take(&mut buf.near);
-            world.per_obstacle_nearest(&buf.caps, cutoff, &mut near);
-            let (un, dn) = potential(&near, settings);
-            if un < u - 1e-12 || dn > dmin + 1e-6 {
-                q = qn;
-                u = un;
-                dmin = dn;
-                buf.near = near;
-                accepted = true;
-                break;
-            }
-            buf.near = near;
-            alpha *= 0.5;
-        }
-        if !accepted {
-            break;
-        }
-        steps += 1;
-    }
-    ApfOutcome {
-        q,
-        steps,
-        min_distance: dmin,
-    }
-}
-
-/// One repulsive term of Eq. 21 on a slack `x` (distance beyond the required clearance), with
-/// a steep linear penalty for negative slack so deeper violations always cost more.
-fn repulsive(x: f64, d0: f64, k_r: f64) -> f64 {
+/// One repulsive term of Eq. 21 on a slack `x` (distance beyond the required clearance) and
+/// its derivative `dU/dx` (Eq. 24's factor).
+fn repulsive(x: f64, d0: f64, k_r: f64) -> (f64, f64) {
     if x >= d0 {
-        return 0.0;
+        return (0.0, 0.0);
     }
-    let xe = x.max(1e-3);
+    let xe = x.max(SLACK_FLOOR_M);
     let e = 1.0 / xe - 1.0 / d0;
-    0.5 * k_r * e * e + (-x).max(0.0) * 1e3
+    let slope = -k_r * e / (xe * xe);
+    (0.5 * k_r * e * e + slope * (x - xe), slope)
 }
 
 /// The potential `U` (Eq. 21-22) at `q`: per link capsule, its nearest obstacle's slack over
@@ -278,14 +120,81 @@ pub fn clearance_potential(
             }
         }
         if best.is_finite() {
-            u += repulsive(best - clearance_m, s.d0_m, s.k_r);
+            u += repulsive(best - clearance_m, s.d0_m, s.k_r).0;
         }
     }
     for &(a, b) in &world.self_pairs {
-        let d = super::link_distance::capsule_capsule_distance(&caps[a], &caps[b]);
-        u += repulsive(d, s.d0_self_m, s.k_r);
+        u += repulsive(
+            capsule_capsule_distance(&caps[a], &caps[b]),
+            s.d0_self_m,
+            s.k_r,
+        )
+        .0;
     }
     u
+}
+
+/// `∂U/∂θ` (world-frame small rotation of the tool, flange position held) by Eq. 24-26:
+/// `∂U/∂q = Σ_c dU/dx_c · n_cᵀ J_c*(q)` over each capsule's nearest obstacle point, mapped to
+/// the tool by `J_X^{-T}` (damped) and restricted to its orientation rows.
+fn jacobian_gradient(
+    world: &ArmWorld<'_>,
+    q: &JointVector,
+    clearance_m: f64,
+    s: &ApfSettings,
+    caps: &mut Vec<WorldCapsule>,
+) -> Vector3<f64> {
+    let chain = &world.robot.chain;
+    world.capsules_at(q, caps);
+    let f = chain.joint_frames(q);
+    let cutoff = clearance_m + s.d0_m;
+    let mut grad_q = Vector6::zeros();
+    for (c, cap) in caps.iter().enumerate() {
+        let mut best = None;
+        for j in 0..world.scene.len() {
+            let bound = best.map_or(cutoff, |b: super::link_distance::LinkObstacleDistance| {
+                b.distance.min(cutoff)
+            });
+            let (d, exact) = world.capsule_obstacle(c, cap, j, bound);
+            if exact && d.distance <= bound {
+                best = Some(d);
+            }
+        }
+        let Some(d) = best else { continue };
+        let (_, slope) = repulsive(d.distance - clearance_m, s.d0_m, s.k_r);
+        let mut n = d.point_on_link - d.point_on_obstacle;
+        let len = n.norm();
+        if slope == 0.0 || len < 1e-12 {
+            continue;
+        }
+        n /= len;
+        if d.distance + cap.2 < 0.0 {
+            n = -n; // the capsule's axis is inside the obstacle: out is the other way
+        }
+        let link = world.robot.capsules[c].link;
+        let Ok(jp) = chain.point_jacobian_from_frames(&f, link, &d.point_on_link) else {
+            continue;
+        };
+        grad_q += (jp.transpose() * n) * slope;
+    }
+    let flange = f[DOF] * chain.joint6_from_flange();
+    let jx = chain.jacobian_from_frames(&f, &flange.translation.vector);
+    let jtj = jx.transpose() * jx + Matrix6::identity() * (s.damping * s.damping);
+    let fx = match jtj.cholesky() {
+        Some(ch) => jx * ch.solve(&grad_q),
+        None => return Vector3::zeros(),
+    };
+    Vector3::new(fx[3], fx[4], fx[5])
+}
+
+/// The step of Eq. 27-28/31: `−k·g` with `g = ∂U/∂θ` (its scale is `k_r`'s), shrunk
+/// uniformly when a component would exceed its bound `ε`.
+fn bounded_step(g: &Vector3<f64>, max_delta: &[f64; 3]) -> Vector3<f64> {
+    let scale = (0..3)
+        .filter(|&k| g[k].abs() > 0.0)
+        .map(|k| max_delta[k] / g[k].abs())
+        .fold(1.0, f64::min);
+    -g * scale
 }
 
 /// The outcome of [`adjust_orientation_offset`] at one node.
@@ -303,13 +212,10 @@ pub struct OffsetOutcome {
 
 /// Posture adjustment at one flange node (Fig. 8): the tool orientation is the reference
 /// `r_ref` turned by an offset carried from the previous node (decayed by `offset_decay`);
-/// while `U > 0`, bounded steps (Eq. 27-31) along `−∂U/∂(α, β, γ)` lower it. The derivative is
-/// taken through the closed-form IK with the flange position held fixed, i.e. the
-/// orientation rows of Eq. 23-26 (`∂U/∂q · J_X^{-1}` restricted to `δX = (0, 0, 0, δα, δβ,
-/// δγ)`), by forward differences, so that self-collision pairs, joint limits and the IK
-/// branch enter exactly. Every configuration is the IK branch nearest `q_prev` and must lie
-/// within `node_jump_rad` of it. The offset norm is kept ≤ `cap`. `None` when no such IK
-/// solution exists even at the carried offset.
+/// while `U > 0`, up to `max_steps` bounded steps along `−∂U/∂(α, β, γ)` (module doc) lower
+/// it. Every configuration is the IK branch nearest `q_prev` and must lie within
+/// `node_jump_rad` of it. The offset norm is kept ≤ `cap`. `None` when no such IK solution
+/// exists even at the carried offset.
 #[allow(clippy::too_many_arguments)]
 pub fn adjust_orientation_offset(
     world: &ArmWorld<'_>,
@@ -322,7 +228,6 @@ pub fn adjust_orientation_offset(
     s: &ApfSettings,
     caps: &mut Vec<WorldCapsule>,
 ) -> Option<OffsetOutcome> {
-    const FAIL: f64 = 1e9;
     let chain = &world.robot.chain;
     let clip = |o: Vector3<f64>| {
         let n = o.norm();
@@ -389,26 +294,18 @@ pub fn adjust_orientation_offset(
     let (mut q, mut u) = best?;
     let mut steps = 0;
     while u > 0.0 && steps < s.max_steps {
-        // Forward differences: three IK + potential evaluations per step.
-        let h = 1e-3;
-        let mut g = Vector3::zeros();
-        for k in 0..3 {
-            let mut e = Vector3::zeros();
-            e[k] = h;
-            let up = eval(&(o + e), relaxed, caps).map_or(FAIL, |r| r.1);
-            g[k] = (up - u) / h;
-        }
-        if !g.iter().all(|x| x.is_finite()) || g.amax() < 1e-12 {
+        let g = jacobian_gradient(world, &q, clearance_m, s, caps);
+        if !g.iter().all(|x| x.is_finite()) || g.amax() == 0.0 {
             break;
         }
-        let scale = (0..3)
-            .filter(|&k| g[k].abs() > 1e-15)
-            .map(|k| s.max_delta[k] / g[k].abs())
-            .fold(f64::INFINITY, f64::min);
+        let step = bounded_step(&g, &s.max_delta);
         let mut alpha = 1.0;
         let mut accepted = false;
         for _ in 0..5 {
-            let on = o - g * (scale * alpha);
+            let d = step * alpha;
+            // Eq. 28: the orientation turned by (δα, δβ, δγ) about the world axes.
+            let on = (UnitQuaternion::from_scaled_axis(d) * UnitQuaternion::from_scaled_axis(o))
+                .scaled_axis();
             if let Some((q2, u2)) = eval(&on, relaxed, caps) {
                 if u2 < u {
                     o = on;
@@ -431,4 +328,214 @@ pub fn adjust_orientation_offset(
         steps,
         potential: u,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::arm::planner::tests::{case_q, case_scene};
+    use crate::kinematics::RobotModel;
+
+    const CLEARANCE_M: f64 = 0.015;
+    /// Larger than any rotation vector: the offset is never clipped.
+    const NO_CAP: f64 = 4.0;
+
+    /// The first configuration on paper case `case`'s straight joint path with a link inside
+    /// `d_0` beyond the clearance but clear of the clearance itself.
+    fn near_node(world: &ArmWorld<'_>, case: u8) -> JointVector {
+        let (qs, qg) = case_q(case);
+        let mut caps = Vec::new();
+        (0..=400)
+            .map(|k| {
+                let t = f64::from(k) / 400.0;
+                std::array::from_fn(|i| qs[i] + (qg[i] - qs[i]) * t)
+            })
+            .find(|q| {
+                let u =
+                    clearance_potential(world, q, CLEARANCE_M, &ApfSettings::default(), &mut caps);
+                u > 0.0 && world.min_obstacle_distance(&caps, f64::INFINITY) > CLEARANCE_M
+            })
+            .expect("the paper case passes near an obstacle")
+    }
+
+    /// [`adjust_orientation_offset`] at `q`'s own flange pose, `offset` carried into it.
+    fn adjust(
+        world: &ArmWorld<'_>,
+        q: &JointVector,
+        offset: &Vector3<f64>,
+        cap: f64,
+        s: &ApfSettings,
+    ) -> OffsetOutcome {
+        let pose = world.robot.chain.fk(q);
+        let r_ref = UnitQuaternion::from_scaled_axis(-offset) * pose.rotation;
+        let position = Point3::from(pose.translation.vector);
+        let mut caps = Vec::new();
+        adjust_orientation_offset(
+            world,
+            q,
+            &position,
+            &r_ref,
+            offset,
+            cap,
+            CLEARANCE_M,
+            s,
+            &mut caps,
+        )
+        .expect("an IK solution at the node's own pose")
+    }
+
+    fn one_step(k_r: f64) -> ApfSettings {
+        ApfSettings {
+            k_r,
+            max_steps: 1,
+            offset_decay: 1.0,
+            ..ApfSettings::default()
+        }
+    }
+
+    /// The rotation one call applied (Eq. 28 composes it on the left).
+    fn applied(before: &Vector3<f64>, after: &Vector3<f64>) -> Vector3<f64> {
+        (UnitQuaternion::from_scaled_axis(*after)
+            * UnitQuaternion::from_scaled_axis(*before).inverse())
+        .scaled_axis()
+    }
+
+    #[test]
+    fn every_step_keeps_the_eq31_bounds_and_lowers_u() {
+        let robot = RobotModel::aubo_i10();
+        for case in [1u8, 2] {
+            let scene = case_scene(case);
+            let world = ArmWorld::new(&robot, &scene);
+            for k_r in [1e-7, 1e-5, 1.0, 100.0] {
+                let s = one_step(k_r);
+                let mut q = near_node(&world, case);
+                let mut caps = Vec::new();
+                let mut u = clearance_potential(&world, &q, CLEARANCE_M, &s, &mut caps);
+                let mut offset = Vector3::zeros();
+                let mut accepted = 0;
+                for _ in 0..15 {
+                    let o = adjust(&world, &q, &offset, NO_CAP, &s);
+                    let d = applied(&offset, &o.offset);
+                    for k in 0..3 {
+                        assert!(
+                            d[k].abs() <= s.max_delta[k] * (1.0 + 1e-9),
+                            "case {case} k_r {k_r}: step {d:?} exceeds {:?}",
+                            s.max_delta
+                        );
+                    }
+                    if o.steps == 0 {
+                        assert!(d.norm() < 1e-12, "a rejected step moved: {d:?}");
+                        break;
+                    }
+                    accepted += 1;
+                    assert!(
+                        o.potential < u,
+                        "case {case} k_r {k_r}: U {u} -> {}",
+                        o.potential
+                    );
+                    (q, u, offset) = (o.q, o.potential, o.offset);
+                }
+                assert!(accepted >= 1, "case {case} k_r {k_r}: no step accepted");
+            }
+        }
+    }
+
+    #[test]
+    fn the_gain_scales_the_step_until_the_bound_caps_it() {
+        let robot = RobotModel::aubo_i10();
+        let scene = case_scene(1);
+        let world = ArmWorld::new(&robot, &scene);
+        let q = near_node(&world, 1);
+        let step = |k_r: f64| adjust(&world, &q, &Vector3::zeros(), NO_CAP, &one_step(k_r)).offset;
+        let small = step(1e-9);
+        let double = step(2e-9);
+        assert!(small.norm() > 1e-9, "{small:?}");
+        assert!(
+            (double - small * 2.0).norm() < 1e-9 * small.norm(),
+            "{small:?} {double:?}"
+        );
+        // Large gains: the bound binds, and the step no longer depends on k_r.
+        let (capped, capped_more) = (step(1.0), step(100.0));
+        assert!(
+            (capped - capped_more).norm() < 1e-12,
+            "{capped:?} {capped_more:?}"
+        );
+        let max_delta = ApfSettings::default().max_delta;
+        let ratio = (0..3)
+            .map(|k| capped[k].abs() / max_delta[k])
+            .fold(0.0, f64::max);
+        assert!(
+            ratio > small.norm() / max_delta[2] && ratio <= 1.0 + 1e-9,
+            "ratio {ratio}"
+        );
+    }
+
+    #[test]
+    fn the_adjustment_pushes_the_nearest_link_away() {
+        let robot = RobotModel::aubo_i10();
+        for case in [1u8, 2] {
+            let scene = case_scene(case);
+            let world = ArmWorld::new(&robot, &scene);
+            let q = near_node(&world, case);
+            let mut caps = Vec::new();
+            world.capsules_at(&q, &mut caps);
+            let before = world.min_obstacle_distance(&caps, f64::INFINITY);
+            let s = ApfSettings {
+                max_steps: 20,
+                ..ApfSettings::default()
+            };
+            let o = adjust(&world, &q, &Vector3::zeros(), s.max_offset_rad, &s);
+            world.capsules_at(&o.q, &mut caps);
+            let after = world.min_obstacle_distance(&caps, f64::INFINITY);
+            assert!(o.steps >= 1);
+            assert!(
+                after > before + 1e-4,
+                "case {case}: clearance {before} -> {after} m"
+            );
+            // The flange stays where the path puts it.
+            let moved =
+                robot.chain.fk(&o.q).translation.vector - robot.chain.fk(&q).translation.vector;
+            assert!(moved.norm() < 1e-9, "flange moved {} m", moved.norm());
+        }
+    }
+
+    #[test]
+    fn a_zero_cap_meets_the_reference_orientation() {
+        // At the goal the planner's cap is zero: whatever offset is carried, the tool takes
+        // the reference (goal) orientation.
+        let robot = RobotModel::aubo_i10();
+        let scene = case_scene(1);
+        let world = ArmWorld::new(&robot, &scene);
+        let q = near_node(&world, 1);
+        let carried = Vector3::new(0.03, -0.02, 0.01);
+        let o = adjust(&world, &q, &carried, 0.0, &ApfSettings::default());
+        assert_eq!(o.offset, Vector3::zeros());
+        let r_ref = UnitQuaternion::from_scaled_axis(-carried) * robot.chain.fk(&q).rotation;
+        assert!(robot.chain.fk(&o.q).rotation.angle_to(&r_ref) < 1e-9);
+    }
+
+    #[test]
+    fn the_tangent_continuation_keeps_u_growing_with_depth() {
+        let (k_r, d0) = (1.0, 0.02);
+        let xs = [0.019, 0.01, 0.002, 1e-3, 5e-4, 0.0, -0.01];
+        for w in xs.windows(2) {
+            let (ua, sa) = repulsive(w[0], d0, k_r);
+            let (ub, sb) = repulsive(w[1], d0, k_r);
+            assert!(
+                ub > ua && sa < 0.0 && sb < 0.0,
+                "{w:?}: U {ua} {ub}, slope {sa} {sb}"
+            );
+        }
+        assert_eq!(repulsive(d0, d0, k_r), (0.0, 0.0));
+        // The slope is U's derivative (central difference, away from the kink at 1 mm).
+        for x in [0.015, 0.005, -0.002] {
+            let h = 1e-7;
+            let fd = (repulsive(x + h, d0, k_r).0 - repulsive(x - h, d0, k_r).0) / (2.0 * h);
+            let (_, slope) = repulsive(x, d0, k_r);
+            assert!(
+                (fd - slope).abs() < 1e-5 * slope.abs(),
+                "x {x}: {fd} vs {slope}"
+            );
+        }
+    }
 }
