@@ -11,12 +11,13 @@ import sys as _sys
 
 from . import errors, paper, robots
 from ._core import __version__
-from .errors import ArmplanError, GeometryError, InvalidInputError, RobotModelError, SceneError
+from .errors import ArmplanError, GeometryError, InvalidInputError, RobotModelError, SceneError, TimingError
 from .model.robot import Capsule, Robot
 from .model.scene import Box, ConvexPolyhedron, Cylinder, Scene, Sphere
 from .model.transforms import pose_from_xyz_rpy, rotation_from_rpy, xyz_rpy_from_pose
 from .planning import baselines, search
-from .planning.planner import PlannerSettings, plan
+from .planning.planner import (PLANNERS, FallbackStage, JiaStage, PlannerSettings, PostureStage, SearchStage,
+                               SmoothingStage, ValidationStage, plan)
 from .planning.result import PlanResult, PlanStats, PlanStatus
 from .planning.timing import TimedTrajectory
 from .io import trajectory_io
@@ -34,6 +35,13 @@ __all__ = [
     "trajectory_io",
     "plan",
     "PlannerSettings",
+    "PLANNERS",
+    "SearchStage",
+    "PostureStage",
+    "FallbackStage",
+    "ValidationStage",
+    "SmoothingStage",
+    "JiaStage",
     "PlanResult",
     "PlanStats",
     "PlanStatus",
@@ -45,6 +53,7 @@ __all__ = [
     "GeometryError",
     "InvalidInputError",
     "RobotModelError",
+    "TimingError",
     "SceneError",
     "Box",
     "Capsule",
