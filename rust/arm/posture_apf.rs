@@ -333,8 +333,8 @@ pub fn adjust_orientation_offset(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::arm::planner::tests::{case_q, case_scene};
     use crate::kinematics::RobotModel;
+    use crate::plan::tests::{case_q, case_scene};
 
     const CLEARANCE_M: f64 = 0.015;
     /// Larger than any rotation vector: the offset is never clipped.
