@@ -28,7 +28,8 @@
 
 use nalgebra::{Matrix6, UnitQuaternion, Vector3, Vector6};
 
-use super::link_distance::{capsule_capsule_distance, ArmWorld};
+use super::link_distance::ArmWorld;
+use crate::geometry::distance_capsule_capsule;
 use crate::kinematics::{JointVector, WorldCapsule, DOF};
 use crate::math::{Isometry3, Point3};
 
@@ -125,7 +126,7 @@ pub fn clearance_potential(
     }
     for &(a, b) in &world.apf_self_pairs {
         u += repulsive(
-            capsule_capsule_distance(&caps[a], &caps[b]),
+            distance_capsule_capsule(&caps[a], &caps[b]),
             s.d0_self_m,
             s.k_r,
         )

@@ -214,8 +214,7 @@ impl<'a> Validator<'a> {
             .self_pairs
             .iter()
             .map(|&(a, b)| {
-                let bound =
-                    super::link_distance::capsule_capsule_distance(&self.caps[a], &self.caps[b]);
+                let bound = crate::geometry::distance_capsule_capsule(&self.caps[a], &self.caps[b]);
                 match &robot.collision {
                     // Bounding capsules that overlap decide nothing for a mesh robot: its
                     // collision links (capsule k = collision link k) are measured exactly.

@@ -6,6 +6,7 @@
 
 mod convex_decomposition;
 mod distance_segment_polyhedron;
+mod distance_segment_segment;
 mod intersection_test_segment_polyhedron;
 mod polyhedron;
 mod primitives;
@@ -15,6 +16,7 @@ pub use convex_decomposition::{convex_decomposition, VHACD_RESOLUTION};
 pub use distance_segment_polyhedron::{
     distance_point_polyhedron, distance_segment_polyhedron, SignedDistance,
 };
+pub use distance_segment_segment::{distance_capsule_capsule, distance_segment_segment};
 pub use intersection_test_segment_polyhedron::{
     intersection_test_segment_polyhedron, segment_polyhedron_interval,
 };
