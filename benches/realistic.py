@@ -8,10 +8,10 @@
 Problems: benches/realistic_scenes.py (seeded; MoveIt PlanningScene YAML + start/goal JSON per
 problem in --out, so anyone can rerun them). Planners, one problem at a time, interleaved:
 
-- armplan ``ap.plan`` with the robot of :func:`armplan_robot` (today the built-in UR5 capsules on
-  the pedestal plus two tool capsules around the FT-300 + 2F-85; one function to switch to the
-  mesh robot when it lands), default settings but ``clearance_m`` from --clearances (default:
-  armplan's default 0.015 m, and 0);
+- armplan ``ap.plan`` with the robot of :func:`armplan_robot` (``--robot mesh``, default:
+  ``ap.robots.ur5_robotiq()``, the URDF + meshes + SRDF the checker judges; ``--robot capsules``:
+  built-in UR5 capsules + 3 gripper capsules) on the scene file read by ``ap.io.read_planning_scene``,
+  default settings but ``clearance_m`` from --clearances (default: armplan's default, and 0);
 - OMPL RRTConnect + ``simplifySolution`` with armplan's core validator as its state and motion
   checker (benches/peers.py's OmplJoint/CoreChecker) at the same clearances;
 - VAMP ``rrtc`` + ``simplify`` (its own sphere model of this robot) when ``import vamp`` works;
@@ -28,6 +28,7 @@ import functools
 import json
 import os
 import platform
+import re
 import statistics
 import sys
 import time
@@ -47,18 +48,24 @@ import realistic_scenes as rs  # noqa: E402
 from oracle import default_checker  # noqa: E402
 from oracle.checker import densify  # noqa: E402
 
-#: FT-300 + open 2F-85 in the flange frame (p0, p1, radius), m: one capsule for sensor + palm, one per
-#: finger; each is the principal axis of its meshes' vertices (tool0 frame, q-independent) with the
-#: radius that encloses every vertex, + 1 mm (computed once from the STLs; fingertips reach z = 0.194 m)
+#: FT-300 + open 2F-85 in the flange frame (p0, p1, radius), m, for ``--robot capsules`` only: one capsule
+#: for sensor + palm, one per finger; each the principal axis of its meshes' vertices with the radius that
+#: encloses every vertex, + 1 mm (computed once from the STLs; fingertips reach z = 0.194 m)
 GRIPPER_CAPSULES = [
     ((-0.0024, 0.0151, -0.0022), (0.0008, -0.0040, 0.1299), 0.0531),
     ((0.0511, -0.0006, 0.1938), (0.0509, -0.0005, 0.0899), 0.0494),
     ((-0.0509, -0.0006, 0.1942), (-0.0510, -0.0006, 0.0898), 0.0494),
 ]
+ROBOTS = ("mesh", "capsules")
 
 
-def armplan_robot() -> Any:
-    """The robot armplan plans with: the one place to switch to the mesh + gripper model."""
+def armplan_robot(kind: str = "mesh") -> Any:
+    """The robot armplan plans with. ``"mesh"``: ``ap.robots.ur5_robotiq()``, the same URDF/SRDF the
+    checker judges (world = ``offset_link``, base on the pedestal, flange ``tool0``; the TCP offset of
+    the grasp poses is applied by the generator, so no ``tcp=``). ``"capsules"``: the built-in UR5
+    capsules on the same base plus GRIPPER_CAPSULES (this morning's model, for comparison)."""
+    if kind == "mesh":
+        return ap.robots.ur5_robotiq()
     base = default_checker().model.link_poses(np.zeros((1, 6)))["base_link"][0]
     return ap.robots.ur5(joint_limited=True, world_from_base=base, tool_capsules=GRIPPER_CAPSULES)
 
@@ -76,15 +83,14 @@ def planner_solids(problem: rs.Problem) -> list[tuple[str, np.ndarray, list[floa
     return out
 
 
-def armplan_scene(problem: rs.Problem) -> ap.Scene:
-    obstacles: list[Any] = []
-    for kind, pose, dims in planner_solids(problem):
-        xyz, rpy = (list(map(float, v)) for v in ap.xyz_rpy_from_pose(pose))
-        if kind == "box":
-            obstacles.append(ap.Box(center=xyz, size=dims, rpy=rpy))
-        else:
-            obstacles.append(ap.Cylinder(center=xyz, radius=dims[1], height=dims[0], rpy=rpy))
-    return ap.Scene(obstacles)
+def armplan_scene(scene_path: Path, robot: Any) -> ap.Scene:
+    """The problem's MoveIt scene file as armplan reads it. Its ACM (base_link/shoulder_link vs
+    pedestal) is not applied by ``ap.plan``: the pedestal column stops PEDESTAL_GAP_M below the base
+    instead (realistic_scenes.py), so the ACM is not needed for the scene to be the checker's."""
+    return ap.io.read_planning_scene(scene_path, robot=robot).scene
+
+
+LINEAR_SPANS = re.compile(r"smoothing left (\d+) of the spline's spans linear")
 
 
 @dataclass
@@ -93,7 +99,7 @@ class Outcome:
     time_s: float
     q_path: np.ndarray
     own_time_s: float = float("nan")  # VAMP's own timer
-    fell_back: bool = False
+    linear_spans: int = 0  # armplan: spans its smoothing left linear (from the message)
     status: str = ""
 
 
@@ -116,7 +122,8 @@ def run_armplan(robot: Any, scene: ap.Scene, problem: rs.Problem, settings: Any 
     if ok:
         traj = np.asarray(res.trajectory, float).reshape(-1, 6)
         q = traj if len(traj) else np.asarray(res.q_path, float).reshape(-1, 6)
-    return Outcome(ok, dt, q, fell_back="fell back" in str(res.message), status=res.status.name)
+    m = LINEAR_SPANS.search(str(res.message))
+    return Outcome(ok, dt, q, linear_spans=int(m.group(1)) if m else 0, status=res.status.name)
 
 
 class VampRunner:
@@ -207,6 +214,7 @@ def main(argv: list[str] | None = None) -> int:
     ap_.add_argument("--ompl-timeout", type=float, default=10.0, help="seconds per OMPL solve")
     ap_.add_argument("--clearances", default=f"{ap.PlannerSettings().clearance_m:g},0",
                      help="clearance_m values for armplan and OMPL's checker (default: armplan's default, and 0)")
+    ap_.add_argument("--robot", choices=ROBOTS, default="mesh", help="armplan's robot model (default mesh)")
     ap_.add_argument("--no-ompl", action="store_true")
     ap_.add_argument("--no-vamp", action="store_true")
     args = ap_.parse_args(argv)
@@ -227,7 +235,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"# {n} problems per family, seed {args.seed}, problems in {args.out}; independent check at {args.resolution:g} rad")
     print(f"# OMPL: {'RRTConnect + simplifySolution, armplan core validator callbacks, timeout %g s' % ompl_timeout if ompl else 'not run'}")
     print(f"# VAMP: {'ur5 rrtc + simplify' if vamp else 'not run (not importable or --no-vamp)'}")
-    robot = armplan_robot()
+    robot = armplan_robot(args.robot)
+    print(f"# armplan robot: {args.robot} ({robot.name}, {len(robot.collision_pairs)} self-collision pairs)")
     clearances = [float(c) for c in args.clearances.split(",")]
     cells: dict[tuple[str, str], Cell] = defaultdict(Cell)
     t_start = time.perf_counter()
@@ -237,9 +246,9 @@ def main(argv: list[str] | None = None) -> int:
         for i in range(n):
             tg = time.perf_counter()
             problem = rs.generate(family, i, args.seed)
-            rs.write_problem(problem, args.out / family)
+            scene_path, _ = rs.write_problem(problem, args.out / family)
             t_gen += time.perf_counter() - tg
-            scene = armplan_scene(problem)
+            scene = armplan_scene(scene_path, robot)
             todo: list[tuple[str, Any]] = []
             for clearance in clearances:
                 tag = f" c={clearance * 1e3:g}mm"
@@ -274,13 +283,14 @@ def main(argv: list[str] | None = None) -> int:
     print()
     print("Times are medians / p95 over the solved problems (ms, wall from Python); VAMP's own timer beside it.")
     print()
-    print("| family | planner | solved | median ms | p95 ms | VAMP own median ms | fell back | joint len rad | tool len m | violations | failures |")
+    print("| family | planner | solved | median ms | p95 ms | VAMP own median ms | linear spans | joint len rad | tool len m | violations | failures |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for (family, label), c in cells.items():
         solved = [r for r in c.runs if r.ok]
         times = [r.time_s * 1e3 for r in solved]
         own = [r.own_time_s * 1e3 for r in solved if np.isfinite(r.own_time_s)]
-        fb = sum(r.fell_back for r in solved)
+        with_linear = [r.linear_spans for r in solved if r.linear_spans]
+        fb = f"{len(with_linear)} ({sum(with_linear)} spans)"
         fails = ", ".join(f"{k} {v}" for k, v in c.statuses.most_common() if k not in ("SUCCESS", "SOLVED"))
         print(f"| {family} | {label} | {len(solved)}/{len(c.runs)} | {fmt(statistics.median(times) if times else None, '.1f')} | "
               f"{fmt(pct(times, 95) if times else None, '.1f')} | {fmt(statistics.median(own) if own else None, '.2f')} | "

@@ -80,11 +80,22 @@ def test_grasp_poses_are_reached_by_the_goal_state(problems):
         np.testing.assert_allclose(tcp, p.world_from_tcp_goal[:3, 3], atol=1e-6)
 
 
+def test_the_bench_robot_is_the_robot_the_checker_judges():
+    """Same joints, base on the pedestal and flange as the oracle's own URDF reading (FK at a few states)."""
+    robot = realistic.armplan_robot()
+    model = default_checker().model
+    assert list(robot.joint_names) == list(model.joint_names)
+    qs = np.random.default_rng(SEED).uniform(-np.pi, np.pi, (5, 6))
+    tool0 = model.link_poses(qs)["tool0"]
+    for q, t in zip(qs, tool0):
+        np.testing.assert_allclose(robot.fk(q), t, atol=1e-9)
+
+
 def test_armplan_successes_pass_the_independent_check(problems):
     robot = realistic.armplan_robot()
     solved = 0
     for p, scene_path, _ in problems:
-        res = ap.plan(robot, realistic.armplan_scene(p), start=p.start_q, goal=p.goal_q)
+        res = ap.plan(robot, realistic.armplan_scene(scene_path, robot), start=p.start_q, goal=p.goal_q)
         if not res:
             continue
         solved += 1
