@@ -1,7 +1,9 @@
-"""The validation invariant at scale (issue 7): plan 2,000 random queries on 200 random scenes
-(UR5 and AUBO-i10) and re-check every success with the independent numpy validator of
-reliability_support.py. A success whose trajectory comes closer to a box than the clearance,
-leaves the joint limits, or does not join start to goal is a violation; zero are allowed."""
+"""The validation invariant at scale (issues 7, 13): plan 2,000 random queries on 200 random scenes
+(UR5 and AUBO-i10) and re-check every success with oracle/capsules.py, which shares no code with
+the planner (its own URDF FK, the capsule JSON as data, exact closed-form distances). A success
+whose trajectory, sampled every RECHECK_STEP_RAD, comes closer to a box than the clearance,
+brings two checked capsules into contact (links >= 3 joints apart, less the file's disabled pairs), leaves the
+joint limits, or does not join start to goal is a violation; zero are allowed, no slack."""
 
 from __future__ import annotations
 
@@ -11,33 +13,40 @@ import numpy as np
 import pytest
 
 import armplan as ap
-from reliability_support import capsule_clearance, densify, random_scene_queries
+from oracle.capsules import CapsuleChecker, load_capsule_model, self_checked_pairs
+from reliability_support import random_scene_queries
 
 CLEARANCE_M = 0.015
 SETTINGS = ap.PlannerSettings(clearance_m=CLEARANCE_M, time_limit_secs=0.5, max_nodes=20_000)
 SCENES_PER_ROBOT, QUERIES_PER_SCENE = 100, 10  # x 2 robots = 2,000 plans
-#: Joint spacing of the re-check along the validated piecewise-linear trajectory (rad).
-RECHECK_STEP_RAD = 0.02
+#: Joint spacing of the re-check along the validated piecewise-linear trajectory (rad): 5x finer
+#: than the planner's validation step (0.005 rad).
+RECHECK_STEP_RAD = 0.001
+#: The planner's default self clearance (capsules must not touch).
+SELF_CLEARANCE_M = 0.0
+RECHECK_STATS = {"samples": 0, "min_obstacle_m": np.inf, "min_self_m": np.inf, "secs": 0.0}
+MODELS = {name: load_capsule_model(f"{name}_capsules.json") for name in ("ur5", "aubo_i10")}
+#: Self-collision pairs re-checked: links >= 3 joints apart, minus the capsule file's disabled pairs
+#: (the core's rule; ``Robot.collision_pairs`` also lists 2-apart pairs the core never checks).
+SELF_PAIRS = {name: self_checked_pairs(model) for name, model in MODELS.items()}
 
 
-def check_success(robot: ap.Robot, boxes, start, goal, result: ap.PlanResult) -> list[str]:
+def check_success(name: str, robot: ap.Robot, boxes, start, goal, result: ap.PlanResult) -> list[str]:
     problems = []
     traj = result.trajectory
     if traj.ndim != 2 or traj.shape[1] != 6 or len(traj) < 2:
         return [f"trajectory shape {traj.shape}"]
     if not np.allclose(traj[0], start, atol=1e-9) or not np.allclose(traj[-1], goal, atol=1e-9):
         problems.append("trajectory does not join start to goal")
-    lim = robot.joint_limits
-    if np.any(traj < lim[:, 0] - 1e-9) or np.any(traj > lim[:, 1] + 1e-9):
+    model = MODELS[name]  # joint limits from the URDF text, not from the robot object
+    if np.any(traj < model.joint_lower) or np.any(traj > model.joint_upper):
         problems.append("trajectory leaves the joint limits")
-    # The planner validated the piecewise-linear trajectory continuously; every configuration
-    # on it must keep the clearance (sampling only over-estimates distances, so no slack).
-    dense = densify(traj, RECHECK_STEP_RAD)
-    clr = capsule_clearance(robot, boxes, dense)
-    worst = float(clr.min())
-    if worst < CLEARANCE_M - 1e-9:
-        k = int(clr.argmin())
-        problems.append(f"clearance {worst:.6f} m < {CLEARANCE_M} at sample {k}: q = {dense[k].tolist()}")
+    checker = CapsuleChecker(model, boxes, SELF_PAIRS[name])
+    clr = checker.check_path(traj, RECHECK_STEP_RAD)
+    RECHECK_STATS["samples"] += len(clr.q)
+    RECHECK_STATS["min_obstacle_m"] = min(RECHECK_STATS["min_obstacle_m"], float(clr.obstacle_m.min()))
+    RECHECK_STATS["min_self_m"] = min(RECHECK_STATS["min_self_m"], float(clr.self_m.min()))
+    problems += clr.violations(CLEARANCE_M, SELF_CLEARANCE_M)
     return problems
 
 
@@ -55,12 +64,17 @@ def test_every_success_passes_an_independent_validator():
             for qi, ((start, goal), r) in enumerate(zip(queries, results)):
                 c[r.status.name] = c.get(r.status.name, 0) + 1
                 if r:
-                    violations += [f"{name} scene {si} query {qi}: {p}" for p in check_success(robot, boxes, start, goal, r)]
+                    t1 = time.perf_counter()
+                    violations += [f"{name} scene {si} query {qi}: {p}" for p in check_success(name, robot, boxes, start, goal, r)]
+                    RECHECK_STATS["secs"] += time.perf_counter() - t1
                     worst_clearance = min(worst_clearance, r.stats.min_clearance_m)
                 else:
                     assert len(r.trajectory) == 0, "a failure carries no trajectory"
     elapsed = time.perf_counter() - t0
-    print(f"\n{counts} in {elapsed:.0f} s; smallest reported clearance {worst_clearance:.4f} m")
+    print(f"\n{counts} in {elapsed:.0f} s; smallest reported clearance {worst_clearance:.4f} m; "
+          f"independent re-check: {RECHECK_STATS['samples']} states at {RECHECK_STEP_RAD} rad in "
+          f"{RECHECK_STATS['secs']:.0f} s, smallest obstacle clearance {RECHECK_STATS['min_obstacle_m']:.4f} m, "
+          f"smallest self clearance {RECHECK_STATS['min_self_m']:.4f} m")
     assert not violations, "\n".join(violations[:20])
     for name, c in counts.items():
         assert sum(c.values()) == SCENES_PER_ROBOT * QUERIES_PER_SCENE
@@ -69,24 +83,32 @@ def test_every_success_passes_an_independent_validator():
 
 
 def test_the_validator_catches_a_colliding_path():
-    """The oracle is not vacuous: a straight joint motion through a box is flagged, and a path
-    that grazes a box by less than the clearance is flagged too."""
+    """The oracle is not vacuous: a straight joint motion through a box is flagged, its distances
+    agree with the core's at single states, and its self-collision verdict agrees with the core's
+    on random states of both robots."""
     robot = ap.robots.ur5()
+    checker_of = lambda boxes: CapsuleChecker(MODELS["ur5"], boxes, SELF_PAIRS["ur5"])  # noqa: E731
     q0, q1 = np.array([-0.6, -1.2, 1.3, -1.6, -1.57, 0.0]), np.array([0.6, -1.2, 1.3, -1.6, -1.57, 0.0])
     mid = robot.fk((q0 + q1) / 2)[:3, 3]
     box = ap.Box(center=mid, size=[0.1, 0.1, 0.1])
-    clr = capsule_clearance(robot, (box,), densify(np.vstack([q0, q1]), RECHECK_STEP_RAD))
-    assert clr.min() < 0.0
+    assert checker_of((box,)).check_path(np.vstack([q0, q1]), RECHECK_STEP_RAD).violations(0.0)
     ok, bad, _ = ap.planning.planner.validate_q_path(robot, ap.Scene([box]), np.vstack([q0, q1]))
     assert not ok and bad == 0
-    # Agreement with the core's exact capsule-box distance at single states near a plate
-    # above the flange (sampling at 0.5 mm over-estimates by at most 0.25 mm).
+    # Agreement with the core's capsule-box distance at single states near a tilted plate above
+    # the flange: both are exact, so they agree to rounding.
     flange = robot.fk(q0)[:3, 3]
     for dz in (0.05, 0.15, 0.2, 0.3):
-        plate = ap.Box(center=flange + [0, 0, dz], size=[0.1, 0.1, 0.02])
-        ours = capsule_clearance(robot, (plate,), q0[None], axis_step_m=0.0005)[0]
+        plate = ap.Box(center=flange + [0, 0, dz], size=[0.1, 0.1, 0.02], rpy=[0.3, -0.2, 0.7])
+        ours = float(checker_of((plate,)).clearances(q0[None]).obstacle_m[0])
         _, _, core = ap.planning.planner.validate_q_path(robot, ap.Scene([plate]), q0[None], clearance_m=0.0)
         if core > 0:  # the core reports depth only coarsely once a capsule is inside
-            assert core - 1e-9 <= ours <= core + 5e-4, (dz, ours, core)
+            assert abs(ours - core) <= 1e-6, (dz, ours, core)
         else:
             assert ours < 0
+    rng = np.random.default_rng(3)
+    for name, robot in (("ur5", ap.robots.ur5()), ("aubo_i10", ap.robots.aubo_i10())):
+        qs = rng.uniform(MODELS[name].joint_lower.clip(-np.pi), MODELS[name].joint_upper.clip(max=np.pi), (600, 6))
+        ours = CapsuleChecker(MODELS[name], (), SELF_PAIRS[name]).clearances(qs).self_m >= SELF_CLEARANCE_M
+        core = np.array([ap.planning.planner.validate_q_path(robot, ap.Scene([]), q[None], clearance_m=0.0)[0] for q in qs])
+        assert (~ours).sum() >= 20, (name, "too few self-colliding samples to compare")
+        assert np.array_equal(ours, core), (name, np.flatnonzero(ours != core)[:5])

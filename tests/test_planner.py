@@ -4,50 +4,24 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation
 
 import armplan as ap
+from oracle.capsules import CapsuleChecker, load_capsule_model, self_checked_pairs
 
 ROBOT = ap.robots.aubo_i10()
 CASES = ap.paper.arm_cases()
+ORACLE_MODELS = {name: load_capsule_model(f"{name}_capsules.json") for name in ("ur5", "aubo_i10")}
 
 
-def _point_box_distance(p: np.ndarray, box: ap.Box) -> np.ndarray:
-    """Signed distance from points (K, 3) to a (possibly rotated) box: numpy, no library code."""
-    r = Rotation.from_euler("xyz", np.asarray(box.rpy, float)).as_matrix()
-    local = (p - np.asarray(box.center, float)) @ r
-    half = np.asarray(box.size, float) / 2
-    d = np.abs(local) - half
-    outside = np.linalg.norm(np.maximum(d, 0.0), axis=-1)
-    inside = np.minimum(np.max(d, axis=-1), 0.0)
-    return outside + inside
-
-
-def independent_min_clearance(robot: ap.Robot, boxes: tuple[ap.Box, ...], trajectory: np.ndarray) -> float:
-    """Dense re-check: joints interpolated at <= 0.005 rad, capsule axes sampled every <= 5 mm,
-    capsule-vs-box distance = min point-box distance minus radius."""
+def independent_min_clearance(robot: ap.Robot, boxes: tuple[ap.Box, ...], trajectory: np.ndarray) -> tuple[float, float]:
+    """Re-check by oracle/capsules.py (own URDF FK, exact segment distances): smallest capsule-box
+    and self clearance over the trajectory sampled at <= 0.005 rad per joint."""
+    model = ORACLE_MODELS[robot.name]
+    assert len(robot.capsules) == len(model.cap_links), "a robot the oracle does not model"
     q = np.asarray(trajectory, float)
-    dense = [q[:1]]
-    for a, b in zip(q[:-1], q[1:]):
-        n = max(1, int(np.ceil(np.max(np.abs(b - a)) / 0.005)))
-        t = np.arange(1, n + 1)[:, None] / n
-        dense.append(a + t * (b - a))
-    qs = np.vstack(dense)
-    lo, hi = robot.joint_limits[:, 0], robot.joint_limits[:, 1]
-    assert np.all(qs >= lo - 1e-9) and np.all(qs <= hi + 1e-9), "joint limits"
-    caps = robot.link_capsules(qs)  # (M, K, 2, 3)
-    radii = robot.capsule_radii
-    best = np.inf
-    for k in range(caps.shape[1]):
-        seg = caps[:, k]
-        length = np.max(np.linalg.norm(seg[:, 1] - seg[:, 0], axis=-1))
-        n = max(2, int(np.ceil(length / 0.005)) + 1)
-        t = np.linspace(0.0, 1.0, n)[None, :, None]
-        pts = seg[:, :1] + t * (seg[:, 1:] - seg[:, :1])  # (M, n, 3)
-        for box in boxes:
-            d = _point_box_distance(pts.reshape(-1, 3), box).min() - radii[k]
-            best = min(best, float(d))
-    return best
+    assert np.all(q >= model.joint_lower) and np.all(q <= model.joint_upper), "joint limits"
+    c = CapsuleChecker(model, boxes, self_checked_pairs(model)).check_path(q, 0.005)
+    return float(c.obstacle_m.min()), float(c.self_m.min())
 
 
 def assert_valid_success(result: ap.PlanResult, boxes: tuple[ap.Box, ...], clearance: float) -> None:
@@ -55,10 +29,10 @@ def assert_valid_success(result: ap.PlanResult, boxes: tuple[ap.Box, ...], clear
     assert result.trajectory.shape[1] == 6 and len(result.trajectory) >= 2
     assert len(result.trajectory_s) == len(result.trajectory)
     assert result.tool_trajectory.shape == (len(result.trajectory), 3)
-    clr = independent_min_clearance(result.robot, boxes, result.trajectory)
-    # Axis sampling at 5 mm can over-estimate the distance by < 1 mm at these sizes.
-    assert clr >= clearance - 2e-3, clr
-    assert clr > 0.0, clr
+    clr, self_clr = independent_min_clearance(result.robot, boxes, result.trajectory)
+    # Exact distances at the samples: no slack below the clearance.
+    assert clr >= clearance, clr
+    assert self_clr >= 0.0, self_clr
 
 
 @pytest.mark.parametrize("case", ["case1", "case2"])
