@@ -14,11 +14,19 @@ from __future__ import annotations
 
 import argparse
 import platform
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 import armplan as ap
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from oracle.capsules import CapsuleChecker, load_capsule_model, self_checked_pairs  # noqa: E402
+
+#: Joint spacing of the independent re-check (rad); the planner validates at 0.005.
+RECHECK_STEP_RAD = 0.001
 
 PAPER = {"case1": ("100%", "100%", "99.2%", "—", "10.856 s", "3.346 s", "8.142 s"),
          "case2": ("100%", "100%", "99.3%", "—", "11.321 s", "3.125 s", "7.781 s")}
@@ -52,6 +60,7 @@ def main() -> None:
     ap_.add_argument("--n", type=int, default=1000)
     args = ap_.parse_args()
     robot = ap.robots.aubo_i10()
+    oracle = load_capsule_model("aubo_i10_capsules.json")
     s_full = ap.PlannerSettings()
     s_nofb = ap.PlannerSettings(use_fallback=False)
     infl = 0.045 + s_full.clearance_m
@@ -63,10 +72,11 @@ def main() -> None:
     for case, c in ap.paper.arm_cases().items():
         scene = c.scene()
         tool_scene = c.scene(inflation=infl)
+        checker = CapsuleChecker(oracle, c.obstacles, self_checked_pairs(oracle))
         for r in (0.005, 0.05):
             S, G = ap.paper.table7_queries(case, r, args.n)
             rows: dict[str, list] = {k: [] for k in ("grid", "improved", "posture", "full")}
-            invalid = 0
+            invalid, checked, worst = [], 0, np.inf
             for s, g in zip(S, G):
                 a, b = s[:3, 3], g[:3, 3]
                 t = time.perf_counter(); res = ap.search.grid_astar(tool_scene, a, b, step=s_full.step_m, goal_tolerance=s_full.goal_tolerance_m)
@@ -78,9 +88,14 @@ def main() -> None:
                 for key, st in (("posture", s_nofb), ("full", s_full)):
                     t = time.perf_counter(); out = ap.plan(robot, scene, start=q0, goal=g, settings=st)
                     dt = time.perf_counter() - t
-                    if out:
-                        ok, _bad, _clr = ap.planning.planner.validate_q_path(robot, scene, out.trajectory, clearance_m=st.clearance_m)
-                        invalid += not ok
+                    if out:  # re-checked by the independent oracle, not by the planner's validator
+                        clr = checker.check_path(out.trajectory, RECHECK_STEP_RAD)
+                        bad = clr.violations(st.clearance_m)
+                        if np.any(out.trajectory < oracle.joint_lower) or np.any(out.trajectory > oracle.joint_upper):
+                            bad.append("leaves the URDF joint limits")
+                        invalid += [f"{key}: {b}" for b in bad]
+                        checked += 1
+                        worst = min(worst, float(clr.obstacle_m.min()))
                     rows[key].append((bool(out), dt))
             p = PAPER[case]
             for i, (key, name) in enumerate((("grid", "(1) grid A*, end position only"), ("improved", "(2) improved A*, end position only"),
@@ -88,7 +103,10 @@ def main() -> None:
                 arr = np.array(rows[key], dtype=float)
                 succ = arr[:, 0].mean() * 100
                 print(f"| {case} | {r} | {name} | {succ:.1f}% | {arr[:, 1].mean() * 1e3:.3f} ms | {np.median(arr[:, 1]) * 1e3:.3f} ms | {p[i]} | {p[4 + i] if i < 3 else '—'} |")
-            print(f"|  |  | re-validation failures among successes | {invalid} |  |  |  |  |")
+            print(f"|  |  | independent re-check at {RECHECK_STEP_RAD} rad (oracle/capsules.py) of {checked} successes: "
+                  f"{len(invalid)} violations, smallest obstacle clearance {worst:.4f} m |  |  |  |  |")
+            for v in invalid[:10]:
+                print(f"    violation: {v}")
     print()
     print("§4.2: ours (full plan) vs Jia's joint-space A* (step 0.1 rad), start_q -> goal_q")
     print("| case | method | time | tool path (m) | joint path (rad) | tool pos. jerk | tool orient. jerk | joint jerk | waypoints |")

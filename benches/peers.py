@@ -9,9 +9,12 @@ Peers: OMPL's Python bindings (``pip install ompl``, the ``bench`` extra) and VA
 error. Every peer sees armplan's own scene: the end-effector problems use armplan's exact
 segment test against the inflated obstacles as OMPL's motion validator; the whole-arm problems
 use armplan's collision checker for a joint configuration (and a joint segment, when the core
-exposes one) as OMPL's validity callbacks. Every peer path is re-checked afterwards with
-armplan's exact checker ("invalid") and its clearance to the raw obstacles measured ("graze" =
-the path enters the inflation margin by more than 1e-9 of the scene's scale).
+exposes one) as OMPL's validity callbacks. Every whole-arm path (armplan's and the peers') is
+re-checked afterwards by tests/oracle/capsules.py, which shares no code with armplan (own URDF
+FK, exact distances, self-collision) every 0.001 rad ("invalid" = a capsule touches a raw
+obstacle or another checked capsule, "graze" = closer than the required clearance); end-effector
+paths by armplan's exact segment test ("graze" = the path enters the inflation margin by more
+than 1e-9 of the scene's scale).
 
 Timing: wall clock around the call from Python (solve + simplify for OMPL), warm: methods are
 interleaved within each repetition so load noise hits all of them alike, and each timed call is
@@ -37,6 +40,12 @@ from typing import Any, Callable
 import numpy as np
 
 import armplan as ap
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
+from oracle.capsules import CapsuleChecker, load_capsule_model, self_checked_pairs  # noqa: E402
+
+#: Joint spacing of the independent whole-arm re-check (rad); armplan validates at 0.005.
+RECHECK_STEP_RAD = 0.001
 
 # --------------------------------------------------------------------------------------- peers
 
@@ -87,6 +96,7 @@ class Row:
     invalid: int = 0
     graze: int = 0
     clearances: list[float] = field(default_factory=list)
+    violations: list[str] = field(default_factory=list)
     note: str = ""
 
     @property
@@ -703,26 +713,34 @@ def tool_points(robot: Any, q_path: np.ndarray) -> np.ndarray:
     return np.array([np.asarray(fk(q))[:3, 3] for q in q_path])
 
 
-def recheck_arm(checker: Any, robot: Any, row: Row, run: Run, clearance_m: float) -> None:
-    """Re-check a joint path every 0.005 rad with armplan's checker: "graze" = it comes closer than
-    the required clearance somewhere between the peer's own checks, "invalid" = a capsule
-    touches a raw obstacle (clearance < 0)."""
+def independent_checker(robot_name: str, scene: ap.Scene) -> CapsuleChecker:
+    """The oracle for a whole-arm problem: raw boxes (the planner keeps raw shapes for distances)."""
+    boxes = tuple(scene.obstacles)
+    if not all(isinstance(b, ap.Box) for b in boxes):
+        raise TypeError(f"the independent re-check handles boxes only, scene has {sorted({type(b).__name__ for b in boxes})}")
+    model = load_capsule_model(f"{robot_name}_capsules.json")
+    return CapsuleChecker(model, boxes, self_checked_pairs(model))
+
+
+def recheck_arm(oracle: CapsuleChecker, robot: Any, row: Row, run: Run, clearance_m: float) -> None:
+    """Re-check a joint path every RECHECK_STEP_RAD with the independent oracle: "graze" = closer
+    than the required clearance to a raw obstacle, "invalid" = a capsule touches a raw obstacle
+    or another checked capsule, or the path leaves the URDF's joint limits."""
     q = run.q_path
     if q is None or len(q) == 0:
         return
     run.points = tool_points(robot, densify(q))
-    validate = _method(checker, "validate_path", "check_path", "path")
-    rep = validate(q)
-    if isinstance(rep, tuple):
-        valid, clearance = bool(rep[0]), float(rep[1])
-    else:
-        valid = bool(getattr(rep, "valid", rep))
-        clearance = float(getattr(rep, "min_clearance_m", float("nan")))
+    clr = oracle.check_path(q, RECHECK_STEP_RAD)
+    clearance = float(clr.obstacle_m.min())
     row.clearances.append(clearance)
-    if not valid or clearance < clearance_m - 1e-9:
+    model = oracle.model
+    limits_ok = bool(np.all(q >= model.joint_lower) and np.all(q <= model.joint_upper))
+    if clearance < clearance_m:
         row.graze += 1
-    if clearance < 0.0:
+    touching = clr.violations(0.0, 0.0)
+    if touching or not limits_ok:
         row.invalid += 1
+        row.violations += touching + ([] if limits_ok else ["leaves the URDF joint limits"])
 
 
 def arm_bench(args: argparse.Namespace, ompl: Any, vamp: Any) -> list[Row]:
@@ -746,6 +764,7 @@ def arm_bench(args: argparse.Namespace, ompl: Any, vamp: Any) -> list[Row]:
     for prob in problems:
         robot = api.robot_factory[prob.robot_name]()
         checker = api.checker(robot, prob.scene, prob.clearance_m)
+        oracle = independent_checker(prob.robot_name, prob.scene)
         limits = np.asarray(robot.joint_limits, dtype=float)
         todo: list[tuple[str, Callable[[], Run]]] = []
 
@@ -784,7 +803,7 @@ def arm_bench(args: argparse.Namespace, ompl: Any, vamp: Any) -> list[Row]:
                 row = rows[(prob.name, label)]
                 row.runs.append(run)
                 if run.ok:
-                    recheck_arm(checker, robot, row, run, prob.clearance_m)
+                    recheck_arm(oracle, robot, row, run, prob.clearance_m)
         print(f"#   {prob.name}: done ({len(todo)} methods x {args.arm_reps} reps)", file=sys.stderr, flush=True)
     out = list(rows.values())
     print_arm_tables(out, [p.name for p in problems], args)
@@ -796,8 +815,9 @@ def print_arm_tables(rows: list[Row], names: list[str], args: argparse.Namespace
     methods = list(dict.fromkeys(r.method for r in rows))
     print(f"reps={args.arm_reps} timed, each after an untimed warm call, OMPL timeout {args.arm_timeout:g} s, "
           f"joint bounds = the robot's limits, peer motions checked every {args.arm_resolution:g} rad unless the core "
-          "checks segments; every path re-checked every 0.005 rad: graze = closer than the required clearance "
-          f"({rows[0].note if rows else ''}), invalid = a capsule touches a raw obstacle")
+          f"checks segments; every path re-checked every {RECHECK_STEP_RAD:g} rad by tests/oracle/capsules.py (no armplan code): "
+          f"graze = closer than the required clearance ({rows[0].note if rows else ''}), invalid = a capsule touches a raw "
+          "obstacle or a checked capsule, or leaves the joint limits")
     print()
     print("| problem | method | success | median time ms | joint length rad | tool length m | min clearance m | invalid | graze | callbacks |")
     print("|---|---|---|---|---|---|---|---|---|---|")
@@ -810,6 +830,11 @@ def print_arm_tables(rows: list[Row], names: list[str], args: argparse.Namespace
             print(f"| {n} | {m} | {r.n_ok}/{len(r.runs)} | {fmt(1e3 * r.median_time())} | {fmt(r.median_joint_length(), '.3f')} "
                   f"| {fmt(statistics.median(tool) if tool else float('nan'), '.3f')} | {fmt(r.min_clearance(), '.4f')} "
                   f"| {r.invalid} | {r.graze} | {fmt(r.median_checks(), '.0f') if not m.startswith('armplan') else '—'} |")
+    found = [(r.problem, r.method, v) for r in rows for v in r.violations]
+    print()
+    print(f"independent re-check: {len(found)} violations among {sum(r.n_ok for r in rows)} successful paths")
+    for problem, method, v in found[:20]:
+        print(f"    violation: {problem} / {method}: {v}")
     ours = [m for m in methods if m.startswith("armplan")]
     peers = [m for m in methods if not m.startswith("armplan")]
     stage_names = list(dict.fromkeys(k for r in rows for x in r.runs for k in x.stages))

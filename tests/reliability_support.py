@@ -1,10 +1,7 @@
-"""Shared by the reliability tests: seeded random arm queries and an independent validator.
+"""Shared by the reliability tests: seeded random arm queries and an independent clearance.
 
-The validator is written here, in numpy, on purpose: it shares no collision code with the
-core. It composes each capsule's link-frame end points with ``Robot.link_frames`` (the chain
-product itself is checked against a numpy product of the URDF in test_robot.py), samples the
-capsule axis densely, and takes exact point-to-oriented-box distances. Sampling can only
-over-estimate a segment's distance, so every violation it reports is real.
+The clearance comes from oracle/capsules.py, which shares no code with armplan: its own FK from
+the URDF text, the shipped capsule JSON as data, exact closed-form capsule-box distances.
 """
 
 from __future__ import annotations
@@ -14,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 import armplan as ap
+from oracle.capsules import CapsuleChecker, densify, load_capsule_model  # noqa: F401  (densify: re-exported)
 
 
 @dataclass(frozen=True)
@@ -75,52 +73,14 @@ def random_scene_queries(robot: ap.Robot, n_scenes: int, per_scene: int, seed: i
     return out
 
 
-def _box_frames(boxes: tuple[ap.Box, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    centers = np.array([b.center for b in boxes], dtype=float).reshape(-1, 3)
-    halves = np.array([b.size for b in boxes], dtype=float).reshape(-1, 3) / 2
-    rots = np.array([ap.rotation_from_rpy(b.rpy) for b in boxes], dtype=float).reshape(-1, 3, 3)
-    return centers, halves, rots
-
-
-def point_box_distance(points: np.ndarray, boxes: tuple[ap.Box, ...]) -> np.ndarray:
-    """Exact signed distance `(P, B)` from points `(P, 3)` to oriented boxes."""
-    c, h, r = _box_frames(boxes)
-    local = np.einsum("bji,pbj->pbi", r, points[:, None, :] - c[None])  # R^T (p - c)
-    q = np.abs(local) - h[None]
-    outside = np.linalg.norm(np.maximum(q, 0.0), axis=2)
-    inside = np.minimum(q.max(axis=2), 0.0)
-    return outside + inside
-
-
 def capsule_clearance(robot: ap.Robot, boxes: tuple[ap.Box, ...], q_samples: np.ndarray,
-                      axis_step_m: float = 0.006) -> np.ndarray:
-    """Smallest (sampled) capsule-surface-to-box distance at each configuration `(M,)`."""
-    out = np.full(len(q_samples), np.inf)
-    caps = robot.capsules
-    if not boxes or not caps or len(q_samples) == 0:
-        return out
-    links = robot.link_names
-    frames = np.array([robot.link_frames(q) for q in q_samples])  # (M, L, 4, 4)
-    for cap in caps:
-        f = frames[:, links.index(cap.link)]  # (M, 4, 4)
-        a = f[:, :3, :3] @ np.asarray(cap.p0) + f[:, :3, 3]
-        b = f[:, :3, :3] @ np.asarray(cap.p1) + f[:, :3, 3]
-        length = float(np.linalg.norm(np.asarray(cap.p1) - np.asarray(cap.p0)))  # rigid: same for every q
-        n = max(2, int(np.ceil(length / axis_step_m)) + 1)
-        t = np.linspace(0.0, 1.0, n)
-        pts = a[:, None, :] + t[None, :, None] * (b - a)[:, None, :]  # (M, n, 3)
-        d = point_box_distance(pts.reshape(-1, 3), boxes).reshape(len(q_samples), -1)
-        out = np.minimum(out, d.min(axis=1) - cap.radius)
-    return out
-
-
-def densify(traj: np.ndarray, max_step_rad: float) -> np.ndarray:
-    """Linear interpolation of a joint trajectory so no joint moves more than `max_step_rad`."""
-    rows = [traj[:1]]
-    for a, b in zip(traj[:-1], traj[1:]):
-        n = max(1, int(np.ceil(np.abs(b - a).max() / max_step_rad)))
-        rows.append(a + np.linspace(0.0, 1.0, n + 1)[1:, None] * (b - a))
-    return np.concatenate(rows)
+                      axis_step_m: float | None = None) -> np.ndarray:
+    """Smallest capsule-surface-to-box distance at each configuration `(M,)`, exact (the oracle's;
+    `axis_step_m` is accepted for old callers and unused: nothing is sampled along the axes)."""
+    model = load_capsule_model(f"{robot.name}_capsules.json")
+    if len(robot.capsules) != len(model.cap_links):
+        raise ValueError(f"{robot.name}: {len(robot.capsules)} capsules, the oracle models the shipped {len(model.cap_links)}")
+    return CapsuleChecker(model, tuple(boxes), []).clearances(np.asarray(q_samples, float).reshape(-1, 6)).obstacle_m
 
 
 def plan_fingerprint(result: ap.PlanResult) -> bytes:
