@@ -112,3 +112,30 @@ def test_the_validator_catches_a_colliding_path():
         core = np.array([ap.planning.planner.validate_q_path(robot, ap.Scene([]), q[None], clearance_m=0.0)[0] for q in qs])
         assert (~ours).sum() >= 20, (name, "too few self-colliding samples to compare")
         assert np.array_equal(ours, core), (name, np.flatnonzero(ours != core)[:5])
+
+
+def test_the_oracle_distances_are_exact():
+    """Closed forms against dense brute force (never below it, within its sampling error), degenerate
+    segments (points) included."""
+    from oracle.capsules import OrientedBox, point_box_signed, segment_box_signed, segment_segment_distance
+
+    rng = np.random.default_rng(5)
+    n = 300
+    a = rng.uniform(-1, 1, (n, 3))
+    b = a + rng.normal(0, 0.5, (n, 3))
+    b[:30] = a[:30]
+    t = np.linspace(0.0, 1.0, 20_001)
+    box = OrientedBox(rng.uniform(-0.3, 0.3, 3), ap.rotation_from_rpy(rng.uniform(-3, 3, 3)), rng.uniform(0.05, 0.5, 3))
+    exact = segment_box_signed(a, b, box)
+    la, d = (a - box.center) @ box.rotation, (b - a) @ box.rotation
+    brute = np.array([point_box_signed(la[i] + t[:, None] * d[i], box.half).min() for i in range(n)])
+    assert np.all(exact <= brute + 1e-12) and np.all(brute - exact <= 1e-4), (brute - exact).max()
+    assert (exact < 0).sum() >= 10  # some segments pass through the box
+    p2 = rng.uniform(-1, 1, (n, 3))
+    q2 = p2 + rng.normal(0, 0.5, (n, 3))
+    q2[15:45] = p2[15:45]
+    exact = segment_segment_distance(a, b, p2, q2)
+    s = t[::40]
+    brute = np.array([np.linalg.norm((a[i] + s[:, None] * (b[i] - a[i]))[:, None] - (p2[i] + s[:, None] * (q2[i] - p2[i]))[None],
+                                     axis=2).min() for i in range(n)])
+    assert np.all(exact <= brute + 1e-12) and np.all(brute - exact <= 5e-3), (brute - exact).max()
