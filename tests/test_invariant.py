@@ -19,9 +19,9 @@ from reliability_support import random_scene_queries
 CLEARANCE_M = 0.015
 SETTINGS = ap.PlannerSettings(clearance_m=CLEARANCE_M, time_limit_secs=0.5, max_nodes=20_000)
 SCENES_PER_ROBOT, QUERIES_PER_SCENE = 100, 10  # x 2 robots = 2,000 plans
-#: Joint spacing of the re-check along the validated piecewise-linear trajectory (rad): 2.5x finer
+#: Joint spacing of the re-check along the validated piecewise-linear trajectory (rad): 5x finer
 #: than the planner's validation step (0.005 rad).
-RECHECK_STEP_RAD = 0.002
+RECHECK_STEP_RAD = 0.001
 #: The planner's default self clearance (capsules must not touch).
 SELF_CLEARANCE_M = 0.0
 RECHECK_STATS = {"samples": 0, "min_obstacle_m": np.inf, "min_self_m": np.inf, "secs": 0.0}
