@@ -27,7 +27,8 @@ SELF_CLEARANCE_M = 0.0
 RECHECK_STATS = {"samples": 0, "min_obstacle_m": np.inf, "min_self_m": np.inf, "secs": 0.0}
 MODELS = {name: load_capsule_model(f"{name}_capsules.json") for name in ("ur5", "aubo_i10")}
 #: Self-collision pairs re-checked: links >= 3 joints apart, minus the capsule file's disabled pairs
-#: (the core's rule; ``Robot.collision_pairs`` also lists 2-apart pairs the core never checks).
+#: (the core's rule for capsule robots, spelled out independently; ``Robot.collision_pairs`` must
+#: list the same pairs — test_the_listed_pairs_are_the_checked_pairs).
 SELF_PAIRS = {name: self_checked_pairs(model) for name, model in MODELS.items()}
 
 
@@ -139,3 +140,11 @@ def test_the_oracle_distances_are_exact():
     brute = np.array([np.linalg.norm((a[i] + s[:, None] * (b[i] - a[i]))[:, None] - (p2[i] + s[:, None] * (q2[i] - p2[i]))[None],
                                      axis=2).min() for i in range(n)])
     assert np.all(exact <= brute + 1e-12) and np.all(brute - exact <= 5e-3), (brute - exact).max()
+
+
+def test_the_listed_pairs_are_the_checked_pairs():
+    """``Robot.collision_pairs`` (from the core's validator) and the oracle's independent
+    spelling of the rule name the same link pairs for both capsule robots."""
+    for name, robot in (("ur5", ap.robots.ur5()), ("aubo_i10", ap.robots.aubo_i10())):
+        listed = {frozenset(p) for p in robot.collision_pairs}
+        assert listed == {frozenset(p) for p in SELF_PAIRS[name]}, name

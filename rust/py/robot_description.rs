@@ -123,10 +123,32 @@ pub(crate) fn robot_collision_link_names(robot: &PyRobot) -> Vec<String> {
         .unwrap_or_default()
 }
 
-/// Link name pairs checked for self-collision (mesh model), or None for capsule robots.
+/// Link name pairs the validator checks for self-collision: the mesh model's non-allowed
+/// pairs, or for capsule robots the links of the capsule pairs it checks (`ArmWorld::self_pairs`:
+/// one definition, so what is listed is what is checked).
 #[pyfunction]
-pub(crate) fn robot_collision_pairs(robot: &PyRobot) -> Option<Vec<(String, String)>> {
-    robot.inner.collision.as_ref().map(|c| c.collision_pairs())
+pub(crate) fn robot_collision_pairs(robot: &PyRobot) -> Vec<(String, String)> {
+    let model = &robot.inner;
+    if let Some(c) = &model.collision {
+        return c.collision_pairs();
+    }
+    let scene = match crate::geometry::Scene::new(Vec::new(), 0.0) {
+        Ok(s) => s,
+        Err(_) => return Vec::new(),
+    };
+    let world = crate::arm::ArmWorld::new(model, &scene);
+    let links = model.chain.links();
+    let mut out: Vec<(String, String)> = Vec::new();
+    for &(i, j) in &world.self_pairs {
+        let pair = (
+            links[model.capsules[i].link].name.clone(),
+            links[model.capsules[j].link].name.clone(),
+        );
+        if !out.contains(&pair) {
+            out.push(pair);
+        }
+    }
+    out
 }
 
 /// `(link1, link2, reason)` pairs never checked (the allowed-collision matrix).

@@ -357,22 +357,11 @@ class Robot:
 
     @property
     def collision_pairs(self) -> list[tuple[str, str]]:
-        """Link name pairs checked for self-collision: every pair of links with geometry not in
-        the allowed-collision matrix (mesh model). For capsule robots, the link pairs of the
-        capsule pairs that are checked."""
-        pairs = _core.robot_collision_pairs(self._core)
-        if pairs is not None:
-            return [(a, b) for a, b in pairs]
-        links = self._core.link_names
-        cl = self._core.capsule_links
-        ignore = set(self._core.self_collision_ignore)
-        out: list[tuple[str, str]] = []
-        for i in range(len(cl)):
-            for j in range(i + 1, len(cl)):
-                pair = (links[cl[i]], links[cl[j]])
-                if (i, j) not in ignore and pair not in out:
-                    out.append(pair)
-        return out
+        """Link name pairs the validator checks for self-collision: every pair of links with
+        geometry not in the allowed-collision matrix (mesh model); for capsule robots the pairs
+        of capsules 3+ joint frames apart that are not disabled (their coarse capsules overlap
+        at ordinary configurations nearer than that). Computed by the core, which checks them."""
+        return [(a, b) for a, b in _core.robot_collision_pairs(self._core)]
 
     @property
     def allowed_collision_pairs(self) -> list[tuple[str, str, str]]:
