@@ -33,14 +33,17 @@ def slow_problem():
 
 
 @pytest.mark.parametrize("limit", [0.2, 0.5, 1.0])
-def test_grid_search_stops_within_ten_percent_of_its_time_limit(limit):
+def test_grid_search_stops_soon_after_its_time_limit(limit):
+    # Within 10% or 50 ms, whichever is more: a loaded 2-core machine preempts the search for
+    # tens of ms (0.223 s was seen for a 0.2 s limit); the search itself checks every few nodes.
     scene, start, goal = slow_problem()
     t0 = time.perf_counter()
     r = ap.search.grid_astar(scene, start, goal, step=0.05, max_nodes=10**12, time_limit_secs=limit)
     wall = time.perf_counter() - t0
     assert r.status is SearchStatus.TIME_LIMIT
-    assert limit <= r.time_secs < 1.1 * limit, r.time_secs
-    assert wall < 1.1 * limit + 0.05, wall  # the binding adds at most a poll interval's worth
+    slack = max(0.1 * limit, 0.05)
+    assert limit <= r.time_secs < limit + slack, r.time_secs
+    assert wall < limit + slack + 0.05, wall  # the binding adds at most a poll interval's worth
 
 
 def test_node_limit_caps_expansions_and_memory():
