@@ -27,6 +27,8 @@ from oracle.capsules import CapsuleChecker, load_capsule_model, self_checked_pai
 
 #: Joint spacing of the independent re-check (rad); the planner validates at 0.005.
 RECHECK_STEP_RAD = 0.001
+#: Controller period at which the full plans are timed and their executed motion re-checked (s).
+TIMED_DT_S = 0.001
 
 PAPER = {"case1": ("100%", "100%", "99.2%", "—", "10.856 s", "3.346 s", "8.142 s"),
          "case2": ("100%", "100%", "99.3%", "—", "11.321 s", "3.125 s", "7.781 s")}
@@ -77,6 +79,7 @@ def main() -> None:
             S, G = ap.paper.table7_queries(case, r, args.n)
             rows: dict[str, list] = {k: [] for k in ("grid", "improved", "posture", "full")}
             invalid, checked, worst = [], 0, np.inf
+            timed_checked, worst_timed = 0, np.inf
             for s, g in zip(S, G):
                 a, b = s[:3, 3], g[:3, 3]
                 t = time.perf_counter(); res = ap.search.grid_astar(tool_scene, a, b, step=s_full.step_m, goal_tolerance=s_full.goal_tolerance_m)
@@ -96,6 +99,14 @@ def main() -> None:
                         invalid += [f"{key}: {b}" for b in bad]
                         checked += 1
                         worst = min(worst, float(clr.obstacle_m.min()))
+                        if key == "full":
+                            # What the robot executes: the timed motion sampled at 1 ms, straight
+                            # motions between samples densified to RECHECK_STEP_RAD by the oracle.
+                            timed = out.timed(TIMED_DT_S)
+                            tclr = checker.check_path(timed.q, RECHECK_STEP_RAD)
+                            invalid += [f"timed: {b}" for b in tclr.violations(st.clearance_m)]
+                            timed_checked += 1
+                            worst_timed = min(worst_timed, float(tclr.obstacle_m.min()))
                     rows[key].append((bool(out), dt))
             p = PAPER[case]
             for i, (key, name) in enumerate((("grid", "(1) grid A*, end position only"), ("improved", "(2) improved A*, end position only"),
@@ -103,8 +114,9 @@ def main() -> None:
                 arr = np.array(rows[key], dtype=float)
                 succ = arr[:, 0].mean() * 100
                 print(f"| {case} | {r} | {name} | {succ:.1f}% | {arr[:, 1].mean() * 1e3:.3f} ms | {np.median(arr[:, 1]) * 1e3:.3f} ms | {p[i]} | {p[4 + i] if i < 3 else '—'} |")
-            print(f"|  |  | independent re-check at {RECHECK_STEP_RAD} rad (oracle/capsules.py) of {checked} successes: "
-                  f"{len(invalid)} violations, smallest obstacle clearance {worst:.4f} m |  |  |  |  |")
+            print(f"|  |  | independent re-check at {RECHECK_STEP_RAD} rad (oracle/capsules.py) of {checked} successes "
+                  f"and {timed_checked} timed motions (dt {TIMED_DT_S * 1e3:g} ms): {len(invalid)} violations, smallest "
+                  f"obstacle clearance {worst:.4f} m (timed {worst_timed:.4f} m) |  |  |  |  |")
             for v in invalid[:10]:
                 print(f"    violation: {v}")
     print()
