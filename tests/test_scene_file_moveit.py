@@ -13,7 +13,8 @@ import pytest
 import armplan as ap
 from armplan.io import read_planning_scene, write_planning_scene
 
-SHELF = Path("/work/shared/scenes/moveit/shelf_example.scene.yaml")
+#: shared/scenes/moveit/shelf_example.scene.yaml, copied with the tests (written for them).
+SHELF = Path(__file__).parent / "data" / "shelf_example.scene.yaml"
 UR5_JOINTS = ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_2_joint", "wrist_3_joint"]
 
 
@@ -33,7 +34,6 @@ def names(scene: ap.Scene) -> list[str]:
     return [ob.name for ob in scene.obstacles]
 
 
-@pytest.mark.skipif(not SHELF.exists(), reason="the shared scenes folder is not mounted")
 def test_shared_shelf_example_loads_as_moveit_reads_it():
     loaded = read_planning_scene(SHELF)
     scene = loaded.scene

@@ -35,17 +35,21 @@ FloatArray = np.ndarray
 
 
 def robot_dir() -> Path:
-    """The UR5 + Robotiq 2F-85 of issue 11 (root link ``offset_link`` = world): ``$ARMPLAN_SHARED`` or
-    the nearest ``shared/`` beside the repository or one of its parents (CI lays it beside the clone)."""
+    """The UR5 + Robotiq 2F-85 of issue 11 (root link ``offset_link`` = world): ``$ARMPLAN_SHARED``,
+    else the copy the package ships (``python/armplan/robots/data/ur5_robotiq``, the same files as
+    ``shared/robots/ur5_robotiq``; read as files, no armplan code), else the nearest ``shared/``
+    beside the repository or one of its parents."""
     import os
 
     env = os.environ.get("ARMPLAN_SHARED")
-    candidates = [Path(env)] if env else []
-    candidates += [parent / "shared" for parent in Path(__file__).resolve().parents[2:]]
+    repo = Path(__file__).resolve().parents[2]
+    candidates = [Path(env) / "robots" / "ur5_robotiq"] if env else []
+    candidates.append(repo / "python" / "armplan" / "robots" / "data" / "ur5_robotiq")
+    candidates += [parent / "shared" / "robots" / "ur5_robotiq" for parent in Path(__file__).resolve().parents[2:]]
     for c in candidates:
-        if (c / "robots" / "ur5_robotiq" / "ur5_robotiq.urdf").is_file():
-            return c / "robots" / "ur5_robotiq"
-    raise FileNotFoundError(f"shared/robots/ur5_robotiq not found in any of {[str(c) for c in candidates]}")
+        if (c / "ur5_robotiq.urdf").is_file() and (c / "ur5_robotiq.srdf").is_file():
+            return c
+    raise FileNotFoundError(f"ur5_robotiq not found in any of {[str(c) for c in candidates]}")
 
 
 @dataclass(frozen=True)
