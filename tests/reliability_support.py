@@ -73,10 +73,8 @@ def random_scene_queries(robot: ap.Robot, n_scenes: int, per_scene: int, seed: i
     return out
 
 
-def capsule_clearance(robot: ap.Robot, boxes: tuple[ap.Box, ...], q_samples: np.ndarray,
-                      axis_step_m: float | None = None) -> np.ndarray:
-    """Smallest capsule-surface-to-box distance at each configuration `(M,)`, exact (the oracle's;
-    `axis_step_m` is accepted for old callers and unused: nothing is sampled along the axes)."""
+def capsule_clearance(robot: ap.Robot, boxes: tuple[ap.Box, ...], q_samples: np.ndarray) -> np.ndarray:
+    """Smallest capsule-surface-to-box distance at each configuration `(M,)`, exact (the oracle's)."""
     model = load_capsule_model(f"{robot.name}_capsules.json")
     if len(robot.capsules) != len(model.cap_links):
         raise ValueError(f"{robot.name}: {len(robot.capsules)} capsules, the oracle models the shipped {len(model.cap_links)}")

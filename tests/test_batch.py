@@ -132,10 +132,8 @@ def test_ray_backend_equals_threads(setup):
     assert distributed[0].robot is robot and distributed[0].scene is scene  # re-attached on the driver
 
 
-needs_plan = pytest.mark.skipif(not hasattr(ap, "plan"), reason="armplan.plan not in this build yet")
 
 
-@needs_plan
 def test_real_planner_is_deterministic_across_workers_and_ray():
     import ray
 

@@ -27,8 +27,7 @@ def test_there_are_examples():
 @pytest.mark.parametrize("script", EXAMPLES, ids=lambda p: p.name)
 def test_example_runs(script, tmp_path):
     missing = [r for r in requirements(script) if not hasattr(ap, r)]
-    if missing:
-        pytest.skip(f"armplan.{', armplan.'.join(missing)} not in this build yet")
+    assert not missing, f"{script.name} needs armplan.{', armplan.'.join(missing)}, which does not exist"
     args = [sys.executable, "-W", "error", str(script)] + (["6"] if script.name == "batch_table7.py" else [])
     proc = subprocess.run(args, cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]

@@ -103,7 +103,7 @@ def test_a_real_plan_is_timed_and_its_executed_motion_keeps_the_clearance():
     # Independent re-check (numpy capsules vs boxes, not the core validator) of the executed
     # motion: straight joint motions between the 10 ms samples, densified to 0.001 rad.
     boxes = ap.paper.arm_cases()["case1"].obstacles
-    clr = capsule_clearance(result.robot, boxes, densify(t.q, 0.001), axis_step_m=0.002)
+    clr = capsule_clearance(result.robot, boxes, densify(t.q, 0.001))
     assert clr.min() >= result.stats.clearance_m - 1e-9, clr.min()
 
 
