@@ -8,6 +8,10 @@
 //! spanned by the start, the goal and the inflated obstacles, padded by [`PAD_STEPS`] steps, so
 //! an enclosed goal ends in `NoPath` after a finite search. Ties on `f` break on `h`, then on
 //! insertion order, so the result is deterministic.
+//!
+//! Nodes are found through a flat array indexed by lattice cell (zero-allocated, so the OS
+//! maps only the pages a search touches); only a lattice too large for that falls back to a
+//! hash map. (The hash map on every lattice had env4 at 2.6 µs per expansion, 34× Python.)
 
 use std::collections::{BinaryHeap, HashMap};
 
@@ -20,6 +24,61 @@ use crate::math::{Point3, Vector3};
 
 /// Free lattice layers kept around the start, goal and obstacles.
 pub const PAD_STEPS: i64 = 3;
+/// Lattices up to this many cells get the flat index (4 bytes a cell, 256 MiB of address
+/// space at most, touched only where the search goes).
+const FLAT_MAX_CELLS: u64 = 1 << 26;
+
+/// Lattice cell → node id: a flat array over the bounded lattice, or a hash map when the
+/// lattice is too large for one.
+enum CellIndex {
+    /// `node id + 1` per cell, 0 for a cell not seen yet.
+    Flat {
+        ids: Vec<u32>,
+        imin: [i64; 3],
+        dims: [u64; 3],
+    },
+    Sparse(HashMap<[i64; 3], u32, FastHash>),
+}
+
+impl CellIndex {
+    fn new(imin: [i64; 3], imax: [i64; 3]) -> Self {
+        let dims: [u64; 3] = std::array::from_fn(|k| (imax[k] - imin[k] + 1) as u64);
+        let cells = dims[0]
+            .checked_mul(dims[1])
+            .and_then(|c| c.checked_mul(dims[2]));
+        match cells {
+            Some(n) if n <= FLAT_MAX_CELLS => CellIndex::Flat {
+                ids: vec![0; n as usize],
+                imin,
+                dims,
+            },
+            _ => CellIndex::Sparse(HashMap::default()),
+        }
+    }
+
+    /// Offset of an in-bounds cell in the flat array.
+    fn offset(c: &[i64; 3], imin: &[i64; 3], dims: &[u64; 3]) -> usize {
+        let r: [u64; 3] = std::array::from_fn(|k| (c[k] - imin[k]) as u64);
+        ((r[2] * dims[1] + r[1]) * dims[0] + r[0]) as usize
+    }
+
+    /// The node at an in-bounds cell, if seen.
+    fn get(&self, c: &[i64; 3]) -> Option<u32> {
+        match self {
+            CellIndex::Flat { ids, imin, dims } => ids[Self::offset(c, imin, dims)].checked_sub(1),
+            CellIndex::Sparse(map) => map.get(c).copied(),
+        }
+    }
+
+    fn insert(&mut self, c: [i64; 3], id: u32) {
+        match self {
+            CellIndex::Flat { ids, imin, dims } => ids[Self::offset(&c, imin, dims)] = id + 1,
+            CellIndex::Sparse(map) => {
+                map.insert(c, id);
+            }
+        }
+    }
+}
 
 #[derive(Clone, Copy)]
 struct Node {
@@ -90,7 +149,7 @@ pub fn grid_astar(
         free: true,
         closed: false,
     }];
-    let mut index: HashMap<[i64; 3], u32, FastHash> = HashMap::default();
+    let mut index = CellIndex::new(imin, imax);
     index.insert([0, 0, 0], 0);
     let mut open = BinaryHeap::new();
     let h0 = (goal - start).norm();
@@ -135,7 +194,7 @@ pub fn grid_astar(
             }
             let g_new = g + cost;
             let nid = match index.get(&c) {
-                Some(&nid) => {
+                Some(nid) => {
                     let n = &nodes[nid as usize];
                     if !n.free || n.closed || g_new >= n.g {
                         continue;
@@ -174,4 +233,39 @@ pub fn grid_astar(
         }
     }
     Ok(SearchResult::failure(SearchStatus::NoPath, &stats))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The flat index and the hash-map fallback answer alike, corners of the lattice included.
+    #[test]
+    fn flat_and_sparse_cell_index_agree() {
+        let (imin, imax) = ([-3, 0, 2], [4, 5, 9]);
+        let mut flat = CellIndex::new(imin, imax);
+        assert!(matches!(flat, CellIndex::Flat { .. }));
+        let mut sparse = CellIndex::Sparse(HashMap::default());
+        let cells = [
+            [-3, 0, 2],
+            [4, 5, 9],
+            [0, 0, 2],
+            [4, 0, 2],
+            [-3, 5, 9],
+            [1, 2, 3],
+        ];
+        for (id, c) in cells.iter().enumerate() {
+            assert_eq!(flat.get(c), None);
+            flat.insert(*c, id as u32);
+            sparse.insert(*c, id as u32);
+        }
+        for (id, c) in cells.iter().enumerate() {
+            assert_eq!(flat.get(c), Some(id as u32), "{c:?}");
+            assert_eq!(sparse.get(c), Some(id as u32), "{c:?}");
+        }
+        assert_eq!(flat.get(&[2, 2, 2]), None);
+        // Too many cells for the flat array: the fallback.
+        let huge = CellIndex::new([0; 3], [1 << 20; 3]);
+        assert!(matches!(huge, CellIndex::Sparse(_)));
+    }
 }

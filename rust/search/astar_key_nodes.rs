@@ -34,14 +34,18 @@
 //!   nodes are generated from `x` as well (the free space's boundary there is made of `O_b`'s
 //!   faces, so the way on runs over its edges) (recursively, each obstacle at most once per
 //!   expansion, at most [`MAX_OBSTACLES_PER_EXPANSION`] obstacles), so the search can go
-//!   around an obstacle hidden behind another.
+//!   around an obstacle hidden behind another. The two points where the edge enters and
+//!   leaves `O_b` (vertices of the union of overlapping obstacles) are key nodes too, on the
+//!   edge's free parts: a taut path round a cluster of overlapping boxes runs over them (the
+//!   random overlapping-box scene of seed 33 was 3.6% long without them).
 //! - *Revisits*: nodes are deduplicated by position quantised to [`DEDUPE_TOL`]; a closed node is
 //!   never reopened, an open one is updated when reached more cheaply.
 //!
 //! # The path
 //! The first path found (greedy order) is refined before it is returned: the open nodes that
 //! could still lead to a shorter path (distance over the visibility graph of the nodes found,
-//! plus the straight distance to the goal, below the best length so far) are expanded too,
+//! plus the straight distance to the goal, below the best length so far by more than
+//! `REFINE_MIN_GAIN`) are expanded too,
 //! and the path is the shortest chain over all the search's nodes (that graph, segments tested
 //! lazily and remembered), for a few rounds. This finds the ways round overlapping obstacles
 //! that the greedy order passed by (Table III cases 2-4 were 3.5-8.8% long without it). The
@@ -62,7 +66,7 @@ use super::shortcut::shortcut_counting;
 use super::util::{FastHash, OpenEntry};
 use crate::budget::Budget;
 use crate::error::CoreResult;
-use crate::geometry::{ConvexPolyhedron, Scene};
+use crate::geometry::{segment_polyhedron_interval, ConvexPolyhedron, Scene};
 use crate::math::{Point3, Vector3};
 
 /// Distance a key node is pushed off the inflated surface, in scene length units.
@@ -88,6 +92,9 @@ pub const HEURISTIC_WEIGHT: f64 = 2.0;
 /// The refinement stops starting new rounds once the search has made this many times the
 /// collision checks it took to find the first path (its cost stays proportional).
 const REFINE_CHECKS_FACTOR: usize = 20;
+/// The refinement expands only open nodes that could shorten the path by more than this
+/// fraction (issue 12 asks for 1% of the shortest; the rest of the margin is the relaxation's).
+const REFINE_MIN_GAIN: f64 = 0.004;
 /// Rounds of expanding the open nodes that could still shorten the first path.
 const MAX_REFINE_ROUNDS: usize = 8;
 /// Sweeps of the key-node relaxation.
@@ -226,7 +233,12 @@ impl Search<'_> {
             self.nodes[id as usize].closed = true;
             self.stats.expanded += 1;
             if id == GOAL {
-                let points = self.finish();
+                // The tree's own path bounds the chain (its moves were tested free).
+                let tree_length = self.nodes[GOAL as usize].g;
+                let mut points = self.finish(tree_length * (1.0 + 1e-9) + 1e-12);
+                if points.is_empty() {
+                    points = self.tree_path(); // rounding cut the tree's path off
+                }
                 let points = self.explore_shorter(points);
                 return Ok(SearchResult::success(points, &self.stats));
             }
@@ -256,7 +268,9 @@ impl Search<'_> {
             let hopeful: Vec<u32> = (0..self.nodes.len() as u32)
                 .filter(|&v| {
                     let node = &self.nodes[v as usize];
-                    !node.closed && dist[v as usize] + (self.goal - node.pos).norm() < bound
+                    !node.closed
+                        && dist[v as usize] + (self.goal - node.pos).norm()
+                            < bound * (1.0 - REFINE_MIN_GAIN)
                 })
                 .collect();
             if hopeful.is_empty() {
@@ -272,7 +286,7 @@ impl Search<'_> {
                 self.stats.expanded += 1;
                 self.expand(v);
             }
-            let again = self.finish();
+            let again = self.finish(bound);
             let len = super::shortcut::path_length(&again);
             if !again.is_empty() && len < bound {
                 best = again;
@@ -336,11 +350,12 @@ impl Search<'_> {
                         self.offer(id, q, g_new, Some(tag));
                     }
                     Some(b) => {
-                        if b != obstacle
-                            && !visited.contains(&b)
-                            && visited.len() < MAX_OBSTACLES_PER_EXPANSION
-                        {
-                            visited.push(b);
+                        if b != obstacle {
+                            self.clip_children(id, x, g, tag, b);
+                            if !visited.contains(&b) && visited.len() < MAX_OBSTACLES_PER_EXPANSION
+                            {
+                                visited.push(b);
+                            }
                         }
                     }
                 }
@@ -348,7 +363,51 @@ impl Search<'_> {
         }
     }
 
+    /// Where the edge of `tag` runs into obstacle `b` (overlapping obstacles): the two ends of
+    /// the stretch inside `b` are vertices of the union's boundary, over which a taut path
+    /// may run, so each end that is free and visible from `x` is offered as a key node on the
+    /// edge's free part.
+    fn clip_children(&mut self, id: u32, x: Point3, g: f64, tag: EdgeTag, b: usize) {
+        let (ea, eb) = (tag.a, tag.b);
+        let len = (eb - ea).norm();
+        if len <= f64::MIN_POSITIVE {
+            return;
+        }
+        self.stats.checks += 1;
+        let inside = &self.scene.obstacles()[b].inflated;
+        let Some((t_in, t_out)) = segment_polyhedron_interval(&ea, &eb, inside) else {
+            return;
+        };
+        let poly = &self.scene.obstacles()[tag.obstacle].inflated;
+        let dt = KEY_NODE_PUSH / len;
+        // Just before the stretch (the edge's free part from `a`) and just after it (to `b`).
+        for (t, before) in [(t_in - dt, true), (t_out + dt, false)] {
+            if !(0.0..=1.0).contains(&t) {
+                continue;
+            }
+            let on_edge = ea + (eb - ea) * t;
+            let q = push_out(poly, &on_edge);
+            if quantise(&q) == quantise(&x) {
+                continue;
+            }
+            self.stats.checks += 2;
+            if self.scene.contains_point(&q) || self.scene.segment_collides(&x, &q) {
+                continue;
+            }
+            let (a, b_end) = if before { (ea, on_edge) } else { (on_edge, eb) };
+            let clipped = EdgeTag {
+                obstacle: tag.obstacle,
+                a,
+                b: b_end,
+            };
+            self.offer(id, q, g + (q - x).norm(), Some(clipped));
+        }
+    }
+
+    /// Offers the goal, seen from `parent` (a tested move).
     fn offer_goal(&mut self, parent: u32, g_new: f64) {
+        self.visible
+            .insert((parent.min(GOAL), parent.max(GOAL)), true);
         if self.nodes[GOAL as usize].closed || g_new >= self.nodes[GOAL as usize].g {
             return;
         }
@@ -367,17 +426,16 @@ impl Search<'_> {
         self.stats.generated += 1;
     }
 
+    /// Offers the child at `pos`, reached from `parent` by a move the caller tested free (so
+    /// the refinement's visibility graph knows that segment without testing it again).
     fn offer(&mut self, parent: u32, pos: Point3, g_new: f64, edge: Option<EdgeTag>) {
         let key = quantise(&pos);
-        if let Some(&id) = self.index.get(&key) {
-            let n = &self.nodes[id as usize];
-            if n.closed || g_new >= n.g {
-                return;
-            }
-        }
         let id = match self.index.get(&key) {
             Some(&id) => {
                 let n = &mut self.nodes[id as usize];
+                if n.pos == pos {
+                    self.visible.insert((parent.min(id), parent.max(id)), true);
+                }
                 if n.closed || g_new >= n.g {
                     return;
                 }
@@ -396,6 +454,7 @@ impl Search<'_> {
                     edge,
                 });
                 self.index.insert(key, id);
+                self.visible.insert((parent.min(id), parent.max(id)), true);
                 id
             }
         };
@@ -412,8 +471,8 @@ impl Search<'_> {
     /// The path to the goal: the shortest chain through the search's own nodes (a visibility
     /// graph on the key nodes found, which holds the ways round each obstacle the A* looked at,
     /// not only the one it took), relaxed over its edges and shortcut.
-    fn finish(&mut self) -> Vec<Point3> {
-        let chain = self.shortest_over_nodes();
+    fn finish(&mut self, bound: f64) -> Vec<Point3> {
+        let chain = self.shortest_over_nodes(bound);
         if chain.is_empty() {
             return Vec::new();
         }
@@ -424,10 +483,23 @@ impl Search<'_> {
         points
     }
 
+    /// The search tree's path to the goal (every move on it was tested free).
+    fn tree_path(&self) -> Vec<Point3> {
+        let mut points = Vec::new();
+        let mut k = GOAL;
+        while k != NONE {
+            points.push(self.nodes[k as usize].pos);
+            k = self.nodes[k as usize].parent;
+        }
+        points.reverse();
+        points
+    }
+
     /// The shortest chain from the start to the goal over every node the search generated,
-    /// any two joined when the segment between them is free.
-    fn shortest_over_nodes(&mut self) -> Vec<(Point3, Option<EdgeTag>)> {
-        let (_, parent) = self.distances_over_nodes(f64::INFINITY);
+    /// any two joined when the segment between them is free; empty when none is shorter than
+    /// `bound`.
+    fn shortest_over_nodes(&mut self, bound: f64) -> Vec<(Point3, Option<EdgeTag>)> {
+        let (_, parent) = self.distances_over_nodes(bound);
         let mut chain = Vec::new();
         let mut k = GOAL;
         while k != NONE {
@@ -436,21 +508,25 @@ impl Search<'_> {
             k = parent[k as usize];
         }
         if chain.last().map(|c| c.0) != Some(self.nodes[START as usize].pos) {
-            // The goal was cut off by the bound; unreachable with an infinite one.
+            // Nothing below the bound.
             return Vec::new();
         }
         chain.reverse();
         chain
     }
 
-    /// Distances from the start over the visibility graph of the generated nodes (segments
-    /// tested lazily, only when they would improve a node) and the parents, for the nodes whose
-    /// distance plus straight distance to the goal is below `bound` (the rest stay infinite).
+    /// Distances from the start over the visibility graph of the generated nodes, and the
+    /// parents, for the nodes whose distance plus straight distance to the goal is below
+    /// `bound` (the rest stay infinite). Lazy: a node keeps its best candidate parent untested
+    /// and the segment is tested when the node comes off the queue; when it is blocked the
+    /// next-best finished node that sees it takes over. So a pass tests about one segment per
+    /// node reached, not one per pair (case 4 of Table III made 31 328 tests eagerly).
     fn distances_over_nodes(&mut self, bound: f64) -> (Vec<f64>, Vec<u32>) {
         let n = self.nodes.len();
         let mut g = vec![f64::INFINITY; n];
         let mut parent = vec![NONE; n];
         let mut done = vec![false; n];
+        let mut finished: Vec<u32> = Vec::with_capacity(n);
         let h: Vec<f64> = self
             .nodes
             .iter()
@@ -460,39 +536,85 @@ impl Search<'_> {
         g[START as usize] = 0.0;
         open.push(OpenEntry::new(0.0, 0.0, 0, START));
         let mut seq = 1u64;
-        let mut popped = 0usize;
         while let Some(e) = open.pop() {
-            let u = e.id as usize;
-            if done[u] {
+            let v = e.id as usize;
+            if done[v] || e.f != g[v] {
+                continue; // finished, or a stale entry
+            }
+            if v != START as usize && !self.sees(parent[v], v as u32) {
+                match self.best_visible_parent(v, &finished, &g, bound - h[v]) {
+                    Some((gv, u)) => {
+                        g[v] = gv;
+                        parent[v] = u;
+                        open.push(OpenEntry::new(gv, h[v], seq, v as u32));
+                        seq += 1;
+                    }
+                    None => {
+                        g[v] = f64::INFINITY;
+                        parent[v] = NONE;
+                    }
+                }
                 continue;
             }
-            done[u] = true;
-            popped += 1;
+            done[v] = true;
+            finished.push(v as u32);
             // Only after the first path: a stopped budget then keeps the best path so far.
-            if bound.is_finite() && popped % 32 == 0 && self.stats.budget_stop().is_some() {
+            if bound.is_finite() && finished.len() % 32 == 0 && self.stats.budget_stop().is_some() {
                 break;
             }
-            let pu = self.nodes[u].pos;
-            for v in 0..n {
-                if done[v] {
+            let pv = self.nodes[v].pos;
+            for w in 0..n {
+                if done[w] {
                     continue;
                 }
-                let pv = self.nodes[v].pos;
-                let gv = g[u] + (pv - pu).norm();
-                if gv >= g[v] || gv + h[v] >= bound {
+                let gw = g[v] + (self.nodes[w].pos - pv).norm();
+                if gw >= g[w] || gw + h[w] >= bound || self.known_blocked(v as u32, w as u32) {
                     continue;
                 }
-                if !self.sees(u as u32, v as u32) {
-                    continue;
-                }
-                g[v] = gv;
-                parent[v] = u as u32;
-                // Dijkstra order (not A*): every node's distance is final when popped.
-                open.push(OpenEntry::new(gv, h[v], seq, v as u32));
+                g[w] = gw;
+                parent[w] = v as u32;
+                // Dijkstra order (not A*): every node's distance is final when it is finished.
+                open.push(OpenEntry::new(gw, h[w], seq, w as u32));
                 seq += 1;
             }
         }
+        for v in 0..n {
+            if !done[v] {
+                g[v] = f64::INFINITY;
+                parent[v] = NONE;
+            }
+        }
         (g, parent)
+    }
+
+    /// The finished node through which `v` is nearest (below `limit`) among those that see it,
+    /// tried nearest first.
+    fn best_visible_parent(
+        &mut self,
+        v: usize,
+        finished: &[u32],
+        g: &[f64],
+        limit: f64,
+    ) -> Option<(f64, u32)> {
+        let pv = self.nodes[v].pos;
+        let mut candidates: Vec<(f64, u32)> = finished
+            .iter()
+            .map(|&u| (g[u as usize] + (self.nodes[u as usize].pos - pv).norm(), u))
+            .filter(|c| c.0 < limit)
+            .collect();
+        candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        // The search's own parent of `v` sees it (a tested move): the fallback.
+        let tree = self.nodes[v].parent;
+        let fallback = candidates.iter().copied().find(|c| c.1 == tree);
+        candidates
+            .into_iter()
+            .find(|&(_, u)| self.sees(u, v as u32))
+            .or_else(|| fallback.filter(|c| self.sees(c.1, v as u32)))
+    }
+
+    /// True when the segment between nodes `a` and `b` was tested and found blocked.
+    fn known_blocked(&self, a: u32, b: u32) -> bool {
+        self.visible.get(&(a.min(b), a.max(b))) == Some(&false)
     }
 
     /// Whether the segment between nodes `a` and `b` is free, remembered across the

@@ -221,14 +221,13 @@ fn empty_scene_and_start_at_goal() {
 }
 
 /// Random 3-box scenes (often overlapping) where the straight segment is blocked: the
-/// improved A* is never longer than the grid A*, within 1% of the visibility-graph reference
-/// on all but one in ten, and within 4% on every one. (Issue 12 asks for 1% on all; the
-/// exceptions are scenes where no node of the search lies on the shorter way round.)
+/// improved A* is never longer than the grid A* and within 1% of the visibility-graph
+/// reference on every one (issue 12).
 #[test]
 fn random_three_box_scenes_near_shortest() {
     let mut checked = 0;
     let mut over = Vec::new();
-    for seed in 0..60u64 {
+    for seed in 0..200u64 {
         let scene = random_boxes(3, 8.0, seed);
         let (s, g) = (Point3::new(-2.0, 4.0, 4.0), Point3::new(10.0, 4.0, 4.0));
         if scene.contains_point(&s) || scene.contains_point(&g) || !scene.segment_collides(&s, &g) {
@@ -244,19 +243,14 @@ fn random_three_box_scenes_near_shortest() {
         if ratio > NEAR_SHORTEST {
             over.push((seed, ratio));
         }
-        assert!(
-            ratio <= 1.04,
-            "seed {seed}: {} vs reference {reference}",
-            imp.length
-        );
         if grid.is_success() {
             assert!(imp.length <= grid.length + 1e-9, "seed {seed}");
         }
         checked += 1;
     }
     eprintln!("{checked} blocked scenes; over 1%: {over:?}");
-    assert!(checked >= 15, "only {checked} blocked scenes");
-    assert!(over.len() * 10 <= checked, "{over:?}");
+    assert!(checked >= 80, "only {checked} blocked scenes");
+    assert!(over.is_empty(), "over 1%: {over:?}");
 }
 
 proptest! {
