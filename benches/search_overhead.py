@@ -1,23 +1,39 @@
-"""Median wall time per improved A* call from Python vs the core's own time (result.time_secs), same calls.
+"""Median wall time per improved A* call from Python vs the core's own time (result.time_secs), same calls,
+and the grid A*'s core time on the same scenes.
 
 Run: python benches/search_overhead.py  (Table I and III scenes; the overhead column is the per-call
-argument extraction, GIL release and result building, issue 12's <= 2 us target)
+argument extraction, GIL release and result building, issue 12's <= 2 us target). To compare two builds
+side by side, run it once per build in the same session (e.g. with PYTHONPATH pointing at the other
+build's python/ directory); the "build" line says which package was imported.
 """
 import statistics
 import time
 
 import armplan as ap
 from armplan.paper import point_problems
+
 P = point_problems()
-print(f"{'scene':6} {'nodes':>5} {'checks':>7} {'py med us':>10} {'core med us':>11} {'overhead us':>11}")
+print(f"build: {ap.__file__}")
+print(
+    f"{'scene':6} {'nodes':>5} {'checks':>7} {'length':>8} {'py med us':>10} {'core med us':>11} "
+    f"{'overhead us':>11} {'grid nodes':>10} {'grid core med us':>16}"
+)
 for name in sorted(P):
     p = P[name]
     wall, core = [], []
     n = 15 if name.startswith("case") else 41
     for _ in range(n):
-        t0 = time.perf_counter(); r = ap.search.improved_astar(p.scene, p.start, p.goal, step=p.step, goal_tolerance=p.goal_tolerance)
-        wall.append(time.perf_counter() - t0); core.append(r.time_secs)
+        t0 = time.perf_counter()
+        r = ap.search.improved_astar(p.scene, p.start, p.goal, step=p.step, goal_tolerance=p.goal_tolerance)
+        wall.append(time.perf_counter() - t0)
+        core.append(r.time_secs)
     assert r and not p.scene.path_collides(r.points)
+    grid = [ap.search.grid_astar(p.scene, p.start, p.goal, step=p.step, goal_tolerance=p.goal_tolerance) for _ in range(5)]
+    assert grid[0], grid[0].status
     mw, mc = statistics.median(wall) * 1e6, statistics.median(core) * 1e6
     over = statistics.median([(w - c) * 1e6 for w, c in zip(wall, core)])
-    print(f"{name:6} {r.nodes_expanded:5d} {r.collision_checks:7d} {mw:10.1f} {mc:11.1f} {over:11.1f}")
+    mg = statistics.median(g.time_secs for g in grid) * 1e6
+    print(
+        f"{name:6} {r.nodes_expanded:5d} {r.collision_checks:7d} {r.length:8.3f} {mw:10.1f} {mc:11.1f} "
+        f"{over:11.1f} {grid[0].nodes_expanded:10d} {mg:16.1f}"
+    )

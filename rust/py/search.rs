@@ -3,6 +3,7 @@
 //! call on the calling thread with the GIL released, and a frozen result built here.
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyInt};
 
@@ -108,7 +109,9 @@ impl PySearchResult {
             .getattr(r.status.name())?
             .unbind();
         let points = points_to(py, &r.points);
-        points.getattr("flags")?.setattr("writeable", false)?;
+        points
+            .getattr(intern!(py, "flags"))?
+            .setattr(intern!(py, "writeable"), false)?;
         Ok(Self {
             status,
             points: points.unbind(),
