@@ -143,6 +143,7 @@ pub fn improved_astar(
         index: HashMap::default(),
         open: BinaryHeap::new(),
         visible: HashMap::default(),
+        prune_at: f64::INFINITY,
     };
     search.stats.checks += 2;
     if scene.contains_point(start) {
@@ -170,6 +171,9 @@ struct Search<'a> {
     open: BinaryHeap<OpenEntry>,
     /// Segment tests between nodes made by the final refinement.
     visible: HashMap<(u32, u32), bool, FastHash>,
+    /// During the refinement, children whose `g + h` (a lower bound on any path through them)
+    /// reaches this are not generated: they cannot shorten the path enough. Infinite before.
+    prune_at: f64,
 }
 
 fn quantise(p: &Point3) -> [i64; 3] {
@@ -276,6 +280,7 @@ impl Search<'_> {
             if hopeful.is_empty() {
                 break;
             }
+            self.prune_at = bound;
             for v in hopeful {
                 if self.stats.limit_reached().is_some() {
                     return best;
@@ -333,7 +338,7 @@ impl Search<'_> {
                     a: edge.0,
                     b: edge.1,
                 };
-                if quantise(&q) == quantise(&x) {
+                if quantise(&q) == quantise(&x) || self.hopeless(&q) {
                     continue;
                 }
                 self.stats.checks += 1;
@@ -387,7 +392,7 @@ impl Search<'_> {
             }
             let on_edge = ea + (eb - ea) * t;
             let q = push_out(poly, &on_edge);
-            if quantise(&q) == quantise(&x) {
+            if quantise(&q) == quantise(&x) || self.hopeless(&q) {
                 continue;
             }
             self.stats.checks += 2;
@@ -402,6 +407,13 @@ impl Search<'_> {
             };
             self.offer(id, q, g + (q - x).norm(), Some(clipped));
         }
+    }
+
+    /// True when every path through `q` is at least [`Search::prune_at`] long (the straight
+    /// distances from the start and to the goal bound it: `q` may join the refinement's
+    /// visibility graph through any node, not only the one it was generated from).
+    fn hopeless(&self, q: &Point3) -> bool {
+        (q - self.nodes[START as usize].pos).norm() + (self.goal - q).norm() >= self.prune_at
     }
 
     /// Offers the goal, seen from `parent` (a tested move).
