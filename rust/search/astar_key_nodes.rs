@@ -239,11 +239,11 @@ impl Search<'_> {
             if id == GOAL {
                 // The tree's own path bounds the chain (its moves were tested free).
                 let tree_length = self.nodes[GOAL as usize].g;
-                let mut points = self.finish(tree_length * (1.0 + 1e-9) + 1e-12);
+                let (mut points, dist) = self.finish(tree_length * (1.0 + 1e-9) + 1e-12);
                 if points.is_empty() {
                     points = self.tree_path(); // rounding cut the tree's path off
                 }
-                let points = self.explore_shorter(points);
+                let points = self.explore_shorter(points, dist);
                 return Ok(SearchResult::success(points, &self.stats));
             }
             self.expand(id);
@@ -258,15 +258,14 @@ impl Search<'_> {
     /// chain over all nodes is taken again, until no open node can help (at most
     /// [`MAX_REFINE_ROUNDS`] rounds). Stops early, keeping the best path, when the budget
     /// runs out.
-    fn explore_shorter(&mut self, mut best: Vec<Point3>) -> Vec<Point3> {
+    ///
+    /// `dist` are the distances of the pass that found `best` (with a bound at least its
+    /// length: pruning by a larger bound keeps every node a smaller one keeps, so they serve).
+    fn explore_shorter(&mut self, mut best: Vec<Point3>, mut dist: Vec<f64>) -> Vec<Point3> {
         let mut bound = super::shortcut::path_length(&best);
         let check_cap = self.stats.checks.saturating_mul(REFINE_CHECKS_FACTOR);
         for _ in 0..MAX_REFINE_ROUNDS {
-            if self.stats.checks >= check_cap {
-                break;
-            }
-            let (dist, _) = self.distances_over_nodes(bound);
-            if self.stats.budget_stop().is_some() {
+            if self.stats.checks >= check_cap || self.stats.budget_stop().is_some() {
                 break;
             }
             let hopeful: Vec<u32> = (0..self.nodes.len() as u32)
@@ -291,7 +290,8 @@ impl Search<'_> {
                 self.stats.expanded += 1;
                 self.expand(v);
             }
-            let again = self.finish(bound);
+            let (again, again_dist) = self.finish(bound);
+            dist = again_dist;
             let len = super::shortcut::path_length(&again);
             if !again.is_empty() && len < bound {
                 best = again;
@@ -483,16 +483,17 @@ impl Search<'_> {
     /// The path to the goal: the shortest chain through the search's own nodes (a visibility
     /// graph on the key nodes found, which holds the ways round each obstacle the A* looked at,
     /// not only the one it took), relaxed over its edges and shortcut.
-    fn finish(&mut self, bound: f64) -> Vec<Point3> {
-        let chain = self.shortest_over_nodes(bound);
+    /// Also returns the distances over the nodes that the chain was taken from.
+    fn finish(&mut self, bound: f64) -> (Vec<Point3>, Vec<f64>) {
+        let (chain, dist) = self.shortest_over_nodes(bound);
         if chain.is_empty() {
-            return Vec::new();
+            return (Vec::new(), dist);
         }
         let chain = self.relax(chain);
         let points: Vec<Point3> = chain.iter().map(|c| c.0).collect();
         let (points, checks) = shortcut_counting(self.scene, &points);
         self.stats.checks += checks;
-        points
+        (points, dist)
     }
 
     /// The search tree's path to the goal (every move on it was tested free).
@@ -510,8 +511,8 @@ impl Search<'_> {
     /// The shortest chain from the start to the goal over every node the search generated,
     /// any two joined when the segment between them is free; empty when none is shorter than
     /// `bound`.
-    fn shortest_over_nodes(&mut self, bound: f64) -> Vec<(Point3, Option<EdgeTag>)> {
-        let (_, parent) = self.distances_over_nodes(bound);
+    fn shortest_over_nodes(&mut self, bound: f64) -> (Vec<(Point3, Option<EdgeTag>)>, Vec<f64>) {
+        let (dist, parent) = self.distances_over_nodes(bound);
         let mut chain = Vec::new();
         let mut k = GOAL;
         while k != NONE {
@@ -521,10 +522,10 @@ impl Search<'_> {
         }
         if chain.last().map(|c| c.0) != Some(self.nodes[START as usize].pos) {
             // Nothing below the bound.
-            return Vec::new();
+            return (Vec::new(), dist);
         }
         chain.reverse();
-        chain
+        (chain, dist)
     }
 
     /// Distances from the start over the visibility graph of the generated nodes, and the
@@ -539,11 +540,9 @@ impl Search<'_> {
         let mut parent = vec![NONE; n];
         let mut done = vec![false; n];
         let mut finished: Vec<u32> = Vec::with_capacity(n);
-        let h: Vec<f64> = self
-            .nodes
-            .iter()
-            .map(|v| (self.goal - v.pos).norm())
-            .collect();
+        // Contiguous copies for the all-nodes loop below.
+        let pos: Vec<Point3> = self.nodes.iter().map(|v| v.pos).collect();
+        let h: Vec<f64> = pos.iter().map(|p| (self.goal - p).norm()).collect();
         let mut open = BinaryHeap::new();
         g[START as usize] = 0.0;
         open.push(OpenEntry::new(0.0, 0.0, 0, START));
@@ -574,12 +573,12 @@ impl Search<'_> {
             if bound.is_finite() && finished.len() % 32 == 0 && self.stats.budget_stop().is_some() {
                 break;
             }
-            let pv = self.nodes[v].pos;
+            let pv = pos[v];
             for w in 0..n {
                 if done[w] {
                     continue;
                 }
-                let gw = g[v] + (self.nodes[w].pos - pv).norm();
+                let gw = g[v] + (pos[w] - pv).norm();
                 if gw >= g[w] || gw + h[w] >= bound || self.known_blocked(v as u32, w as u32) {
                     continue;
                 }
