@@ -1,14 +1,16 @@
 //! The robot's collision model on the UR5 + Robotiq (18 collision links, SRDF matrix): a
 //! full-state check against 20 boxes (contact only, and clearance within 10 cm as the APF
 //! asks), self-collision pairs alone, the description load, and the hull of a
-//! 10⁶-triangle mesh.
+//! 10⁶-triangle mesh; and the planner's validator on one state (`Validator::clearance`,
+//! capsule bounds then hulls where they are near) at the default 15 mm clearance.
 //! Run: cargo bench --bench robot -- --warm-up-time 1 --measurement-time 3
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use armplan::arm::{ArmWorld, ValidationSettings, Validator};
 use armplan::geometry::{ConvexPolyhedron, Scene};
-use armplan::kinematics::JointVector;
+use armplan::kinematics::{JointVector, RobotModel};
 use armplan::math::{Point3, Rotation3, Vector3};
 use armplan::robot::{load_mesh, load_urdf, solid_hull, UrdfOptions};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
@@ -121,6 +123,23 @@ fn bench(c: &mut Criterion) {
             k = (k + 1) & 255;
             let poses = m.link_poses(chain, black_box(&qs[k]));
             black_box(m.self_clearances(&poses, 0.0))
+        })
+    });
+    let model = RobotModel::from_description(robot.clone(), None, None).unwrap();
+    let settings = ValidationSettings {
+        clearance_m: 0.015,
+        ..ValidationSettings::default()
+    };
+    let mut v = Validator::new(ArmWorld::new(&model, &scene), settings);
+    // States a planner asks about are mostly free: the random states without contact.
+    let free: Vec<&JointVector> = qs
+        .iter()
+        .filter(|q| m.contact(chain, q, &scene).is_none())
+        .collect();
+    c.bench_function("ur5_robotiq/validator_free_state_15mm_20_boxes", |b| {
+        b.iter(|| {
+            k = (k + 1) % free.len();
+            black_box(v.clearance(black_box(free[k])))
         })
     });
     let stl = big_stl(1_000_000);

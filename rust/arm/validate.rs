@@ -1,8 +1,17 @@
 //! Validation of joint paths: "is this state free" and "is this motion free at resolution r".
 //!
-//! A state is valid when it is within the joint limits, every link capsule keeps
-//! `clearance_m` from every raw obstacle and no two checked capsules (non-adjacent, not
-//! disabled) overlap. A motion (straight line in joint space) is checked by bisection:
+//! A state is valid when it is within the joint limits, every link keeps `clearance_m` from
+//! every raw obstacle and no two checked links (not in the allowed-collision matrix) touch.
+//! "Link" is the robot's collision geometry: its capsules for the capsule-only built-ins, the
+//! exact convex hulls for a robot read with its meshes. The distances come in layers, one
+//! function each, cheapest first: the bounding capsule of each link ([`Validator`]'s capsule
+//! layer, a lower bound of the hull distance), then, for a mesh robot and only where the
+//! capsule's slack is below [`HULL_MARGIN_M`], the hulls themselves (GJK/EPA; a lower bound
+//! where EPA fails, never an upper bound). Every slack is therefore a lower bound of
+//! (true distance − clearance) on the robot's own geometry, which is all the certification
+//! below needs: the hulls lie inside the capsules whose motion bound it uses.
+//!
+//! A motion (straight line in joint space) is checked by bisection:
 //! a sub-segment is *certified* free when the clearances at its two ends exceed what the
 //! capsules can move in between (the per-capsule bound of [`ArmWorld::motion_bound`]), and
 //! otherwise split until its joint step is ≤ `joint_step_rad` and its tool step ≤
@@ -12,6 +21,14 @@
 
 use super::link_distance::ArmWorld;
 use crate::kinematics::{JointVector, WorldCapsule, DOF};
+use crate::math::Isometry3;
+use crate::robot::CollisionModel;
+
+/// Capsule slack (m) below which a mesh robot's link–obstacle and link–link pairs are
+/// measured on the hulls. Beyond the contact decision it gives the motion bound room: a
+/// bounding capsule is often centimetres fatter than its hull, and a slack that small would
+/// make the bisection split motions the hulls clear easily.
+pub const HULL_MARGIN_M: f64 = 0.05;
 
 /// Resolution and margins of validation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -48,16 +65,20 @@ pub enum StateFault {
         lower_rad: f64,
         upper_rad: f64,
     },
-    /// Link `link` is `distance_m` from obstacle `obstacle`, closer than the clearance.
+    /// Link `link` (chain link; `capsule` is the capsule, for a mesh robot the collision
+    /// link) is `distance_m` from obstacle `obstacle`, closer than the clearance.
     Obstacle {
         link: usize,
+        capsule: usize,
         obstacle: usize,
         distance_m: f64,
     },
-    /// Links `link_a` and `link_b` are `distance_m` apart (they touch or overlap).
+    /// Links `link_a` and `link_b` (chain links; `capsules`, for a mesh robot the collision
+    /// links) are `distance_m` apart (they touch or overlap).
     SelfCollision {
         link_a: usize,
         link_b: usize,
+        capsules: (usize, usize),
         distance_m: f64,
     },
 }
@@ -67,11 +88,14 @@ pub enum StateFault {
 pub struct StateClearance {
     /// Per capsule, the (lower bound of the) obstacle distance minus the clearance.
     pub obstacle_slack: Vec<f64>,
+    /// Per capsule, the obstacle its slack was measured to (0 without obstacles).
+    pub nearest_obstacle: Vec<usize>,
     /// Per checked self pair, distance minus the self clearance.
     pub self_slack: Vec<f64>,
     /// The flange position.
     pub tool: crate::math::Point3,
-    /// Smallest exact obstacle distance (m), `+inf` when no obstacle is near.
+    /// Smallest obstacle distance (m), a lower bound that is exact when below the
+    /// clearance + [`HULL_MARGIN_M`]; `+inf` without obstacles.
     pub min_distance: f64,
 }
 
@@ -103,6 +127,8 @@ pub struct Validator<'a> {
     pub states_checked: usize,
     /// Exact GJK evaluations above this slack are skipped (the AABB bound is used instead).
     lookahead: f64,
+    /// Capsule slack below which a mesh robot's pairs are measured on the hulls.
+    hull_margin: f64,
 }
 
 impl<'a> Validator<'a> {
@@ -115,14 +141,17 @@ impl<'a> Validator<'a> {
             caps: Vec::new(),
             states_checked: 0,
             lookahead: 0.25,
+            hull_margin: HULL_MARGIN_M,
         }
     }
 
-    /// This validator with every capsule–obstacle distance computed exactly, however far: for
-    /// independent checks that report the true minimum clearance rather than a lower bound.
+    /// This validator with every link–obstacle distance computed exactly (on the hulls for a
+    /// mesh robot), however far: for independent checks that report the true minimum
+    /// clearance rather than a lower bound.
     #[must_use]
     pub fn exact(mut self) -> Self {
         self.lookahead = f64::INFINITY;
+        self.hull_margin = f64::INFINITY;
         self
     }
 
@@ -140,30 +169,16 @@ impl<'a> Validator<'a> {
             })
     }
 
-    /// What is wrong with the state whose clearances `c` were just computed (the capsules of
-    /// that state are still in the buffer); `None` when it is free.
+    /// What is wrong with the state whose clearances `c` were just computed; `None` when it
+    /// is free.
     fn collision_fault(&self, c: &StateClearance) -> Option<StateFault> {
         let links = |ci: usize| self.world.robot.capsules[ci].link;
         if let Some(ci) = c.obstacle_slack.iter().position(|&s| s < 0.0) {
-            let limit = self.settings.clearance_m + self.lookahead;
-            let (obstacle, distance_m) = (0..self.world.scene.len())
-                .map(|j| {
-                    (
-                        j,
-                        self.world
-                            .capsule_obstacle(ci, &self.caps[ci], j, limit)
-                            .0
-                            .distance,
-                    )
-                })
-                .fold(
-                    (0, f64::INFINITY),
-                    |best, x| if x.1 < best.1 { x } else { best },
-                );
             return Some(StateFault::Obstacle {
                 link: links(ci),
-                obstacle,
-                distance_m,
+                capsule: ci,
+                obstacle: c.nearest_obstacle[ci],
+                distance_m: c.obstacle_slack[ci] + self.settings.clearance_m,
             });
         }
         let k = c.self_slack.iter().position(|&s| s < 0.0)?;
@@ -171,11 +186,13 @@ impl<'a> Validator<'a> {
         Some(StateFault::SelfCollision {
             link_a: links(a),
             link_b: links(b),
+            capsules: (a, b),
             distance_m: c.self_slack[k] + self.settings.self_clearance_m,
         })
     }
 
-    /// Clearances at `q` (no limit check).
+    /// Clearances at `q` (no limit check): per capsule its obstacle slack, per checked pair
+    /// its self slack, each from the cheapest layer that decides it.
     pub fn clearance(&mut self, q: &JointVector) -> StateClearance {
         self.states_checked += 1;
         let f = self.world.robot.chain.joint_frames(q);
@@ -194,45 +211,98 @@ impl<'a> Validator<'a> {
             .translation
             .vector
             .into();
+        // World poses of a mesh robot's collision links, computed once per state and only
+        // when some pair reaches the hull layer.
+        let mut link_poses: Option<Vec<Isometry3>> = None;
         let c = self.settings.clearance_m;
         let mut min_distance = f64::INFINITY;
-        let mut obstacle_slack = vec![f64::INFINITY; self.caps.len()];
-        for (ci, cap) in self.caps.iter().enumerate() {
+        let n = self.caps.len();
+        let mut obstacle_slack = vec![f64::INFINITY; n];
+        let mut nearest_obstacle = vec![0; n];
+        for ci in 0..n {
             for j in 0..self.world.scene.len() {
-                // Beyond the lookahead `d` is a lower bound above it: the minimum stays exact
-                // whenever it is below `c + lookahead`, and is a conservative bound otherwise.
-                let (d, _exact) = self.world.capsule_obstacle(ci, cap, j, c + self.lookahead);
-                obstacle_slack[ci] = obstacle_slack[ci].min(d.distance - c);
-                min_distance = min_distance.min(d.distance);
+                let d = self.obstacle_distance(ci, j, &f, &mut link_poses);
+                if d - c < obstacle_slack[ci] {
+                    obstacle_slack[ci] = d - c;
+                    nearest_obstacle[ci] = j;
+                }
+                min_distance = min_distance.min(d);
             }
         }
-        let sc = self.settings.self_clearance_m;
-        let robot = self.world.robot;
-        let mut link_poses: Option<Vec<crate::math::Isometry3>> = None;
-        let self_slack = self
-            .world
-            .self_pairs
-            .iter()
-            .map(|&(a, b)| {
-                let bound = crate::geometry::distance_capsule_capsule(&self.caps[a], &self.caps[b]);
-                match &robot.collision {
-                    // Bounding capsules that overlap decide nothing for a mesh robot: its
-                    // collision links (capsule k = collision link k) are measured exactly.
-                    Some(cm) if bound < sc => {
-                        let poses = link_poses.get_or_insert_with(|| cm.link_poses_from_frames(&f));
-                        // Exact within 5 cm beyond the clearance (room for the motion
-                        // bounds, whose reach includes the capsule radius for mesh robots).
-                        cm.pair_distance(poses, a, b, sc + 0.05) - sc
-                    }
-                    _ => bound - sc,
-                }
-            })
+        let self_slack = (0..self.world.self_pairs.len())
+            .map(|k| self.self_distance(k, &f, &mut link_poses) - self.settings.self_clearance_m)
             .collect();
         StateClearance {
             obstacle_slack,
+            nearest_obstacle,
             self_slack,
             tool,
             min_distance,
+        }
+    }
+
+    /// Capsule layer: distance from capsule `ci` (world pose in the buffer) to obstacle `j`,
+    /// exact below the clearance + lookahead, a lower bound above it. For a mesh robot a
+    /// lower bound of its hulls' distance.
+    fn capsule_obstacle_distance(&self, ci: usize, j: usize) -> f64 {
+        let cutoff = self.settings.clearance_m + self.lookahead;
+        self.world
+            .capsule_obstacle(ci, &self.caps[ci], j, cutoff)
+            .0
+            .distance
+    }
+
+    /// Hull layer: distance from a mesh robot's collision link `ci` to obstacle `j`, exact
+    /// below the clearance + hull margin, never above the true distance.
+    fn hull_obstacle_distance(
+        &self,
+        cm: &CollisionModel,
+        poses: &[Isometry3],
+        ci: usize,
+        j: usize,
+    ) -> f64 {
+        let cutoff = self.settings.clearance_m + self.hull_margin;
+        cm.link_obstacle_distance(poses, ci, &self.world.scene.obstacles()[j].raw, cutoff)
+    }
+
+    /// Link `ci` to obstacle `j`: the capsule bound, then the hulls of a mesh robot where
+    /// the capsule's slack is below the hull margin.
+    fn obstacle_distance(
+        &self,
+        ci: usize,
+        j: usize,
+        f: &[Isometry3; DOF + 1],
+        link_poses: &mut Option<Vec<Isometry3>>,
+    ) -> f64 {
+        let bound = self.capsule_obstacle_distance(ci, j);
+        match &self.world.robot.collision {
+            Some(cm) if bound - self.settings.clearance_m < self.hull_margin => {
+                let poses = link_poses.get_or_insert_with(|| cm.link_poses_from_frames(f));
+                // Both are lower bounds of the hull distance: keep the better one.
+                self.hull_obstacle_distance(cm, poses, ci, j).max(bound)
+            }
+            _ => bound,
+        }
+    }
+
+    /// Self pair `k` of the checked pairs: the capsule distance, then for a mesh robot whose
+    /// capsules overlap within the self clearance, the hulls (capsule k = collision link k).
+    fn self_distance(
+        &self,
+        k: usize,
+        f: &[Isometry3; DOF + 1],
+        link_poses: &mut Option<Vec<Isometry3>>,
+    ) -> f64 {
+        let (a, b) = self.world.self_pairs[k];
+        let sc = self.settings.self_clearance_m;
+        let bound = crate::geometry::distance_capsule_capsule(&self.caps[a], &self.caps[b]);
+        match &self.world.robot.collision {
+            // Bounding capsules of neighbouring links overlap by design: they decide nothing.
+            Some(cm) if bound < sc => {
+                let poses = link_poses.get_or_insert_with(|| cm.link_poses_from_frames(f));
+                cm.pair_distance(poses, a, b, sc + HULL_MARGIN_M)
+            }
+            _ => bound,
         }
     }
 
@@ -308,6 +378,7 @@ impl<'a> Validator<'a> {
                 let c = self.clearance(&a);
                 return Err(self.collision_fault(&c).unwrap_or(StateFault::Obstacle {
                     link: 0,
+                    capsule: 0,
                     obstacle: 0,
                     distance_m: c.min_distance,
                 }));
@@ -466,5 +537,141 @@ mod tests {
             Some(StateFault::OutOfLimits { joint: 1, position_rad, .. }) if position_rad == 4.0
         ));
         assert!(!v.path(&[]).valid);
+    }
+}
+
+/// The hull layer on the UR5 + Robotiq read with its meshes.
+#[cfg(test)]
+mod mesh_tests {
+    use super::*;
+    use crate::geometry::{ConvexPolyhedron, Scene};
+    use crate::kinematics::RobotModel;
+    use crate::math::{Point3, Rotation3, Vector3};
+    use crate::robot::{load_urdf, UrdfOptions};
+
+    const Q: JointVector = [0.3, -1.2, 1.0, -1.4, -1.57, 0.2];
+
+    fn ur5_robotiq() -> RobotModel {
+        let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("python/armplan/robots/data/ur5_robotiq/ur5_robotiq.urdf");
+        let loaded = load_urdf(&urdf, &UrdfOptions::default()).unwrap();
+        RobotModel::from_description(loaded, None, None).unwrap()
+    }
+
+    fn cube(center: Point3, side_m: f64) -> Scene {
+        let b = ConvexPolyhedron::from_box(
+            &center,
+            &Vector3::new(side_m, side_m, side_m),
+            &Rotation3::identity(),
+        )
+        .unwrap();
+        Scene::new(vec![b], 0.0).unwrap()
+    }
+
+    /// A 1 cm cube inside the forearm's bounding capsule but clear of its hull, found by
+    /// walking out from the capsule axis: `(scene, hull distance)`.
+    fn cube_between_capsule_and_hull(robot: &RobotModel, li: usize) -> (Scene, f64) {
+        let mut caps = vec![(Point3::origin(), Point3::origin(), 0.0); robot.capsules.len()];
+        robot.capsules_world_into(&Q, &mut caps);
+        let (p0, p1, r) = caps[li];
+        let axis = (p1 - p0).normalize();
+        let cm = robot.collision.as_ref().unwrap();
+        let poses = cm.link_poses(&robot.chain, &Q);
+        for k in 0..64 {
+            let a = f64::from(k) * std::f64::consts::TAU / 64.0;
+            let side = axis.cross(&Vector3::z()).normalize();
+            let n = side * a.cos() + axis.cross(&side) * a.sin();
+            let mid = nalgebra::center(&p0, &p1);
+            // Cube centre 2 mm + half-diagonal inside the capsule surface.
+            let scene = cube(mid + n * (r - 0.002 - 0.0087), 0.01);
+            let d = cm.link_obstacle_distance(&poses, li, &scene.obstacles()[0].raw, 1.0);
+            if d > 0.005 {
+                return (scene, d);
+            }
+        }
+        panic!("the forearm hull fills its capsule in every direction");
+    }
+
+    #[test]
+    fn an_obstacle_inside_the_capsule_but_clear_of_the_hull_is_free() {
+        let robot = ur5_robotiq();
+        let cm = robot.collision.as_ref().unwrap();
+        let li = cm
+            .links()
+            .iter()
+            .position(|l| l.name == "forearm_link")
+            .unwrap();
+        let (scene, hull_d) = cube_between_capsule_and_hull(&robot, li);
+        let mut v = Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
+        let c = v.clearance(&Q);
+        // The capsule layer alone would refuse this state.
+        assert!(v.capsule_obstacle_distance(li, 0) < 0.0);
+        assert!(v.state_fault(&Q).is_none(), "{:?}", v.state_fault(&Q));
+        // The hull distance is what the slack says, and what the other hull query says.
+        assert!((c.obstacle_slack[li] - hull_d).abs() < 1e-12);
+        let poses = cm.link_poses(&robot.chain, &Q);
+        let nearest = cm.obstacle_clearances(&poses, &scene, 1.0);
+        let other = nearest.iter().find(|p| p.link == li).unwrap();
+        assert!((other.gap.distance_m - hull_d).abs() < 1e-9);
+        // A clearance beyond the hull distance is a fault naming the link and the obstacle.
+        v.settings.clearance_m = hull_d + 0.01;
+        let f = v.state_fault(&Q).unwrap();
+        let StateFault::Obstacle {
+            capsule,
+            obstacle,
+            distance_m,
+            ..
+        } = f
+        else {
+            panic!("{f:?}")
+        };
+        assert_eq!(obstacle, 0);
+        assert!((distance_m - hull_d).abs() < 1e-12);
+        // The farthest-inside part of the forearm's capsule may belong to a neighbour link:
+        // whichever link it is, it is the one nearer than the clearance.
+        assert!(v.clearance(&Q).obstacle_slack[capsule] < 0.0);
+        assert!(f.describe(&robot).contains("collision link '"));
+    }
+
+    /// Motions certified by the bisection stay clear at every densely sampled state, judged
+    /// by the model's own nearest-obstacle query (not the validator's layers).
+    #[test]
+    fn certified_motions_near_a_hull_are_free_when_densely_sampled() {
+        let robot = ur5_robotiq();
+        let cm = robot.collision.as_ref().unwrap();
+        let li = cm
+            .links()
+            .iter()
+            .position(|l| l.name == "forearm_link")
+            .unwrap();
+        let (scene, _) = cube_between_capsule_and_hull(&robot, li);
+        let settings = ValidationSettings {
+            clearance_m: 0.002,
+            ..ValidationSettings::default()
+        };
+        let mut v = Validator::new(ArmWorld::new(&robot, &scene), settings);
+        let (mut valid, mut invalid) = (0, 0);
+        for k in 0..40 {
+            let t = f64::from(k);
+            let qb: JointVector =
+                std::array::from_fn(|i| Q[i] + 0.3 * ((t + 1.0) * (i as f64 + 1.3)).sin());
+            if !v.state_valid(&qb) {
+                continue;
+            }
+            if !v.motion_valid(&Q, &qb) {
+                invalid += 1;
+                continue;
+            }
+            valid += 1;
+            for s in 0..=400 {
+                let u = f64::from(s) / 400.0;
+                let q: JointVector = std::array::from_fn(|i| Q[i] + u * (qb[i] - Q[i]));
+                let poses = cm.link_poses(&robot.chain, &q);
+                for p in cm.obstacle_clearances(&poses, &scene, 0.01) {
+                    assert!(p.gap.distance_m >= 0.002 - 1e-9, "motion {k} at {u}: {p:?}");
+                }
+            }
+        }
+        assert!(valid > 0 && invalid > 0, "{valid} valid, {invalid} invalid");
     }
 }

@@ -58,7 +58,8 @@ impl StateFault {
         }
     }
 
-    /// A sentence naming the culprit by the robot's joint and link names.
+    /// A sentence naming the culprit by the robot's joint and link names (for a mesh robot
+    /// the collision link, e.g. a gripper finger, rather than the chain link it rides on).
     #[must_use]
     pub fn describe(&self, robot: &RobotModel) -> String {
         let link = |i: usize| {
@@ -66,6 +67,13 @@ impl StateFault {
                 || format!("link {i}"),
                 |l| format!("link {i} ('{}')", l.name),
             )
+        };
+        let part = |chain_link: usize, capsule: usize| match &robot.collision {
+            Some(cm) => cm.links().get(capsule).map_or_else(
+                || link(chain_link),
+                |l| format!("collision link '{}'", l.name),
+            ),
+            None => link(chain_link),
         };
         match *self {
             StateFault::OutOfLimits {
@@ -86,20 +94,29 @@ impl StateFault {
             }
             StateFault::Obstacle {
                 link: l,
+                capsule,
                 obstacle,
                 distance_m,
-            } => format!(
-                "{} is {distance_m:.4} m from obstacle {obstacle}, closer than the clearance",
-                link(l)
-            ),
+            } => {
+                let how = if distance_m <= 0.0 {
+                    "in contact with"
+                } else {
+                    "closer than the clearance to"
+                };
+                format!(
+                    "{} is {how} obstacle {obstacle} (signed distance {distance_m:.4} m)",
+                    part(l, capsule)
+                )
+            }
             StateFault::SelfCollision {
                 link_a,
                 link_b,
+                capsules: (a, b),
                 distance_m,
             } => format!(
-                "{} and {} collide (distance {distance_m:.4} m)",
-                link(link_a),
-                link(link_b)
+                "{} and {} collide (signed distance {distance_m:.4} m)",
+                part(link_a, a),
+                part(link_b, b)
             ),
         }
     }

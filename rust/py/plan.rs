@@ -233,11 +233,13 @@ impl PyFault {
                 link,
                 obstacle,
                 distance_m,
+                ..
             } => format!("Fault(OBSTACLE, link={link}, obstacle={obstacle}, distance_m={distance_m})"),
             StateFault::SelfCollision {
                 link_a,
                 link_b,
                 distance_m,
+                ..
             } => format!("Fault(SELF_COLLISION, links=({link_a}, {link_b}), distance_m={distance_m})"),
         }
     }

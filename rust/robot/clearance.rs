@@ -4,7 +4,7 @@
 
 use super::collision_model::CollisionModel;
 use super::signed_distance_convex_convex::{signed_distance, Gap, Posed};
-use crate::geometry::Scene;
+use crate::geometry::{ConvexPolyhedron, Scene};
 use crate::kinematics::{JointVector, SerialChain};
 use crate::math::{Isometry3, Point3};
 
@@ -161,6 +161,41 @@ impl CollisionModel {
             out.extend(best);
         }
         out
+    }
+
+    /// Signed distance between collision link `li` at `poses` and the convex obstacle `obs`
+    /// (exact below `max_distance_m`; above it a value ≥ `max_distance_m`; a lower bound
+    /// where EPA failed): never more than the true distance, so a validator may trust it.
+    #[must_use]
+    pub fn link_obstacle_distance(
+        &self,
+        poses: &[Isometry3],
+        li: usize,
+        obs: &ConvexPolyhedron,
+        max_distance_m: f64,
+    ) -> f64 {
+        let (lo, hi) = obs.aabb();
+        let obstacle = Posed {
+            world_from_shape: Isometry3::identity(),
+            shape: obs.parry_shape(),
+            ball: (nalgebra::center(&lo, &hi), (hi - lo).norm() / 2.0),
+        };
+        let mut best = f64::INFINITY;
+        for (link_from_shape, shape) in &self.links()[li].shapes {
+            let posed = Posed::link_shape(&(poses[li] * link_from_shape), shape);
+            let cutoff = best.min(max_distance_m);
+            // The box contains the obstacle and the ball the shape: a lower bound.
+            let boxed = point_box_distance(&posed.ball.0, &lo, &hi) - posed.ball.1;
+            if boxed > cutoff {
+                best = best.min(boxed);
+                continue;
+            }
+            match signed_distance(&posed, &obstacle, cutoff) {
+                Some(gap) => best = best.min(gap.distance_m),
+                None => best = best.min(boxed.max(cutoff)),
+            }
+        }
+        best
     }
 
     /// Signed distance between collision links `i` and `j` at `poses` (exact below
