@@ -11,7 +11,8 @@
 //!
 //! Nodes are found through a flat array indexed by lattice cell (zero-allocated, so the OS
 //! maps only the pages a search touches); only a lattice too large for that falls back to a
-//! hash map. (The hash map on every lattice had env4 at 2.6 µs per expansion, 34× Python.)
+//! hash map. (That took Table I's search times down by 10-30%; env4 still costs about 3x
+//! env3 per expansion, a cause not in the cell lookup.)
 
 use std::collections::{BinaryHeap, HashMap};
 
