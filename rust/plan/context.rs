@@ -71,6 +71,8 @@ pub(crate) struct Ctx<'a> {
     /// Smallest clearance over the motions validated as they were appended, in order, when
     /// every motion of the path was (`None` otherwise): the final check then knows the answer.
     pub validated_in_order_min_m: Option<f64>,
+    /// Why the working clearance is below the requested one (set by [`super::resolve`]).
+    pub clearance_note: Option<String>,
 }
 
 impl<'a> Ctx<'a> {
@@ -85,9 +87,19 @@ impl<'a> Ctx<'a> {
             settings,
             budget,
             validator: Validator::new(world, settings.validation.validator_settings()),
-            report: PlanReport::default(),
+            report: PlanReport {
+                clearance_m: settings.validation.clearance_m,
+                ..PlanReport::default()
+            },
             validated_in_order_min_m: None,
+            clearance_note: None,
         }
+    }
+
+    /// The working clearance (m) every stage keeps: the validator's, which
+    /// [`super::resolve`] sets once from the requested clearance and the end states.
+    pub(crate) fn clearance_m(&self) -> f64 {
+        self.validator.settings.clearance_m
     }
 
     /// Stops with the budget's status when it is spent (time or cancel), saying `where_`.

@@ -41,6 +41,9 @@ pub(crate) fn finish(ctx: &mut Ctx<'_>, q_path: Vec<JointVector>) -> Staged<()> 
     ctx.report.min_clearance_m = min_clearance_m;
     ctx.report.q_path = q_path;
     ctx.report.status = PlanStatus::Success;
-    ctx.report.message = "validated".into();
+    ctx.report.message = match &ctx.clearance_note {
+        Some(note) => format!("validated; {note}"),
+        None => "validated".into(),
+    };
     Ok(())
 }

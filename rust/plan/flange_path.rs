@@ -77,7 +77,7 @@ fn search_with_margin(
         .iter()
         .map(|o| o.raw.clone())
         .collect();
-    let inflation = flange_radius + ctx.settings.validation.clearance_m;
+    let inflation = flange_radius + ctx.clearance_m();
     let settings = SearchSettings {
         step: ctx.settings.search.step_m,
         goal_tolerance: ctx.settings.search.goal_tolerance_m,

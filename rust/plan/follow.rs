@@ -188,7 +188,7 @@ impl Follow {
             &r_ref,
             &self.offset,
             cap,
-            ctx.settings.validation.clearance_m,
+            ctx.clearance_m(),
             &self.apf,
             &mut self.caps,
         );

@@ -187,6 +187,116 @@ pub(crate) mod tests {
         assert!(PlannerKind::from_name("rrt").is_err());
     }
 
+    /// A box just above the highest capsule at the case-1 start: `(scene, distance)`, the
+    /// distance from that capsule to the box (`gap_m` + the box's position error: none, the
+    /// box's bottom face is horizontal and above the capsule's top).
+    fn scene_with_box_above_start(robot: &RobotModel, gap_m: f64) -> Scene {
+        let (qs, _) = case_q(1);
+        let mut caps = vec![(Point3::origin(), Point3::origin(), 0.0); robot.capsules.len()];
+        robot.capsules_world_into(&qs, &mut caps);
+        let (top, xy) = caps
+            .iter()
+            .map(|(p0, p1, r)| {
+                let p = if p0.z > p1.z { p0 } else { p1 };
+                (p.z + r, (p.x, p.y))
+            })
+            .fold((f64::NEG_INFINITY, (0.0, 0.0)), |a, b| {
+                if b.0 > a.0 {
+                    b
+                } else {
+                    a
+                }
+            });
+        let mut obstacles: Vec<ConvexPolyhedron> = case_scene(1)
+            .obstacles()
+            .iter()
+            .map(|o| o.raw.clone())
+            .collect();
+        obstacles.push(
+            ConvexPolyhedron::from_box(
+                &Point3::new(xy.0, xy.1, top + gap_m + 0.025),
+                &Vector3::new(0.3, 0.3, 0.05),
+                &Rotation3::identity(),
+            )
+            .unwrap(),
+        );
+        Scene::new(obstacles, 0.0).unwrap()
+    }
+
+    /// Issue 11 item 3: a start 5 mm from an obstacle under a 15 mm clearance is planned from,
+    /// at a working clearance of half that, which the whole trajectory keeps (re-checked by
+    /// brute-force distances, not the validator); a start in contact is refused, naming the
+    /// link and the obstacle.
+    #[test]
+    fn a_start_closer_than_the_clearance_plans_and_contact_is_refused() {
+        let robot = RobotModel::aubo_i10();
+        let (qs, qg) = case_q(1);
+        let scene = scene_with_box_above_start(&robot, 0.005);
+        let s = PlannerSettings::default();
+        assert_eq!(s.validation.clearance_m, 0.015);
+        let out = run(&robot, &scene, qs, qg, &s, PlannerKind::Apf);
+        assert_eq!(out.status, PlanStatus::Success, "{}", out.message);
+        assert!(
+            (out.clearance_m - 0.0025).abs() < 1e-6,
+            "{}",
+            out.clearance_m
+        );
+        assert!(
+            out.message
+                .contains("clearance lowered from 15.0 mm to 2.5 mm"),
+            "{}",
+            out.message
+        );
+        assert!(out.message.contains("obstacle 2"), "{}", out.message);
+        let mut caps = Vec::new();
+        let world = ArmWorld::new(&robot, &scene);
+        let mut least = f64::INFINITY;
+        for w in out.trajectory.windows(2) {
+            for k in 0..8 {
+                let t = f64::from(k) / 8.0;
+                let q: JointVector = std::array::from_fn(|i| w[0][i] + t * (w[1][i] - w[0][i]));
+                world.capsules_at(&q, &mut caps);
+                for cap in &caps {
+                    for o in scene.obstacles() {
+                        least = least.min(crate::arm::link_distance::brute_capsule_distance(
+                            cap, &o.raw,
+                        ));
+                    }
+                }
+            }
+        }
+        // Sampled distances converge from above: 1e-4 m of slack for the sampling.
+        assert!(
+            least >= out.clearance_m - 1e-4,
+            "{least} < {}",
+            out.clearance_m
+        );
+        assert!(
+            least < 0.015,
+            "the start itself is closer than the requested clearance"
+        );
+
+        let touching = scene_with_box_above_start(&robot, -0.002);
+        let out = run(&robot, &touching, qs, qg, &s, PlannerKind::Apf);
+        assert_eq!(out.status, PlanStatus::StartInCollision, "{}", out.message);
+        let Some(crate::arm::StateFault::Obstacle {
+            obstacle,
+            distance_m,
+            ..
+        }) = out.fault
+        else {
+            panic!("{:?}", out.fault)
+        };
+        assert_eq!(obstacle, 2);
+        assert!(distance_m < 0.0 && distance_m > -0.003, "{distance_m}");
+        assert!(
+            out.message.contains("in contact with obstacle 2"),
+            "{}",
+            out.message
+        );
+        assert!(out.message.contains("link "), "{}", out.message);
+    }
+
     #[test]
     fn outcomes_name_their_culprit() {
         let robot = RobotModel::aubo_i10();

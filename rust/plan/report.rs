@@ -48,8 +48,12 @@ pub struct PlanReport {
     /// `(i, j)` index pairs into `q_path` of stretches made by the fallback.
     pub fallback_stretches: Vec<(usize, usize)>,
     pub times: StageTimes,
-    /// Smallest link–obstacle distance over the validated path, m (`nan` when not validated).
+    /// Smallest link–obstacle distance over the validated path, m (`nan` when not validated):
+    /// the clearance achieved.
     pub min_clearance_m: f64,
+    /// The working clearance every stage kept and validation judged, m: the requested one, or
+    /// half the end states' least obstacle distance when that is smaller.
+    pub clearance_m: f64,
 }
 
 impl Default for PlanReport {
@@ -69,6 +73,7 @@ impl Default for PlanReport {
             fallback_stretches: Vec::new(),
             times: StageTimes::default(),
             min_clearance_m: f64::NAN,
+            clearance_m: f64::NAN,
         }
     }
 }

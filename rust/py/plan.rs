@@ -316,6 +316,11 @@ impl PyPlanReport {
     fn min_clearance_m(&self) -> f64 {
         self.report.min_clearance_m
     }
+    /// The working clearance (m) the stages kept and validation judged.
+    #[getter]
+    fn clearance_m(&self) -> f64 {
+        self.report.clearance_m
+    }
     /// Wall time per stage (s): search, ik, posture, fallback, smoothing, validation.
     #[getter]
     fn time_per_stage_secs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {

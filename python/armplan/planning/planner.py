@@ -125,7 +125,8 @@ def _result(robot: Any, scene: Any, s: PlannerSettings, report: Any, t0: float) 
                       posture_adjustments=report.posture_adjustments,
                       fallback_stretches=tuple(report.fallback_stretches),
                       validation_joint_step_rad=s.validation.joint_step_rad,
-                      validation_tool_step_m=s.validation.tool_step_m, clearance_m=s.validation.clearance_m,
+                      validation_tool_step_m=s.validation.tool_step_m, clearance_m=report.clearance_m,
+                      requested_clearance_m=s.validation.clearance_m,
                       tool_path_length_m=tool_len, joint_path_length_rad=joint_len, min_clearance_m=min_clearance,
                       time_per_stage_secs=times, total_time_secs=time.perf_counter() - t0)
     return PlanResult(status=status, message=message, robot=robot, scene=scene, q_path=q_path, tool_points=tool_points,

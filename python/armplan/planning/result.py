@@ -43,7 +43,8 @@ class PlanStats:
     joint_path_length_rad : float
         Sum over the final trajectory of the Euclidean joint step, radians.
     min_clearance_m : float
-        Smallest signed distance between any link capsule and any raw obstacle over the
+        The clearance achieved: smallest signed distance (m) between any link (its hulls for a
+        robot read with its meshes, its capsule for the built-ins) and any raw obstacle over the
         validated trajectory (``inf`` without obstacles, ``nan`` when not validated).
     posture_adjustments : int
         APF orientation steps applied (Eq. 27-31).
@@ -56,7 +57,11 @@ class PlanStats:
     validation_joint_step_rad, validation_tool_step_m : float
         The resolution the trajectory was validated at.
     clearance_m : float
-        The clearance (m) the trajectory was validated against (the requested one).
+        The working clearance (m) every stage kept and the trajectory was validated against: the
+        requested one, or half the start's or goal's obstacle distance when that is smaller (the
+        message then says so). Contact (distance <= 0) is what refuses a start or goal.
+    requested_clearance_m : float
+        ``settings.clearance_m`` as given.
     """
 
     nodes_expanded: int = 0
@@ -71,6 +76,7 @@ class PlanStats:
     validation_joint_step_rad: float = 0.005
     validation_tool_step_m: float = 0.002
     clearance_m: float = 0.015
+    requested_clearance_m: float = 0.015
 
 
 def _empty(shape: tuple[int, ...]) -> FloatArray:
