@@ -276,6 +276,23 @@ pub(crate) mod tests {
             "the start itself is closer than the requested clearance"
         );
 
+        // An end between the clearance and twice it keeps the requested clearance.
+        let out = run(
+            &robot,
+            &scene_with_box_above_start(&robot, 0.02),
+            qs,
+            qg,
+            &s,
+            PlannerKind::Apf,
+        );
+        assert_eq!(out.status, PlanStatus::Success, "{}", out.message);
+        assert_eq!(out.clearance_m, 0.015);
+        assert!(
+            !out.message.contains("clearance lowered"),
+            "{}",
+            out.message
+        );
+
         let touching = scene_with_box_above_start(&robot, -0.002);
         let out = run(&robot, &touching, qs, qg, &s, PlannerKind::Apf);
         assert_eq!(out.status, PlanStatus::StartInCollision, "{}", out.message);

@@ -52,7 +52,7 @@ pub struct PlanReport {
     /// the clearance achieved.
     pub min_clearance_m: f64,
     /// The working clearance every stage kept and validation judged, m: the requested one, or
-    /// half the end states' least obstacle distance when that is smaller.
+    /// half the end states' least obstacle distance when that is below the requested one.
     pub clearance_m: f64,
 }
 

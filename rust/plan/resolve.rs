@@ -2,12 +2,15 @@
 //!
 //! Contact is the constraint, the clearance a preference (issue 11 item 3): an end state whose
 //! links touch an obstacle or each other (signed distance ≤ 0 on the robot's geometry) is
-//! refused, naming the pair; one closer than `clearance_m` is planned from/to. The working
-//! clearance is `min(clearance_m, ½·d_end)`, `d_end` the smaller of the start's and goal's
-//! obstacle distances: half, so the end states keep a positive slack that lets the bisection
-//! certify the motions leaving and reaching them. Self pairs do not enter `d_end`: their
-//! clearance is 0 (contact) throughout. It is set here, once, on the validator every later
-//! stage uses (follow/APF, fallback, smoothing, final validation).
+//! refused, naming the pair; one closer than `clearance_m` is planned from/to. With `d_end`
+//! the smaller of the start's and goal's obstacle distances, the working clearance is
+//! `clearance_m` when `d_end ≥ clearance_m` (ends that keep the requested clearance never
+//! lower it), else `½·d_end`: half, so the end states keep a positive slack that lets the
+//! bisection certify the motions leaving and reaching them, and the path room to leave them.
+//! (The suggested `min(clearance_m, ½·d_end)` would also lower it for ends between
+//! `clearance_m` and twice that, which were valid before.) Self pairs do not enter `d_end`:
+//! their clearance is 0 (contact) throughout. It is set here, once, on the validator every
+//! later stage uses (follow/APF, fallback, smoothing, final validation).
 
 use std::time::Instant;
 
@@ -67,13 +70,18 @@ fn working_clearance(
     } else {
         ("start", start)
     };
-    let working = requested.min(0.5 * distance(&near));
+    let d_end = distance(&near);
+    let working = if d_end >= requested {
+        requested
+    } else {
+        0.5 * d_end
+    };
     ctx.validator.settings.clearance_m = working;
     ctx.report.clearance_m = working;
     if let (true, Some(f)) = (working < requested, near) {
         ctx.clearance_note = Some(format!(
             "clearance lowered from {:.1} mm to {:.1} mm (half the end states' least obstacle \
-             distance): the {who}'s {}",
+             distance, which is below it): the {who}'s {}",
             requested * 1e3,
             working * 1e3,
             f.describe(ctx.problem.robot)

@@ -58,8 +58,8 @@ class PlanStats:
         The resolution the trajectory was validated at.
     clearance_m : float
         The working clearance (m) every stage kept and the trajectory was validated against: the
-        requested one, or half the start's or goal's obstacle distance when that is smaller (the
-        message then says so). Contact (distance <= 0) is what refuses a start or goal.
+        requested one, or half the start's or goal's obstacle distance when that is below the
+        requested one (the message then says so). Contact (distance <= 0) is what refuses a start or goal.
     requested_clearance_m : float
         ``settings.clearance_m`` as given.
     """
