@@ -5,6 +5,8 @@
 //! One file per operation and shape pair, after parry's layout.
 
 mod convex_decomposition;
+mod distance_bound_spheres_polyhedron;
+mod distance_bound_spheres_spheres;
 mod distance_segment_polyhedron;
 mod distance_segment_segment;
 mod intersection_test_segment_polyhedron;
@@ -13,6 +15,10 @@ mod primitives;
 mod scene;
 
 pub use convex_decomposition::{convex_decomposition, VHACD_RESOLUTION};
+pub use distance_bound_spheres_polyhedron::{
+    distance_bound_spheres_polyhedron, HalfSpaces, SphereSoa, SPHERE_LANES,
+};
+pub use distance_bound_spheres_spheres::distance_bound_spheres_spheres;
 pub use distance_segment_polyhedron::{
     distance_point_polyhedron, distance_segment_polyhedron, SignedDistance,
 };

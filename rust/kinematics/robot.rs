@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use super::serial_chain::{JointVector, SerialChain, DOF};
 use crate::error::{CoreError, CoreResult};
 use crate::math::{Isometry3, Point3};
-use crate::robot::{CollisionModel, LoadedRobot};
+use crate::robot::{CollisionModel, LoadedRobot, SphereCoverSettings, SphereModel};
 
 /// A capsule (segment `p0`–`p1` swept by a sphere of `radius`) rigidly attached to a link.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -44,6 +44,20 @@ pub struct RobotModel {
     /// When present, `capsules` are its per-link bounding capsules (one per collision link,
     /// same order) and `self_collision_ignore` is its matrix.
     pub collision: Option<CollisionModel>,
+    /// The covering spheres, made on first use ([`RobotModel::sphere_model`]).
+    #[serde(skip)]
+    spheres: SphereCache,
+}
+
+/// A lazily made [`SphereModel`]: not part of a robot's identity (equal robots compare equal
+/// whether or not theirs was made yet) nor of its serialised form (rebuilt after loading).
+#[derive(Debug, Clone, Default)]
+struct SphereCache(std::sync::OnceLock<SphereModel>);
+
+impl PartialEq for SphereCache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 #[derive(Deserialize)]
@@ -172,6 +186,7 @@ impl RobotModel {
             velocity_limits,
             acceleration_limits,
             collision: None,
+            spheres: SphereCache::default(),
         })
     }
 
@@ -314,6 +329,16 @@ impl RobotModel {
             let w = f[l.frame] * l.frame_from_link;
             *o = (w * c.p0, w * c.p1, c.radius);
         }
+    }
+
+    /// Spheres covering every collision body (the capsules, or the collision links' shapes of
+    /// a robot read with its meshes) at the default overshoot, made on the first call. Made
+    /// from the bodies as they are then: edit `capsules` or `collision` before checking.
+    #[must_use]
+    pub fn sphere_model(&self) -> &SphereModel {
+        self.spheres
+            .0
+            .get_or_init(|| SphereModel::of_robot(self, &SphereCoverSettings::default()))
     }
 
     /// The radii of [`RobotModel::capsules`] (m).

@@ -24,6 +24,8 @@ mod convex_hull;
 mod link_shape;
 mod mesh_file;
 mod signed_distance_convex_convex;
+mod sphere_cover;
+mod sphere_model;
 mod urdf_collision;
 mod urdf_tree;
 
@@ -38,6 +40,10 @@ pub use convex_hull::solid_hull;
 pub use link_shape::{LinkShape, ShapeSpec};
 pub use mesh_file::{load_mesh, TriangleMesh};
 pub use signed_distance_convex_convex::{signed_distance, Gap, Posed};
+pub use sphere_cover::{
+    cover_capsule, cover_points, enclosing_ball, SphereCover, SphereCoverSettings,
+};
+pub use sphere_model::SphereModel;
 pub use urdf_collision::{
     load_urdf, load_urdf_str, resolve_mesh_path, Decomposition, LoadedRobot, SrdfChoice,
     UrdfOptions,

@@ -348,3 +348,60 @@ fn a_large_mesh_loads_to_a_hull_containing_every_vertex() {
     assert!((shape.radius_about_origin() - 0.2).abs() < 1e-6);
     assert!(hull.points().iter().all(|p| p.coords.norm() <= 0.2 + 1e-6));
 }
+
+/// Every collision shape of the UR5 + Robotiq is covered by its link's spheres (dense random
+/// points of each hull, its vertices included), within the overshoot target; counts printed.
+#[test]
+fn ur5_robotiq_spheres_cover_every_hull() {
+    use crate::kinematics::RobotModel;
+    use rand::{Rng, SeedableRng};
+    let robot = RobotModel::from_description(load(&UrdfOptions::default()), None, None).unwrap();
+    let m = robot.sphere_model();
+    let cm = robot.collision.as_ref().unwrap();
+    let links = robot.chain.links();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+    let mut report = Vec::new();
+    for (b, cl) in cm.links().iter().enumerate() {
+        let spheres = m.local_spheres(b);
+        let w0 = links[robot.capsules[b].link].frame_from_link.inverse() * cl.frame_from_link;
+        for (link_from_shape, shape) in &cl.shapes {
+            let (pts, rounding) = shape.bounding_points();
+            assert_eq!(rounding, 0.0, "{}: the meshes are hulls", cl.name);
+            let pts: Vec<Point3> = pts.iter().map(|p| w0 * link_from_shape * p).collect();
+            let samples = pts.iter().copied().chain((0..20_000).map(|_| {
+                // Mostly near the boundary: few points dominate the mix.
+                let w: Vec<f64> = pts.iter().map(|_| rng.gen::<f64>().powi(12)).collect();
+                let t: f64 = w.iter().sum();
+                Point3::from(
+                    pts.iter()
+                        .zip(&w)
+                        .fold(Vector3::zeros(), |a, (p, wi)| a + p.coords * (wi / t)),
+                )
+            }));
+            for p in samples.collect::<Vec<_>>() {
+                assert!(
+                    spheres.iter().any(|s| (p - s.center).norm() <= s.radius),
+                    "{}: {p} not covered",
+                    cl.name
+                );
+            }
+        }
+        let settings = SphereCoverSettings::default();
+        let at_cap = m.sphere_count(b) + 1 >= settings.max_spheres_per_shape * cl.shapes.len();
+        assert!(
+            m.overshoot_m(b) <= settings.max_overshoot_m || at_cap,
+            "{}: {} spheres for {} shapes, overshoot {}",
+            cl.name,
+            m.sphere_count(b),
+            cl.shapes.len(),
+            m.overshoot_m(b)
+        );
+        report.push(format!(
+            "{} {} ({:.1} mm)",
+            cl.name,
+            m.sphere_count(b),
+            1e3 * m.overshoot_m(b)
+        ));
+    }
+    println!("{} spheres: {}", m.total_spheres(), report.join(", "));
+}

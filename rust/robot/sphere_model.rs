@@ -1,0 +1,197 @@
+//! The sphere layer of a robot's collision model: per collision body (one per
+//! [`RobotModel::capsules`] entry: a capsule of a built-in robot, a collision link of a robot
+//! read with its meshes) spheres that cover its geometry ([`super::sphere_cover`]), in the
+//! frame of the chain link it rides on, stored flat and padded to the kernel's lane count,
+//! plus one sphere around each body's spheres for the first cull.
+
+use super::bounds::SphereBound;
+use super::sphere_cover::{cover_capsule, cover_points, enclosing_ball, SphereCoverSettings};
+use crate::geometry::{SphereSoa, SPHERE_LANES};
+use crate::kinematics::{RobotModel, DOF};
+use crate::math::{Isometry3, Point3};
+
+/// Covering spheres of every collision body of a robot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SphereModel {
+    /// Body `b`'s spheres are `local[starts[b]..starts[b + 1]]` (a multiple of the lanes).
+    starts: Vec<usize>,
+    local: Vec<SphereBound>,
+    /// Spheres before padding, per body.
+    counts: Vec<usize>,
+    /// Per body, a sphere containing all of its spheres (chain-link frame).
+    bounding: Vec<SphereBound>,
+    /// Per body, the largest overshoot of its spheres beyond its geometry (m).
+    overshoot_m: Vec<f64>,
+}
+
+impl SphereModel {
+    /// Spheres covering `robot`'s bodies: its collision links' convex shapes when it has a
+    /// collision model, else its capsules.
+    #[must_use]
+    pub fn of_robot(robot: &RobotModel, settings: &SphereCoverSettings) -> Self {
+        let links = robot.chain.links();
+        let mut model = SphereModel {
+            starts: vec![0],
+            local: Vec::new(),
+            counts: Vec::new(),
+            bounding: Vec::new(),
+            overshoot_m: Vec::new(),
+        };
+        for (b, cap) in robot.capsules.iter().enumerate() {
+            let mut spheres = Vec::new();
+            let mut overshoot: f64 = 0.0;
+            let collision_link = robot.collision.as_ref().and_then(|cm| cm.links().get(b));
+            match (collision_link, links.get(cap.link)) {
+                (Some(cl), Some(chain_link)) => {
+                    let chain_link_from_link =
+                        chain_link.frame_from_link.inverse() * cl.frame_from_link;
+                    for (link_from_shape, shape) in &cl.shapes {
+                        let (pts, rounding) = shape.bounding_points();
+                        let w = chain_link_from_link * link_from_shape;
+                        let pts: Vec<Point3> = pts.iter().map(|p| w * p).collect();
+                        if let Some(c) = cover_points(&pts, rounding, settings) {
+                            overshoot = overshoot.max(c.overshoot_m);
+                            spheres.extend(c.spheres);
+                        }
+                    }
+                }
+                _ => {
+                    let c = cover_capsule(&cap.p0, &cap.p1, cap.radius, settings);
+                    overshoot = c.overshoot_m;
+                    spheres = c.spheres;
+                }
+            }
+            model.push_body(spheres, overshoot);
+        }
+        model
+    }
+
+    fn push_body(&mut self, spheres: Vec<SphereBound>, overshoot_m: f64) {
+        let count = spheres.len();
+        let bounding = if spheres.is_empty() {
+            SphereBound {
+                center: Point3::origin(),
+                radius: 0.0,
+            }
+        } else {
+            let centers: Vec<Point3> = spheres.iter().map(|s| s.center).collect();
+            let (center, _) = enclosing_ball(&centers);
+            let radius = spheres
+                .iter()
+                .map(|s| (s.center - center).norm() + s.radius)
+                .fold(0.0, f64::max);
+            SphereBound {
+                center,
+                radius: radius * (1.0 + 1e-12),
+            }
+        };
+        if let Some(&last) = spheres.last() {
+            self.local.extend(spheres);
+            while self.local.len() % SPHERE_LANES != 0 {
+                self.local.push(last);
+            }
+        }
+        self.starts.push(self.local.len());
+        self.counts.push(count);
+        self.bounding.push(bounding);
+        self.overshoot_m.push(overshoot_m);
+    }
+
+    /// Number of bodies.
+    #[must_use]
+    pub fn n_bodies(&self) -> usize {
+        self.counts.len()
+    }
+
+    /// Spheres of body `b` (unpadded count).
+    #[must_use]
+    pub fn sphere_count(&self, b: usize) -> usize {
+        self.counts[b]
+    }
+
+    /// Spheres of every body.
+    #[must_use]
+    pub fn total_spheres(&self) -> usize {
+        self.counts.iter().sum()
+    }
+
+    /// Indices of body `b`'s spheres in a placed [`SphereSoa`] (padded length).
+    #[must_use]
+    pub fn range(&self, b: usize) -> std::ops::Range<usize> {
+        self.starts[b]..self.starts[b + 1]
+    }
+
+    /// Body `b`'s spheres in its chain-link frame (unpadded).
+    #[must_use]
+    pub fn local_spheres(&self, b: usize) -> &[SphereBound] {
+        &self.local[self.starts[b]..self.starts[b] + self.counts[b]]
+    }
+
+    /// The sphere around body `b`'s spheres (chain-link frame).
+    #[must_use]
+    pub fn bounding_sphere(&self, b: usize) -> SphereBound {
+        self.bounding[b]
+    }
+
+    /// Largest overshoot of body `b`'s spheres beyond its geometry (m).
+    #[must_use]
+    pub fn overshoot_m(&self, b: usize) -> f64 {
+        self.overshoot_m[b]
+    }
+
+    /// World spheres at the joint frames `f` of `robot` (the robot this model was made
+    /// for) into `out`, and each body's bounding sphere into `bounding_out`.
+    pub fn place(
+        &self,
+        robot: &RobotModel,
+        f: &[Isometry3; DOF + 1],
+        out: &mut SphereSoa,
+        bounding_out: &mut Vec<(Point3, f64)>,
+    ) {
+        out.clear();
+        bounding_out.clear();
+        let links = robot.chain.links();
+        for (b, cap) in robot.capsules.iter().enumerate().take(self.n_bodies()) {
+            let w = links.get(cap.link).map_or_else(Isometry3::identity, |l| {
+                f[l.frame.min(DOF)] * l.frame_from_link
+            });
+            for s in &self.local[self.range(b)] {
+                out.push(&(w * s.center), s.radius);
+            }
+            let bs = self.bounding[b];
+            bounding_out.push((w * bs.center, bs.radius));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::RobotModel;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn capsule_robot_spheres_cover_its_capsules() {
+        let robot = RobotModel::aubo_i10();
+        let m = SphereModel::of_robot(&robot, &SphereCoverSettings::default());
+        assert_eq!(m.n_bodies(), robot.capsules.len());
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for (b, c) in robot.capsules.iter().enumerate() {
+            let spheres = m.local_spheres(b);
+            assert!(m.overshoot_m(b) <= 0.015 + 1e-12);
+            for _ in 0..5000 {
+                let a = c.p0 + (c.p1 - c.p0) * rng.gen::<f64>();
+                let d = crate::math::Vector3::new(
+                    rng.gen_range(-1.0..1.0),
+                    rng.gen_range(-1.0..1.0),
+                    rng.gen_range(-1.0..1.0),
+                );
+                let p = a + d.normalize() * c.radius;
+                assert!(spheres.iter().any(|s| (p - s.center).norm() <= s.radius));
+                let bs = m.bounding_sphere(b);
+                assert!((p - bs.center).norm() <= bs.radius);
+            }
+        }
+    }
+}
