@@ -1,6 +1,9 @@
 //! Criterion benches of whole-arm stages: smoothing of the paper case 1 and case 2 joint paths
 //! (the planner's own waypoints), both spline parameterisations, and the linear densification.
 //!
+//! State and motion checks with and without the sphere layer, side by side: the UR5 + Robotiq
+//! (meshes) by a shelf, a table and its pedestal, and the AUBO-i10 (capsules) in paper case 1.
+//!
 //! `cargo bench --bench arm -- --warm-up-time 0.5 --measurement-time 3`
 
 use armplan::arm::{ArmWorld, ValidationSettings, Validator};
@@ -164,5 +167,139 @@ fn smoothing(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, smoothing);
+/// A bookshelf (7 boards, 0.8 m wide, 0.3 m deep, 0.6–1.6 m high) 0.6 m from the UR5 +
+/// Robotiq's base, a table beside it and the pedestal column below the base (world =
+/// `offset_link`, base at z = 0.9144 m).
+fn shelf_scene() -> Scene {
+    let b = |c: [f64; 3], s: [f64; 3]| {
+        ConvexPolyhedron::from_box(&Point3::from(c), &Vector3::from(s), &Rotation3::identity())
+            .expect("a box")
+    };
+    let (y0, depth, width, t) = (0.6, 0.3, 0.8, 0.02);
+    let yc = y0 + depth / 2.0;
+    let mut boxes: Vec<ConvexPolyhedron> = [0.6, 0.93, 1.26, 1.59]
+        .iter()
+        .map(|&z| b([0.0, yc, z], [width, depth, t]))
+        .collect();
+    boxes.push(b([-width / 2.0, yc, 1.1], [t, depth, 1.0]));
+    boxes.push(b([width / 2.0, yc, 1.1], [t, depth, 1.0]));
+    boxes.push(b([0.0, y0 + depth, 1.1], [width, t, 1.0]));
+    boxes.push(b([0.75, -0.1, 0.37], [0.6, 0.9, 0.74]));
+    boxes.push(b([0.0, 0.0, 0.43], [0.2, 0.2, 0.86]));
+    Scene::new(boxes, 0.0).expect("a scene")
+}
+
+/// A fixed LCG in [0, 1).
+fn lcg(seed: u64) -> impl FnMut() -> f64 {
+    let mut state = seed;
+    move || {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+fn validation_case(c: &mut Criterion, name: &str, robot: &RobotModel, scene: &Scene) {
+    let lims = robot.chain.position_limits();
+    let mut next = lcg(17);
+    let qs: Vec<JointVector> = (0..256)
+        .map(|_| {
+            std::array::from_fn(|i| {
+                let (lo, hi) = (lims[i].0.max(-3.2), lims[i].1.min(3.2));
+                lo + (hi - lo) * next()
+            })
+        })
+        .collect();
+    let vs = ValidationSettings::default();
+    let mut with = Validator::new(ArmWorld::new(robot, scene), vs);
+    let mut without = Validator::new(ArmWorld::new(robot, scene), vs).without_spheres();
+    let valid_with = qs.iter().filter(|q| with.state_valid(q)).count();
+    let valid_without = qs.iter().filter(|q| without.state_valid(q)).count();
+    println!(
+        "{name}: {} spheres; {valid_with} of 256 random states valid with spheres, {valid_without} without",
+        robot.sphere_model().total_spheres()
+    );
+    let mut k = 0usize;
+    let mut g = c.benchmark_group(format!("state_check/{name}"));
+    for (label, v) in [("spheres", &mut with), ("no_spheres", &mut without)] {
+        g.bench_function(label, |b| {
+            b.iter(|| {
+                k = (k + 1) & 255;
+                black_box(v.state_valid(black_box(&qs[k])))
+            })
+        });
+    }
+    g.finish();
+    // Motions of up to 0.3 rad per joint from the valid states that the reference accepts.
+    let motions: Vec<(JointVector, JointVector)> = qs
+        .iter()
+        .filter(|q| without.state_valid(q))
+        .map(|q| {
+            let qb: JointVector = std::array::from_fn(|i| {
+                (q[i] + 0.3 * (2.0 * next() - 1.0)).clamp(lims[i].0, lims[i].1)
+            });
+            (*q, qb)
+        })
+        .filter(|(a, b)| without.motion_valid(a, b))
+        .take(32)
+        .collect();
+    let states = |v: &mut Validator| -> f64 {
+        motions
+            .iter()
+            .map(|(a, b)| v.path(&[*a, *b]).states_checked as f64)
+            .sum::<f64>()
+            / motions.len().max(1) as f64
+    };
+    println!(
+        "{name}: {} free motions; states per motion {:.1} with spheres, {:.1} without; all valid with spheres: {}",
+        motions.len(),
+        states(&mut with),
+        states(&mut without),
+        motions.iter().all(|(a, b)| with.motion_valid(a, b))
+    );
+    let mut g = c.benchmark_group(format!("motion_check/{name}"));
+    for (label, v) in [("spheres", &mut with), ("no_spheres", &mut without)] {
+        g.bench_function(label, |b| {
+            b.iter(|| {
+                k = (k + 1) % motions.len().max(1);
+                let (qa, qb) = &motions[k];
+                black_box(v.motion_valid(black_box(qa), black_box(qb)))
+            })
+        });
+    }
+    g.finish();
+}
+
+fn validation(c: &mut Criterion) {
+    let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("python/armplan/robots/data/ur5_robotiq/ur5_robotiq.urdf");
+    let loaded = armplan::robot::load_urdf(&urdf, &armplan::robot::UrdfOptions::default())
+        .expect("the shipped UR5 + Robotiq");
+    let ur5 = RobotModel::from_description(loaded, None, None).expect("a robot");
+    let t0 = std::time::Instant::now();
+    let _ = ur5.sphere_model();
+    println!(
+        "ur5_robotiq spheres made in {:.1} ms",
+        t0.elapsed().as_secs_f64() * 1e3
+    );
+    validation_case(c, "ur5_robotiq_shelf", &ur5, &shelf_scene());
+    let aubo = RobotModel::aubo_i10();
+    let (_, boxes, ..) = &cases()[0];
+    let obstacles = boxes
+        .iter()
+        .map(|(c, s)| {
+            ConvexPolyhedron::from_box(
+                &Point3::from(*c),
+                &Vector3::from(*s),
+                &Rotation3::identity(),
+            )
+            .expect("a box")
+        })
+        .collect();
+    let case1 = Scene::new(obstacles, 0.0).expect("a scene");
+    validation_case(c, "aubo_case1", &aubo, &case1);
+}
+
+criterion_group!(benches, validation, smoothing);
 criterion_main!(benches);

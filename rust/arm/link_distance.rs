@@ -6,11 +6,13 @@
 //! A cheap AABB lower bound skips GJK whenever it already exceeds the cutoff of interest.
 
 use crate::geometry::{
-    box_box_distance, distance_capsule_capsule, distance_segment_polyhedron, ConvexPolyhedron,
-    Scene,
+    box_box_distance, distance_bound_spheres_polyhedron, distance_bound_spheres_spheres,
+    distance_capsule_capsule, distance_segment_polyhedron, ConvexPolyhedron, HalfSpaces, Scene,
+    SphereSoa,
 };
 use crate::kinematics::{JointVector, RobotModel, WorldCapsule, DOF};
 use crate::math::Point3;
+use crate::robot::SphereModel;
 
 /// For capsule-only robots, capsules on frames closer than this are never checked against each
 /// other: the coarse one-capsule-per-link models overlap there at ordinary configurations
@@ -56,6 +58,10 @@ pub struct ArmWorld<'a> {
     pub apf_self_pairs: Vec<(usize, usize)>,
     /// AABBs of the raw obstacles.
     obstacle_boxes: Vec<(Point3, Point3)>,
+    /// The raw obstacles as half-spaces, for the sphere kernel.
+    obstacle_half_spaces: Vec<HalfSpaces>,
+    /// Spheres covering each capsule (body) of the robot: the first, cheapest layer.
+    pub spheres: &'a SphereModel,
 }
 
 impl<'a> ArmWorld<'a> {
@@ -119,6 +125,11 @@ impl<'a> ArmWorld<'a> {
             }
         }
         let obstacle_boxes = scene.obstacles().iter().map(|o| o.raw.aabb()).collect();
+        let obstacle_half_spaces = scene
+            .obstacles()
+            .iter()
+            .map(|o| HalfSpaces::of(&o.raw))
+            .collect();
         ArmWorld {
             robot,
             scene,
@@ -126,6 +137,8 @@ impl<'a> ArmWorld<'a> {
             self_pairs,
             apf_self_pairs,
             obstacle_boxes,
+            obstacle_half_spaces,
+            spheres: robot.sphere_model(),
         }
     }
 
@@ -161,6 +174,63 @@ impl<'a> ArmWorld<'a> {
         let slo = cap.0.inf(&cap.1);
         let shi = cap.0.sup(&cap.1);
         box_box_distance(&slo, &shi, lo, hi) - cap.2
+    }
+
+    /// The sphere layer for body `b` and obstacle `j`: a lower bound of the distance from
+    /// the body's geometry (its capsule, or its hulls for a robot read with meshes) to the
+    /// obstacle when that bound is at least `decide_m`, else `None` (the spheres cannot
+    /// decide; an exact layer must). `spheres` and `bounding` are the model's spheres placed
+    /// at the state ([`SphereModel::place`]). The body's bounding sphere against the
+    /// obstacle's box is tried first, then every sphere against the obstacle's faces.
+    #[must_use]
+    #[inline]
+    pub fn sphere_obstacle_bound(
+        &self,
+        spheres: &SphereSoa,
+        bounding: &[(Point3, f64)],
+        b: usize,
+        j: usize,
+        decide_m: f64,
+    ) -> Option<f64> {
+        let (center, radius) = bounding.get(b)?;
+        if self.spheres.sphere_count(b) == 0 {
+            return None;
+        }
+        let (lo, hi) = &self.obstacle_boxes[j];
+        let cull = box_box_distance(center, center, lo, hi) - radius;
+        if cull >= decide_m {
+            return Some(cull);
+        }
+        let lb = distance_bound_spheres_polyhedron(
+            spheres,
+            self.spheres.range(b),
+            &self.obstacle_half_spaces[j],
+        );
+        (lb >= decide_m).then_some(lb)
+    }
+
+    /// The sphere layer for the self pair of bodies `a`, `b`: a lower bound of the distance
+    /// between their geometries when it is at least `decide_m`, else `None`.
+    #[must_use]
+    pub fn sphere_pair_bound(
+        &self,
+        spheres: &SphereSoa,
+        bounding: &[(Point3, f64)],
+        a: usize,
+        b: usize,
+        decide_m: f64,
+    ) -> Option<f64> {
+        let ((ca, ra), (cb, rb)) = (bounding.get(a)?, bounding.get(b)?);
+        if self.spheres.sphere_count(a) == 0 || self.spheres.sphere_count(b) == 0 {
+            return None;
+        }
+        let cull = (ca - cb).norm() - ra - rb;
+        if cull >= decide_m {
+            return Some(cull);
+        }
+        let lb =
+            distance_bound_spheres_spheres(spheres, self.spheres.range(a), self.spheres.range(b));
+        (lb >= decide_m).then_some(lb)
     }
 
     /// Exact capsule–obstacle distance when the AABB bound is ≤ `cutoff`, else the bound

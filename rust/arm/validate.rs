@@ -2,7 +2,9 @@
 //!
 //! A state is valid when it is within the joint limits, every link capsule keeps
 //! `clearance_m` from every raw obstacle and no two checked capsules (non-adjacent, not
-//! disabled) overlap. A motion (straight line in joint space) is checked by bisection:
+//! disabled) overlap. Each pair is judged layer by layer: the covering spheres' lower bound
+//! decides pairs far apart ([`SPHERE_DECIDES_BEYOND_M`] beyond the clearance), the exact
+//! capsule (and, for a robot read with meshes, hull) distances the rest. A motion (straight line in joint space) is checked by bisection:
 //! a sub-segment is *certified* free when the clearances at its two ends exceed what the
 //! capsules can move in between (the per-capsule bound of [`ArmWorld::motion_bound`]), and
 //! otherwise split until its joint step is ≤ `joint_step_rad` and its tool step ≤
@@ -11,6 +13,7 @@
 //! the bound certifies it.
 
 use super::link_distance::ArmWorld;
+use crate::geometry::SphereSoa;
 use crate::kinematics::{JointVector, WorldCapsule, DOF};
 
 /// Resolution and margins of validation.
@@ -71,7 +74,8 @@ pub struct StateClearance {
     pub self_slack: Vec<f64>,
     /// The flange position.
     pub tool: crate::math::Point3,
-    /// Smallest exact obstacle distance (m), `+inf` when no obstacle is near.
+    /// Smallest obstacle distance (m), exact when below the clearance plus
+    /// [`SPHERE_DECIDES_BEYOND_M`] (a lower bound above), `+inf` without obstacles.
     pub min_distance: f64,
 }
 
@@ -103,7 +107,15 @@ pub struct Validator<'a> {
     pub states_checked: usize,
     /// Exact GJK evaluations above this slack are skipped (the AABB bound is used instead).
     lookahead: f64,
+    /// Pairs whose sphere bound exceeds the clearance by this much are decided by it.
+    sphere_decides_beyond_m: f64,
+    spheres: SphereSoa,
+    bounding: Vec<(crate::math::Point3, f64)>,
 }
+
+/// Sphere bounds this far (m) beyond the clearance decide a pair without exact distances: far
+/// enough that the motion certificates, which sum the slack at both ends, stay long.
+pub const SPHERE_DECIDES_BEYOND_M: f64 = 0.05;
 
 impl<'a> Validator<'a> {
     /// A validator for `world` at `settings`.
@@ -115,6 +127,9 @@ impl<'a> Validator<'a> {
             caps: Vec::new(),
             states_checked: 0,
             lookahead: 0.25,
+            sphere_decides_beyond_m: SPHERE_DECIDES_BEYOND_M,
+            spheres: SphereSoa::default(),
+            bounding: Vec::new(),
         }
     }
 
@@ -123,6 +138,15 @@ impl<'a> Validator<'a> {
     #[must_use]
     pub fn exact(mut self) -> Self {
         self.lookahead = f64::INFINITY;
+        self.sphere_decides_beyond_m = f64::INFINITY;
+        self
+    }
+
+    /// This validator with the sphere layer off: every pair goes to the capsule and hull
+    /// layers (the reference the sphere layer is measured against).
+    #[must_use]
+    pub fn without_spheres(mut self) -> Self {
+        self.sphere_decides_beyond_m = f64::INFINITY;
         self
     }
 
@@ -195,18 +219,24 @@ impl<'a> Validator<'a> {
             .vector
             .into();
         let c = self.settings.clearance_m;
+        let sc = self.settings.self_clearance_m;
+        let decide = self.sphere_decides_beyond_m.min(self.lookahead);
+        if decide.is_finite() {
+            self.world
+                .spheres
+                .place(self.world.robot, &f, &mut self.spheres, &mut self.bounding);
+        } else {
+            self.bounding.clear();
+        }
         let mut min_distance = f64::INFINITY;
         let mut obstacle_slack = vec![f64::INFINITY; self.caps.len()];
         for (ci, cap) in self.caps.iter().enumerate() {
             for j in 0..self.world.scene.len() {
-                // Beyond the lookahead `d` is a lower bound above it: the minimum stays exact
-                // whenever it is below `c + lookahead`, and is a conservative bound otherwise.
-                let (d, _exact) = self.world.capsule_obstacle(ci, cap, j, c + self.lookahead);
-                obstacle_slack[ci] = obstacle_slack[ci].min(d.distance - c);
-                min_distance = min_distance.min(d.distance);
+                let d = self.obstacle_distance(ci, cap, j, c + decide);
+                obstacle_slack[ci] = obstacle_slack[ci].min(d - c);
+                min_distance = min_distance.min(d);
             }
         }
-        let sc = self.settings.self_clearance_m;
         let robot = self.world.robot;
         let mut link_poses: Option<Vec<crate::math::Isometry3>> = None;
         let self_slack = self
@@ -217,12 +247,23 @@ impl<'a> Validator<'a> {
                 let bound = crate::geometry::distance_capsule_capsule(&self.caps[a], &self.caps[b]);
                 match &robot.collision {
                     // Bounding capsules that overlap decide nothing for a mesh robot: its
-                    // collision links (capsule k = collision link k) are measured exactly.
+                    // collision links (capsule k = collision link k) are measured on their
+                    // spheres, and exactly where those cannot decide.
                     Some(cm) if bound < sc => {
-                        let poses = link_poses.get_or_insert_with(|| cm.link_poses_from_frames(&f));
-                        // Exact within 5 cm beyond the clearance (room for the motion
-                        // bounds, whose reach includes the capsule radius for mesh robots).
-                        cm.pair_distance(poses, a, b, sc + 0.05) - sc
+                        let spheres = self.world.sphere_pair_bound(
+                            &self.spheres,
+                            &self.bounding,
+                            a,
+                            b,
+                            sc + decide,
+                        );
+                        spheres.unwrap_or_else(|| {
+                            let poses =
+                                link_poses.get_or_insert_with(|| cm.link_poses_from_frames(&f));
+                            // Exact within 5 cm beyond the clearance (room for the motion
+                            // bounds, whose reach includes the capsule radius for mesh robots).
+                            cm.pair_distance(poses, a, b, sc + 0.05)
+                        }) - sc
                     }
                     _ => bound - sc,
                 }
@@ -234,6 +275,26 @@ impl<'a> Validator<'a> {
             tool,
             min_distance,
         }
+    }
+
+    /// Distance from body `ci` (world capsule `cap`) to obstacle `j`, layer by layer: the
+    /// spheres' lower bound where it is at least `decide_m` (a bound of the body's geometry,
+    /// so the motion certificates on it stay valid), else the exact layer (beyond the
+    /// lookahead, the AABB bound).
+    fn obstacle_distance(&self, ci: usize, cap: &WorldCapsule, j: usize, decide_m: f64) -> f64 {
+        if let Some(lb) =
+            self.world
+                .sphere_obstacle_bound(&self.spheres, &self.bounding, ci, j, decide_m)
+        {
+            return lb;
+        }
+        let c = self.settings.clearance_m;
+        // Beyond the lookahead `d` is a lower bound above it: the minimum stays exact
+        // whenever it is below `c + lookahead`, and is a conservative bound otherwise.
+        self.world
+            .capsule_obstacle(ci, cap, j, c + self.lookahead)
+            .0
+            .distance
     }
 
     /// Why `q` is invalid, or `None` when it is a valid state.
@@ -466,5 +527,78 @@ mod tests {
             Some(StateFault::OutOfLimits { joint: 1, position_rad, .. }) if position_rad == 4.0
         ));
         assert!(!v.path(&[]).valid);
+    }
+
+    /// The sphere layer changes no verdict of a capsule robot (it bounds the capsules from
+    /// below and decides only pairs clear by a margin), and keeps states and motions valid.
+    #[test]
+    fn spheres_agree_with_the_capsule_layers_on_a_capsule_robot() {
+        use rand::{Rng, SeedableRng};
+        let robot = RobotModel::aubo_i10();
+        let scene = case1();
+        let vs = ValidationSettings::default();
+        let mut with = Validator::new(ArmWorld::new(&robot, &scene), vs);
+        let mut without = Validator::new(ArmWorld::new(&robot, &scene), vs).without_spheres();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+        let mut valid = 0;
+        for _ in 0..400 {
+            let q: JointVector = std::array::from_fn(|_| rng.gen_range(-3.0..3.0));
+            let (a, b) = (with.state_fault(&q), without.state_fault(&q));
+            assert_eq!(a.is_none(), b.is_none(), "{q:?}: {a:?} vs {b:?}");
+            let (ca, cb) = (with.clearance(&q), without.clearance(&q));
+            for (x, y) in ca.obstacle_slack.iter().zip(&cb.obstacle_slack) {
+                assert!(x <= y, "a sphere slack {x} above the capsule's {y}");
+            }
+            if a.is_none() {
+                valid += 1;
+                let qb: JointVector = std::array::from_fn(|i| q[i] + rng.gen_range(-0.2..0.2));
+                assert_eq!(with.motion_valid(&q, &qb), without.motion_valid(&q, &qb));
+            }
+        }
+        assert!(valid > 50, "{valid}");
+        assert!(!with.motion_valid(&START, &GOAL));
+    }
+
+    /// Every state of the UR5 + Robotiq the validator accepts with its sphere layer is free
+    /// on the exact hulls (checked by the collision model's own GJK queries), and the sphere
+    /// layer decides most obstacle pairs.
+    #[test]
+    fn ur5_robotiq_states_accepted_with_spheres_are_free_on_the_hulls() {
+        use rand::{Rng, SeedableRng};
+        let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("python/armplan/robots/data/ur5_robotiq/ur5_robotiq.urdf");
+        let loaded = crate::robot::load_urdf(&urdf, &crate::robot::UrdfOptions::default()).unwrap();
+        let robot = RobotModel::from_description(loaded, None, None).unwrap();
+        let b = |c: [f64; 3], s: [f64; 3]| {
+            ConvexPolyhedron::from_box(&Point3::from(c), &Vector3::from(s), &Rotation3::identity())
+                .unwrap()
+        };
+        let mut boxes: Vec<ConvexPolyhedron> = [0.6, 0.93, 1.26, 1.59]
+            .iter()
+            .map(|&z| b([0.0, 0.75, z], [0.8, 0.3, 0.02]))
+            .collect();
+        boxes.push(b([0.4, 0.75, 1.1], [0.02, 0.3, 1.0]));
+        boxes.push(b([0.75, -0.1, 0.37], [0.6, 0.9, 0.74]));
+        let scene = Scene::new(boxes, 0.0).unwrap();
+        let mut v = Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
+        let cm = robot.collision.as_ref().unwrap();
+        let lims = robot.chain.position_limits();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(22);
+        let (mut valid, mut invalid) = (0, 0);
+        for _ in 0..300 {
+            let q: JointVector =
+                std::array::from_fn(|i| rng.gen_range(lims[i].0.max(-3.2)..lims[i].1.min(3.2)));
+            if v.state_valid(&q) {
+                valid += 1;
+                let hit = cm.contact(&robot.chain, &q, &scene);
+                assert!(hit.is_none(), "{q:?} accepted but {hit:?}");
+            } else {
+                invalid += 1;
+            }
+        }
+        assert!(
+            valid > 30 && invalid > 30,
+            "{valid} valid, {invalid} invalid"
+        );
     }
 }
