@@ -168,8 +168,8 @@ fn smoothing(c: &mut Criterion) {
 }
 
 /// A bookshelf (7 boards, 0.8 m wide, 0.3 m deep, 0.6–1.6 m high) 0.6 m from the UR5 +
-/// Robotiq's base, a table beside it and the pedestal column below the base (world =
-/// `offset_link`, base at z = 0.9144 m).
+/// Robotiq's base, a table beside it and the pedestal column up to 11 cm below the base
+/// (world = `offset_link`, base at z = 0.9144 m).
 fn shelf_scene() -> Scene {
     let b = |c: [f64; 3], s: [f64; 3]| {
         ConvexPolyhedron::from_box(&Point3::from(c), &Vector3::from(s), &Rotation3::identity())
@@ -185,7 +185,7 @@ fn shelf_scene() -> Scene {
     boxes.push(b([width / 2.0, yc, 1.1], [t, depth, 1.0]));
     boxes.push(b([0.0, y0 + depth, 1.1], [width, t, 1.0]));
     boxes.push(b([0.75, -0.1, 0.37], [0.6, 0.9, 0.74]));
-    boxes.push(b([0.0, 0.0, 0.43], [0.2, 0.2, 0.86]));
+    boxes.push(b([0.0, 0.0, 0.4], [0.2, 0.2, 0.8]));
     Scene::new(boxes, 0.0).expect("a scene")
 }
 
@@ -232,9 +232,13 @@ fn validation_case(c: &mut Criterion, name: &str, robot: &RobotModel, scene: &Sc
     }
     g.finish();
     // Motions of up to 0.3 rad per joint from the valid states that the reference accepts.
-    let motions: Vec<(JointVector, JointVector)> = qs
+    let free: Vec<JointVector> = qs
         .iter()
+        .copied()
         .filter(|q| without.state_valid(q))
+        .collect();
+    let motions: Vec<(JointVector, JointVector)> = free
+        .iter()
         .map(|q| {
             let qb: JointVector = std::array::from_fn(|i| {
                 (q[i] + 0.3 * (2.0 * next() - 1.0)).clamp(lims[i].0, lims[i].1)

@@ -8,11 +8,10 @@
 use crate::geometry::{
     box_box_distance, distance_bound_spheres_polyhedron, distance_bound_spheres_spheres,
     distance_capsule_capsule, distance_segment_polyhedron, ConvexPolyhedron, HalfSpaces, Scene,
-    SphereSoa,
 };
 use crate::kinematics::{JointVector, RobotModel, WorldCapsule, DOF};
 use crate::math::Point3;
-use crate::robot::SphereModel;
+use crate::robot::{PlacedSpheres, SphereModel};
 
 /// For capsule-only robots, capsules on frames closer than this are never checked against each
 /// other: the coarse one-capsule-per-link models overlap there at ordinary configurations
@@ -179,20 +178,19 @@ impl<'a> ArmWorld<'a> {
     /// The sphere layer for body `b` and obstacle `j`: a lower bound of the distance from
     /// the body's geometry (its capsule, or its hulls for a robot read with meshes) to the
     /// obstacle when that bound is at least `decide_m`, else `None` (the spheres cannot
-    /// decide; an exact layer must). `spheres` and `bounding` are the model's spheres placed
-    /// at the state ([`SphereModel::place`]). The body's bounding sphere against the
-    /// obstacle's box is tried first, then every sphere against the obstacle's faces.
+    /// decide; an exact layer must). `placed` is the sphere model at the state
+    /// ([`SphereModel::place`]). The body's bounding sphere against the obstacle's box is
+    /// tried first, then every sphere against the obstacle's faces.
     #[must_use]
     #[inline]
     pub fn sphere_obstacle_bound(
         &self,
-        spheres: &SphereSoa,
-        bounding: &[(Point3, f64)],
+        placed: &PlacedSpheres,
         b: usize,
         j: usize,
         decide_m: f64,
     ) -> Option<f64> {
-        let (center, radius) = bounding.get(b)?;
+        let (center, radius) = placed.bounding.get(b)?;
         if self.spheres.sphere_count(b) == 0 {
             return None;
         }
@@ -202,7 +200,7 @@ impl<'a> ArmWorld<'a> {
             return Some(cull);
         }
         let lb = distance_bound_spheres_polyhedron(
-            spheres,
+            &placed.spheres,
             self.spheres.range(b),
             &self.obstacle_half_spaces[j],
         );
@@ -210,17 +208,18 @@ impl<'a> ArmWorld<'a> {
     }
 
     /// The sphere layer for the self pair of bodies `a`, `b`: a lower bound of the distance
-    /// between their geometries when it is at least `decide_m`, else `None`.
+    /// between their geometries when it is at least `decide_m`, else `None`. Tried in turn:
+    /// the bounding spheres, each body's spheres against the other's faces (in its frame;
+    /// one body's overshoot only), the two sphere sets against each other.
     #[must_use]
     pub fn sphere_pair_bound(
         &self,
-        spheres: &SphereSoa,
-        bounding: &[(Point3, f64)],
+        placed: &mut PlacedSpheres,
         a: usize,
         b: usize,
         decide_m: f64,
     ) -> Option<f64> {
-        let ((ca, ra), (cb, rb)) = (bounding.get(a)?, bounding.get(b)?);
+        let ((ca, ra), (cb, rb)) = (*placed.bounding.get(a)?, *placed.bounding.get(b)?);
         if self.spheres.sphere_count(a) == 0 || self.spheres.sphere_count(b) == 0 {
             return None;
         }
@@ -228,9 +227,36 @@ impl<'a> ArmWorld<'a> {
         if cull >= decide_m {
             return Some(cull);
         }
-        let lb =
-            distance_bound_spheres_spheres(spheres, self.spheres.range(a), self.spheres.range(b));
-        (lb >= decide_m).then_some(lb)
+        let mut best = f64::NEG_INFINITY;
+        for (from, to) in [(a, b), (b, a)] {
+            let Some(faces) = self.spheres.faces(to) else {
+                continue;
+            };
+            let to_from_world = placed.world_from_body[to].inverse();
+            let PlacedSpheres {
+                spheres, scratch, ..
+            } = placed;
+            scratch.clear();
+            for k in self.spheres.range(from) {
+                let c = Point3::new(spheres.x[k], spheres.y[k], spheres.z[k]);
+                scratch.push(&(to_from_world * c), spheres.r[k]);
+            }
+            let lb = faces
+                .iter()
+                .map(|h| distance_bound_spheres_polyhedron(scratch, 0..scratch.len(), h))
+                .fold(f64::INFINITY, f64::min);
+            best = best.max(lb);
+            if best >= decide_m {
+                return Some(best);
+            }
+        }
+        let lb = distance_bound_spheres_spheres(
+            &placed.spheres,
+            self.spheres.range(a),
+            self.spheres.range(b),
+        );
+        let best = best.max(lb);
+        (best >= decide_m).then_some(best)
     }
 
     /// Exact capsule–obstacle distance when the AABB bound is ≤ `cutoff`, else the bound

@@ -13,8 +13,8 @@
 //! the bound certifies it.
 
 use super::link_distance::ArmWorld;
-use crate::geometry::SphereSoa;
 use crate::kinematics::{JointVector, WorldCapsule, DOF};
+use crate::robot::PlacedSpheres;
 
 /// Resolution and margins of validation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -109,13 +109,18 @@ pub struct Validator<'a> {
     lookahead: f64,
     /// Pairs whose sphere bound exceeds the clearance by this much are decided by it.
     sphere_decides_beyond_m: f64,
-    spheres: SphereSoa,
-    bounding: Vec<(crate::math::Point3, f64)>,
+    placed: PlacedSpheres,
 }
 
 /// Sphere bounds this far (m) beyond the clearance decide a pair without exact distances: far
 /// enough that the motion certificates, which sum the slack at both ends, stay long.
 pub const SPHERE_DECIDES_BEYOND_M: f64 = 0.05;
+
+/// Self pairs of a mesh robot are decided by their sphere bound this far (m) beyond the self
+/// clearance: lower than for obstacles, since neighbouring links sit a few cm apart and
+/// the hull GJK it saves is the dearest query; motions near them are at the resolution
+/// floor anyway.
+pub const SPHERE_SELF_DECIDES_BEYOND_M: f64 = 0.005;
 
 impl<'a> Validator<'a> {
     /// A validator for `world` at `settings`.
@@ -128,8 +133,7 @@ impl<'a> Validator<'a> {
             states_checked: 0,
             lookahead: 0.25,
             sphere_decides_beyond_m: SPHERE_DECIDES_BEYOND_M,
-            spheres: SphereSoa::default(),
-            bounding: Vec::new(),
+            placed: PlacedSpheres::default(),
         }
     }
 
@@ -224,10 +228,11 @@ impl<'a> Validator<'a> {
         if decide.is_finite() {
             self.world
                 .spheres
-                .place(self.world.robot, &f, &mut self.spheres, &mut self.bounding);
+                .place(self.world.robot, &f, &mut self.placed);
         } else {
-            self.bounding.clear();
+            self.placed.bounding.clear();
         }
+        let self_decide = decide.min(SPHERE_SELF_DECIDES_BEYOND_M);
         let mut min_distance = f64::INFINITY;
         let mut obstacle_slack = vec![f64::INFINITY; self.caps.len()];
         for (ci, cap) in self.caps.iter().enumerate() {
@@ -239,24 +244,20 @@ impl<'a> Validator<'a> {
         }
         let robot = self.world.robot;
         let mut link_poses: Option<Vec<crate::math::Isometry3>> = None;
-        let self_slack = self
-            .world
+        let world = &self.world;
+        let placed = &mut self.placed;
+        let caps = &self.caps;
+        let self_slack = world
             .self_pairs
             .iter()
             .map(|&(a, b)| {
-                let bound = crate::geometry::distance_capsule_capsule(&self.caps[a], &self.caps[b]);
+                let bound = crate::geometry::distance_capsule_capsule(&caps[a], &caps[b]);
                 match &robot.collision {
                     // Bounding capsules that overlap decide nothing for a mesh robot: its
                     // collision links (capsule k = collision link k) are measured on their
                     // spheres, and exactly where those cannot decide.
                     Some(cm) if bound < sc => {
-                        let spheres = self.world.sphere_pair_bound(
-                            &self.spheres,
-                            &self.bounding,
-                            a,
-                            b,
-                            sc + decide,
-                        );
+                        let spheres = world.sphere_pair_bound(placed, a, b, sc + self_decide);
                         spheres.unwrap_or_else(|| {
                             let poses =
                                 link_poses.get_or_insert_with(|| cm.link_poses_from_frames(&f));
@@ -282,9 +283,9 @@ impl<'a> Validator<'a> {
     /// so the motion certificates on it stay valid), else the exact layer (beyond the
     /// lookahead, the AABB bound).
     fn obstacle_distance(&self, ci: usize, cap: &WorldCapsule, j: usize, decide_m: f64) -> f64 {
-        if let Some(lb) =
-            self.world
-                .sphere_obstacle_bound(&self.spheres, &self.bounding, ci, j, decide_m)
+        if let Some(lb) = self
+            .world
+            .sphere_obstacle_bound(&self.placed, ci, j, decide_m)
         {
             return lb;
         }

@@ -41,6 +41,22 @@ impl HalfSpaces {
         }
     }
 
+    /// Half-spaces `n · x ≤ d` (unit normals) raised so that every one of `points` satisfies
+    /// them: a bound on the hull of `points` whatever round-off the planes carry.
+    #[must_use]
+    pub fn of_planes_containing(planes: &[(crate::math::Vector3, f64)], points: &[Point3]) -> Self {
+        let raised: Vec<f64> = planes
+            .iter()
+            .map(|(n, d)| points.iter().map(|p| n.dot(&p.coords)).fold(*d, f64::max) + 1e-12)
+            .collect();
+        Self {
+            nx: planes.iter().map(|(n, _)| n.x).collect(),
+            ny: planes.iter().map(|(n, _)| n.y).collect(),
+            nz: planes.iter().map(|(n, _)| n.z).collect(),
+            d: raised,
+        }
+    }
+
     /// Number of planes.
     #[must_use]
     pub fn len(&self) -> usize {

@@ -40,8 +40,9 @@ impl Default for SphereCoverSettings {
 pub struct SphereCover {
     /// The spheres (shape frame).
     pub spheres: Vec<SphereBound>,
-    /// Largest distance from a sphere surface point to the shape found (m, sampled on 42
-    /// directions per sphere; exact for balls and capsules; a bound for flat point sets).
+    /// How far the spheres reach beyond the shape (m): on 42 sampled directions per sphere,
+    /// an upper bound when within the target overshoot; exact for balls and capsules; a
+    /// bound for flat point sets.
     pub overshoot_m: f64,
 }
 
@@ -116,6 +117,16 @@ pub fn cover_points(
     }
 }
 
+/// Face planes `n · x ≤ d` (unit normals) of the convex hull of `points`, when it spans a
+/// volume and contains every point; `None` otherwise (flat or collapsed sets).
+#[must_use]
+pub fn hull_planes(points: &[Point3]) -> Option<Vec<(Vector3, f64)>> {
+    if points.len() < 4 {
+        return None;
+    }
+    hull_of(points).map(|h| face_planes(&h))
+}
+
 /// The convex hull of `points` when it spans a volume and contains every point (parry
 /// collapses very thin sets; those get one ball instead).
 fn hull_of(points: &[Point3]) -> Option<ParryHull> {
@@ -188,6 +199,7 @@ fn cover_polytope(
 ) -> SphereCover {
     let axes = principal_axes(points);
     let frame = Frame::new(poly, &axes);
+    let planes = face_planes(poly);
     let ball_of = |piece: &[Vector3]| -> (SphereBound, f64) {
         let pts: Vec<Point3> = piece.iter().map(|t| frame.to_world(t)).collect();
         let (center, r) = enclosing_ball(&pts);
@@ -195,7 +207,14 @@ fn cover_polytope(
             center,
             radius: padded(r + rounding),
         };
-        let over = sphere_overshoot(&sphere, poly, rounding);
+        let over = sphere_overshoot(
+            &sphere,
+            poly,
+            &planes,
+            &pts,
+            rounding,
+            settings.max_overshoot_m,
+        );
         (sphere, over)
     };
     // Leaves of the split: (piece box lo, hi, ball, overshoot).
@@ -378,11 +397,47 @@ fn directions() -> Vec<Vector3> {
     dirs
 }
 
-/// How far sphere `s` reaches beyond `poly` grown by `rounding`, on sampled directions.
-fn sphere_overshoot(s: &SphereBound, poly: &ParryHull, rounding: f64) -> f64 {
+/// How far sphere `s` reaches beyond `poly` (face planes `planes`) grown by `rounding`, on
+/// sampled directions: an upper bound when it is at most `target_m`, exact (parry) when
+/// it is near it, and a lower bound above it (enough to know the sphere must be split). A
+/// direction's point inside every face plane is inside; otherwise its distance to the
+/// hull lies between its height over the highest plane and its distance to the nearest
+/// `piece` point (points of the hull), and only where those straddle the target is parry's
+/// exact point distance asked.
+fn sphere_overshoot(
+    s: &SphereBound,
+    poly: &ParryHull,
+    planes: &[(Vector3, f64)],
+    piece: &[Point3],
+    rounding: f64,
+    target_m: f64,
+) -> f64 {
     directions()
         .iter()
-        .map(|d| poly.distance_to_local_point(&(s.center + d * s.radius), true) - rounding)
+        .map(|d| {
+            let x = s.center + d * s.radius;
+            let above = planes
+                .iter()
+                .map(|(n, o)| n.dot(&x.coords) - o)
+                .fold(f64::NEG_INFINITY, f64::max);
+            if above <= 0.0 {
+                return 0.0;
+            }
+            let lower = above - rounding;
+            if lower > target_m {
+                return lower;
+            }
+            let upper = piece
+                .iter()
+                .map(|p| (p - x).norm_squared())
+                .fold(f64::INFINITY, f64::min)
+                .sqrt()
+                - rounding;
+            if upper <= target_m {
+                return upper;
+            }
+            poly.distance_to_local_point(&x, true) - rounding
+        })
         .fold(0.0, f64::max)
 }
 

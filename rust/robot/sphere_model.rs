@@ -5,8 +5,10 @@
 //! plus one sphere around each body's spheres for the first cull.
 
 use super::bounds::SphereBound;
-use super::sphere_cover::{cover_capsule, cover_points, enclosing_ball, SphereCoverSettings};
-use crate::geometry::{SphereSoa, SPHERE_LANES};
+use super::sphere_cover::{
+    cover_capsule, cover_points, enclosing_ball, hull_planes, SphereCoverSettings,
+};
+use crate::geometry::{HalfSpaces, SphereSoa, SPHERE_LANES};
 use crate::kinematics::{RobotModel, DOF};
 use crate::math::{Isometry3, Point3};
 
@@ -22,6 +24,22 @@ pub struct SphereModel {
     bounding: Vec<SphereBound>,
     /// Per body, the largest overshoot of its spheres beyond its geometry (m).
     overshoot_m: Vec<f64>,
+    /// Per body, its convex shapes as half-spaces (chain-link frame) when every shape is a
+    /// polytope (meshes, boxes, cylinders' prisms), for sphere-vs-faces self bounds.
+    faces: Vec<Option<Vec<HalfSpaces>>>,
+}
+
+/// A [`SphereModel`] placed at one state: world spheres, bounding spheres and poses.
+#[derive(Debug, Clone, Default)]
+pub struct PlacedSpheres {
+    /// Every body's spheres (world), at [`SphereModel::range`].
+    pub spheres: SphereSoa,
+    /// Per body, its bounding sphere (world centre, radius).
+    pub bounding: Vec<(Point3, f64)>,
+    /// Per body, `world_from_body` (its chain link's pose).
+    pub world_from_body: Vec<Isometry3>,
+    /// Scratch for spheres moved into another body's frame.
+    pub scratch: SphereSoa,
 }
 
 impl SphereModel {
@@ -36,24 +54,34 @@ impl SphereModel {
             counts: Vec::new(),
             bounding: Vec::new(),
             overshoot_m: Vec::new(),
+            faces: Vec::new(),
         };
         for (b, cap) in robot.capsules.iter().enumerate() {
             let mut spheres = Vec::new();
             let mut overshoot: f64 = 0.0;
+            let mut faces: Option<Vec<HalfSpaces>> = None;
             let collision_link = robot.collision.as_ref().and_then(|cm| cm.links().get(b));
             match (collision_link, links.get(cap.link)) {
                 (Some(cl), Some(chain_link)) => {
                     let chain_link_from_link =
                         chain_link.frame_from_link.inverse() * cl.frame_from_link;
+                    let mut all_faces = Some(Vec::new());
                     for (link_from_shape, shape) in &cl.shapes {
                         let (pts, rounding) = shape.bounding_points();
                         let w = chain_link_from_link * link_from_shape;
                         let pts: Vec<Point3> = pts.iter().map(|p| w * p).collect();
+                        match (rounding == 0.0, hull_planes(&pts), all_faces.as_mut()) {
+                            (true, Some(planes), Some(v)) => {
+                                v.push(HalfSpaces::of_planes_containing(&planes, &pts));
+                            }
+                            _ => all_faces = None,
+                        }
                         if let Some(c) = cover_points(&pts, rounding, settings) {
                             overshoot = overshoot.max(c.overshoot_m);
                             spheres.extend(c.spheres);
                         }
                     }
+                    faces = all_faces;
                 }
                 _ => {
                     let c = cover_capsule(&cap.p0, &cap.p1, cap.radius, settings);
@@ -62,6 +90,7 @@ impl SphereModel {
                 }
             }
             model.push_body(spheres, overshoot);
+            model.faces.push(faces);
         }
         model
     }
@@ -139,27 +168,29 @@ impl SphereModel {
         self.overshoot_m[b]
     }
 
-    /// World spheres at the joint frames `f` of `robot` (the robot this model was made
-    /// for) into `out`, and each body's bounding sphere into `bounding_out`.
-    pub fn place(
-        &self,
-        robot: &RobotModel,
-        f: &[Isometry3; DOF + 1],
-        out: &mut SphereSoa,
-        bounding_out: &mut Vec<(Point3, f64)>,
-    ) {
-        out.clear();
-        bounding_out.clear();
+    /// Body `b`'s convex shapes as half-spaces in its chain-link frame, when all are
+    /// polytopes.
+    #[must_use]
+    pub fn faces(&self, b: usize) -> Option<&[HalfSpaces]> {
+        self.faces.get(b)?.as_deref()
+    }
+
+    /// The spheres at the joint frames `f` of `robot` (the robot this model was made for).
+    pub fn place(&self, robot: &RobotModel, f: &[Isometry3; DOF + 1], out: &mut PlacedSpheres) {
+        out.spheres.clear();
+        out.bounding.clear();
+        out.world_from_body.clear();
         let links = robot.chain.links();
         for (b, cap) in robot.capsules.iter().enumerate().take(self.n_bodies()) {
             let w = links.get(cap.link).map_or_else(Isometry3::identity, |l| {
                 f[l.frame.min(DOF)] * l.frame_from_link
             });
             for s in &self.local[self.range(b)] {
-                out.push(&(w * s.center), s.radius);
+                out.spheres.push(&(w * s.center), s.radius);
             }
             let bs = self.bounding[b];
-            bounding_out.push((w * bs.center, bs.radius));
+            out.bounding.push((w * bs.center, bs.radius));
+            out.world_from_body.push(w);
         }
     }
 }
