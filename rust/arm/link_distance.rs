@@ -6,11 +6,12 @@
 //! A cheap AABB lower bound skips GJK whenever it already exceeds the cutoff of interest.
 
 use crate::geometry::{
-    box_box_distance, distance_capsule_capsule, distance_segment_polyhedron, ConvexPolyhedron,
-    Scene,
+    box_box_distance, distance_bound_spheres_polyhedron, distance_bound_spheres_spheres,
+    distance_capsule_capsule, distance_segment_polyhedron, ConvexPolyhedron, HalfSpaces, Scene,
 };
 use crate::kinematics::{JointVector, RobotModel, WorldCapsule, DOF};
 use crate::math::Point3;
+use crate::robot::{PlacedSpheres, SphereModel};
 
 /// For capsule-only robots, capsules on frames closer than this are never checked against each
 /// other: the coarse one-capsule-per-link models overlap there at ordinary configurations
@@ -56,6 +57,10 @@ pub struct ArmWorld<'a> {
     pub apf_self_pairs: Vec<(usize, usize)>,
     /// AABBs of the raw obstacles.
     obstacle_boxes: Vec<(Point3, Point3)>,
+    /// The raw obstacles as half-spaces, for the sphere kernel.
+    obstacle_half_spaces: Vec<HalfSpaces>,
+    /// Spheres covering each capsule (body) of the robot: the first, cheapest layer.
+    pub spheres: &'a SphereModel,
 }
 
 impl<'a> ArmWorld<'a> {
@@ -119,6 +124,11 @@ impl<'a> ArmWorld<'a> {
             }
         }
         let obstacle_boxes = scene.obstacles().iter().map(|o| o.raw.aabb()).collect();
+        let obstacle_half_spaces = scene
+            .obstacles()
+            .iter()
+            .map(|o| HalfSpaces::of(&o.raw))
+            .collect();
         ArmWorld {
             robot,
             scene,
@@ -126,6 +136,8 @@ impl<'a> ArmWorld<'a> {
             self_pairs,
             apf_self_pairs,
             obstacle_boxes,
+            obstacle_half_spaces,
+            spheres: robot.sphere_model(),
         }
     }
 
@@ -161,6 +173,90 @@ impl<'a> ArmWorld<'a> {
         let slo = cap.0.inf(&cap.1);
         let shi = cap.0.sup(&cap.1);
         box_box_distance(&slo, &shi, lo, hi) - cap.2
+    }
+
+    /// The sphere layer for body `b` and obstacle `j`: a lower bound of the distance from
+    /// the body's geometry (its capsule, or its hulls for a robot read with meshes) to the
+    /// obstacle when that bound is at least `decide_m`, else `None` (the spheres cannot
+    /// decide; an exact layer must). `placed` is the sphere model at the state
+    /// ([`SphereModel::place`]). The body's bounding sphere against the obstacle's box is
+    /// tried first, then every sphere against the obstacle's faces.
+    #[must_use]
+    #[inline]
+    pub fn sphere_obstacle_bound(
+        &self,
+        placed: &PlacedSpheres,
+        b: usize,
+        j: usize,
+        decide_m: f64,
+    ) -> Option<f64> {
+        let (center, radius) = placed.bounding.get(b)?;
+        if self.spheres.sphere_count(b) == 0 {
+            return None;
+        }
+        let (lo, hi) = &self.obstacle_boxes[j];
+        let cull = box_box_distance(center, center, lo, hi) - radius;
+        if cull >= decide_m {
+            return Some(cull);
+        }
+        let lb = distance_bound_spheres_polyhedron(
+            &placed.spheres,
+            self.spheres.range(b),
+            &self.obstacle_half_spaces[j],
+        );
+        (lb >= decide_m).then_some(lb)
+    }
+
+    /// The sphere layer for the self pair of bodies `a`, `b`: a lower bound of the distance
+    /// between their geometries when it is at least `decide_m`, else `None`. Tried in turn:
+    /// the bounding spheres, each body's spheres against the other's faces (in its frame;
+    /// one body's overshoot only), the two sphere sets against each other.
+    #[must_use]
+    pub fn sphere_pair_bound(
+        &self,
+        placed: &mut PlacedSpheres,
+        a: usize,
+        b: usize,
+        decide_m: f64,
+    ) -> Option<f64> {
+        let ((ca, ra), (cb, rb)) = (*placed.bounding.get(a)?, *placed.bounding.get(b)?);
+        if self.spheres.sphere_count(a) == 0 || self.spheres.sphere_count(b) == 0 {
+            return None;
+        }
+        let cull = (ca - cb).norm() - ra - rb;
+        if cull >= decide_m {
+            return Some(cull);
+        }
+        let mut best = f64::NEG_INFINITY;
+        for (from, to) in [(a, b), (b, a)] {
+            let Some(faces) = self.spheres.faces(to) else {
+                continue;
+            };
+            let to_from_world = placed.world_from_body[to].inverse();
+            let PlacedSpheres {
+                spheres, scratch, ..
+            } = placed;
+            scratch.clear();
+            for k in self.spheres.range(from) {
+                let c = Point3::new(spheres.x[k], spheres.y[k], spheres.z[k]);
+                scratch.push(&(to_from_world * c), spheres.r[k]);
+            }
+            let lb = faces
+                .iter()
+                .map(|h| distance_bound_spheres_polyhedron(scratch, 0..scratch.len(), h))
+                .fold(f64::INFINITY, f64::min);
+            best = best.max(lb);
+            if best >= decide_m {
+                return Some(best);
+            }
+        }
+        let lb = distance_bound_spheres_spheres(
+            &placed.spheres,
+            self.spheres.range(a),
+            self.spheres.range(b),
+        );
+        let best = best.max(lb);
+        (best >= decide_m).then_some(best)
     }
 
     /// Exact capsule–obstacle distance when the AABB bound is ≤ `cutoff`, else the bound

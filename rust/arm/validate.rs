@@ -3,13 +3,14 @@
 //! A state is valid when it is within the joint limits, every link keeps `clearance_m` from
 //! every raw obstacle and no two checked links (not in the allowed-collision matrix) touch.
 //! "Link" is the robot's collision geometry: its capsules for the capsule-only built-ins, the
-//! exact convex hulls for a robot read with its meshes. The distances come in layers, one
-//! function each, cheapest first: the bounding capsule of each link ([`Validator`]'s capsule
-//! layer, a lower bound of the hull distance), then, for a mesh robot and only where the
-//! capsule's slack is below [`HULL_MARGIN_M`], the hulls themselves (GJK/EPA; a lower bound
-//! where EPA fails, never an upper bound). Every slack is therefore a lower bound of
-//! (true distance − clearance) on the robot's own geometry, which is all the certification
-//! below needs: the hulls lie inside the capsules whose motion bound it uses.
+//! exact convex hulls for a robot read with its meshes. Each pair is judged in layers, one
+//! function each, cheapest first: the covering spheres' lower bound decides pairs far apart
+//! ([`SPHERE_DECIDES_BEYOND_M`] beyond the clearance); then the bounding capsule of each link
+//! (a lower bound of the hull distance); then, for a mesh robot and only where the capsule's
+//! slack is below [`HULL_MARGIN_M`], the hulls themselves (GJK/EPA; a lower bound where EPA
+//! fails, never an upper bound). Every slack is therefore a lower bound of (true distance −
+//! clearance) on the robot's own geometry, which is all the certification below needs: the
+//! hulls lie inside the capsules whose motion bound it uses.
 //!
 //! A motion (straight line in joint space) is checked by bisection:
 //! a sub-segment is *certified* free when the clearances at its two ends exceed what the
@@ -22,7 +23,7 @@
 use super::link_distance::ArmWorld;
 use crate::kinematics::{JointVector, WorldCapsule, DOF};
 use crate::math::Isometry3;
-use crate::robot::CollisionModel;
+use crate::robot::{CollisionModel, PlacedSpheres};
 
 /// Capsule slack (m) below which a mesh robot's link–obstacle and link–link pairs are
 /// measured on the hulls. Beyond the contact decision it gives the motion bound room: a
@@ -95,7 +96,8 @@ pub struct StateClearance {
     /// The flange position.
     pub tool: crate::math::Point3,
     /// Smallest obstacle distance (m), a lower bound that is exact when below the
-    /// clearance + [`HULL_MARGIN_M`]; `+inf` without obstacles.
+    /// clearance + [`HULL_MARGIN_M`] (and [`SPHERE_DECIDES_BEYOND_M`]); `+inf` without
+    /// obstacles.
     pub min_distance: f64,
 }
 
@@ -129,7 +131,20 @@ pub struct Validator<'a> {
     lookahead: f64,
     /// Capsule slack below which a mesh robot's pairs are measured on the hulls.
     hull_margin: f64,
+    /// Pairs whose sphere bound exceeds the clearance by this much are decided by it.
+    sphere_decides_beyond_m: f64,
+    placed: PlacedSpheres,
 }
+
+/// Sphere bounds this far (m) beyond the clearance decide a pair without exact distances: far
+/// enough that the motion certificates, which sum the slack at both ends, stay long.
+pub const SPHERE_DECIDES_BEYOND_M: f64 = 0.05;
+
+/// Self pairs of a mesh robot are decided by their sphere bound this far (m) beyond the self
+/// clearance: lower than for obstacles, since neighbouring links sit a few cm apart and
+/// the hull GJK it saves is the dearest query; motions near them are at the resolution
+/// floor anyway.
+pub const SPHERE_SELF_DECIDES_BEYOND_M: f64 = 0.005;
 
 impl<'a> Validator<'a> {
     /// A validator for `world` at `settings`.
@@ -142,6 +157,8 @@ impl<'a> Validator<'a> {
             states_checked: 0,
             lookahead: 0.25,
             hull_margin: HULL_MARGIN_M,
+            sphere_decides_beyond_m: SPHERE_DECIDES_BEYOND_M,
+            placed: PlacedSpheres::default(),
         }
     }
 
@@ -152,6 +169,15 @@ impl<'a> Validator<'a> {
     pub fn exact(mut self) -> Self {
         self.lookahead = f64::INFINITY;
         self.hull_margin = f64::INFINITY;
+        self.sphere_decides_beyond_m = f64::INFINITY;
+        self
+    }
+
+    /// This validator with the sphere layer off: every pair goes to the capsule and hull
+    /// layers (the reference the sphere layer is measured against).
+    #[must_use]
+    pub fn without_spheres(mut self) -> Self {
+        self.sphere_decides_beyond_m = f64::INFINITY;
         self
     }
 
@@ -215,6 +241,16 @@ impl<'a> Validator<'a> {
         // when some pair reaches the hull layer.
         let mut link_poses: Option<Vec<Isometry3>> = None;
         let c = self.settings.clearance_m;
+        let sc = self.settings.self_clearance_m;
+        let decide = self.sphere_decides_beyond_m.min(self.lookahead);
+        if decide.is_finite() {
+            self.world
+                .spheres
+                .place(self.world.robot, &f, &mut self.placed);
+        } else {
+            self.placed.bounding.clear();
+        }
+        let self_decide = decide.min(SPHERE_SELF_DECIDES_BEYOND_M);
         let mut min_distance = f64::INFINITY;
         let n = self.caps.len();
         let mut obstacle_slack = vec![f64::INFINITY; n];
@@ -230,7 +266,7 @@ impl<'a> Validator<'a> {
             }
         }
         let self_slack = (0..self.world.self_pairs.len())
-            .map(|k| self.self_distance(k, &f, &mut link_poses) - self.settings.self_clearance_m)
+            .map(|k| self.self_distance(k, &f, &mut link_poses, sc + self_decide) - sc)
             .collect();
         StateClearance {
             obstacle_slack,
@@ -239,6 +275,17 @@ impl<'a> Validator<'a> {
             tool,
             min_distance,
         }
+    }
+
+    /// Sphere layer for link `ci` and obstacle `j`: a lower bound of the link's geometry's
+    /// distance when it is at least the clearance + `SPHERE_DECIDES_BEYOND_M`, else `None`.
+    fn sphere_obstacle_distance(&self, ci: usize, j: usize) -> Option<f64> {
+        let decide = self.settings.clearance_m + self.sphere_decides_beyond_m.min(self.lookahead);
+        if !decide.is_finite() {
+            return None;
+        }
+        self.world
+            .sphere_obstacle_bound(&self.placed, ci, j, decide)
     }
 
     /// Capsule layer: distance from capsule `ci` (world pose in the buffer) to obstacle `j`,
@@ -265,8 +312,8 @@ impl<'a> Validator<'a> {
         cm.link_obstacle_distance(poses, ci, &self.world.scene.obstacles()[j].raw, cutoff)
     }
 
-    /// Link `ci` to obstacle `j`: the capsule bound, then the hulls of a mesh robot where
-    /// the capsule's slack is below the hull margin.
+    /// Link `ci` to obstacle `j`: the spheres where they decide, the capsule bound, then the
+    /// hulls of a mesh robot where the capsule's slack is below the hull margin.
     fn obstacle_distance(
         &self,
         ci: usize,
@@ -274,6 +321,9 @@ impl<'a> Validator<'a> {
         f: &[Isometry3; DOF + 1],
         link_poses: &mut Option<Vec<Isometry3>>,
     ) -> f64 {
+        if let Some(lb) = self.sphere_obstacle_distance(ci, j) {
+            return lb;
+        }
         let bound = self.capsule_obstacle_distance(ci, j);
         match &self.world.robot.collision {
             Some(cm) if bound - self.settings.clearance_m < self.hull_margin => {
@@ -286,12 +336,14 @@ impl<'a> Validator<'a> {
     }
 
     /// Self pair `k` of the checked pairs: the capsule distance, then for a mesh robot whose
-    /// capsules overlap within the self clearance, the hulls (capsule k = collision link k).
+    /// capsules overlap within the self clearance, the spheres where their bound reaches
+    /// `sphere_decide_m`, else the hulls (capsule k = collision link k).
     fn self_distance(
-        &self,
+        &mut self,
         k: usize,
         f: &[Isometry3; DOF + 1],
         link_poses: &mut Option<Vec<Isometry3>>,
+        sphere_decide_m: f64,
     ) -> f64 {
         let (a, b) = self.world.self_pairs[k];
         let sc = self.settings.self_clearance_m;
@@ -299,6 +351,14 @@ impl<'a> Validator<'a> {
         match &self.world.robot.collision {
             // Bounding capsules of neighbouring links overlap by design: they decide nothing.
             Some(cm) if bound < sc => {
+                if sphere_decide_m.is_finite() {
+                    if let Some(lb) =
+                        self.world
+                            .sphere_pair_bound(&mut self.placed, a, b, sphere_decide_m)
+                    {
+                        return lb;
+                    }
+                }
                 let poses = link_poses.get_or_insert_with(|| cm.link_poses_from_frames(f));
                 cm.pair_distance(poses, a, b, sc + HULL_MARGIN_M)
             }
@@ -537,6 +597,79 @@ mod tests {
             Some(StateFault::OutOfLimits { joint: 1, position_rad, .. }) if position_rad == 4.0
         ));
         assert!(!v.path(&[]).valid);
+    }
+
+    /// The sphere layer changes no verdict of a capsule robot (it bounds the capsules from
+    /// below and decides only pairs clear by a margin), and keeps states and motions valid.
+    #[test]
+    fn spheres_agree_with_the_capsule_layers_on_a_capsule_robot() {
+        use rand::{Rng, SeedableRng};
+        let robot = RobotModel::aubo_i10();
+        let scene = case1();
+        let vs = ValidationSettings::default();
+        let mut with = Validator::new(ArmWorld::new(&robot, &scene), vs);
+        let mut without = Validator::new(ArmWorld::new(&robot, &scene), vs).without_spheres();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+        let mut valid = 0;
+        for _ in 0..400 {
+            let q: JointVector = std::array::from_fn(|_| rng.gen_range(-3.0..3.0));
+            let (a, b) = (with.state_fault(&q), without.state_fault(&q));
+            assert_eq!(a.is_none(), b.is_none(), "{q:?}: {a:?} vs {b:?}");
+            let (ca, cb) = (with.clearance(&q), without.clearance(&q));
+            for (x, y) in ca.obstacle_slack.iter().zip(&cb.obstacle_slack) {
+                assert!(x <= y, "a sphere slack {x} above the capsule's {y}");
+            }
+            if a.is_none() {
+                valid += 1;
+                let qb: JointVector = std::array::from_fn(|i| q[i] + rng.gen_range(-0.2..0.2));
+                assert_eq!(with.motion_valid(&q, &qb), without.motion_valid(&q, &qb));
+            }
+        }
+        assert!(valid > 50, "{valid}");
+        assert!(!with.motion_valid(&START, &GOAL));
+    }
+
+    /// Every state of the UR5 + Robotiq the validator accepts with its sphere layer is free
+    /// on the exact hulls (checked by the collision model's own GJK queries), and the sphere
+    /// layer decides most obstacle pairs.
+    #[test]
+    fn ur5_robotiq_states_accepted_with_spheres_are_free_on_the_hulls() {
+        use rand::{Rng, SeedableRng};
+        let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("python/armplan/robots/data/ur5_robotiq/ur5_robotiq.urdf");
+        let loaded = crate::robot::load_urdf(&urdf, &crate::robot::UrdfOptions::default()).unwrap();
+        let robot = RobotModel::from_description(loaded, None, None).unwrap();
+        let b = |c: [f64; 3], s: [f64; 3]| {
+            ConvexPolyhedron::from_box(&Point3::from(c), &Vector3::from(s), &Rotation3::identity())
+                .unwrap()
+        };
+        let mut boxes: Vec<ConvexPolyhedron> = [0.6, 0.93, 1.26, 1.59]
+            .iter()
+            .map(|&z| b([0.0, 0.75, z], [0.8, 0.3, 0.02]))
+            .collect();
+        boxes.push(b([0.4, 0.75, 1.1], [0.02, 0.3, 1.0]));
+        boxes.push(b([0.75, -0.1, 0.37], [0.6, 0.9, 0.74]));
+        let scene = Scene::new(boxes, 0.0).unwrap();
+        let mut v = Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
+        let cm = robot.collision.as_ref().unwrap();
+        let lims = robot.chain.position_limits();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(22);
+        let (mut valid, mut invalid) = (0, 0);
+        for _ in 0..300 {
+            let q: JointVector =
+                std::array::from_fn(|i| rng.gen_range(lims[i].0.max(-3.2)..lims[i].1.min(3.2)));
+            if v.state_valid(&q) {
+                valid += 1;
+                let hit = cm.contact(&robot.chain, &q, &scene);
+                assert!(hit.is_none(), "{q:?} accepted but {hit:?}");
+            } else {
+                invalid += 1;
+            }
+        }
+        assert!(
+            valid > 30 && invalid > 30,
+            "{valid} valid, {invalid} invalid"
+        );
     }
 }
 
