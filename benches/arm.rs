@@ -1,4 +1,4 @@
-//! Criterion benches of whole-arm stages: smoothing of the paper case 1 and case 2 joint paths
+//! Criterion benches of whole-arm planning: a full plan of each paper case, and smoothing of the paper case 1 and case 2 joint paths
 //! (the planner's own waypoints), both spline parameterisations, and the linear densification.
 //!
 //! `cargo bench --bench arm -- --warm-up-time 0.5 --measurement-time 3`
@@ -8,12 +8,11 @@ use armplan::budget::Budget;
 use armplan::geometry::{ConvexPolyhedron, Scene};
 use armplan::kinematics::{JointVector, RobotModel};
 use armplan::math::{Point3, Rotation3, Vector3};
-use armplan::plan::rrt_connect::{shortcut, RrtSettings};
+use armplan::plan::farthest_shortcut::farthest_screened_shortcut;
 use armplan::plan::spline_smoothing::{
     densify_linear, smooth_path, SmoothingSettings, SplineParameter,
 };
 use armplan::plan::{plan, Endpoint, PlanStatus, PlannerKind, PlannerSettings, Problem};
-use armplan::rng::SplitMix64;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
 type Case = (
@@ -120,10 +119,6 @@ fn smoothing(c: &mut Criterion) {
         }
         // The two parts of the default: the shortcut alone, and fit + validate without it.
         let d = SmoothingSettings::default();
-        let rrt = RrtSettings {
-            shortcut_attempts: d.shortcut_attempts,
-            ..RrtSettings::default()
-        };
         let mut raised = Validator::new(
             ArmWorld::new(&robot, &scene),
             ValidationSettings {
@@ -133,12 +128,24 @@ fn smoothing(c: &mut Criterion) {
         );
         c.bench_function(&format!("shortcut/{name}"), |b| {
             b.iter(|| {
-                let mut rng = SplitMix64::new(d.seed);
-                black_box(shortcut(&mut raised, out.q_path.clone(), &rrt, &mut rng))
+                black_box(farthest_screened_shortcut(
+                    &mut raised,
+                    black_box(&out.q_path),
+                ))
+            })
+        });
+        c.bench_function(&format!("plan/{name}"), |b| {
+            b.iter(|| {
+                black_box(plan(
+                    black_box(&problem),
+                    &ps,
+                    PlannerKind::Apf,
+                    &Budget::unlimited(),
+                ))
             })
         });
         let no_shortcut = SmoothingSettings {
-            shortcut_attempts: 0,
+            shortcut: false,
             ..d
         };
         let r = smooth_path(&out.q_path, &no_shortcut, &mut v).expect("smoothed");

@@ -7,6 +7,7 @@
 
 mod context;
 mod fallback;
+pub mod farthest_shortcut;
 mod finish;
 mod flange_path;
 mod follow;

@@ -21,9 +21,9 @@ pub(crate) fn smooth(ctx: &mut Ctx<'_>) -> Staged<()> {
     let outcome = if stage.enabled {
         let settings = SmoothingSettings {
             sample_step_rad: stage.sample_step_rad,
-            seed: ctx.settings.fallback.seed,
             ..SmoothingSettings::default()
         };
+
         smooth_path(&waypoints, &settings, &mut ctx.validator).map(Some)
     } else {
         densify_linear(&waypoints, stage.sample_step_rad).map(|(q, s)| {

@@ -2,6 +2,13 @@
 //! sampled, validated and repaired locally where it fails; plus the piecewise-linear
 //! densification used when smoothing is off.
 //!
+//! The shortcut ([`farthest_screened_shortcut`]) keeps input waypoints whose chords passed a
+//! coarse screening only: the spline through them is what gets validated, and a chord is
+//! validated at full resolution only when a repair is about to build on it (a split knot on
+//! it, or the chord itself as a linear stretch); one that fails gives way to the input path
+//! between its ends, re-shortcut at full resolution. Most plans never need a repair, so most
+//! chords are never checked twice.
+//!
 //! # What is guaranteed
 //!
 //! The returned curve is a chain of *stretches*: spline stretches (a C² interpolating cubic
@@ -28,11 +35,10 @@
 // Joint-indexed arrays read more plainly with an index `j` than with zipped iterators.
 #![allow(clippy::needless_range_loop)]
 
-use super::rrt_connect::{shortcut, RrtSettings};
+use super::farthest_shortcut::{farthest_screened_shortcut, farthest_visible_shortcut};
 use crate::arm::{PathReport, Validator};
 use crate::error::{check_positive, CoreError, CoreResult};
 use crate::kinematics::{check_joint_vector, JointVector, DOF};
-use crate::rng::SplitMix64;
 
 /// How the spline's parameter advances from knot to knot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -54,12 +60,11 @@ pub struct SmoothingSettings {
     pub chord_tolerance_rad: f64,
     /// Parameterisation of the spline. Default centripetal.
     pub parameter: SplineParameter,
-    /// Random shortcut attempts before fitting (0: none). Default 100.
-    pub shortcut_attempts: usize,
+    /// Shortcut to the farthest screened waypoint before fitting
+    /// ([`farthest_screened_shortcut`]). Default true.
+    pub shortcut: bool,
     /// Extra clearance (m) a shortcut must keep, so the spline has room. Default 0.003.
     pub shortcut_margin_m: f64,
-    /// Seed of the shortcut's choices.
-    pub seed: u64,
     /// Times a failing span is split (knots added at its chord midpoints) before it is made
     /// linear. Default 3.
     pub max_refinements: u32,
@@ -73,9 +78,8 @@ impl Default for SmoothingSettings {
             sample_step_rad: 0.05,
             chord_tolerance_rad: 0.001,
             parameter: SplineParameter::Centripetal,
-            shortcut_attempts: 100,
+            shortcut: true,
             shortcut_margin_m: 0.003,
-            seed: 0,
             max_refinements: 3,
             max_rounds: 200,
         }
@@ -152,20 +156,19 @@ pub fn smooth_path(
 ) -> CoreResult<SmoothedPath> {
     settings.validate()?;
     check_waypoints(waypoints)?;
-    let mut knots = dedup(waypoints);
+    let input = dedup(waypoints);
     let base = validator.settings;
-    if settings.shortcut_attempts > 0 && knots.len() > 2 {
-        validator.settings.clearance_m = base.clearance_m + settings.shortcut_margin_m;
-        let rrt = RrtSettings {
-            shortcut_attempts: settings.shortcut_attempts,
-            ..RrtSettings::default()
-        };
-        let mut rng = SplitMix64::new(settings.seed);
-        knots = shortcut(validator, knots, &rrt, &mut rng);
+    let chord_clearance_m = base.clearance_m + settings.shortcut_margin_m;
+    let kept: Vec<usize> = if settings.shortcut {
+        validator.settings.clearance_m = chord_clearance_m;
+        let kept = farthest_screened_shortcut(validator, &input);
         validator.settings = base;
-    }
-    let shortcut_waypoints = knots.len();
-    let mut curve = Curve::new(knots, settings.parameter);
+        kept
+    } else {
+        (0..input.len()).collect()
+    };
+    let shortcut_waypoints = kept.len();
+    let mut curve = Curve::new(&input, &kept, settings.parameter);
     let mut repaired_spans = 0;
     let mut rounds = 0;
     let report = 'rounds: loop {
@@ -190,6 +193,18 @@ pub fn smooth_path(
                 curve.sample_run(&run, settings).span_of(k, &run)
             });
             repaired_spans += 1;
+            // A repair builds on the chords it touches: each must be a valid motion first.
+            let touched = if rounds >= settings.max_rounds {
+                run.first..run.last
+            } else {
+                span.saturating_sub(1).max(run.first)..(span + 2).min(run.last)
+            };
+            validator.settings.clearance_m = chord_clearance_m;
+            let restored = curve.check_chords(touched, &input, validator);
+            validator.settings = base;
+            if restored {
+                continue 'rounds;
+            }
             if rounds >= settings.max_rounds {
                 for i in run.first..run.last {
                     curve.make_linear(i);
@@ -493,6 +508,11 @@ struct Curve {
     depth: Vec<u32>,
     /// Set on the first span of a run once that run validated; cleared when the run changes.
     validated: Vec<Option<Validated>>,
+    /// Per span: its chord is known to be a valid motion (an input motion, a piece of one, or
+    /// a shortcut validated at full resolution), so repairs may build on it.
+    chord_valid: Vec<bool>,
+    /// Per knot: its index in the input path (`None` for a knot added by a split).
+    source: Vec<Option<usize>>,
     parameter: SplineParameter,
 }
 
@@ -516,14 +536,18 @@ impl RunSamples {
 }
 
 impl Curve {
-    fn new(knots: Vec<JointVector>, parameter: SplineParameter) -> Self {
-        let spans = knots.len().saturating_sub(1);
+    /// The curve through `input[k]` for `k` in `kept` (increasing); a span whose ends are
+    /// consecutive input waypoints has a valid chord.
+    fn new(input: &[JointVector], kept: &[usize], parameter: SplineParameter) -> Self {
+        let spans = kept.len().saturating_sub(1);
         let mut c = Self {
             h: Vec::with_capacity(spans),
             linear: vec![false; spans],
             depth: vec![0; spans],
             validated: vec![None; spans.max(1)],
-            knots,
+            chord_valid: kept.windows(2).map(|w| w[1] == w[0] + 1).collect(),
+            source: kept.iter().map(|&k| Some(k)).collect(),
+            knots: kept.iter().map(|&k| input[k]).collect(),
             parameter,
         };
         c.h = (0..spans).map(|i| c.span_h(i)).collect();
@@ -596,6 +620,8 @@ impl Curve {
         self.depth[i] = depth;
         self.depth.insert(i + 1, depth);
         self.validated.insert(i + 1, None);
+        self.chord_valid.insert(i + 1, self.chord_valid[i]);
+        self.source.insert(i + 1, None);
         self.h[i] = self.span_h(i);
         let h1 = self.span_h(i + 1);
         self.h.insert(i + 1, h1);
@@ -612,6 +638,58 @@ impl Curve {
                 self.split(i);
             }
         }
+    }
+
+    /// Validates the chords of `spans` not yet known valid; a chord that fails is replaced by
+    /// the input path between its ends re-shortcut at full resolution (valid motions). True
+    /// when the knots changed.
+    fn check_chords(
+        &mut self,
+        spans: std::ops::Range<usize>,
+        input: &[JointVector],
+        validator: &mut Validator<'_>,
+    ) -> bool {
+        let mut restored = false;
+        for i in spans.rev() {
+            if self.chord_valid[i] {
+                continue;
+            }
+            if validator.motion_valid(&self.knots[i], &self.knots[i + 1]) {
+                self.chord_valid[i] = true;
+                continue;
+            }
+            // Unchecked chords come only from the shortcut, whose knots are input waypoints.
+            let (Some(a), Some(b)) = (self.source[i], self.source[i + 1]) else {
+                continue;
+            };
+            self.invalidate_run_of(i);
+            let kept: Vec<usize> = farthest_visible_shortcut(validator, &input[a..=b])
+                .into_iter()
+                .map(|k| a + k)
+                .filter(|&k| k != a && k != b)
+                .collect();
+            let between = kept.len();
+            let at = i + 1..i + 1;
+            self.knots
+                .splice(at.clone(), kept.iter().map(|&k| input[k]));
+            self.source
+                .splice(at.clone(), kept.iter().map(|&k| Some(k)));
+            self.linear
+                .splice(at.clone(), std::iter::repeat_n(false, between));
+            self.validated
+                .splice(at.clone(), std::iter::repeat_n(None, between));
+            self.chord_valid[i] = true;
+            self.chord_valid
+                .splice(at.clone(), std::iter::repeat_n(true, between));
+            self.depth[i] = 0;
+            self.depth
+                .splice(at.clone(), std::iter::repeat_n(0, between));
+            self.h[i] = self.span_h(i);
+            let hs: Vec<f64> = (i + 1..=i + between).map(|k| self.span_h(k)).collect();
+            self.h.splice(at, hs);
+            restored = true;
+        }
+        restored
     }
 
     /// Makes span `i` straight; its run splits and the runs beside it get new end slopes.
@@ -836,6 +914,7 @@ mod tests {
     use crate::kinematics::RobotModel;
     use crate::plan::tests::{case_q, case_scene};
     use crate::plan::{plan, Endpoint, PlanStatus, PlannerKind, PlannerSettings, Problem};
+    use crate::rng::SplitMix64;
 
     fn random_knots(seed: u64, n: usize) -> Vec<JointVector> {
         let mut rng = SplitMix64::new(seed);
@@ -848,6 +927,11 @@ mod tests {
                 q
             })
             .collect()
+    }
+
+    fn curve_through(knots: &[JointVector], parameter: SplineParameter) -> Curve {
+        let all: Vec<usize> = (0..knots.len()).collect();
+        Curve::new(knots, &all, parameter)
     }
 
     /// The whole curve evaluated at parameter `u` (for oracles: piece lookup only).
@@ -868,7 +952,7 @@ mod tests {
             (1, SplineParameter::Centripetal),
             (2, SplineParameter::ChordLength),
         ] {
-            let curve = Curve::new(random_knots(seed, 12), parameter);
+            let curve = curve_through(&random_knots(seed, 12), parameter);
             let run = curve.runs()[0];
             assert_eq!((run.first, run.last, run.linear), (0, 11, false));
             let pieces = curve.pieces(&run);
@@ -916,7 +1000,7 @@ mod tests {
 
     #[test]
     fn spline_meets_a_linear_span_with_its_slope() {
-        let mut curve = Curve::new(random_knots(3, 8), SplineParameter::Centripetal);
+        let mut curve = curve_through(&random_knots(3, 8), SplineParameter::Centripetal);
         curve.make_linear(3);
         let runs = curve.runs();
         assert_eq!(runs.len(), 3);
@@ -940,7 +1024,7 @@ mod tests {
                 chord_tolerance_rad: 0.001,
                 ..SmoothingSettings::default()
             };
-            let curve = Curve::new(random_knots(seed, 10), SplineParameter::Centripetal);
+            let curve = curve_through(&random_knots(seed, 10), SplineParameter::Centripetal);
             let run = curve.runs()[0];
             let rs = curve.sample_run(&run, &settings);
             for w in rs.points.windows(2) {
@@ -1083,7 +1167,7 @@ mod tests {
             assert!(v.path(&q_path).valid);
             for parameter in [SplineParameter::Centripetal, SplineParameter::ChordLength] {
                 let settings = SmoothingSettings {
-                    shortcut_attempts: 0,
+                    shortcut: false,
                     parameter,
                     ..SmoothingSettings::default()
                 };
@@ -1099,6 +1183,49 @@ mod tests {
                 let (dense, _) = densify_linear(&out.samples, 0.001).unwrap();
                 assert!(dense.iter().all(|q| exact.state_valid(q)));
             }
+        }
+    }
+
+    /// A chord the shortcut kept without the full check is validated before a repair builds
+    /// on it; one that fails (here: start to goal straight through the boxes) gives way to the
+    /// input path between its ends, re-shortcut at full resolution.
+    #[test]
+    fn an_invalid_chord_is_replaced_by_the_input_waypoints() {
+        let robot = RobotModel::aubo_i10();
+        let (scene, q_path, clearance_m) = planned(1);
+        let vs = ValidationSettings {
+            clearance_m,
+            ..ValidationSettings::default()
+        };
+        let mut v = Validator::new(ArmWorld::new(&robot, &scene), vs);
+        let last = q_path.len() - 1;
+        assert!(!v.motion_valid(&q_path[0], &q_path[last]));
+        let mut curve = Curve::new(&q_path, &[0, last], SplineParameter::Centripetal);
+        assert_eq!(curve.chord_valid, vec![false]);
+        assert!(curve.check_chords(0..1, &q_path, &mut v));
+        let kept = farthest_visible_shortcut(&mut v, &q_path);
+        let expected: Vec<JointVector> = kept.iter().map(|&k| q_path[k]).collect();
+        assert_eq!(curve.knots, expected);
+        assert!(expected.len() > 2);
+        assert_eq!(curve.h.len(), expected.len() - 1);
+        assert!(curve.chord_valid.iter().all(|&c| c));
+        assert!(curve.source.iter().zip(&kept).all(|(s, &k)| *s == Some(k)));
+        assert!(
+            Validator::new(ArmWorld::new(&robot, &scene), vs)
+                .path(&curve.knots)
+                .valid
+        );
+        let spans = curve.spans();
+        assert!(
+            !curve.check_chords(0..spans, &q_path, &mut v),
+            "nothing left to check"
+        );
+        // A valid chord is only marked.
+        let mut two = Curve::new(&q_path, &[0, 2], SplineParameter::Centripetal);
+        if v.motion_valid(&q_path[0], &q_path[2]) {
+            assert!(!two.check_chords(0..1, &q_path, &mut v));
+            assert_eq!(two.knots, vec![q_path[0], q_path[2]]);
+            assert_eq!(two.chord_valid, vec![true]);
         }
     }
 
@@ -1126,7 +1253,7 @@ mod tests {
         let mut v = Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
         let mid = lerp(&qs, &qg, 0.5);
         let settings = SmoothingSettings {
-            shortcut_attempts: 0,
+            shortcut: false,
             ..SmoothingSettings::default()
         };
         let out = smooth_path(&[qs, mid, qg], &settings, &mut v).unwrap();
