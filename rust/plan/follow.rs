@@ -200,21 +200,29 @@ impl Follow {
     }
 
     /// (state valid, motion from the last good state valid, that motion's clearance).
+    ///
+    /// The motion check validates its end state too, so the state is checked on its own only
+    /// when the motion is not checked or fails (one clearance evaluation per node saved).
     fn check(&self, ctx: &mut Ctx<'_>, candidate: Option<&JointVector>) -> (bool, bool, f64) {
         let t = Instant::now();
         let v = &mut ctx.validator;
-        let state_ok = candidate.is_some_and(|q| v.state_valid(q));
-        let mut seg_min = f64::INFINITY;
-        let motion_ok = state_ok
-            && self.pending_from.is_none()
-            && candidate.is_some_and(|q| {
+        let out = match candidate {
+            None => (false, false, f64::INFINITY),
+            Some(q) => {
                 // The same check `Validator::path` makes on this segment.
-                let r = v.path(&[self.last_good, *q]);
-                seg_min = r.min_clearance_m;
-                r.valid
-            });
+                let motion = self
+                    .pending_from
+                    .is_none()
+                    .then(|| v.path(&[self.last_good, *q]))
+                    .filter(|r| r.valid);
+                match motion {
+                    Some(r) => (true, true, r.min_clearance_m),
+                    None => (v.state_valid(q), false, f64::INFINITY),
+                }
+            }
+        };
         ctx.report.times.validation += secs_since(t);
-        (state_ok, motion_ok, seg_min)
+        out
     }
 
     /// A valid state `q` to resume from: repair the stretch since the last good one.
