@@ -47,6 +47,41 @@ def test_paper_case_full_plan_is_independently_valid(case: str) -> None:
     assert r.stats.tool_path_length_m > 0 and r.stats.joint_path_length_rad > 0
 
 
+def test_flange_geometry_and_lengths_come_from_the_core_as_fk_and_numpy_give_them() -> None:
+    """The core fills waypoints, tool points, the tool trajectory and both lengths in the planning
+    call (no FK in Python); re-derived here with robot.fk and numpy."""
+    c = CASES["case2"]
+    r = ap.plan(ROBOT, c.scene(), start=c.start_q, goal=c.goal_pose)
+    assert r
+    np.testing.assert_array_equal(r.waypoints, ROBOT.fk(r.q_path))
+    np.testing.assert_array_equal(r.tool_points, ROBOT.fk(r.q_path)[:, :3, 3])
+    np.testing.assert_array_equal(r.tool_trajectory, ROBOT.fk(r.trajectory)[:, :3, 3])
+    tool_len = np.sum(np.linalg.norm(np.diff(r.tool_trajectory, axis=0), axis=1))
+    joint_len = np.sum(np.linalg.norm(np.diff(r.trajectory, axis=0), axis=1))
+    assert r.stats.tool_path_length_m == pytest.approx(tool_len, rel=1e-12)
+    assert r.stats.joint_path_length_rad == pytest.approx(joint_len, rel=1e-12)
+    failed = ap.plan(ROBOT, c.scene(), start=c.start_q, goal=np.full(6, 100.0))
+    assert not failed
+    assert failed.waypoints.shape == (0, 4, 4) and failed.tool_points.shape == (0, 3)
+    assert failed.tool_trajectory.shape == (0, 3) and failed.stats.tool_path_length_m == 0.0
+
+
+def test_endpoint_arrays_passed_straight_to_the_core_keep_the_python_messages() -> None:
+    """float64 (6,) / (4, 4) arrays skip the Python checks; a bad one still gets their message."""
+    c = CASES["case1"]
+    bad_pose = c.goal_pose.copy()
+    bad_pose[0, 1] = 1e-3
+    with pytest.raises(ap.errors.InvalidInputError, match=r"goal\[:3, :3\] must be a rotation"):
+        ap.plan(ROBOT, c.scene(), start=c.start_q, goal=bad_pose)
+    bad_q = c.start_q.copy()
+    bad_q[2] = np.nan
+    with pytest.raises(ap.errors.InvalidInputError, match="start must be finite"):
+        ap.plan(ROBOT, c.scene(), start=bad_q, goal=c.goal_pose)
+    listed = ap.plan(ROBOT, c.scene(), start=list(c.start_q), goal=c.goal_pose.tolist())
+    direct = ap.plan(ROBOT, c.scene(), start=c.start_q, goal=c.goal_pose)
+    np.testing.assert_array_equal(listed.trajectory, direct.trajectory)
+
+
 def test_straight_line_free_case() -> None:
     c = CASES["case1"]
     far = (ap.Box(center=[2.0, 2.0, 2.0], size=[0.1, 0.1, 0.1]),)

@@ -124,7 +124,9 @@ fn run_stages(ctx: &mut Ctx<'_>, planner: PlannerKind) -> Staged<()> {
     let (qs, qg) = resolve::endpoints(ctx)?;
     let q_path = planner.motion(ctx, &qs, &qg)?;
     finish::finish(ctx, q_path)?;
-    smooth::smooth(ctx)
+    smooth::smooth(ctx)?;
+    ctx.report.fill_tool_paths(&ctx.problem.robot.chain);
+    Ok(())
 }
 
 fn apf_motion(ctx: &mut Ctx<'_>, qs: &JointVector, qg: &JointVector) -> Staged<Vec<JointVector>> {

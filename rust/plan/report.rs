@@ -2,8 +2,8 @@
 
 use super::status::PlanStatus;
 use crate::arm::StateFault;
-use crate::kinematics::JointVector;
-use crate::math::Point3;
+use crate::kinematics::{JointVector, SerialChain};
+use crate::math::{Isometry3, Point3};
 
 /// Wall time per stage (s).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -39,6 +39,14 @@ pub struct PlanReport {
     pub trajectory_s: Vec<f64>,
     /// Spans of the spline the smoothing had to leave straight (0: smooth throughout).
     pub smoothing_linear_spans: usize,
+    /// `world_from_flange` at each of `q_path` (on success).
+    pub waypoint_poses: Vec<Isometry3>,
+    /// Flange positions along `trajectory`, world frame (m).
+    pub tool_trajectory: Vec<Point3>,
+    /// Length of `tool_trajectory`'s polyline (m).
+    pub tool_path_length_m: f64,
+    /// Sum of the Euclidean joint steps of `trajectory` (rad).
+    pub joint_path_length_rad: f64,
     /// The flange path the search returned (before IK); empty for joint-space planners.
     pub searched_tool_path: Vec<Point3>,
     pub nodes_expanded: usize,
@@ -62,6 +70,10 @@ impl Default for PlanReport {
             trajectory: Vec::new(),
             trajectory_s: Vec::new(),
             smoothing_linear_spans: 0,
+            waypoint_poses: Vec::new(),
+            tool_trajectory: Vec::new(),
+            tool_path_length_m: 0.0,
+            joint_path_length_rad: 0.0,
             searched_tool_path: Vec::new(),
             nodes_expanded: 0,
             nodes_generated: 0,
@@ -70,5 +82,35 @@ impl Default for PlanReport {
             times: StageTimes::default(),
             min_clearance_m: f64::NAN,
         }
+    }
+}
+
+impl PlanReport {
+    /// Fills what the result shows besides the joints — flange poses at the waypoints, the
+    /// flange path of the trajectory and both lengths — inside the planning call, so the
+    /// caller (Python, holding its interpreter lock) only wraps arrays.
+    pub(crate) fn fill_tool_paths(&mut self, chain: &SerialChain) {
+        self.waypoint_poses = self.q_path.iter().map(|q| chain.fk(q)).collect();
+        self.tool_trajectory = self
+            .trajectory
+            .iter()
+            .map(|q| chain.fk(q).translation.vector.into())
+            .collect();
+        self.tool_path_length_m = self
+            .tool_trajectory
+            .windows(2)
+            .map(|w| (w[1] - w[0]).norm())
+            .sum();
+        self.joint_path_length_rad = self
+            .trajectory
+            .windows(2)
+            .map(|w| {
+                w[0].iter()
+                    .zip(&w[1])
+                    .map(|(a, b)| (b - a) * (b - a))
+                    .sum::<f64>()
+                    .sqrt()
+            })
+            .sum();
     }
 }

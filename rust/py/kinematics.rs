@@ -87,7 +87,7 @@ fn pose_to<'py>(py: Python<'py>, t: &Isometry3) -> Bound<'py, PyArray2<f64>> {
     PyArray2::from_owned_array(py, a)
 }
 
-fn poses_to<'py>(py: Python<'py>, ts: &[Isometry3]) -> Bound<'py, PyArray3<f64>> {
+pub(crate) fn poses_to<'py>(py: Python<'py>, ts: &[Isometry3]) -> Bound<'py, PyArray3<f64>> {
     let mut a = Array3::<f64>::zeros((ts.len(), 4, 4));
     if let Some(s) = a.as_slice_mut() {
         for (t, chunk) in ts.iter().zip(s.chunks_exact_mut(16)) {

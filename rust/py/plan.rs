@@ -1,7 +1,7 @@
 //! `armplan._core.plan` and what it returns: the report, its status and fault as pyclasses
 //! defined here once (the Python layer re-exports them).
 
-use numpy::{PyArray2, PyReadonlyArray2};
+use numpy::{PyArray2, PyArray3, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
@@ -9,9 +9,10 @@ use super::convert::{endpoint_from, joints_to, points_to};
 use super::errors::CoreErr;
 use super::geometry::PyScene;
 use super::interrupt::detach_interruptible;
-use super::kinematics::PyRobot;
+use super::kinematics::{poses_to, PyRobot};
 use super::settings::PyPlannerSettings;
 use crate::arm::StateFault;
+use crate::math::Point3;
 use crate::plan::{plan as plan_core, FaultKind, PlanReport, PlanStatus, PlannerKind, Problem};
 
 /// How a plan ended (OMPL style: outcomes, not exceptions). Members are only ever added.
@@ -288,6 +289,37 @@ impl PyPlanReport {
     #[getter]
     fn smoothing_linear_spans(&self) -> usize {
         self.report.smoothing_linear_spans
+    }
+    /// `(N, 4, 4)` world_from_flange at the waypoints; empty unless SUCCESS.
+    #[getter]
+    fn waypoint_poses<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
+        poses_to(py, &self.report.waypoint_poses)
+    }
+    /// `(N, 3)` flange positions at the waypoints, world frame (m).
+    #[getter]
+    fn tool_points<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let points: Vec<Point3> = self
+            .report
+            .waypoint_poses
+            .iter()
+            .map(|t| t.translation.vector.into())
+            .collect();
+        points_to(py, &points)
+    }
+    /// `(M, 3)` flange positions along the trajectory, world frame (m).
+    #[getter]
+    fn tool_trajectory<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        points_to(py, &self.report.tool_trajectory)
+    }
+    /// Length of the trajectory's flange path (m).
+    #[getter]
+    fn tool_path_length_m(&self) -> f64 {
+        self.report.tool_path_length_m
+    }
+    /// Sum of the Euclidean joint steps of the trajectory (rad).
+    #[getter]
+    fn joint_path_length_rad(&self) -> f64 {
+        self.report.joint_path_length_rad
     }
     /// `(M, 3)` flange path of the search, world frame (m); empty for joint-space planners.
     #[getter]

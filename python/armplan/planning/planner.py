@@ -69,13 +69,6 @@ def validate_q_path(robot: Any, scene: Any, q_path: Any, *, clearance_m: float =
     return bool(ok), bad, float(clr)
 
 
-def _fk_points(robot: Any, q: FloatArray) -> tuple[FloatArray, FloatArray]:
-    if len(q) == 0:
-        return np.zeros((0, 4, 4)), np.zeros((0, 3))
-    poses = np.asarray(robot.fk(q))
-    return poses, poses[:, :3, 3].copy()
-
-
 def plan(robot: Any, scene: Any, *, start: Any, goal: Any, settings: PlannerSettings | None = None,
          planner: str = "apf") -> PlanResult:
     """Plan a collision-free, validated motion of the whole arm.
@@ -104,10 +97,29 @@ def plan(robot: Any, scene: Any, *, start: Any, goal: Any, settings: PlannerSett
         raise InvalidInputError(f"settings must be a PlannerSettings, got {type(s).__name__}")
     if planner not in PLANNERS:
         raise InvalidInputError(f"planner must be one of {', '.join(PLANNERS)}, got {planner!r}")
-    a = _endpoint("start", start)
-    b = _endpoint("goal", goal)
-    report = _core.plan(robot._core, scene._core, a, b, s, planner)
+    a, b = _passed_through(start), _passed_through(goal)
+    if a is None or b is None:
+        a, b = _endpoint("start", start), _endpoint("goal", goal)
+    try:
+        report = _core.plan(robot._core, scene._core, a, b, s, planner)
+    except InvalidInputError:
+        # The core refused an endpoint (or a setting): the Python checks name an endpoint's
+        # problem as they always have; otherwise the core's message stands.
+        _endpoint("start", start)
+        _endpoint("goal", goal)
+        raise
     return _result(robot, scene, s, report, t0)
+
+
+def _passed_through(value: Any) -> FloatArray | None:
+    """A float64 joint vector (6,) or pose (4, 4) as the core takes it, unchecked (the core
+    checks finiteness and the rotation); None for anything else, which `_endpoint` converts."""
+    if type(value) is np.ndarray and value.dtype == np.float64:
+        if value.shape == (6,):
+            return value.reshape(1, 6)
+        if value.shape == (4, 4):
+            return value
+    return None
 
 
 def _result(robot: Any, scene: Any, s: PlannerSettings, report: Any, t0: float) -> PlanResult:
@@ -116,11 +128,10 @@ def _result(robot: Any, scene: Any, s: PlannerSettings, report: Any, t0: float) 
     q_path = report.q_path
     message = report.message
     # Smoothed (or sampled) and validated as a curve in the core, in the same call.
+    # ... and so are the flange poses, the flange path and the lengths.
     trajectory, traj_s, min_clearance = report.trajectory, report.trajectory_s, report.min_clearance_m
-    waypoints, tool_points = _fk_points(robot, q_path)
-    _, tool_traj = _fk_points(robot, trajectory)
-    tool_len = float(np.sum(np.linalg.norm(np.diff(tool_traj, axis=0), axis=1))) if len(tool_traj) > 1 else 0.0
-    joint_len = float(np.sum(np.linalg.norm(np.diff(trajectory, axis=0), axis=1))) if len(trajectory) > 1 else 0.0
+    waypoints, tool_points, tool_traj = report.waypoint_poses, report.tool_points, report.tool_trajectory
+    tool_len, joint_len = report.tool_path_length_m, report.joint_path_length_rad
     stats = PlanStats(nodes_expanded=report.nodes_expanded, nodes_generated=report.nodes_generated,
                       posture_adjustments=report.posture_adjustments,
                       fallback_stretches=tuple(report.fallback_stretches),
