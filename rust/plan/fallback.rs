@@ -1,30 +1,36 @@
 //! Stage 4 of "apf" (and the whole of "rrt_connect"): joint-space RRT-Connect between two
 //! valid states, seeded from the settings so the same seed gives the same plan.
+//!
+//! Where the potential field is stuck, a short stretch is repaired locally first (cheap when
+//! the obstacle is small); when that fails, the rest of the motion is one RRT-Connect from the
+//! path so far (its start tree holds that path) to the goal, with the whole remaining budget:
+//! so "apf" solves whatever RRT-Connect solves.
 
 use std::time::Instant;
 
 use super::context::{budget_status, secs_since, Ctx, Staged, Stop};
-use super::rrt_connect::{rrt_connect, RrtOutcome, RrtSettings};
+use super::rrt_connect::{rrt_connect_from, RrtOutcome, RrtSettings};
 use super::status::PlanStatus;
-use crate::budget::BudgetStop;
 use crate::kinematics::JointVector;
 
-/// Samples of one stretch the fallback repairs (capped by the budget's node limit).
-pub const STRETCH_SAMPLES: usize = 20_000;
-/// Samples of a stretch that may still be skipped (a later node may be easier to reach).
-pub const SKIPPABLE_STRETCH_SAMPLES: usize = 1500;
+/// Samples of a local repair between two states the field reached (a later node, or the
+/// rest of the motion, is tried when it fails).
+pub const LOCAL_REPAIR_SAMPLES: usize = 200;
 
-/// RRT-Connect from `qa` to `qb` with at most `max_samples`; `stream` picks the seed's
-/// sub-stream (one per stretch), counting its nodes and time in the report.
+/// RRT-Connect from the valid path `chain` (its first state the start) to `qb` with at most
+/// `max_samples`; `stream` picks the seed's sub-stream (one per call site), counting its nodes,
+/// samples, states and time in the report.
 pub(crate) fn connect(
     ctx: &mut Ctx<'_>,
-    qa: &JointVector,
+    chain: &[JointVector],
     qb: &JointVector,
     stream: u64,
     max_samples: usize,
+    try_straight: bool,
 ) -> RrtOutcome {
     let t = Instant::now();
     let settings = RrtSettings {
+        try_straight,
         seed: ctx
             .settings
             .fallback
@@ -34,32 +40,54 @@ pub(crate) fn connect(
         ..RrtSettings::default()
     };
     let budget = ctx.budget.with_max_nodes(max_samples);
-    let out = rrt_connect(&mut ctx.validator, qa, qb, &settings, &budget);
+    let out = rrt_connect_from(&mut ctx.validator, chain, qb, &settings, &budget);
     ctx.report.times.fallback += secs_since(t);
     ctx.report.nodes_generated += out.nodes;
+    ctx.report.fallback_samples += out.samples;
+    ctx.report.fallback_states_checked += out.states_checked;
     out
 }
 
-/// The whole motion as one joint-space stretch (no flange path, or planner "rrt_connect").
-/// Running out of samples is `NodeLimit` when they are the caller's `max_nodes`, `NoPath`
-/// when they are the fallback's own share ([`STRETCH_SAMPLES`]).
+/// The motion from the valid path `chain` (from the start) to the goal `qg` by RRT-Connect
+/// with the budget's whole node limit, recording where it leaves `chain` as a fallback
+/// stretch. Running out of samples is `NodeLimit`, of time `TimeLimit`.
+pub(crate) fn rest_of_motion(
+    ctx: &mut Ctx<'_>,
+    chain: &[JointVector],
+    qg: &JointVector,
+    what_failed: &str,
+) -> Staged<Vec<JointVector>> {
+    let samples = ctx.budget.max_nodes();
+    let out = connect(ctx, chain, qg, u64::MAX, samples, true);
+    let Some(path) = out.path else {
+        let status = out.stop.map_or(PlanStatus::NoPath, budget_status);
+        return Err(Stop::new(status, what_failed));
+    };
+    let kept = path.iter().zip(chain).take_while(|(a, b)| a == b).count();
+    ctx.report
+        .fallback_stretches
+        .push((kept.saturating_sub(1), path.len() - 1));
+    Ok(path)
+}
+
+/// The whole motion as one joint-space stretch (planner "rrt_connect", or no flange path).
 pub(crate) fn whole_motion(
     ctx: &mut Ctx<'_>,
     qs: &JointVector,
     qg: &JointVector,
-    max_samples: usize,
     what_failed: &str,
 ) -> Staged<Vec<JointVector>> {
-    let out = connect(ctx, qs, qg, 0, max_samples);
-    let Some(path) = out.path else {
-        let samples_are_the_budget = max_samples >= ctx.budget.max_nodes();
-        let status = match out.stop {
-            Some(BudgetStop::NodeLimit) if !samples_are_the_budget => PlanStatus::NoPath,
-            Some(stop) => budget_status(stop),
-            None => PlanStatus::NoPath,
-        };
-        return Err(Stop::new(status, what_failed));
-    };
-    ctx.report.fallback_stretches.push((0, path.len() - 1));
-    Ok(path)
+    rest_of_motion(ctx, &[*qs], qg, what_failed)
+}
+
+/// A local repair from `qa` to `qb`, whose straight motion was just found invalid, within
+/// [`LOCAL_REPAIR_SAMPLES`]; `None` when it found no path (the budget's time running out
+/// included: the caller's next stage reads the clock).
+pub(crate) fn local_repair(
+    ctx: &mut Ctx<'_>,
+    qa: &JointVector,
+    qb: &JointVector,
+    stream: u64,
+) -> Option<Vec<JointVector>> {
+    connect(ctx, &[*qa], qb, stream, LOCAL_REPAIR_SAMPLES, false).path
 }

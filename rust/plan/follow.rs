@@ -3,19 +3,25 @@
 //! follows the start → goal slerp plus the offset the posture adjustment left (decaying back
 //! once clear). Where a link comes within `d0`, APF steps act on the orientation only
 //! ([`adjust_orientation_offset`]). Where that is stuck (a state or a motion stays invalid),
-//! the stretch from the last good configuration to the next good one goes to the fallback.
-//! Every motion is validated as it is appended.
+//! the stretch from the last good configuration to the next good one goes to the fallback;
+//! when that local repair fails, or no good state comes within [`MAX_STUCK_NODES`], the rest
+//! of the motion is the fallback's ([`rest_of_motion`]). Every motion is validated as it is
+//! appended.
 
 use std::time::Instant;
 
 use nalgebra::{UnitQuaternion, Vector3};
 
-use super::context::{budget_status, secs_since, Ctx, Staged, Stop};
-use super::fallback::{connect, SKIPPABLE_STRETCH_SAMPLES, STRETCH_SAMPLES};
+use super::context::{secs_since, Ctx, Staged, Stop};
+use super::fallback::{local_repair, rest_of_motion};
 use super::status::PlanStatus;
 use crate::arm::posture_apf::{adjust_orientation_offset, ApfSettings};
 use crate::kinematics::{JointVector, WorldCapsule};
 use crate::math::Point3;
+
+/// Flange nodes without a valid state after which the walk stops and hands the rest of the
+/// motion to the fallback (at the default 2 cm IK step: 20 cm of flange path).
+pub const MAX_STUCK_NODES: usize = 10;
 
 /// The joint path along the flange path `points` from `qs` to `qg`.
 pub(crate) fn follow(
@@ -51,14 +57,19 @@ pub(crate) fn follow(
             k -= 1;
             continue;
         }
-        match (candidate, state_ok, motion_ok) {
+        let done = match (candidate, state_ok, motion_ok) {
             (Some(q), true, true) => {
                 f.q_path.push(q);
                 f.last_good = q;
+                f.stuck_nodes = 0;
                 f.checked_min = f.checked_min.min(seg_min);
+                None
             }
             (Some(q), true, false) => f.repair(ctx, &q, k, is_last)?,
             _ => f.stuck(ctx, candidate.as_ref(), k)?,
+        };
+        if let Some(path) = done {
+            return Ok(path);
         }
     }
     if ctx.report.fallback_stretches.is_empty() {
@@ -122,6 +133,9 @@ struct Follow {
     last_good: JointVector,
     /// `q_path` index where a stuck stretch began.
     pending_from: Option<usize>,
+    /// Consecutive flange nodes without a valid state.
+    stuck_nodes: usize,
+    qg: JointVector,
     /// Nodes inserted where a step fails (re-interpolation), bounded in number and size.
     inserts_left: usize,
     min_seg: f64,
@@ -161,6 +175,8 @@ impl Follow {
             q_path: vec![*qs],
             last_good: *qs,
             pending_from: None,
+            stuck_nodes: 0,
+            qg: *qg,
             min_seg: p.ik_step_m / 32.0,
             checked_min: f64::INFINITY,
         }
@@ -217,14 +233,15 @@ impl Follow {
         (state_ok, motion_ok, seg_min)
     }
 
-    /// A valid state `q` to resume from: repair the stretch since the last good one.
+    /// A valid state `q` to resume from: repair the stretch since the last good one, or
+    /// (`Some`) the whole path when the rest of the motion went to the fallback.
     fn repair(
         &mut self,
         ctx: &mut Ctx<'_>,
         q: &JointVector,
         k: usize,
         is_last: bool,
-    ) -> Staged<()> {
+    ) -> Staged<Option<Vec<JointVector>>> {
         let n_dense = self.dense.len();
         if !ctx.settings.fallback.enabled {
             return Err(Stop::new(
@@ -235,27 +252,13 @@ impl Follow {
                 ),
             ));
         }
+        if is_last {
+            return self.rest(ctx, k).map(Some);
+        }
         let from = self.q_path.len() - 1;
-        let samples = if is_last {
-            STRETCH_SAMPLES
-        } else {
-            SKIPPABLE_STRETCH_SAMPLES
-        };
-        let out = connect(ctx, &self.last_good, q, k as u64, samples);
-        let Some(p) = out.path else {
-            if !is_last {
-                // Keep scanning: a later node may be easier to reach.
-                self.pending_from.get_or_insert(from);
-                return Ok(());
-            }
-            let status = ctx
-                .budget
-                .out_of_time()
-                .map_or(PlanStatus::NoPath, budget_status);
-            return Err(Stop::new(
-                status,
-                format!("joint-space fallback failed between flange nodes ({from} -> {k})"),
-            ));
+        let Some(p) = local_repair(ctx, &self.last_good, q, k as u64) else {
+            ctx.check_time(|| format!("repairing the stretch to flange node {k} of {n_dense}"))?;
+            return self.rest(ctx, k).map(Some);
         };
         self.q_path.extend(p.into_iter().skip(1));
         let begin = self.pending_from.take().unwrap_or(from);
@@ -263,17 +266,29 @@ impl Follow {
             .fallback_stretches
             .push((begin, self.q_path.len() - 1));
         self.last_good = *q;
+        self.stuck_nodes = 0;
         self.offset = Vector3::zeros();
-        Ok(())
+        Ok(None)
     }
 
-    /// No valid state at node `k`: a stretch begins here (or planning ends, fallback off).
+    /// The path so far, then the fallback's motion from it to the goal.
+    fn rest(&mut self, ctx: &mut Ctx<'_>, k: usize) -> Staged<Vec<JointVector>> {
+        let n_dense = self.dense.len();
+        let what = format!(
+            "posture adjustment stuck at flange node {k} of {n_dense}; the joint-space \
+             fallback found no path from there to the goal"
+        );
+        rest_of_motion(ctx, &self.q_path, &self.qg, &what)
+    }
+
+    /// No valid state at node `k`: a stretch begins here (or planning ends, fallback off; or
+    /// the rest of the motion goes to the fallback after [`MAX_STUCK_NODES`]).
     fn stuck(
         &mut self,
         ctx: &mut Ctx<'_>,
         candidate: Option<&JointVector>,
         k: usize,
-    ) -> Staged<()> {
+    ) -> Staged<Option<Vec<JointVector>>> {
         if !ctx.settings.fallback.enabled {
             let n_dense = self.dense.len();
             let fault = candidate.and_then(|q| ctx.validator.state_fault(q));
@@ -290,6 +305,10 @@ impl Follow {
             });
         }
         self.pending_from.get_or_insert(self.q_path.len() - 1);
-        Ok(())
+        self.stuck_nodes += 1;
+        if self.stuck_nodes > MAX_STUCK_NODES {
+            return self.rest(ctx, k).map(Some);
+        }
+        Ok(None)
     }
 }

@@ -5,7 +5,7 @@
 use std::time::Instant;
 
 use super::context::{budget_status, secs_since, Ctx, Staged, Stop};
-use super::fallback::{whole_motion, STRETCH_SAMPLES};
+use super::fallback::whole_motion;
 use super::flange_path::flange_path;
 use super::follow::follow;
 use super::jia_astar::jia_astar;
@@ -73,14 +73,7 @@ impl PlannerKind {
         match self {
             PlannerKind::Apf => apf_motion(ctx, qs, qg),
             PlannerKind::RrtConnect => {
-                let samples = ctx.budget.max_nodes();
-                whole_motion(
-                    ctx,
-                    qs,
-                    qg,
-                    samples,
-                    "joint-space RRT-Connect found no path",
-                )
+                whole_motion(ctx, qs, qg, "joint-space RRT-Connect found no path")
             }
             PlannerKind::JiaAstar => jia_motion(ctx, qs, qg),
         }
@@ -99,7 +92,9 @@ pub fn plan(
 ) -> CoreResult<PlanReport> {
     settings.validate()?;
     let mut ctx = Ctx::new(*problem, settings, budget);
-    match run_stages(&mut ctx, planner) {
+    let outcome = run_stages(&mut ctx, planner);
+    ctx.report.states_checked = ctx.validator.states_checked;
+    match outcome {
         Ok(()) => Ok(ctx.report),
         Err(Stop::Invalid(e)) => Err(e),
         Err(Stop::Outcome {
@@ -136,9 +131,8 @@ fn apf_motion(ctx: &mut Ctx<'_>, qs: &JointVector, qg: &JointVector) -> Staged<V
         None => {
             // The flange cannot even be routed (it starts or ends too close to an obstacle, or
             // the search gave up): the whole motion is a joint-space stretch.
-            let samples = ctx.budget.max_nodes().min(STRETCH_SAMPLES);
             let what = "no flange path and the joint-space fallback found none";
-            whole_motion(ctx, qs, qg, samples, what)
+            whole_motion(ctx, qs, qg, what)
         }
     }
 }

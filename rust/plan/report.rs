@@ -47,6 +47,13 @@ pub struct PlanReport {
     pub posture_adjustments: usize,
     /// `(i, j)` index pairs into `q_path` of stretches made by the fallback.
     pub fallback_stretches: Vec<(usize, usize)>,
+    /// Samples the joint-space RRT-Connect drew (its iterations), over every call.
+    pub fallback_samples: usize,
+    /// Configurations the validator evaluated over the whole call (the cost of checking is
+    /// this count times the per-state cost).
+    pub states_checked: usize,
+    /// Of those, the ones the fallback evaluated.
+    pub fallback_states_checked: usize,
     pub times: StageTimes,
     /// Smallest link–obstacle distance over the validated path, m (`nan` when not validated).
     pub min_clearance_m: f64,
@@ -67,6 +74,9 @@ impl Default for PlanReport {
             nodes_generated: 0,
             posture_adjustments: 0,
             fallback_stretches: Vec::new(),
+            fallback_samples: 0,
+            states_checked: 0,
+            fallback_states_checked: 0,
             times: StageTimes::default(),
             min_clearance_m: f64::NAN,
         }

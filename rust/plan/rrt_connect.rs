@@ -1,6 +1,14 @@
 //! RRT-Connect in joint space between two valid configurations (Kuffner and LaValle 2000),
 //! seeded and deterministic, followed by shortcut smoothing. The "apf" planner repairs the
 //! stretches where the potential field is stuck with it; the "rrt_connect" planner is it.
+//!
+//! States cost most (each one is a forward kinematics and every link against every obstacle),
+//! so the trees are grown *lazily*: a new node's motion is checked by a coarse copy of the
+//! validator ([`RrtSettings::coarse_joint_step_rad`], `coarse_tool_step_m`). Where the trees
+//! meet, the joining path is shortcut on the coarse check, and only its remaining motions are
+//! checked at the validator's own resolution; a shortcut failing there falls back to the tree
+//! edges it spanned, and a tree edge failing is cut with the subtree behind it, the trees then
+//! growing on. Every motion of a returned path passed the validator's own check.
 
 use crate::arm::Validator;
 use crate::budget::{Budget, BudgetStop};
@@ -10,10 +18,21 @@ use crate::rng::SplitMix64;
 /// Settings of one RRT-Connect call (its sample limit is the budget's node limit).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RrtSettings {
-    /// Largest joint step of one extension (rad, max over joints).
+    /// Largest joint step of one extension (rad, max over joints). The defaults of this and of
+    /// the coarse resolution and shortcut attempts are the fewest states checked on the
+    /// realistic benchmark (benches/fallback_profile.py; 0.2 rad checked ~1.5x as many).
     pub step_rad: f64,
     /// Half-width (rad) added around the box spanned by the two ends when sampling.
     pub sample_margin_rad: f64,
+    /// Fraction of samples drawn within the joint limits rather than the box around the ends
+    /// (the box finds most paths sooner; the limits keep the search complete).
+    pub global_sample_fraction: f64,
+    /// Joint and flange resolution of the coarse check while the trees grow (rad, m; never
+    /// finer than the validator's own).
+    pub coarse_joint_step_rad: f64,
+    pub coarse_tool_step_m: f64,
+    /// Try the straight motion to the goal first (off when the caller just found it invalid).
+    pub try_straight: bool,
     /// Shortcut attempts after a path is found.
     pub shortcut_attempts: usize,
     /// Seed.
@@ -23,9 +42,13 @@ pub struct RrtSettings {
 impl Default for RrtSettings {
     fn default() -> Self {
         Self {
-            step_rad: 0.2,
+            step_rad: 0.5,
             sample_margin_rad: 1.2,
-            shortcut_attempts: 60,
+            global_sample_fraction: 0.2,
+            coarse_joint_step_rad: 0.1,
+            coarse_tool_step_m: 0.05,
+            try_straight: true,
+            shortcut_attempts: 40,
             seed: 0,
         }
     }
@@ -34,24 +57,47 @@ impl Default for RrtSettings {
 /// The fallback's outcome.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RrtOutcome {
-    /// The path from `qa` to `qb` inclusive, when found (every motion validated).
+    /// The path from the start to `qb` inclusive, when found (every motion validated).
     pub path: Option<Vec<JointVector>>,
     /// Tree nodes added.
     pub nodes: usize,
+    /// Samples drawn (iterations).
+    pub samples: usize,
+    /// States the validator and its coarse copy evaluated in this call.
+    pub states_checked: usize,
     /// Why it gave up, when it did (samples, time or cancel).
     pub stop: Option<BudgetStop>,
 }
 
+/// One tree: nodes, parents, whether the edge to the parent passed the fine check, and
+/// whether the node is still connected (cut subtrees stay in the arrays, dead).
 struct Tree {
     q: Vec<JointVector>,
     parent: Vec<usize>,
+    edge_fine: Vec<bool>,
+    alive: Vec<bool>,
 }
 
 impl Tree {
+    /// A tree whose root is `chain[0]` and which holds the rest of `chain` as one branch;
+    /// every motion of `chain` must already be valid at the fine resolution.
+    fn from_chain(chain: &[JointVector]) -> Self {
+        let n = chain.len();
+        Self {
+            q: chain.to_vec(),
+            parent: (0..n).map(|i| i.saturating_sub(1)).collect(),
+            edge_fine: vec![true; n],
+            alive: vec![true; n],
+        }
+    }
+
     fn nearest(&self, x: &JointVector) -> usize {
         let mut best = 0;
         let mut bd = f64::INFINITY;
         for (i, q) in self.q.iter().enumerate() {
+            if !self.alive[i] {
+                continue;
+            }
             let d: f64 = (0..DOF).map(|k| (q[k] - x[k]) * (q[k] - x[k])).sum();
             if d < bd {
                 bd = d;
@@ -60,13 +106,29 @@ impl Tree {
         }
         best
     }
-    fn path_to_root(&self, mut i: usize) -> Vec<JointVector> {
-        let mut out = vec![self.q[i]];
+
+    /// Node indices from `i` up to the root.
+    fn to_root(&self, mut i: usize) -> Vec<usize> {
+        let mut out = vec![i];
         while i != 0 {
             i = self.parent[i];
-            out.push(self.q[i]);
+            out.push(i);
         }
         out
+    }
+
+    /// Cuts node `i` and everything below it (children always come after their parent).
+    fn cut(&mut self, i: usize) {
+        self.alive[i] = false;
+        for j in i + 1..self.q.len() {
+            if self.alive[j] && !self.alive[self.parent[j]] {
+                self.alive[j] = false;
+            }
+        }
+    }
+
+    fn live(&self) -> usize {
+        self.alive.iter().filter(|&&a| a).count()
     }
 }
 
@@ -85,25 +147,116 @@ fn steer(from: &JointVector, to: &JointVector, step: f64) -> (JointVector, bool)
     }
 }
 
+/// The validator and a coarse copy of it: the trees grow on the coarse check, a motion is
+/// accepted only by the validator's own.
+struct Graded<'v, 'a> {
+    coarse: Validator<'a>,
+    fine: &'v mut Validator<'a>,
+}
+
+impl<'v, 'a> Graded<'v, 'a> {
+    fn new(fine: &'v mut Validator<'a>, settings: &RrtSettings) -> Self {
+        let mut coarse = fine.clone();
+        coarse.states_checked = 0;
+        coarse.settings.joint_step_rad = fine
+            .settings
+            .joint_step_rad
+            .max(settings.coarse_joint_step_rad);
+        coarse.settings.tool_step_m = fine.settings.tool_step_m.max(settings.coarse_tool_step_m);
+        Self { coarse, fine }
+    }
+
+    /// The motion at the validator's own resolution.
+    fn fine_motion(&mut self, a: &JointVector, b: &JointVector) -> bool {
+        self.fine.motion_valid(a, b)
+    }
+
+    /// Adds the coarse copy's states to the validator's count.
+    fn settle(&mut self) {
+        self.fine.states_checked += self.coarse.states_checked;
+        self.coarse.states_checked = 0;
+    }
+}
+
 enum Extend {
     Trapped,
     Advanced(usize),
     Reached(usize),
 }
 
-fn extend(t: &mut Tree, x: &JointVector, v: &mut Validator<'_>, step: f64) -> Extend {
+/// One extension of `t` towards `x`, its motion checked by the coarse validator.
+fn extend(t: &mut Tree, x: &JointVector, coarse: &mut Validator<'_>, step: f64) -> Extend {
     let n = t.nearest(x);
     let (qn, reached) = steer(&t.q[n], x, step);
-    if v.limit_fault(&qn).is_some() || !v.motion_valid(&t.q[n], &qn) {
+    if qn == t.q[n] || coarse.limit_fault(&qn).is_some() || !coarse.motion_valid(&t.q[n], &qn) {
         return Extend::Trapped;
     }
     t.q.push(qn);
     t.parent.push(n);
+    t.edge_fine.push(false);
+    t.alive.push(true);
     let id = t.q.len() - 1;
     if reached {
         Extend::Reached(id)
     } else {
         Extend::Advanced(id)
+    }
+}
+
+/// A path through both trees where they met: its states, and for each motion the tree edge
+/// it is (`(in the start tree, node)`, the node whose parent edge it is).
+struct Junction {
+    q: Vec<JointVector>,
+    edge: Vec<(bool, usize)>,
+}
+
+impl Junction {
+    fn new(start: &Tree, s_id: usize, goal: &Tree, g_id: usize) -> Self {
+        let mut s_nodes = start.to_root(s_id);
+        s_nodes.reverse();
+        let g_nodes = goal.to_root(g_id);
+        let mut q: Vec<JointVector> = s_nodes.iter().map(|&k| start.q[k]).collect();
+        let mut edge: Vec<(bool, usize)> = s_nodes[1..].iter().map(|&k| (true, k)).collect();
+        q.extend(g_nodes[1..].iter().map(|&k| goal.q[k]));
+        edge.extend(g_nodes[..g_nodes.len() - 1].iter().map(|&k| (false, k)));
+        Self { q, edge }
+    }
+
+    /// Shortcuts the path on the coarse check, then checks each of its motions at the fine
+    /// resolution; a shortcut that fails there is replaced by the tree edges it spanned, and
+    /// a tree edge that fails is cut (with its subtree): `None`, the trees grow on.
+    fn confirm(
+        &self,
+        start: &mut Tree,
+        goal: &mut Tree,
+        settings: &RrtSettings,
+        rng: &mut SplitMix64,
+        g: &mut Graded<'_, '_>,
+    ) -> Option<Vec<JointVector>> {
+        let keep = shortcut_with((0..self.q.len()).collect(), settings, rng, |&a, &b| {
+            g.coarse.motion_valid(&self.q[a], &self.q[b])
+        });
+        let mut out = vec![self.q[0]];
+        for w in keep.windows(2) {
+            let (i, j) = (w[0], w[1]);
+            if j > i + 1 && g.fine_motion(&self.q[i], &self.q[j]) {
+                out.push(self.q[j]);
+                continue;
+            }
+            for m in i..j {
+                let (in_start, node) = self.edge[m];
+                let tree = if in_start { &mut *start } else { &mut *goal };
+                if !tree.edge_fine[node] {
+                    if !g.fine_motion(&self.q[m], &self.q[m + 1]) {
+                        tree.cut(node);
+                        return None;
+                    }
+                    tree.edge_fine[node] = true;
+                }
+                out.push(self.q[m + 1]);
+            }
+        }
+        Some(out)
     }
 }
 
@@ -116,80 +269,131 @@ pub fn rrt_connect(
     settings: &RrtSettings,
     budget: &Budget,
 ) -> RrtOutcome {
-    if v.motion_valid(qa, qb) {
+    rrt_connect_from(v, &[*qa], qb, settings, budget)
+}
+
+/// RRT-Connect whose start tree begins as the valid path `start_chain` (its motions already
+/// validated by `v`, its first state the start): the result may leave that path anywhere.
+/// An empty chain is no start: no path.
+pub fn rrt_connect_from(
+    v: &mut Validator<'_>,
+    start_chain: &[JointVector],
+    qb: &JointVector,
+    settings: &RrtSettings,
+    budget: &Budget,
+) -> RrtOutcome {
+    let states_before = v.states_checked;
+    let Some(qa) = start_chain.first().copied() else {
         return RrtOutcome {
-            path: Some(vec![*qa, *qb]),
+            path: None,
             nodes: 0,
+            samples: 0,
+            states_checked: 0,
+            stop: None,
+        };
+    };
+    let last = start_chain[start_chain.len() - 1];
+    let lim = v.world.robot.chain.position_limits();
+    let mut g = Graded::new(v, settings);
+    // The straight motion first (unless the caller just found it invalid).
+    if settings.try_straight && g.coarse.motion_valid(&last, qb) && g.fine_motion(&last, qb) {
+        let mut path = start_chain.to_vec();
+        path.push(*qb);
+        g.settle();
+        return RrtOutcome {
+            path: Some(path),
+            nodes: 0,
+            samples: 0,
+            states_checked: g.fine.states_checked - states_before,
             stop: None,
         };
     }
-    let lim = v.world.robot.chain.position_limits();
-    let lo: JointVector =
+    let local_lo: JointVector =
         std::array::from_fn(|k| (qa[k].min(qb[k]) - settings.sample_margin_rad).max(lim[k].0));
-    let hi: JointVector =
+    let local_hi: JointVector =
         std::array::from_fn(|k| (qa[k].max(qb[k]) + settings.sample_margin_rad).min(lim[k].1));
     let mut rng = SplitMix64::new(settings.seed);
-    let mut ta = Tree {
-        q: vec![*qa],
-        parent: vec![0],
-    };
-    let mut tb = Tree {
-        q: vec![*qb],
-        parent: vec![0],
-    };
+    let mut ta = Tree::from_chain(start_chain);
+    let mut tb = Tree::from_chain(&[*qb]);
     let mut a_is_start = true;
     let mut it = 0usize;
+    let outcome = |path, ta: &Tree, tb: &Tree, it, stop, states| RrtOutcome {
+        path,
+        nodes: ta.q.len() + tb.q.len() - start_chain.len() - 1,
+        samples: it,
+        states_checked: states,
+        stop,
+    };
     let stop = loop {
         if let Some(stop) = budget.exhausted(it) {
             break stop;
         }
         it += 1;
-        let x: JointVector = std::array::from_fn(|k| lo[k] + (hi[k] - lo[k]) * rng.next_f64());
+        let global = rng.next_f64() < settings.global_sample_fraction;
+        let x: JointVector = std::array::from_fn(|k| {
+            let (lo, hi) = if global {
+                lim[k]
+            } else {
+                (local_lo[k], local_hi[k])
+            };
+            lo + (hi - lo) * rng.next_f64()
+        });
         if let Extend::Advanced(new) | Extend::Reached(new) =
-            extend(&mut ta, &x, v, settings.step_rad)
+            extend(&mut ta, &x, &mut g.coarse, settings.step_rad)
         {
             let target = ta.q[new];
             // Connect: extend tb towards the new node until reached or trapped.
             loop {
-                match extend(&mut tb, &target, v, settings.step_rad) {
+                match extend(&mut tb, &target, &mut g.coarse, settings.step_rad) {
                     Extend::Advanced(_) => continue,
                     Extend::Trapped => break,
                     Extend::Reached(bid) => {
-                        let mut pa = ta.path_to_root(new);
-                        pa.reverse();
-                        let pb = tb.path_to_root(bid);
-                        pa.extend(pb.into_iter().skip(1));
-                        if !a_is_start {
-                            pa.reverse();
-                        }
-                        let nodes = ta.q.len() + tb.q.len();
-                        let path = shortcut(v, pa, settings, &mut rng);
-                        return RrtOutcome {
-                            path: Some(path),
-                            nodes,
-                            stop: None,
+                        let (s_id, g_id) = if a_is_start { (new, bid) } else { (bid, new) };
+                        let (st, gt) = if a_is_start {
+                            (&mut ta, &mut tb)
+                        } else {
+                            (&mut tb, &mut ta)
                         };
+                        let joined = Junction::new(st, s_id, gt, g_id);
+                        let Some(path) = joined.confirm(st, gt, settings, &mut rng, &mut g) else {
+                            break; // an edge failed the fine check and was cut: grow on
+                        };
+                        g.settle();
+                        let states = g.fine.states_checked - states_before;
+                        return outcome(Some(path), &ta, &tb, it, None, states);
                     }
                 }
             }
         }
+        if ta.live() == 0 || tb.live() == 0 {
+            // Unreachable: a root is never cut. Refuse rather than loop on nothing.
+            break BudgetStop::NodeLimit;
+        }
         std::mem::swap(&mut ta, &mut tb);
         a_is_start = !a_is_start;
     };
-    RrtOutcome {
-        path: None,
-        nodes: ta.q.len() + tb.q.len(),
-        stop: Some(stop),
-    }
+    g.settle();
+    let states = g.fine.states_checked - states_before;
+    outcome(None, &ta, &tb, it, Some(stop), states)
 }
 
 /// Random shortcutting: replace `path[i..=j]` by the straight motion when it is valid.
 pub fn shortcut(
     v: &mut Validator<'_>,
-    mut path: Vec<JointVector>,
+    path: Vec<JointVector>,
     settings: &RrtSettings,
     rng: &mut SplitMix64,
 ) -> Vec<JointVector> {
+    shortcut_with(path, settings, rng, |a, b| v.motion_valid(a, b))
+}
+
+/// [`shortcut`] of any sequence, with `valid` deciding each straight motion.
+fn shortcut_with<T>(
+    mut path: Vec<T>,
+    settings: &RrtSettings,
+    rng: &mut SplitMix64,
+    mut valid: impl FnMut(&T, &T) -> bool,
+) -> Vec<T> {
     for _ in 0..settings.shortcut_attempts {
         if path.len() < 3 {
             break;
@@ -208,7 +412,7 @@ pub fn shortcut(
         if j < i + 2 {
             continue;
         }
-        if v.motion_valid(&path[i], &path[j]) {
+        if valid(&path[i], &path[j]) {
             path.drain(i + 1..j);
         }
     }
@@ -223,32 +427,80 @@ mod tests {
     use crate::kinematics::RobotModel;
     use crate::math::{Point3, Rotation3, Vector3};
 
-    #[test]
-    fn connects_case1_ends_deterministically() {
+    fn case1() -> Scene {
         let b = |c: [f64; 3], s: [f64; 3]| {
             ConvexPolyhedron::from_box(&Point3::from(c), &Vector3::from(s), &Rotation3::identity())
                 .unwrap()
         };
-        let scene = Scene::new(
+        Scene::new(
             vec![
                 b([-0.72, 0.12, 0.225], [0.5, 0.1, 0.45]),
                 b([-0.95, 0.5, 0.16], [0.3, 0.3, 0.32]),
             ],
             0.0,
         )
-        .unwrap();
+        .unwrap()
+    }
+
+    const QA: JointVector = [0.116, 0.0648, -2.3692, 0.7076, 1.6869, 0.0];
+    const QB: JointVector = [-0.7290, 0.4924, -1.2134, 1.4358, 0.8418, 0.0];
+
+    #[test]
+    fn connects_case1_ends_deterministically() {
+        let scene = case1();
         let robot = RobotModel::aubo_i10();
         let mut v = Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
-        let qa = [0.116, 0.0648, -2.3692, 0.7076, 1.6869, 0.0];
-        let qb = [-0.7290, 0.4924, -1.2134, 1.4358, 0.8418, 0.0];
+        assert!(!v.motion_valid(&QA, &QB), "the straight motion collides");
         let s = RrtSettings::default();
         let budget = Budget::new(f64::INFINITY, 4000).unwrap();
-        let r1 = rrt_connect(&mut v, &qa, &qb, &s, &budget);
-        let r2 = rrt_connect(&mut v, &qa, &qb, &s, &budget);
+        let r1 = rrt_connect(&mut v, &QA, &QB, &s, &budget);
+        let r2 = rrt_connect(&mut v, &QA, &QB, &s, &budget);
         let p = r1.path.clone().expect("a path");
         assert_eq!(r1, r2);
-        assert_eq!(p.first(), Some(&qa));
-        assert_eq!(p.last(), Some(&qb));
+        assert!(r1.samples > 0 && r1.states_checked > 0, "{r1:?}");
+        assert_eq!(p.first(), Some(&QA));
+        assert_eq!(p.last(), Some(&QB));
+        // A fresh validator (no state shared with the search) accepts every motion.
+        let mut fresh =
+            Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
+        assert!(fresh.path(&p).valid);
+    }
+
+    #[test]
+    fn stops_at_the_sample_limit() {
+        let scene = case1();
+        let robot = RobotModel::aubo_i10();
+        let mut v = Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
+        let budget = Budget::new(f64::INFINITY, 3).unwrap();
+        let r = rrt_connect(&mut v, &QA, &QB, &RrtSettings::default(), &budget);
+        assert_eq!(r.path, None);
+        assert_eq!(r.stop, Some(BudgetStop::NodeLimit));
+        assert_eq!(r.samples, 3);
+    }
+
+    #[test]
+    fn a_start_chain_is_kept_up_to_where_the_path_leaves_it() {
+        let scene = case1();
+        let robot = RobotModel::aubo_i10();
+        let mut v = Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
+        let mut q1 = QA;
+        q1[0] += 0.05;
+        let chain = [QA, q1];
+        assert!(v.path(&chain).valid);
+        let s = RrtSettings {
+            shortcut_attempts: 0,
+            ..RrtSettings::default()
+        };
+        let budget = Budget::new(f64::INFINITY, 4000).unwrap();
+        let r = rrt_connect_from(&mut v, &chain, &QB, &s, &budget);
+        let p = r.path.expect("a path");
+        assert_eq!(p.first(), Some(&QA));
+        assert_eq!(p.last(), Some(&QB));
         assert!(v.path(&p).valid);
+        assert_eq!(
+            rrt_connect_from(&mut v, &[], &QB, &s, &budget).path,
+            None,
+            "no start, no path"
+        );
     }
 }

@@ -310,6 +310,21 @@ impl PyPlanReport {
     fn fallback_stretches(&self) -> Vec<(usize, usize)> {
         self.report.fallback_stretches.clone()
     }
+    /// Samples the joint-space RRT-Connect drew (its iterations), over every call.
+    #[getter]
+    fn fallback_samples(&self) -> usize {
+        self.report.fallback_samples
+    }
+    /// Configurations the validator evaluated over the whole call.
+    #[getter]
+    fn states_checked(&self) -> usize {
+        self.report.states_checked
+    }
+    /// Of those, the ones the joint-space fallback evaluated.
+    #[getter]
+    fn fallback_states_checked(&self) -> usize {
+        self.report.fallback_states_checked
+    }
     #[getter]
     fn min_clearance_m(&self) -> f64 {
         self.report.min_clearance_m
