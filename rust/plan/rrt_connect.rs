@@ -471,11 +471,16 @@ mod tests {
         let scene = case1();
         let robot = RobotModel::aubo_i10();
         let mut v = Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
-        let budget = Budget::new(f64::INFINITY, 3).unwrap();
-        let r = rrt_connect(&mut v, &QA, &QB, &RrtSettings::default(), &budget);
+        // Short steps: two samples cannot get round the wall.
+        let s = RrtSettings {
+            step_rad: 0.05,
+            ..RrtSettings::default()
+        };
+        let budget = Budget::new(f64::INFINITY, 2).unwrap();
+        let r = rrt_connect(&mut v, &QA, &QB, &s, &budget);
         assert_eq!(r.path, None);
         assert_eq!(r.stop, Some(BudgetStop::NodeLimit));
-        assert_eq!(r.samples, 3);
+        assert_eq!(r.samples, 2);
     }
 
     #[test]
