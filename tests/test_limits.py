@@ -120,7 +120,8 @@ def test_ctrl_c_interrupts_a_long_search_within_a_second():
 
 def test_ctrl_c_interrupts_a_long_plan_within_a_second():
     # A fine IK spacing makes the flange path ~1e6 IK + potential-field nodes: a plan of
-    # several seconds with a 60 s limit. _core.plan runs under run_interruptible with the cancel
+    # several seconds with a 60 s limit. The start is regular: from q = 0 (wrist-singular) the
+    # walk is stuck at once and the fallback's straight joint motion ends the plan in ms. _core.plan runs under run_interruptible with the cancel
     # flag polled wherever the planner checks its deadline.
     code = textwrap.dedent(
         """
@@ -129,11 +130,12 @@ def test_ctrl_c_interrupts_a_long_plan_within_a_second():
         import armplan as ap
         robot = ap.robots.ur5()
         goal = robot.fk(np.array([0.3, -1.2, 1.3, -1.6, -1.57, 0.0]))
+        start = np.array([-0.5, -1.0, 1.0, -1.5, -1.5, 0.0])  # regular (see above)
         settings = ap.PlannerSettings(ik_step_m=5e-7, max_nodes=10**9, time_limit_secs=60)
         print("ready", flush=True)
         t0 = time.perf_counter()
         try:
-            r = ap.plan(robot, ap.Scene([]), start=np.zeros(6), goal=goal, settings=settings)
+            r = ap.plan(robot, ap.Scene([]), start=start, goal=goal, settings=settings)
         except KeyboardInterrupt:
             print("interrupted", time.perf_counter() - t0, flush=True)
             sys.exit(0)
@@ -148,7 +150,7 @@ def test_ctrl_c_interrupts_a_long_plan_within_a_second():
 
 def test_ctrl_c_interrupts_plan_many_on_worker_threads_within_a_second():
     # Signals reach only the main thread; plan_many sets the core's process-wide cancel so the
-    # workers' plans stop too (before: 25 s, the plans ran to completion).
+    # workers' plans stop too (before: 25 s, the plans ran to completion). Start: as above.
     code = textwrap.dedent(
         """
         import sys, time
@@ -157,11 +159,12 @@ def test_ctrl_c_interrupts_plan_many_on_worker_threads_within_a_second():
         from armplan import _core
         robot = ap.robots.ur5()
         goal = robot.fk(np.array([0.3, -1.2, 1.3, -1.6, -1.57, 0.0]))
+        start = np.array([-0.5, -1.0, 1.0, -1.5, -1.5, 0.0])  # regular (see above)
         settings = ap.PlannerSettings(ik_step_m=5e-7, max_nodes=10**9, time_limit_secs=60)
         print("ready", flush=True)
         t0 = time.perf_counter()
         try:
-            ap.plan_many(robot, ap.Scene([]), [(np.zeros(6), goal)] * 4, workers=2, settings=settings, progress=False)
+            ap.plan_many(robot, ap.Scene([]), [(start, goal)] * 4, workers=2, settings=settings, progress=False)
         except KeyboardInterrupt:
             # The process-wide cancel is lifted again: a new plan works.
             r = ap.plan(robot, ap.Scene([]), start=np.zeros(6), goal=goal)
