@@ -18,7 +18,11 @@ problem in --out, so anyone can rerun them). Planners, one problem at a time, in
   wall time from Python and its own ``nanoseconds``.
 
 Every success is judged by tests/oracle (coal on the meshes, own FK, SRDF self-collision pairs)
-at --resolution (0.001 rad): "violations" counts successes it finds in collision.
+at --resolution (0.001 rad): "violations" counts successes it finds in collision. Every armplan
+success is also timed at --timed-dt (``result.timed``, 1 ms) and what the robot executes, ``timed.q``
+with the straight motions between samples densified to --resolution, is re-checked by the same
+oracle: "timed checked / violations / min clearance" (the smallest oracle distance over those
+motions, mm; exact below the oracle's 10 mm, else a lower bound, marked ">=").
 """
 
 from __future__ import annotations
@@ -101,6 +105,8 @@ class Outcome:
     own_time_s: float = float("nan")  # VAMP's own timer
     linear_spans: int = 0  # armplan: spans its smoothing left linear (from the message)
     status: str = ""
+    timed_q: np.ndarray | None = None  # armplan: result.timed(dt).q (what the robot executes)
+    timing_error: str = ""  # armplan: why result.timed(dt) refused
 
 
 @dataclass
@@ -111,19 +117,30 @@ class Cell:
     joint_lengths: list[float] = field(default_factory=list)
     tool_lengths: list[float] = field(default_factory=list)
     statuses: Counter = field(default_factory=Counter)
+    timed_checked: int = 0
+    timed_violations: int = 0
+    timed_min_m: float = float("inf")
+    timed_min_exact: bool = True
 
 
-def run_armplan(robot: Any, scene: ap.Scene, problem: rs.Problem, settings: Any = None) -> Outcome:
+def run_armplan(robot: Any, scene: ap.Scene, problem: rs.Problem, settings: Any = None,
+                timed_dt_s: float = 0.001) -> Outcome:
     t0 = time.perf_counter()
     res = ap.plan(robot, scene, start=problem.start_q, goal=problem.goal_q, settings=settings)
     dt = time.perf_counter() - t0
     ok = bool(res)
     q = np.zeros((0, 6))
+    timed_q, timing_error = None, ""
     if ok:
         traj = np.asarray(res.trajectory, float).reshape(-1, 6)
         q = traj if len(traj) else np.asarray(res.q_path, float).reshape(-1, 6)
+        try:  # not in the plan time: what a controller would be handed
+            timed_q = np.asarray(res.timed(timed_dt_s).q, float)
+        except ap.ArmplanError as exc:
+            timing_error = f"{type(exc).__name__}: {exc}"
     m = LINEAR_SPANS.search(str(res.message))
-    return Outcome(ok, dt, q, linear_spans=int(m.group(1)) if m else 0, status=res.status.name)
+    return Outcome(ok, dt, q, linear_spans=int(m.group(1)) if m else 0, status=res.status.name,
+                   timed_q=timed_q, timing_error=timing_error)
 
 
 class VampRunner:
@@ -181,6 +198,20 @@ def record(cell: Cell, out: Outcome, problem: rs.Problem, resolution_rad: float,
         cell.violation_notes.append(f"{label} {problem.name}: {where} ({rep.min_distance_m * 1e3:.1f} mm)")
     cell.joint_lengths.append(float(np.sum(np.linalg.norm(np.diff(q, axis=0), axis=1))))
     cell.tool_lengths.append(tool_path_length(q))
+    if out.timing_error:
+        cell.timed_violations += 1
+        cell.violation_notes.append(f"{label} {problem.name}: timing refused ({out.timing_error})")
+    if out.timed_q is None:
+        return
+    # The executed motion: the 1 ms samples, straight joint motions between them densified by the oracle.
+    timed = default_checker().check_path(out.timed_q, problem.scene_spec(), resolution_rad)
+    cell.timed_checked += 1
+    if not timed.ok:
+        cell.timed_violations += 1
+        where = timed.first_collision.pair if timed.first_collision else timed.limit_violation
+        cell.violation_notes.append(f"{label} {problem.name}: timed motion {where} ({timed.min_distance_m * 1e3:.1f} mm)")
+    if timed.min_distance_m < cell.timed_min_m:
+        cell.timed_min_m, cell.timed_min_exact = timed.min_distance_m, timed.min_distance_exact
 
 
 def pct(xs: list[float], p: float) -> float:
@@ -211,6 +242,8 @@ def main(argv: list[str] | None = None) -> int:
     ap_.add_argument("--seed", type=int, default=0)
     ap_.add_argument("--out", type=Path, default=Path("/tmp/armplan_realistic"), help="where problems are written")
     ap_.add_argument("--resolution", type=float, default=0.001, help="independent check resolution (rad)")
+    ap_.add_argument("--timed-dt", type=float, default=0.001,
+                     help="controller period (s) at which armplan's successes are timed and re-checked")
     ap_.add_argument("--ompl-timeout", type=float, default=10.0, help="seconds per OMPL solve")
     ap_.add_argument("--clearances", default=f"{ap.PlannerSettings().clearance_m:g},0",
                      help="clearance_m values for armplan and OMPL's checker (default: armplan's default, and 0)")
@@ -253,7 +286,8 @@ def main(argv: list[str] | None = None) -> int:
             for clearance in clearances:
                 tag = f" c={clearance * 1e3:g}mm"
                 settings = ap.PlannerSettings(clearance_m=clearance)
-                todo.append(("armplan" + tag, functools.partial(run_armplan, robot, scene, problem, settings)))
+                todo.append(("armplan" + tag, functools.partial(run_armplan, robot, scene, problem, settings,
+                                                                args.timed_dt)))
                 if ompl is None:
                     continue
                 checker = peers.CoreChecker(robot, scene, clearance)
@@ -283,8 +317,12 @@ def main(argv: list[str] | None = None) -> int:
     print()
     print("Times are medians / p95 over the solved problems (ms, wall from Python); VAMP's own timer beside it.")
     print()
-    print("| family | planner | solved | median ms | p95 ms | VAMP own median ms | linear spans | joint len rad | tool len m | violations | failures |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print(f"timed: armplan's successes timed at {args.timed_dt * 1e3:g} ms and the executed motion re-checked at"
+          f" {args.resolution:g} rad (checked / violations incl. timing refusals / smallest clearance mm).")
+    print()
+    print("| family | planner | solved | median ms | p95 ms | VAMP own median ms | linear spans | joint len rad | tool len m |"
+          " violations | failures | timed checked | timed violations | timed min clearance mm |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for (family, label), c in cells.items():
         solved = [r for r in c.runs if r.ok]
         times = [r.time_s * 1e3 for r in solved]
@@ -295,7 +333,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"| {family} | {label} | {len(solved)}/{len(c.runs)} | {fmt(statistics.median(times) if times else None, '.1f')} | "
               f"{fmt(pct(times, 95) if times else None, '.1f')} | {fmt(statistics.median(own) if own else None, '.2f')} | "
               f"{fb if label.startswith('armplan') else '-'} | {fmt(statistics.median(c.joint_lengths) if c.joint_lengths else None, '.2f')} | "
-              f"{fmt(statistics.median(c.tool_lengths) if c.tool_lengths else None, '.2f')} | {c.violations} | {fails or '-'} |")
+              f"{fmt(statistics.median(c.tool_lengths) if c.tool_lengths else None, '.2f')} | {c.violations} | {fails or '-'} | "
+              + (f"{c.timed_checked} | {c.timed_violations} | "
+                 f"{'-' if not np.isfinite(c.timed_min_m) else ('' if c.timed_min_exact else '>=') + format(c.timed_min_m * 1e3, '.1f')} |"
+                 if label.startswith("armplan") else "- | - | - |"))
     notes = [note for c in cells.values() for note in c.violation_notes]
     if notes:
         print()
@@ -304,7 +345,9 @@ def main(argv: list[str] | None = None) -> int:
             print(f"#   {note}")
     print()
     print(f"# total {time.perf_counter() - t_start:.0f} s (generation {t_gen:.0f} s, independent checks {t_check:.0f} s)")
-    summary = {f"{f}/{m}": {"success": sum(r.ok for r in c.runs), "n": len(c.runs), "violations": c.violations}
+    summary = {f"{f}/{m}": {"success": sum(r.ok for r in c.runs), "n": len(c.runs), "violations": c.violations,
+                            "timed_checked": c.timed_checked, "timed_violations": c.timed_violations,
+                            "timed_min_clearance_m": c.timed_min_m if np.isfinite(c.timed_min_m) else None}
                for (f, m), c in cells.items()}
     (args.out / "summary.json").write_text(json.dumps(summary, indent=1), encoding="utf-8")
     sys.stdout.flush()

@@ -134,6 +134,51 @@ def test_flat_mesh_is_a_typed_error(robot_dir: Path) -> None:
         ap.Robot.from_urdf(robot_dir / "ur5_robotiq.urdf")
 
 
+def test_malformed_ascii_stl_is_a_typed_error(robot_dir: Path) -> None:
+    (robot_dir / "meshes/ur5/collision/wrist2.stl").write_text("solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0\n",
+                                                                 encoding="ascii")
+    with pytest.raises(ap.RobotModelError, match=r"wrist2\.stl.*wrist_2_link.*malformed STL"):
+        ap.Robot.from_urdf(robot_dir / "ur5_robotiq.urdf")
+
+
+def test_non_finite_vertex_is_a_typed_error(robot_dir: Path) -> None:
+    tet = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 nan\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n"
+    (robot_dir / "meshes/ur5/collision/wrist2.obj").write_text(tet, encoding="ascii")
+    _edit(robot_dir / "ur5_robotiq.urdf", "collision/wrist2.stl", "collision/wrist2.obj")
+    with pytest.raises(ap.RobotModelError, match=r"wrist2\.obj.*wrist_2_link.*not finite"):
+        ap.Robot.from_urdf(robot_dir / "ur5_robotiq.urdf")
+
+
+def test_obj_face_naming_a_missing_vertex_is_a_typed_error(robot_dir: Path) -> None:
+    (robot_dir / "meshes/ur5/collision/wrist2.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", encoding="ascii")
+    _edit(robot_dir / "ur5_robotiq.urdf", "collision/wrist2.stl", "collision/wrist2.obj")
+    with pytest.raises(ap.RobotModelError, match=r"wrist2\.obj.*wrist_2_link"):
+        ap.Robot.from_urdf(robot_dir / "ur5_robotiq.urdf")
+
+
+def test_unsupported_mesh_format_is_a_typed_error(robot_dir: Path) -> None:
+    shutil.copy(robot_dir / "meshes/ur5/collision/wrist2.stl", robot_dir / "meshes/ur5/collision/wrist2.dae")
+    _edit(robot_dir / "ur5_robotiq.urdf", "collision/wrist2.stl", "collision/wrist2.dae")
+    with pytest.raises(ap.RobotModelError, match=r"wrist2\.dae.*wrist_2_link.*unsupported mesh format"):
+        ap.Robot.from_urdf(robot_dir / "ur5_robotiq.urdf")
+
+
+def test_non_manifold_mesh_loads_to_a_hull_of_all_its_vertices(robot_dir: Path) -> None:
+    """Two tetrahedra sharing one vertex (a non-manifold "bow tie"): a convex hull needs only the
+    vertices, so it loads (as MoveIt does), and the link is the hull of both."""
+    bow = ("v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0 0 0.05\nv -0.05 0 0\nv 0 -0.05 0\nv 0 0 -0.05\n"
+           "f 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\nf 1 5 6\nf 1 5 7\nf 1 6 7\nf 5 6 7\n")
+    (robot_dir / "meshes/ur5/collision/wrist2.obj").write_text(bow, encoding="ascii")
+    _edit(robot_dir / "ur5_robotiq.urdf", "collision/wrist2.stl", "collision/wrist2.obj")
+    r = ap.Robot.from_urdf(robot_dir / "ur5_robotiq.urdf")
+    (cap,) = [c for c in r.capsules if c.link == "wrist_2_link"]
+    # The bounding capsule (fitted to the hull; mesh frame = link frame here) holds every vertex of both.
+    a, b = np.array(cap.p0), np.array(cap.p1)
+    for v in 0.05 * np.vstack([np.eye(3), -np.eye(3)]):
+        t = np.clip(np.dot(v - a, b - a) / max(np.dot(b - a, b - a), 1e-300), 0.0, 1.0)
+        assert np.linalg.norm(v - (a + t * (b - a))) <= cap.radius + 1e-9, v
+
+
 def test_srdf_naming_an_unknown_link_is_a_typed_error(robot_dir: Path) -> None:
     _edit(robot_dir / "ur5_robotiq.srdf", 'link1="base_link"', 'link1="no_such_link"')
     with pytest.raises(ap.RobotModelError, match=r"ur5_robotiq\.srdf.*disable_collisions.*no_such_link"):

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use super::serial_chain::{JointVector, SerialChain, DOF};
 use crate::error::{CoreError, CoreResult};
 use crate::math::{Isometry3, Point3};
-use crate::robot::{CollisionModel, LoadedRobot};
+use crate::robot::{CollisionModel, LinkShape, LoadedRobot};
 
 /// A capsule (segment `p0`–`p1` swept by a sphere of `radius`) rigidly attached to a link.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -187,36 +187,81 @@ impl RobotModel {
         let LoadedRobot {
             chain, collision, ..
         } = loaded;
-        let mut capsules = Vec::with_capacity(collision.links().len());
-        for cl in collision.links() {
-            // The last chain link on the same frame (the flange for frame 6).
-            let Some(m) = chain.links().iter().rposition(|l| l.frame == cl.frame) else {
-                return Err(CoreError::RobotModel {
-                    reason: format!(
-                        "collision link '{}' rides on joint frame {} which has no chain link",
-                        cl.name, cl.frame
-                    ),
-                });
-            };
-            let chain_link_from_link =
-                chain.links()[m].frame_from_link.inverse() * cl.frame_from_link;
-            capsules.push(LinkCapsule {
-                link: m,
-                p0: chain_link_from_link * cl.capsule.p0,
-                p1: chain_link_from_link * cl.capsule.p1,
-                radius: cl.capsule.radius,
-            });
-        }
+        let (capsules, ignore) = bound_capsules(&chain, &collision)?;
         let mut model =
             RobotModel::new(chain, capsules, &[], velocity_limits, acceleration_limits)?;
-        let n = collision.links().len();
-        let checked = collision.pair_indices();
-        model.self_collision_ignore = (0..n)
-            .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
-            .filter(|p| !checked.contains(p))
-            .collect();
+        model.self_collision_ignore = ignore;
         model.collision = Some(collision);
         Ok(model)
+    }
+
+    /// A copy holding an attached object (MoveIt's `AttachedCollisionObject`): `shapes`
+    /// (each with its `link_from_shape`, in the frame of link `link`) join the collision
+    /// model as a link called `name`, rigid with `link`; pairs with `link`, `touch_links`
+    /// and links on the same rigid body are allowed (see [`CollisionModel::with_attached`]).
+    ///
+    /// Errors ([`CoreError::InvalidInput`] naming the field and value): a robot without its
+    /// collision model (capsule robots take `tool_capsules`), an unknown `link` or touch
+    /// link, no shapes, a `name` that is already a link's.
+    pub fn with_attached(
+        &self,
+        link: &str,
+        name: &str,
+        shapes: Vec<(Isometry3, LinkShape)>,
+        touch_links: &[String],
+    ) -> CoreResult<Self> {
+        let Some(collision) = &self.collision else {
+            return Err(CoreError::invalid(
+                "robot",
+                "capsule model",
+                "attached objects need the mesh collision model (Robot.from_urdf with collision='mesh'); capsule robots take tool_capsules",
+            ));
+        };
+        let known = |n: &str| {
+            collision.links().iter().any(|l| l.name == n)
+                || self.chain.links().iter().any(|l| l.name == n)
+        };
+        let known_names = || {
+            let mut v: Vec<&str> = collision.links().iter().map(|l| l.name.as_str()).collect();
+            v.extend(self.chain.links().iter().map(|l| l.name.as_str()));
+            v.sort_unstable();
+            v.dedup();
+            v
+        };
+        let placement = collision
+            .links()
+            .iter()
+            .find(|l| l.name == link)
+            .map(|l| (l.frame, l.frame_from_link))
+            .or_else(|| {
+                self.chain
+                    .links()
+                    .iter()
+                    .find(|l| l.name == link)
+                    .map(|l| (l.frame, l.frame_from_link))
+            })
+            .ok_or_else(|| {
+                CoreError::invalid(
+                    "link",
+                    link,
+                    format!("is not a link of the robot (known: {:?})", known_names()),
+                )
+            })?;
+        if let Some((k, t)) = touch_links.iter().enumerate().find(|(_, t)| !known(t)) {
+            return Err(CoreError::invalid(
+                format!("touch_links[{k}]"),
+                t,
+                format!("is not a link of the robot (known: {:?})", known_names()),
+            ));
+        }
+        let collision = collision.with_attached(link, placement, name, shapes, touch_links)?;
+        let (capsules, ignore) = bound_capsules(&self.chain, &collision)?;
+        Ok(RobotModel {
+            capsules,
+            self_collision_ignore: ignore,
+            collision: Some(collision),
+            ..self.clone()
+        })
     }
 
     /// Builds a model from URDF text and a capsule file in the format of the shipped
@@ -321,4 +366,39 @@ impl RobotModel {
     pub fn capsule_radii(&self) -> Vec<f64> {
         self.capsules.iter().map(|c| c.radius).collect()
     }
+}
+
+/// The bounding capsule of every collision link (on the chain link of the same joint frame,
+/// so capsule-based checks stay conservative) and the capsule pairs `(i, j)` ignored exactly
+/// when the collision model does not check links `i`, `j`.
+fn bound_capsules(
+    chain: &SerialChain,
+    collision: &CollisionModel,
+) -> CoreResult<(Vec<LinkCapsule>, Vec<(usize, usize)>)> {
+    let mut capsules = Vec::with_capacity(collision.links().len());
+    for cl in collision.links() {
+        // The last chain link on the same frame (the flange for frame 6).
+        let Some(m) = chain.links().iter().rposition(|l| l.frame == cl.frame) else {
+            return Err(CoreError::RobotModel {
+                reason: format!(
+                    "collision link '{}' rides on joint frame {} which has no chain link",
+                    cl.name, cl.frame
+                ),
+            });
+        };
+        let chain_link_from_link = chain.links()[m].frame_from_link.inverse() * cl.frame_from_link;
+        capsules.push(LinkCapsule {
+            link: m,
+            p0: chain_link_from_link * cl.capsule.p0,
+            p1: chain_link_from_link * cl.capsule.p1,
+            radius: cl.capsule.radius,
+        });
+    }
+    let n = collision.links().len();
+    let checked = collision.pair_indices();
+    let ignore = (0..n)
+        .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+        .filter(|p| !checked.contains(p))
+        .collect();
+    Ok((capsules, ignore))
 }

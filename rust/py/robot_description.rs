@@ -10,7 +10,9 @@ use super::errors::{invalid, PyCoreResult};
 use super::geometry::PyScene;
 use super::kinematics::{limits_from, pose_from, q_from, PyRobot};
 use crate::kinematics::RobotModel;
-use crate::robot::{load_urdf, Decomposition, Other, PairClearance, SrdfChoice, UrdfOptions};
+use crate::robot::{
+    load_urdf, Decomposition, LinkShape, Other, PairClearance, ShapeSpec, SrdfChoice, UrdfOptions,
+};
 
 /// One clearance row: `(link, other_kind, other, distance_m, point_on_link, point_on_other,
 /// exact)`; `other_kind` is "obstacle" (other = index as str) or "link" (other = name).
@@ -227,6 +229,38 @@ pub(crate) fn urdf_discover_chain(urdf: &str) -> PyCoreResult<(String, String)> 
     Ok(crate::robot::discover_chain(&robot)?)
 }
 
+/// A copy of `robot` holding an attached object called `name`: the convex hulls of
+/// `hull_points` (each `(N, 3)`, metres, in the frame of `link`), rigid with `link`; its pairs
+/// with `link` and `touch_links` are allowed. See `armplan.Robot.with_attached`.
+#[pyfunction]
+#[pyo3(signature = (robot, link, name, hull_points, touch_links=Vec::new()))]
+pub(crate) fn robot_with_attached(
+    py: Python<'_>,
+    robot: &PyRobot,
+    link: String,
+    name: String,
+    hull_points: Vec<PyReadonlyArray2<'_, f64>>,
+    touch_links: Vec<String>,
+) -> PyCoreResult<PyRobot> {
+    let mut clouds = Vec::with_capacity(hull_points.len());
+    for (k, a) in hull_points.iter().enumerate() {
+        clouds.push(super::convert::points_from(&format!("shapes[{k}]"), a)?);
+    }
+    let model = &robot.inner;
+    let inner = py.detach(move || -> PyCoreResult<RobotModel> {
+        let mut shapes = Vec::with_capacity(clouds.len());
+        for (k, pts) in clouds.into_iter().enumerate() {
+            let spec = ShapeSpec::Hull {
+                points: pts.iter().map(|p| [p.x, p.y, p.z]).collect(),
+            };
+            let shape = LinkShape::new(spec, &format!("attached object '{name}' shapes[{k}]"))?;
+            shapes.push((crate::math::Isometry3::identity(), shape));
+        }
+        Ok(model.with_attached(&link, &name, shapes, &touch_links)?)
+    })?;
+    Ok(PyRobot { inner })
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(urdf_discover_chain, m)?)?;
     m.add_function(wrap_pyfunction!(robot_from_description, m)?)?;
@@ -236,5 +270,6 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(robot_allowed_collision_pairs, m)?)?;
     m.add_function(wrap_pyfunction!(robot_acm_source, m)?)?;
     m.add_function(wrap_pyfunction!(robot_state_clearance, m)?)?;
+    m.add_function(wrap_pyfunction!(robot_with_attached, m)?)?;
     Ok(())
 }

@@ -134,6 +134,54 @@ impl CollisionModel {
         })
     }
 
+    /// A copy with an attached object (MoveIt's `AttachedCollisionObject`): `shapes` (poses
+    /// in the frame of link `link_name`, which rides on joint frame `frame` at
+    /// `frame_from_link`) become a collision link called `object_name`. Its pairs with
+    /// `link_name`, with `touch_links` and with the links on the same rigid body (which it
+    /// never moves relative to) are allowed; every other pair, and the obstacles, are checked.
+    ///
+    /// Errors ([`CoreError::InvalidInput`] naming the field): no shapes, or an object name
+    /// that is empty or already a link's.
+    pub fn with_attached(
+        &self,
+        link_name: &str,
+        (frame, frame_from_link): (usize, Isometry3),
+        object_name: &str,
+        shapes: Vec<(Isometry3, LinkShape)>,
+        touch_links: &[String],
+    ) -> CoreResult<Self> {
+        if object_name.is_empty() || self.links.iter().any(|l| l.name == object_name) {
+            return Err(CoreError::invalid(
+                "name",
+                object_name,
+                "must be non-empty and differ from every collision link's name",
+            ));
+        }
+        let object = CollisionLink::new(object_name.to_owned(), frame, frame_from_link, shapes)
+            .ok_or_else(|| {
+                CoreError::invalid("shapes", object_name, "an attached object needs a shape")
+            })?;
+        let mut allowed = self.allowed.clone();
+        for l in &self.links {
+            let reason = if l.name == link_name {
+                "Attached"
+            } else if touch_links.contains(&l.name) {
+                "Touch"
+            } else if l.frame == frame {
+                "Rigid"
+            } else {
+                continue;
+            };
+            allowed.push(AllowedPair {
+                links: (object_name.to_owned(), l.name.clone()),
+                reason: reason.to_owned(),
+            });
+        }
+        let mut links = self.links.clone();
+        links.push(object);
+        CollisionModel::new(links, allowed, self.acm_source.clone())
+    }
+
     /// The links with geometry, in URDF order.
     #[must_use]
     pub fn links(&self) -> &[CollisionLink] {

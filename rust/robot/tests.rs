@@ -348,3 +348,66 @@ fn a_large_mesh_loads_to_a_hull_containing_every_vertex() {
     assert!((shape.radius_about_origin() - 0.2).abs() < 1e-6);
     assert!(hull.points().iter().all(|p| p.coords.norm() <= 0.2 + 1e-6));
 }
+
+#[test]
+fn an_attached_box_is_checked_against_obstacles_and_other_links_but_not_its_holders() {
+    use crate::kinematics::RobotModel;
+    let bare = RobotModel::from_description(load(&UrdfOptions::default()), None, None).unwrap();
+    // A 30 cm rod along tool0's z, from the fingertips (z ≈ 0.19 m) outwards.
+    let rod = LinkShape::new(
+        ShapeSpec::Box {
+            half_extents: [0.01, 0.01, 0.15],
+        },
+        "rod",
+    )
+    .unwrap();
+    let tool_from_rod = crate::math::Isometry3::translation(0.0, 0.0, 0.35);
+    let touch = vec!["robotiq_85_left_finger_tip_link".to_string()];
+    let held = bare
+        .with_attached("tool0", "rod", vec![(tool_from_rod, rod.clone())], &touch)
+        .unwrap();
+    let (m0, m1) = (
+        bare.collision.as_ref().unwrap(),
+        held.collision.as_ref().unwrap(),
+    );
+    assert_eq!(m1.links().len(), m0.links().len() + 1);
+    assert_eq!(held.capsules.len(), m1.links().len());
+    let pairs = m1.collision_pairs();
+    let has = |a: &str, b: &str| {
+        pairs
+            .iter()
+            .any(|(x, y)| x == a && y == b || x == b && y == a)
+    };
+    assert!(has("rod", "upper_arm_link"));
+    assert!(!has("rod", "robotiq_85_left_finger_tip_link")); // a touch link
+    assert!(!has("rod", "robotiq_85_base_link")); // on the same rigid body
+                                                  // An obstacle at the rod's far end: contact for the robot holding it, not for the bare one.
+    let q = [0.0, -1.2, 1.0, -1.4, -1.57, 0.0];
+    let tip = held.chain.fk(&q) * Point3::new(0.0, 0.0, 0.48);
+    let scene = box_scene(tip, Vector3::new(0.02, 0.02, 0.02));
+    assert!(m0.contact(&bare.chain, &q, &scene).is_none());
+    let hit = m1.contact(&held.chain, &q, &scene).unwrap();
+    assert_eq!(m1.links()[hit.link].name, "rod");
+    // Bad input names the field.
+    let err = |r: crate::error::CoreResult<RobotModel>| match r {
+        Err(CoreError::InvalidInput { field, .. }) => field,
+        other => panic!("{other:?}"),
+    };
+    let shapes = || vec![(tool_from_rod, rod.clone())];
+    assert_eq!(
+        err(bare.with_attached("nope", "rod", shapes(), &[])),
+        "link"
+    );
+    assert_eq!(
+        err(bare.with_attached("tool0", "rod", shapes(), &["x".into()])),
+        "touch_links[0]"
+    );
+    assert_eq!(
+        err(bare.with_attached("tool0", "ee_link", shapes(), &[])),
+        "name"
+    );
+    assert_eq!(
+        err(bare.with_attached("tool0", "rod", Vec::new(), &[])),
+        "shapes"
+    );
+}

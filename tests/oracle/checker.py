@@ -12,6 +12,8 @@ How one path is judged, and why it is fast enough for thousands of paths:
 
 Pairs: every robot geometry against every obstacle (less the scene's allowed-collision matrix), and
 every pair of robot links that can move relative to each other, less the SRDF's disable_collisions.
+Objects attached to a link (``robot_state.attached_collision_objects``) are robot bodies too: checked
+against obstacles and against every link but their own, their touch links and their link's rigid body.
 Meshes are triangle soups (as in MoveIt/FCL): an obstacle wholly inside a closed link mesh, touching
 no triangle, is not seen — the links here are far larger than any gap this matters for.
 """
@@ -27,7 +29,7 @@ from typing import Any
 import coal
 import numpy as np
 
-from .scene import Primitive, primitives_from_moveit
+from .scene import Attached, Primitive, attached_from_moveit, primitives_from_moveit
 from .urdf import Geometry, RobotModel, load_robot
 
 FloatArray = np.ndarray
@@ -128,6 +130,11 @@ class _Body:
     box_half: FloatArray
     link_from_geometry: FloatArray
     hull: Any = None  # convex hull (meshes) or the primitive itself: a cheap lower bound
+    link: str = ""  # the link it rides on when that is not `name` (an attached object)
+
+    @property
+    def on_link(self) -> str:
+        return self.link or self.name
 
 
 def _convex_hull(vertices: FloatArray) -> Any:
@@ -207,10 +214,29 @@ class MeshChecker:
     def self_pair_names(self) -> list[tuple[str, str]]:
         return sorted({(self.bodies[i].name, self.bodies[j].name) for i, j in self.self_pairs})
 
-    def body_poses(self, q: FloatArray) -> FloatArray:
-        """(B, M, 4, 4) ``world_from_geometry`` of every robot geometry for q (M, 6)."""
+    def body_poses(self, q: FloatArray, bodies: list[_Body] | None = None) -> FloatArray:
+        """(B, M, 4, 4) ``world_from_geometry`` of every robot geometry (or of `bodies`) for q (M, 6)."""
         links = self.model.link_poses(q)
-        return np.stack([links[b.name] @ b.link_from_geometry for b in self.bodies])
+        return np.stack([links[b.on_link] @ b.link_from_geometry for b in (self.bodies if bodies is None else bodies)])
+
+    def _with_attached(self, attached: list[Attached]) -> tuple[list[_Body], list[tuple[int, int]]]:
+        """The robot's bodies plus the attached objects' primitives, and the self pairs to check: an
+        object against every body but its link's, its touch links' and those on the same rigid body."""
+        bodies, pairs = list(self.bodies), list(self.self_pairs)
+        moving = self._moving_body_of_links()
+        for a in attached:
+            if a.link not in moving:
+                raise ValueError(f"attached object {a.object_id!r}: unknown link {a.link!r}")
+            for p in a.primitives:
+                ob = self._obstacle_body(p)
+                k = len(bodies)
+                for i, b in enumerate(bodies):
+                    if b.on_link in (a.link, *a.touch_links) or moving[b.on_link] == moving[a.link]:
+                        continue
+                    pairs.append((i, k))
+                bodies.append(_Body(a.object_id, ob.obj, ob.box_center, ob.box_half, p.world_from_shape, ob.hull,
+                                    a.link))
+        return bodies, pairs
 
     def check_path(self, q_path: Any, scene_spec: Any, resolution_rad: float = 0.001) -> CheckReport:
         """Judge a joint path (N, 6) against a MoveIt PlanningScene (mapping or YAML path).
@@ -224,6 +250,7 @@ class MeshChecker:
         if q_arr.ndim != 2 or q_arr.shape[1] != len(self.model.joint_names) or not np.all(np.isfinite(q_arr)):
             raise ValueError(f"q_path must be a finite (N, {len(self.model.joint_names)}) array, got {q_arr.shape}")
         primitives, allowed = primitives_from_moveit(scene_spec)
+        bodies, self_pairs = self._with_attached(attached_from_moveit(scene_spec))
         q = densify(q_arr, resolution_rad)
         limit = None
         lo, hi = self.joint_limits[:, 0], self.joint_limits[:, 1]
@@ -231,7 +258,7 @@ class MeshChecker:
         if len(bad):
             s, j = bad[0]
             limit = f"state {s}: {self.model.joint_names[j]} = {q[s, j]:.6f} outside [{lo[j]:.6f}, {hi[j]:.6f}]"
-        poses = self.body_poses(q)  # (B, M, 4, 4)
+        poses = self.body_poses(q, bodies)  # (B, M, 4, 4)
         obstacles = [self._obstacle_body(p) for p in primitives]
         world_from_obstacle = [p.world_from_shape for p in primitives]
 
@@ -240,16 +267,16 @@ class MeshChecker:
         bounds: list[FloatArray] = []
         for oi, (ob, w_o) in enumerate(zip(obstacles, world_from_obstacle)):
             o_from_w = _inverse(w_o[None])[0]
-            for bi, body in enumerate(self.bodies):
+            for bi, body in enumerate(bodies):
                 if frozenset((body.name, ob.name)) in allowed:
                     continue
                 keys.append(("obstacle", bi, oi))
                 bounds.append(_box_gap(o_from_w @ poses[bi], ob.box_center, ob.box_half, body.box_center, body.box_half))
         inverse = _inverse(poses)
-        for i, j in self.self_pairs:
+        for i, j in self_pairs:
             keys.append(("self", i, j))
-            bounds.append(_box_gap(inverse[i] @ poses[j], self.bodies[i].box_center, self.bodies[i].box_half,
-                                   self.bodies[j].box_center, self.bodies[j].box_half))
+            bounds.append(_box_gap(inverse[i] @ poses[j], bodies[i].box_center, bodies[i].box_half,
+                                   bodies[j].box_center, bodies[j].box_half))
         if not keys:
             return CheckReport(limit is None, np.inf, True, ("", ""), q[0], None, limit, len(q), resolution_rad, 0)
         lb = np.stack(bounds)  # (P, M)
@@ -260,12 +287,12 @@ class MeshChecker:
             """The pair's coal objects at state s: the meshes, or (hulls=True) their convex hulls,
             whose distance is a lower bound on the meshes' (a hull contains its mesh)."""
             kind, a, b = key
-            body = self.bodies[a]
+            body = bodies[a]
             o1 = body.hull if hulls else body.obj
             if kind == "obstacle":
                 return (o1, _coal_transform(poses[a, s]), obstacles[b].obj, _coal_transform(world_from_obstacle[b]),
                         (body.name, obstacles[b].name))
-            other = self.bodies[b]
+            other = bodies[b]
             o2 = other.hull if hulls else other.obj
             return (o1, _coal_transform(poses[a, s]), o2, _coal_transform(poses[b, s]), (body.name, other.name))
 
@@ -306,7 +333,7 @@ class MeshChecker:
         if not exact:
             (kind, a, b), best_state = unresolved_at
             best = unresolved
-            best_pair = (self.bodies[a].name, obstacles[b].name if kind == "obstacle" else self.bodies[b].name)
+            best_pair = (bodies[a].name, obstacles[b].name if kind == "obstacle" else bodies[b].name)
         first = None
         if best <= 0.0:
             creq = coal.CollisionRequest()

@@ -80,6 +80,7 @@ def primitives_from_moveit(spec: Any) -> tuple[list[Primitive], set[frozenset[st
         out = objects.setdefault(oid, [])
         for prim, pose in zip(prims, poses):
             kind = str(prim.get("type", "")).lower()
+            kind = {"1": "box", "2": "sphere", "3": "cylinder"}.get(kind, kind)  # shape_msgs/SolidPrimitive
             dims = tuple(float(v) for v in prim.get("dimensions", []))
             want = {"box": 3, "sphere": 1, "cylinder": 2}.get(kind)
             if want is None or len(dims) != want:
@@ -95,3 +96,28 @@ def primitives_from_moveit(spec: Any) -> tuple[list[Primitive], set[frozenset[st
             if value:
                 allowed.add(frozenset((str(names[i]), str(names[j]))))
     return [p for prims in objects.values() for p in prims], allowed
+
+
+@dataclass(frozen=True)
+class Attached:
+    """An object fixed to a robot link (``robot_state.attached_collision_objects``): primitives in the link's frame."""
+
+    object_id: str
+    link: str
+    primitives: tuple[Primitive, ...]  # world_from_shape here is link_from_shape
+    touch_links: frozenset[str]
+
+
+def attached_from_moveit(spec: Any) -> list[Attached]:
+    """The scene's attached objects; box / sphere / cylinder primitives given in their link's frame only."""
+    scene = load_scene_spec(spec)
+    out = []
+    for a in (scene.get("robot_state") or {}).get("attached_collision_objects") or []:
+        obj = a.get("object") or {}
+        oid, link = str(obj.get("id", "")), str(a.get("link_name", ""))
+        frame = (obj.get("header") or {}).get("frame_id", link)
+        if frame not in ("", link):
+            raise ValueError(f"attached object {oid!r}: frame_id {frame!r} is not its link {link!r} (unsupported)")
+        prims, _ = primitives_from_moveit({"world": {"collision_objects": [dict(obj, header={"frame_id": ""})]}})
+        out.append(Attached(oid, link, tuple(prims), frozenset(str(t) for t in a.get("touch_links") or [])))
+    return out

@@ -334,8 +334,9 @@ class PlanningSceneFile:
     acm : AllowedCollisionMatrix
         The scene's allowed-collision matrix.
     attached : tuple of AttachedObject
-        ``robot_state.attached_collision_objects``. Planning does not take them into account yet:
-        :meth:`Scene.from_file` refuses files that have them rather than drop them.
+        ``robot_state.attached_collision_objects``: plan with
+        :meth:`robot_with_attached` (:meth:`Scene.from_file` refuses files that have them
+        rather than drop them).
     frames : dict of str to (4, 4) ndarray
         ``world_from_frame`` of every frame the file defines (world, fixed frames, objects and
         their subframes, the robot base when placed).
@@ -355,6 +356,22 @@ class PlanningSceneFile:
     frames: dict[str, np.ndarray] = field(default_factory=dict)
     is_diff: bool = False
     source: str = ""
+
+    def robot_with_attached(self, robot: Any) -> Any:
+        """``robot`` holding every attached object of the file (:meth:`Robot.with_attached`,
+        each on its ``link_name`` with its ``touch_links``, named by its ``id``).
+
+        Raises
+        ------
+        SceneError
+            An object cannot be attached to this robot (unknown link, ...); names the object.
+        """
+        for a in self.attached:
+            try:
+                robot = robot.with_attached(a.link_name, a.obstacles, touch_links=a.touch_links, name=a.id)
+            except ArmplanError as exc:
+                raise SceneError(f"{self.source}: robot_state.attached_collision_objects {a.id!r}: {exc}") from None
+        return robot
 
     def start_q_for(self, robot: Any) -> np.ndarray:
         """(6,) joint vector of ``robot.joint_names`` from the file's joint state (rad).

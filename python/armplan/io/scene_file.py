@@ -213,8 +213,9 @@ def _parse_moveit(data: dict[str, Any], source: str, mesh: str = "hull") -> Load
     if loaded.attached:
         ids = [(a.id, a.link_name) for a in loaded.attached]
         raise SceneError(
-            f"{source}: robot_state.attached_collision_objects: objects attached to the robot {ids} are not planned"
-            " with yet; read the file with armplan.io.read_planning_scene to get them (.attached) rather than drop them"
+            f"{source}: robot_state.attached_collision_objects: objects attached to the robot {ids} belong to the"
+            " robot, not to a Scene; read the file with armplan.io.read_planning_scene and plan with"
+            " loaded.robot_with_attached(robot) rather than drop them"
         )
     return LoadedScene(
         scene=loaded.scene,

@@ -402,6 +402,57 @@ class Robot:
         out.sort(key=lambda r: r["distance_m"])
         return out
 
+    def with_attached(
+        self,
+        link: str,
+        shapes: Any,
+        *,
+        touch_links: Sequence[str] = (),
+        name: str = "attached",
+    ) -> Robot:
+        """A copy of this robot holding an object fixed to ``link`` (MoveIt's attached
+        collision object: a part in the gripper, a tool).
+
+        Parameters
+        ----------
+        link : str
+            The link the object is fixed to (a collision link or a link of the chain).
+        shapes : obstacle or sequence of obstacles
+            :class:`~armplan.Box`, :class:`~armplan.Sphere`, :class:`~armplan.Cylinder`,
+            :class:`~armplan.Cone` or :class:`~armplan.ConvexPolyhedron` in ``link``'s frame (m);
+            each becomes the convex hull of its (conservative) polyhedron.
+        touch_links : sequence of str
+            Links the object may touch (the fingers holding it); ``link`` itself always may.
+        name : str
+            The object's name: a collision link of the new robot, in :attr:`collision_pairs`
+            and in messages (START_IN_COLLISION names it).
+
+        Every other link and every obstacle is checked against it, as for the robot's own
+        links (pairs with links on the same rigid body as ``link`` are allowed: they never
+        move relative to it).
+
+        Raises
+        ------
+        InvalidInputError
+            A capsule robot, an unknown link or touch link, no shapes, a half-space, or a
+            name that is already a link's.
+        """
+        from .scene import HalfSpace, Scene, _Shape
+
+        items = [shapes] if isinstance(shapes, _Shape) else list(shapes) if isinstance(shapes, (list, tuple)) else None
+        if not items or not all(isinstance(s, _Shape) for s in items):
+            raise InvalidInputError(f"shapes must be an obstacle or a non-empty sequence of obstacles, got {shapes!r}")
+        if any(isinstance(s, HalfSpace) for s in items):
+            raise InvalidInputError(f"shapes: a HalfSpace cannot be attached to a link (it is unbounded), got {shapes!r}")
+        if isinstance(touch_links, str) or not all(isinstance(t, str) for t in touch_links):
+            raise InvalidInputError(f"touch_links must be a sequence of link names, got {touch_links!r}")
+        if not isinstance(link, str) or not isinstance(name, str):
+            raise InvalidInputError(f"link and name must be strings, got {link!r}, {name!r}")
+        scene = Scene(items)  # type: ignore[arg-type]
+        hulls = [np.ascontiguousarray(scene.obstacle_mesh(i)[0], dtype=np.float64) for i in range(len(items))]
+        core = _core.robot_with_attached(self._core, link, name, hulls, list(touch_links))
+        return Robot(core, name=self._name, capsules=_bound_capsules(core))
+
     # --- properties ---------------------------------------------------------------------
 
     @property
