@@ -61,6 +61,10 @@ GRIPPER_CAPSULES = [
     ((-0.0509, -0.0006, 0.1942), (-0.0510, -0.0006, 0.0898), 0.0494),
 ]
 ROBOTS = ("mesh", "capsules")
+#: Joint acceleration limits (rad/s²) the successes are timed with when the robot states none (the
+#: UR5 + Robotiq URDF gives velocities only): an assumption of this bench; what is checked is the
+#: geometry of the executed motion, not its speed.
+TIMED_ACCELERATION_LIMITS_RAD_S2 = np.full(6, np.pi)
 
 
 def armplan_robot(kind: str = "mesh") -> Any:
@@ -134,8 +138,11 @@ def run_armplan(robot: Any, scene: ap.Scene, problem: rs.Problem, settings: Any 
     if ok:
         traj = np.asarray(res.trajectory, float).reshape(-1, 6)
         q = traj if len(traj) else np.asarray(res.q_path, float).reshape(-1, 6)
-        try:  # not in the plan time: what a controller would be handed
-            timed_q = np.asarray(res.timed(timed_dt_s).q, float)
+        try:  # not in the plan time: what a controller would be handed (result.timed, with limits)
+            acc = robot.acceleration_limits
+            timed = ap.planning.timing.time_parameterize(
+                res, timed_dt_s, acceleration_limits=TIMED_ACCELERATION_LIMITS_RAD_S2 if acc is None else acc)
+            timed_q = np.asarray(timed.q, float)
         except ap.ArmplanError as exc:
             timing_error = f"{type(exc).__name__}: {exc}"
     m = LINEAR_SPANS.search(str(res.message))

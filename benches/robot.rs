@@ -124,6 +124,18 @@ fn bench(c: &mut Criterion) {
         })
     });
     let stl = big_stl(1_000_000);
+    // Where the time goes, once: the STL read (with vertex dedup), then the checked hull.
+    let t0 = Instant::now();
+    let mesh = load_mesh(&stl, [1.0; 3], "bench").unwrap();
+    let t_read = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let hull = solid_hull(&mesh.vertices, "bench").unwrap();
+    println!(
+        "1e6-triangle sphere: read {t_read:.2} s ({} unique vertices), hull {:.2} s ({} hull vertices)",
+        mesh.vertices.len(),
+        t1.elapsed().as_secs_f64(),
+        hull.points().len()
+    );
     let mut g = c.benchmark_group("mesh");
     g.sample_size(10);
     g.bench_function("load_and_hull_1e6_triangles", |b| {

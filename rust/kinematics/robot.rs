@@ -368,13 +368,13 @@ impl RobotModel {
     }
 }
 
+/// Bounding capsules (one per collision link) and the capsule pairs never checked.
+type CapsuleBounds = (Vec<LinkCapsule>, Vec<(usize, usize)>);
+
 /// The bounding capsule of every collision link (on the chain link of the same joint frame,
 /// so capsule-based checks stay conservative) and the capsule pairs `(i, j)` ignored exactly
 /// when the collision model does not check links `i`, `j`.
-fn bound_capsules(
-    chain: &SerialChain,
-    collision: &CollisionModel,
-) -> CoreResult<(Vec<LinkCapsule>, Vec<(usize, usize)>)> {
+fn bound_capsules(chain: &SerialChain, collision: &CollisionModel) -> CoreResult<CapsuleBounds> {
     let mut capsules = Vec::with_capacity(collision.links().len());
     for cl in collision.links() {
         // The last chain link on the same frame (the flange for frame 6).

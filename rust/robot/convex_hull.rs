@@ -194,6 +194,39 @@ mod tests {
         assert_eq!(hull.points().len(), 8);
     }
 
+    /// A noisy blob (many interior points, so the extreme-point prefilter drops most) plus
+    /// points on a sphere: the hull holds every input point within 1e-9 m, and each of its
+    /// vertices is an input point.
+    #[test]
+    fn hull_contains_every_point_and_its_vertices_are_input_points() {
+        let mut state = 12_345u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut pts = Vec::new();
+        for k in 0..20_000 {
+            let p = Vector3::new(next(), next(), next());
+            let r = if k % 10 == 0 { 0.3 } else { 0.3 * next().abs() };
+            pts.push(Point3::from(
+                p.normalize() * r + Vector3::new(0.5, -0.2, 1.0),
+            ));
+        }
+        let hull = solid_hull(&pts, "blob").unwrap();
+        let faces = planes(&hull);
+        let worst = pts
+            .iter()
+            .map(|p| max_plane_distance(&faces, p))
+            .fold(f64::NEG_INFINITY, f64::max);
+        assert!(worst <= 1e-9, "a point is {worst:e} m outside the hull");
+        assert!(hull.points().len() < pts.len() / 2);
+        for v in hull.points() {
+            assert!(pts.contains(v), "hull vertex {v:?} is not an input point");
+        }
+    }
+
     #[test]
     fn flat_points_are_a_degenerate_error_naming_the_element() {
         let pts: Vec<Point3> = (0..10)
