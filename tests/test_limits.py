@@ -42,7 +42,9 @@ def test_grid_search_stops_soon_after_its_time_limit(limit):
     wall = time.perf_counter() - t0
     assert r.status is SearchStatus.TIME_LIMIT
     slack = max(0.1 * limit, 0.05)
-    assert limit <= r.time_secs < limit + slack, r.time_secs
+    # time_secs counts from the search's start, a few µs after the deadline was set from the
+    # limit (0.199999268 s was seen for 0.2 s): at most a millisecond early.
+    assert limit - 1e-3 <= r.time_secs < limit + slack, r.time_secs
     assert wall < limit + slack + 0.05, wall  # the binding adds at most a poll interval's worth
 
 

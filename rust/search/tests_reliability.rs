@@ -78,7 +78,8 @@ fn time_limit_is_honoured_within_a_tenth_of_a_second() {
     let r = grid_astar(&scene, &s, &g, &settings, &budget).unwrap();
     assert_eq!(r.status, SearchStatus::TimeLimit);
     assert!(
-        r.time_secs >= limit && r.time_secs < limit + 0.1,
+        // time_secs counts from the search's start, just after the deadline was set.
+        r.time_secs >= limit - 1e-3 && r.time_secs < limit + 0.1,
         "{}",
         r.time_secs
     );
