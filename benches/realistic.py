@@ -60,7 +60,7 @@ GRIPPER_CAPSULES = [
     ((0.0511, -0.0006, 0.1938), (0.0509, -0.0005, 0.0899), 0.0494),
     ((-0.0509, -0.0006, 0.1942), (-0.0510, -0.0006, 0.0898), 0.0494),
 ]
-ROBOTS = ("mesh", "capsules")
+ROBOTS = ("mesh", "vhacd", "capsules")
 #: Joint acceleration limits (rad/s²) the successes are timed with when the robot states none (the
 #: UR5 + Robotiq URDF gives velocities only): an assumption of this bench; what is checked is the
 #: geometry of the executed motion, not its speed.
@@ -71,9 +71,15 @@ def armplan_robot(kind: str = "mesh") -> Any:
     """The robot armplan plans with. ``"mesh"``: ``ap.robots.ur5_robotiq()``, the same URDF/SRDF the
     checker judges (world = ``offset_link``, base on the pedestal, flange ``tool0``; the TCP offset of
     the grasp poses is applied by the generator, so no ``tcp=``). ``"capsules"``: the built-in UR5
-    capsules on the same base plus GRIPPER_CAPSULES (this morning's model, for comparison)."""
+    capsules on the same base plus GRIPPER_CAPSULES (this morning's model, for comparison).
+    ``"vhacd"``: the mesh robot with each mesh as VHACD's convex parts (tighter than one hull where a
+    mesh is concave, but the parts approximate the mesh: the independent check on the meshes judges)."""
     if kind == "mesh":
         return ap.robots.ur5_robotiq()
+    if kind == "vhacd":  # the same meshes as convex parts (VHACD) instead of one hull per mesh
+        from armplan.robots import data_path
+        return ap.Robot.from_urdf(data_path("ur5_robotiq/ur5_robotiq.urdf"), decomposition="vhacd",
+                                  name="ur5_robotiq_vhacd")
     base = default_checker().model.link_poses(np.zeros((1, 6)))["base_link"][0]
     return ap.robots.ur5(joint_limited=True, world_from_base=base, tool_capsules=GRIPPER_CAPSULES)
 
