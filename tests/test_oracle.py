@@ -85,6 +85,33 @@ def test_allowed_collision_matrix_is_honoured():
     assert default_checker().check_state(HOME, spec).ok
 
 
+def test_acm_entries_allow_only_their_pair_and_defaults_apply_as_moveit_does():
+    elbow = link_pose("forearm_link")[:3, 3]
+    spec = scene(box_object("wall", elbow, [0.05, 0.05, 0.05]))
+    rep = default_checker().check_state(HOME, spec)
+    touching = rep.first_collision.pair[0]
+    # an entry for another link does not help; one for the link (or a default for the wall) does
+    spec["allowed_collision_matrix"] = {"entry_names": ["base_link", "wall"], "entry_values": [[False, True], [True, False]]}
+    assert not default_checker().check_state(HOME, spec).ok
+    spec["allowed_collision_matrix"] = {"entry_names": [], "entry_values": [],
+                                        "default_entry_names": ["wall"], "default_entry_values": [True]}
+    assert default_checker().check_state(HOME, spec).ok
+    # an explicit False entry wins over the default
+    spec["allowed_collision_matrix"] = {"entry_names": [touching, "wall"], "entry_values": [[False, False], [False, False]],
+                                        "default_entry_names": ["wall"], "default_entry_values": [True]}
+    assert not default_checker().check_state(HOME, spec).ok
+
+
+def test_acm_link_link_entries_add_to_the_srdf():
+    q = np.array([0.0, -1.57, 3.1, 0.0, 0.0, 0.0])  # folded: links collide
+    rep = default_checker().check_state(q, scene())
+    a, b = rep.first_collision.pair
+    spec = scene()
+    spec["allowed_collision_matrix"] = {"entry_names": [a, b], "entry_values": [[False, True], [True, False]]}
+    again = default_checker().check_state(q, spec)
+    assert again.first_collision is None or set(again.first_collision.pair) != {a, b}
+
+
 def test_self_collision_between_two_links_is_flagged():
     # elbow folded back onto the upper arm: the forearm runs into the upper arm / shoulder
     q = np.array([0.0, -1.57, 3.1, 0.0, 0.0, 0.0])

@@ -13,7 +13,7 @@ from . import errors, paper, robots
 from ._core import __version__
 from .errors import ArmplanError, GeometryError, InvalidInputError, RobotModelError, SceneError, TimingError
 from .model.robot import Capsule, Robot
-from .model.scene import Box, Cone, ConvexPolyhedron, Cylinder, HalfSpace, Scene, Sphere
+from .model.scene import AllowedCollisionMatrix, Box, Cone, ConvexPolyhedron, Cylinder, HalfSpace, Scene, Sphere
 from .model.transforms import pose_from_xyz_rpy, rotation_from_rpy, xyz_rpy_from_pose
 from .planning import baselines, search
 from .planning.planner import (PLANNERS, FallbackStage, JiaStage, PlannerSettings, PostureStage, SearchStage,
@@ -56,6 +56,7 @@ __all__ = [
     "RobotModelError",
     "TimingError",
     "SceneError",
+    "AllowedCollisionMatrix",
     "Box",
     "Capsule",
     "Robot",

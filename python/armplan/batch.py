@@ -250,7 +250,7 @@ def _run_processes(planner: Any, robot: Any, scene: Any, settings: Any, pairs: l
 
 def _scene_spec(scene: Any) -> Any:
     """Something picklable that rebuilds `scene` (the compiled core does not pickle)."""
-    return ("scene", tuple(scene.obstacles), float(scene.inflation))
+    return ("scene", tuple(scene.obstacles), float(scene.inflation), scene.allowed_collision_matrix)
 
 
 def _check_picklable(backend: str, dumps: Callable[[Any], bytes], **objects: Any) -> None:
@@ -274,7 +274,7 @@ def _rebuild_scene(spec: Any) -> Any:
     if hit is None:
         from .model.scene import Scene
 
-        hit = _SCENES[spec] = Scene(spec[1], inflation=spec[2])
+        hit = _SCENES[spec] = Scene(spec[1], inflation=spec[2], allowed_collision_matrix=spec[3])
     return hit
 
 

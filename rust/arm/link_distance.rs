@@ -5,6 +5,7 @@
 //! edge–edge / edge–face case analysis) minus the radius, signed (negative = penetration).
 //! A cheap AABB lower bound skips GJK whenever it already exceeds the cutoff of interest.
 
+use super::allowed_contacts::AllowedContacts;
 use crate::geometry::{
     box_box_distance, distance_bound_spheres_polyhedron, distance_bound_spheres_spheres,
     distance_capsule_capsule, distance_segment_polyhedron, ConvexPolyhedron, HalfSpaces, Scene,
@@ -61,12 +62,18 @@ pub struct ArmWorld<'a> {
     obstacle_half_spaces: Vec<HalfSpaces>,
     /// Spheres covering each capsule (body) of the robot: the first, cheapest layer.
     pub spheres: &'a SphereModel,
+    /// The scene's allowed-collision matrix for this robot: body–obstacle pairs no query
+    /// measures, body pairs removed from `self_pairs`.
+    pub allowed: AllowedContacts,
 }
 
 impl<'a> ArmWorld<'a> {
-    /// Precomputes reach bounds, self-collision pairs and obstacle bounds.
+    /// Precomputes reach bounds, self-collision pairs (the robot's matrix merged with the
+    /// scene's), the allowed body–obstacle pairs and obstacle bounds. Names of the scene's
+    /// matrix the robot does not know are kept in `allowed.unknown` (the planner refuses them).
     #[must_use]
     pub fn new(robot: &'a RobotModel, scene: &'a Scene) -> Self {
+        let allowed = AllowedContacts::resolve(robot, scene);
         let chain = &robot.chain;
         let joints = chain.joints();
         let links = chain.links();
@@ -109,7 +116,8 @@ impl<'a> ArmWorld<'a> {
         let exact_hulls = robot.collision.is_some();
         for i in 0..n {
             for j in i + 1..n {
-                if robot.self_collision_ignore.contains(&(i, j)) {
+                if robot.self_collision_ignore.contains(&(i, j)) || allowed.self_pair_allowed(i, j)
+                {
                     continue;
                 }
                 let gap = links[robot.capsules[i].link]
@@ -138,7 +146,16 @@ impl<'a> ArmWorld<'a> {
             obstacle_boxes,
             obstacle_half_spaces,
             spheres: robot.sphere_model(),
+            allowed,
         }
+    }
+
+    /// True when the scene's matrix allows body `b` to touch obstacle `j`: no distance
+    /// between them is measured.
+    #[must_use]
+    #[inline]
+    pub fn contact_allowed(&self, b: usize, j: usize) -> bool {
+        self.allowed.obstacle_allowed(b, j)
     }
 
     /// Number of capsules.
@@ -310,6 +327,9 @@ impl<'a> ArmWorld<'a> {
         for j in 0..self.scene.len() {
             let mut best: Option<LinkObstacleDistance> = None;
             for (c, cap) in caps.iter().enumerate() {
+                if self.contact_allowed(c, j) {
+                    continue;
+                }
                 let bound = best.map_or(cutoff, |b| b.distance.min(cutoff));
                 let (d, exact) = self.capsule_obstacle(c, cap, j, bound);
                 if exact && d.distance <= bound && best.is_none_or(|b| d.distance < b.distance) {
@@ -329,6 +349,9 @@ impl<'a> ArmWorld<'a> {
         let mut best = f64::INFINITY;
         for j in 0..self.scene.len() {
             for (c, cap) in caps.iter().enumerate() {
+                if self.contact_allowed(c, j) {
+                    continue;
+                }
                 let (d, _) = self.capsule_obstacle(c, cap, j, best.min(cutoff));
                 best = best.min(d.distance);
             }

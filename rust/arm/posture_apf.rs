@@ -115,6 +115,9 @@ pub fn clearance_potential(
     for (c, cap) in caps.iter().enumerate() {
         let mut best = f64::INFINITY;
         for j in 0..world.scene.len() {
+            if world.contact_allowed(c, j) {
+                continue;
+            }
             let (d, exact) = world.capsule_obstacle(c, cap, j, best.min(cutoff));
             if exact {
                 best = best.min(d.distance);
@@ -153,6 +156,9 @@ fn jacobian_gradient(
     for (c, cap) in caps.iter().enumerate() {
         let mut best = None;
         for j in 0..world.scene.len() {
+            if world.contact_allowed(c, j) {
+                continue;
+            }
             let bound = best.map_or(cutoff, |b: super::link_distance::LinkObstacleDistance| {
                 b.distance.min(cutoff)
             });

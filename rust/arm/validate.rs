@@ -1,7 +1,9 @@
 //! Validation of joint paths: "is this state free" and "is this motion free at resolution r".
 //!
 //! A state is valid when it is within the joint limits, every link keeps `clearance_m` from
-//! every raw obstacle and no two checked links (not in the allowed-collision matrix) touch.
+//! every raw obstacle (but those the scene's allowed-collision matrix lets it touch, which are
+//! not measured at all) and no two checked links (not in the robot's or the scene's
+//! allowed-collision matrix) touch.
 //! "Link" is the robot's collision geometry: its capsules for the capsule-only built-ins, the
 //! exact convex hulls for a robot read with its meshes. Each pair is judged in layers, one
 //! function each, cheapest first: the covering spheres' lower bound decides pairs far apart
@@ -257,6 +259,9 @@ impl<'a> Validator<'a> {
         let mut nearest_obstacle = vec![0; n];
         for ci in 0..n {
             for j in 0..self.world.scene.len() {
+                if self.world.contact_allowed(ci, j) {
+                    continue;
+                }
                 let d = self.obstacle_distance(ci, j, &f, &mut link_poses);
                 if d - c < obstacle_slack[ci] {
                     obstacle_slack[ci] = d - c;
@@ -670,6 +675,87 @@ mod tests {
             valid > 30 && invalid > 30,
             "{valid} valid, {invalid} invalid"
         );
+    }
+    /// A contact the scene's matrix allows is not measured (the base in its pedestal), and an
+    /// allowed pair masks no other link touching the same object.
+    #[test]
+    fn allowed_contacts_skip_only_their_pairs() {
+        use crate::arm::body_name;
+        use crate::geometry::SceneAcm;
+        let robot = RobotModel::aubo_i10();
+        let mut caps = vec![(Point3::origin(), Point3::origin(), 0.0); robot.capsules.len()];
+        robot.capsules_world_into(&START, &mut caps);
+        let base = body_name(&robot, 0).to_owned();
+        let cube = |c: Point3| {
+            ConvexPolyhedron::from_box(&c, &Vector3::new(0.04, 0.04, 0.04), &Rotation3::identity())
+                .unwrap()
+        };
+        let allow = |on: bool| {
+            let names = vec![base.clone(), "pedestal".to_owned()];
+            SceneAcm::new(&names, &[vec![false, on], vec![on, false]], &[], &[]).unwrap()
+        };
+        let scene = |boxes: Vec<ConvexPolyhedron>, on: bool| {
+            let n = boxes.len();
+            Scene::new(boxes, 0.0)
+                .unwrap()
+                .with_names_and_acm(vec!["pedestal".to_owned(); n], allow(on))
+                .unwrap()
+        };
+        let on_base: Vec<usize> = (0..robot.capsules.len())
+            .filter(|&c| body_name(&robot, c) == base)
+            .collect();
+        // Under the base capsule's lower end, 2 cm into it (a pedestal's top).
+        let (p0, p1, r) = caps[0];
+        let low = if p0.z < p1.z { p0 } else { p1 };
+        let under = low - Vector3::z() * r;
+        // A cube at the base capsule's end: without the entry a base body touches it.
+        let touching = scene(vec![cube(under)], false);
+        let mut v = Validator::new(
+            ArmWorld::new(&robot, &touching),
+            ValidationSettings::default(),
+        );
+        let c = v.clearance(&START);
+        assert!(c.obstacle_slack[0] < 0.0);
+        let Some(StateFault::Obstacle { capsule, .. }) = v.state_fault(&START) else {
+            panic!("{:?}", v.state_fault(&START))
+        };
+        assert!(on_base.contains(&capsule) || c.obstacle_slack[capsule] < 0.0);
+        // With it the base's bodies measure nothing, and nothing else touches the cube here.
+        let allowed = scene(vec![cube(under)], true);
+        let mut v = Validator::new(
+            ArmWorld::new(&robot, &allowed),
+            ValidationSettings::default(),
+        );
+        let c = v.clearance(&START);
+        for &b in &on_base {
+            assert_eq!(c.obstacle_slack[b], f64::INFINITY);
+        }
+        assert!(
+            v.state_fault(&START).is_none(),
+            "{:?}",
+            v.state_fault(&START)
+        );
+        assert!(v
+            .world
+            .allowed
+            .named
+            .contains(&(base.clone(), "pedestal".to_owned())));
+        // The same object through the last link's capsule is still a fault, naming that link.
+        let last = robot.capsules.len() - 1;
+        let mid = nalgebra::center(&caps[last].0, &caps[last].1);
+        let through = scene(vec![cube(under), cube(mid)], true);
+        let mut v = Validator::new(
+            ArmWorld::new(&robot, &through),
+            ValidationSettings::default(),
+        );
+        let Some(StateFault::Obstacle {
+            capsule, obstacle, ..
+        }) = v.state_fault(&START)
+        else {
+            panic!("{:?}", v.state_fault(&START))
+        };
+        assert!(!on_base.contains(&capsule));
+        assert_eq!(obstacle, 1);
     }
 }
 

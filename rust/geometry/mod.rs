@@ -13,6 +13,7 @@ mod intersection_test_segment_polyhedron;
 mod polyhedron;
 mod primitives;
 mod scene;
+mod scene_acm;
 
 pub use convex_decomposition::{convex_decomposition, VHACD_RESOLUTION};
 pub use distance_bound_spheres_polyhedron::{
@@ -29,3 +30,4 @@ pub use intersection_test_segment_polyhedron::{
 pub use polyhedron::{ConvexPolyhedron, Plane};
 pub use primitives::{HALF_SPACE_CLIP_HALF_EXTENT_M, ROUND_FACETS, SPHERE_SUBDIVISIONS};
 pub use scene::{box_box_distance, Obstacle, Scene, SegmentHit};
+pub use scene_acm::SceneAcm;

@@ -10,6 +10,7 @@ use super::distance_segment_polyhedron::{
 };
 use super::intersection_test_segment_polyhedron::segment_polyhedron_interval;
 use super::polyhedron::ConvexPolyhedron;
+use super::scene_acm::SceneAcm;
 use crate::error::{CoreError, CoreResult};
 use crate::math::Point3;
 
@@ -34,6 +35,10 @@ pub struct Scene {
     inflation: f64,
     raw_bvh: Bvh,
     inflated_bvh: Bvh,
+    /// Per obstacle, the name of the object it belongs to (MoveIt's object id; "" unnamed).
+    names: Vec<String>,
+    /// Contacts never checked, by link and object name.
+    acm: SceneAcm,
 }
 
 /// A leaf of the nearest-obstacle search: the obstacle and its signed distance.
@@ -80,9 +85,38 @@ impl Scene {
         Ok(Self {
             raw_bvh: Bvh::from_leaves(BvhBuildStrategy::Binned, &raw_leaves),
             inflated_bvh: Bvh::from_leaves(BvhBuildStrategy::Binned, &inflated_leaves),
+            names: vec![String::new(); obstacles.len()],
             obstacles,
             inflation,
+            acm: SceneAcm::default(),
         })
+    }
+
+    /// This scene with its obstacles named (one name per obstacle, the object it belongs
+    /// to: several obstacles may share one) and the allowed-collision matrix that names them.
+    pub fn with_names_and_acm(mut self, names: Vec<String>, acm: SceneAcm) -> CoreResult<Self> {
+        if names.len() != self.obstacles.len() {
+            return Err(CoreError::invalid(
+                "names",
+                names.len(),
+                format!("needs one name per obstacle ({})", self.obstacles.len()),
+            ));
+        }
+        self.names = names;
+        self.acm = acm;
+        Ok(self)
+    }
+
+    /// Per obstacle, the name of its object ("" when unnamed).
+    #[must_use]
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// The allowed-collision matrix (empty unless given).
+    #[must_use]
+    pub fn acm(&self) -> &SceneAcm {
+        &self.acm
     }
 
     /// The obstacles, in input order.

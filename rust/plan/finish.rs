@@ -27,7 +27,7 @@ pub(crate) fn finish(ctx: &mut Ctx<'_>, q_path: Vec<JointVector>) -> Staged<()> 
     if !valid {
         let why = fault.map_or_else(
             || "empty path".to_string(),
-            |f| f.describe(ctx.problem.robot),
+            |f| f.describe_in(ctx.problem.robot, Some(ctx.problem.scene)),
         );
         let message = format!(
             "final validation failed at segment {}: {why}",

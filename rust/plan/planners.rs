@@ -92,6 +92,8 @@ pub fn plan(
 ) -> CoreResult<PlanReport> {
     settings.validate()?;
     let mut ctx = Ctx::new(*problem, settings, budget);
+    ctx.validator.world.allowed.check_names()?;
+    ctx.report.allowed_contacts = ctx.validator.world.allowed.named.clone();
     let outcome = run_stages(&mut ctx, planner);
     ctx.report.states_checked = ctx.validator.states_checked;
     match outcome {

@@ -69,6 +69,9 @@ pub struct PlanReport {
     /// The working clearance every stage kept and validation judged, m: the requested one, or
     /// half the end states' least obstacle distance when that is below the requested one.
     pub clearance_m: f64,
+    /// `(link, object)` and `(link, link)` name pairs the scene's allowed-collision matrix
+    /// allowed for this robot: contacts no stage measured.
+    pub allowed_contacts: Vec<(String, String)>,
 }
 
 impl Default for PlanReport {
@@ -96,6 +99,7 @@ impl Default for PlanReport {
             times: StageTimes::default(),
             min_clearance_m: f64::NAN,
             clearance_m: f64::NAN,
+            allowed_contacts: Vec::new(),
         }
     }
 }

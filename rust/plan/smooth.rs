@@ -40,7 +40,7 @@ pub(crate) fn smooth(ctx: &mut Ctx<'_>) -> Staged<()> {
     if !out.report.valid {
         let why = out.report.fault.map_or_else(
             || "empty path".to_string(),
-            |f| f.describe(ctx.problem.robot),
+            |f| f.describe_in(ctx.problem.robot, Some(ctx.problem.scene)),
         );
         let message = format!(
             "the smoothed trajectory failed validation at sample {}: {why}",

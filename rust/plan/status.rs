@@ -1,6 +1,7 @@
 //! How a plan ended, and what was wrong when a state was refused.
 
 use crate::arm::StateFault;
+use crate::geometry::Scene;
 use crate::kinematics::RobotModel;
 
 /// How a plan ended (OMPL style: outcomes, not errors). `armplan.PlanStatus` is this enum.
@@ -62,6 +63,12 @@ impl StateFault {
     /// the collision link, e.g. a gripper finger, rather than the chain link it rides on).
     #[must_use]
     pub fn describe(&self, robot: &RobotModel) -> String {
+        self.describe_in(robot, None)
+    }
+
+    /// As [`StateFault::describe`], naming the obstacle's object too when `scene` names it.
+    #[must_use]
+    pub fn describe_in(&self, robot: &RobotModel, scene: Option<&Scene>) -> String {
         let link = |i: usize| {
             robot.chain.links().get(i).map_or_else(
                 || format!("link {i}"),
@@ -103,8 +110,12 @@ impl StateFault {
                 } else {
                     "closer than the clearance to"
                 };
+                let object = scene
+                    .and_then(|s| s.names().get(obstacle))
+                    .filter(|n| !n.is_empty())
+                    .map_or_else(String::new, |n| format!(" ('{n}')"));
                 format!(
-                    "{} is {how} obstacle {obstacle} (signed distance {distance_m:.4} m)",
+                    "{} is {how} obstacle {obstacle}{object} (signed distance {distance_m:.4} m)",
                     part(l, capsule)
                 )
             }

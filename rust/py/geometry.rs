@@ -5,8 +5,23 @@ use pyo3::prelude::*;
 
 use super::convert::{point_from, points_from, points_to, vec_to};
 use super::errors::{invalid, CoreErr, PyCoreResult};
-use crate::geometry::{ConvexPolyhedron, Plane, Scene};
+use super::kinematics::PyRobot;
+use crate::arm::AllowedContacts;
+use crate::geometry::{ConvexPolyhedron, Plane, Scene, SceneAcm};
 use crate::math::{Point3, Vector3};
+
+/// `moveit_msgs/AllowedCollisionMatrix` as Python passes it: entry names, entry values,
+/// default entry names, default entry values.
+type AcmMessage = (Vec<String>, Vec<Vec<bool>>, Vec<String>, Vec<bool>);
+
+/// True when the allowed-collision matrix `acm` allows contact between `a` and `b`, as MoveIt
+/// decides it (explicit entry, else the default entries).
+#[pyfunction]
+#[allow(clippy::needless_pass_by_value)]
+fn acm_allows(acm: AcmMessage, a: &str, b: &str) -> PyCoreResult<bool> {
+    let (n, v, dn, dv) = acm;
+    Ok(SceneAcm::new(&n, &v, &dn, &dv)?.allows(a, b))
+}
 
 /// An immutable set of convex obstacles, raw and inflated, behind a BVH.
 #[pyclass(frozen, module = "armplan._core", name = "Scene")]
@@ -19,12 +34,24 @@ impl PyScene {
     /// Builds a scene from convex obstacles given as half-spaces: each obstacle is an `(F, 4)`
     /// array of rows `[nx, ny, nz, d]` meaning `n · x ≤ d` inside. Every obstacle is inflated by
     /// `inflation` (each plane moved out) for the searches.
+    ///
+    /// `names` (one per obstacle: its object's name) and `acm` (the allowed-collision
+    /// matrix as `(entry_names, entry_values, default_entry_names, default_entry_values)`)
+    /// say which robot links may touch which objects.
     #[new]
+    #[pyo3(signature = (half_spaces, inflation, names = None, acm = None))]
     fn new(
         py: Python<'_>,
         half_spaces: Vec<PyReadonlyArray2<'_, f64>>,
         inflation: f64,
+        names: Option<Vec<String>>,
+        acm: Option<AcmMessage>,
     ) -> PyCoreResult<Self> {
+        let acm = match acm {
+            Some((n, v, dn, dv)) => SceneAcm::new(&n, &v, &dn, &dv)?,
+            None => SceneAcm::default(),
+        };
+        let n_obstacles = half_spaces.len();
         let sets = half_spaces
             .iter()
             .enumerate()
@@ -39,9 +66,19 @@ impl PyScene {
                         .map_err(|e| CoreErr(prefix_field(e, &format!("obstacles[{i}]"))))
                 })
                 .collect::<PyCoreResult<Vec<_>>>()?;
-            Ok(Scene::new(polys, inflation)?)
+            let names = names.unwrap_or_else(|| vec![String::new(); n_obstacles]);
+            Ok(Scene::new(polys, inflation)?.with_names_and_acm(names, acm)?)
         })?;
         Ok(Self { inner })
+    }
+
+    /// `(link, object)` and `(link, link)` name pairs the allowed-collision matrix allows
+    /// for `robot` (what a plan of it in this scene does not check); an error naming the
+    /// matrix's names that are neither a link of the robot nor an object of the scene.
+    fn allowed_contacts(&self, robot: PyRef<'_, PyRobot>) -> PyCoreResult<Vec<(String, String)>> {
+        let a = AllowedContacts::resolve(&robot.inner, &self.inner);
+        a.check_names()?;
+        Ok(a.named)
     }
 
     /// Number of obstacles.
@@ -250,5 +287,6 @@ fn planes_from(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyCoreResult<Vec<Pl
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyScene>()?;
+    m.add_function(wrap_pyfunction!(acm_allows, m)?)?;
     Ok(())
 }

@@ -368,6 +368,12 @@ impl PyPlanReport {
     fn clearance_m(&self) -> f64 {
         self.report.clearance_m
     }
+    /// `(link, object)` and `(link, link)` pairs the scene's allowed-collision matrix
+    /// allowed: contacts no stage measured.
+    #[getter]
+    fn allowed_contacts(&self) -> Vec<(String, String)> {
+        self.report.allowed_contacts.clone()
+    }
     /// Wall time per stage (s): search, ik, posture, fallback, smoothing, validation.
     #[getter]
     fn time_per_stage_secs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {

@@ -46,12 +46,14 @@ fn validate_q_path<'py>(
     let (r, sc) = (&robot.inner, &scene.inner);
     let rep = py.detach(|| {
         let vs: ValidationSettings = settings.validator_settings();
-        let mut v = Validator::new(ArmWorld::new(r, sc), vs);
+        let world = ArmWorld::new(r, sc);
+        world.allowed.check_names()?;
+        let mut v = Validator::new(world, vs);
         if exact_clearance {
             v = v.exact();
         }
-        v.path(&path)
-    });
+        Ok::<_, crate::CoreError>(v.path(&path))
+    })?;
     Ok((
         rep.valid,
         rep.first_bad_segment,

@@ -10,8 +10,9 @@ How one path is judged, and why it is fast enough for thousands of paths:
    found: the result is the true minimum over all states and pairs, usually after a few calls;
 5. if that minimum is not positive, the first colliding state along the path (coal ``collide``).
 
-Pairs: every robot geometry against every obstacle (less the scene's allowed-collision matrix), and
-every pair of robot links that can move relative to each other, less the SRDF's disable_collisions.
+Pairs: every robot geometry against every obstacle (less the scene's allowed-collision matrix, read
+as MoveIt reads it: entries, then default entries), and every pair of robot links that can move
+relative to each other, less the SRDF's disable_collisions and the scene matrix's link-link entries.
 Objects attached to a link (``robot_state.attached_collision_objects``) are robot bodies too: checked
 against obstacles and against every link but their own, their touch links and their link's rigid body.
 Meshes are triangle soups (as in MoveIt/FCL): an obstacle wholly inside a closed link mesh, touching
@@ -251,6 +252,8 @@ class MeshChecker:
             raise ValueError(f"q_path must be a finite (N, {len(self.model.joint_names)}) array, got {q_arr.shape}")
         primitives, allowed = primitives_from_moveit(scene_spec)
         bodies, self_pairs = self._with_attached(attached_from_moveit(scene_spec))
+        # the scene's ACM adds link-link pairs to the SRDF's, as MoveIt merges them
+        self_pairs = [(i, j) for i, j in self_pairs if frozenset((bodies[i].name, bodies[j].name)) not in allowed]
         q = densify(q_arr, resolution_rad)
         limit = None
         lo, hi = self.joint_limits[:, 0], self.joint_limits[:, 1]

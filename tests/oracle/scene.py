@@ -53,8 +53,9 @@ def load_scene_spec(spec: Any) -> dict[str, Any]:
     return dict(spec)
 
 
-def primitives_from_moveit(spec: Any) -> tuple[list[Primitive], set[frozenset[str]]]:
-    """The scene's obstacles (after ADD/REMOVE) and the (object, link) pairs its ACM allows.
+def primitives_from_moveit(spec: Any) -> tuple[list[Primitive], "SceneAcm"]:
+    """The scene's obstacles (after ADD/REMOVE) and its allowed-collision matrix (``pair in acm``
+    for a frozenset of two names: link/object or link/link).
 
     Only frame ``world`` (or none) and box / sphere / cylinder primitives are read; anything else
     raises ValueError rather than being dropped.
@@ -86,16 +87,47 @@ def primitives_from_moveit(spec: Any) -> tuple[list[Primitive], set[frozenset[st
             if want is None or len(dims) != want:
                 raise ValueError(f"object {oid!r}: primitive {kind!r} with dimensions {dims} is not supported")
             out.append(Primitive(oid, kind, world_from_object @ pose_matrix(pose), dims))
-    allowed: set[frozenset[str]] = set()
-    acm = scene.get("allowed_collision_matrix") or {}
-    names = acm.get("entry_names") or []
-    for i, row in enumerate(acm.get("entry_values") or []):
-        if isinstance(row, dict):  # moveit_msgs/AllowedCollisionEntry
-            row = row.get("enabled") or []
-        for j, value in enumerate(row):
-            if value:
-                allowed.add(frozenset((str(names[i]), str(names[j]))))
+    allowed = SceneAcm.from_message(scene.get("allowed_collision_matrix") or {})
     return [p for prims in objects.values() for p in prims], allowed
+
+
+@dataclass(frozen=True)
+class SceneAcm:
+    """moveit_msgs/AllowedCollisionMatrix as MoveIt's collision_detection::AllowedCollisionMatrix
+    answers it: the message's upper triangle sets each pair's entry; a pair without an entry takes
+    the default of the one name that has a default, or (both have one) the AND of the two."""
+
+    entries: dict[frozenset[str], bool]
+    defaults: dict[str, bool]
+
+    @staticmethod
+    def from_message(acm: Any) -> "SceneAcm":
+        names = [str(n) for n in acm.get("entry_names") or []]
+        entries: dict[frozenset[str], bool] = {}
+        for i, row in enumerate(acm.get("entry_values") or []):
+            if isinstance(row, dict):  # moveit_msgs/AllowedCollisionEntry
+                row = row.get("enabled") or []
+            if len(row) != len(names):
+                raise ValueError(f"allowed_collision_matrix row {i}: {len(row)} values for {len(names)} names")
+            for j in range(i + 1, len(names)):
+                entries[frozenset((names[i], names[j]))] = bool(row[j])
+        dn, dv = acm.get("default_entry_names") or [], acm.get("default_entry_values") or []
+        if len(dn) != len(dv):
+            raise ValueError(f"allowed_collision_matrix: {len(dn)} default names but {len(dv)} values")
+        return SceneAcm(entries, {str(n): bool(v) for n, v in zip(dn, dv)})
+
+    def allows(self, a: str, b: str) -> bool:
+        key = frozenset((a, b))
+        if key in self.entries:
+            return self.entries[key]
+        da, db = self.defaults.get(a), self.defaults.get(b)
+        if da is not None and db is not None:
+            return da and db
+        return bool(da if da is not None else db)
+
+    def __contains__(self, pair: frozenset[str]) -> bool:
+        names = sorted(pair)
+        return self.allows(names[0], names[-1])
 
 
 @dataclass(frozen=True)

@@ -33,7 +33,8 @@ from scipy.spatial.transform import Rotation
 
 from .._validate import as_pose
 from ..errors import ArmplanError, SceneError
-from ..model.scene import Box, Cone, ConvexPolyhedron, Cylinder, HalfSpace, Obstacle, Scene, Sphere, convex_decomposition
+from ..model.scene import (AllowedCollisionMatrix, Box, Cone, ConvexPolyhedron, Cylinder, HalfSpace, Obstacle, Scene, Sphere,
+                           convex_decomposition)
 
 __all__ = ["AllowedCollisionMatrix", "AttachedObject", "PlanningSceneFile", "parse_planning_scene",
            "read_planning_scene", "write_planning_scene"]
@@ -275,37 +276,6 @@ class PlanningSceneMsg(_Msg):
 
 # --------------------------------------------------------------------------- results
 @dataclass(frozen=True)
-class AllowedCollisionMatrix:
-    """The scene's allowed-collision matrix, kept for the robot's own ACM to merge.
-
-    ``entry_values[i][j]`` True means the pair (``entry_names[i]``, ``entry_names[j]``) is never
-    checked; ``default_entry_values[k]`` True means ``default_entry_names[k]`` is never checked
-    against anything.
-    """
-
-    entry_names: tuple[str, ...] = ()
-    entry_values: tuple[tuple[bool, ...], ...] = ()
-    default_entry_names: tuple[str, ...] = ()
-    default_entry_values: tuple[bool, ...] = ()
-
-    def allowed_pairs(self) -> frozenset[tuple[str, str]]:
-        """Every allowed pair once, as (a, b) with a < b."""
-        out = set()
-        for i, a in enumerate(self.entry_names):
-            for j, b in enumerate(self.entry_names):
-                if i != j and self.entry_values[i][j]:
-                    out.add((min(a, b), max(a, b)))
-        return frozenset(out)
-
-    def is_allowed(self, a: str, b: str) -> bool:
-        """True when the pair (a, b) is never checked (either order, or a default entry)."""
-        defaults = dict(zip(self.default_entry_names, self.default_entry_values))
-        if defaults.get(a) or defaults.get(b):
-            return True
-        return (min(a, b), max(a, b)) in self.allowed_pairs()
-
-
-@dataclass(frozen=True)
 class AttachedObject:
     """A collision object fixed to a robot link: `obstacles` are in that link's frame (m)."""
 
@@ -332,7 +302,8 @@ class PlanningSceneFile:
         The arm's joints of ``joint_positions`` in the robot's joint order, when a robot was
         given to :func:`read_planning_scene` (see :meth:`start_q_for`).
     acm : AllowedCollisionMatrix
-        The scene's allowed-collision matrix.
+        The scene's allowed-collision matrix (``scene`` carries it too: plans in it do not
+        check the contacts it allows).
     attached : tuple of AttachedObject
         ``robot_state.attached_collision_objects``: plan with
         :meth:`robot_with_attached` (:meth:`Scene.from_file` refuses files that have them
@@ -481,24 +452,26 @@ def parse_planning_scene(
     world = _World(frames, source, mesh)
     for i, obj in enumerate(msg.world.collision_objects):
         world.apply(obj, f"world.collision_objects[{i}]")
+    acm_msg = msg.allowed_collision_matrix
+    acm = AllowedCollisionMatrix(
+        entry_names=tuple(acm_msg.entry_names),
+        entry_values=tuple(tuple(r) for r in acm_msg.entry_values),
+        default_entry_names=tuple(acm_msg.default_entry_names),
+        default_entry_values=tuple(acm_msg.default_entry_values),
+    )
     try:
-        scene = Scene(world.obstacles())
+        # The scene carries the matrix: every plan in it leaves the contacts it allows unchecked.
+        scene = Scene(world.obstacles(), allowed_collision_matrix=acm)
     except ArmplanError as exc:
         raise SceneError(f"{source}: {exc}") from None
     attached = tuple(_attached(a, f"robot_state.attached_collision_objects[{i}]", source, mesh)
                      for i, a in enumerate(msg.robot_state.attached_collision_objects))
-    acm_msg = msg.allowed_collision_matrix
     loaded = PlanningSceneFile(
         scene=scene,
         name=msg.name,
         robot_model_name=msg.robot_model_name,
         joint_positions=dict(zip(msg.robot_state.joint_state.name, msg.robot_state.joint_state.position)),
-        acm=AllowedCollisionMatrix(
-            entry_names=tuple(acm_msg.entry_names),
-            entry_values=tuple(tuple(r) for r in acm_msg.entry_values),
-            default_entry_names=tuple(acm_msg.default_entry_names),
-            default_entry_values=tuple(acm_msg.default_entry_values),
-        ),
+        acm=acm,
         attached=attached,
         frames=world.frames,
         is_diff=msg.is_diff,
@@ -738,7 +711,8 @@ def write_planning_scene(
     world_frame : str
         The ``header.frame_id`` of every world object.
     """
-    loaded = scene if isinstance(scene, PlanningSceneFile) else PlanningSceneFile(scene=scene)
+    loaded = scene if isinstance(scene, PlanningSceneFile) else PlanningSceneFile(
+        scene=scene, acm=scene.allowed_collision_matrix)
     joints = dict(loaded.joint_positions if joint_positions is None else joint_positions)
     matrix = loaded.acm if acm is None else acm
     doc: dict[str, Any] = {

@@ -125,7 +125,7 @@ def _stats_dict(stats: PlanStats) -> dict[str, Any]:
         if isinstance(v, dict):
             out[f.name] = {str(k): _num(x) for k, x in v.items()}
         elif isinstance(v, (tuple, list)):
-            out[f.name] = [list(map(int, p)) for p in v]
+            out[f.name] = [[x if isinstance(x, str) else int(x) for x in p] for p in v]  # index or name pairs
         elif isinstance(v, (bool, int, np.integer)) and not isinstance(v, float):
             out[f.name] = int(v)
         else:
@@ -261,7 +261,7 @@ def from_dict(doc: dict[str, Any], *, robot: Any = None, scene: Any = None, sour
         if isinstance(v, dict):
             kwargs[f.name] = {str(k): _unnum(x) for k, x in v.items()}
         elif isinstance(v, list):
-            kwargs[f.name] = tuple(tuple(int(i) for i in p) for p in v)
+            kwargs[f.name] = tuple(tuple(i if isinstance(i, str) else int(i) for i in p) for p in v)
         elif isinstance(v, int) and not isinstance(v, bool) and f.type in ("int", int):
             kwargs[f.name] = v
         else:

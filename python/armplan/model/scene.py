@@ -24,7 +24,7 @@ from .._validate import _show, FloatArray, as_array, as_point, as_points, as_pos
 from ..errors import ArmplanError, GeometryError, InvalidInputError
 from .transforms import rotation_from_rpy
 
-__all__ = ["Box", "Cone", "ConvexPolyhedron", "Cylinder", "HalfSpace", "Sphere", "Obstacle", "Scene", "convex_decomposition"]
+__all__ = ["AllowedCollisionMatrix", "Box", "Cone", "ConvexPolyhedron", "Cylinder", "HalfSpace", "Sphere", "Obstacle", "Scene", "convex_decomposition"]
 
 #: Side facets of the prism (cylinder) or pyramid (cone) that stands in for a round shape.
 CYLINDER_FACETS: int = _core.ROUND_FACETS
@@ -230,6 +230,55 @@ def convex_decomposition(vertices: Any, triangles: Any, *, resolution: int = _co
     return [ConvexPolyhedron(vertices=np.asarray(p), name=name) for p in pieces]
 
 
+@dataclass(frozen=True)
+class AllowedCollisionMatrix:
+    """Contacts never checked, by name (``moveit_msgs/AllowedCollisionMatrix``): names are robot
+    links (attached objects by their id) or a scene's objects (an obstacle's ``name``).
+
+    ``entry_values[i][j]`` True allows the pair (``entry_names[i]``, ``entry_names[j]``); as
+    MoveIt reads the message, the upper triangle (``j > i``) sets each pair. A pair with no entry
+    takes the default (``default_entry_values[k]`` of ``default_entry_names[k]``) of the name
+    that has one; when both have one, it is allowed only if both allow it. A :class:`Scene`
+    carrying a matrix leaves the link–object contacts it allows unchecked by every stage of a
+    plan, and its link–link entries add to the robot's own matrix for that plan; the core
+    decides (:meth:`is_allowed` asks it).
+    """
+
+    entry_names: tuple[str, ...] = ()
+    entry_values: tuple[tuple[bool, ...], ...] = ()
+    default_entry_names: tuple[str, ...] = ()
+    default_entry_values: tuple[bool, ...] = ()
+
+    def __post_init__(self) -> None:
+        _freeze(self, "entry_names", tuple(str(n) for n in self.entry_names))
+        _freeze(self, "entry_values", tuple(tuple(bool(v) for v in row) for row in self.entry_values))
+        _freeze(self, "default_entry_names", tuple(str(n) for n in self.default_entry_names))
+        _freeze(self, "default_entry_values", tuple(bool(v) for v in self.default_entry_values))
+        _core.acm_allows(self.message(), "", "")  # the core refuses a matrix that is not square
+
+    def message(self) -> tuple[list[str], list[list[bool]], list[str], list[bool]]:
+        """The four fields as the core takes them."""
+        return (list(self.entry_names), [list(r) for r in self.entry_values], list(self.default_entry_names),
+                list(self.default_entry_values))
+
+    def __bool__(self) -> bool:
+        return any(any(r) for r in self.entry_values) or any(self.default_entry_values)
+
+    def allowed_pairs(self) -> frozenset[tuple[str, str]]:
+        """Every pair an explicit entry allows, once, as (a, b) with a < b."""
+        out = set()
+        for i, a in enumerate(self.entry_names):
+            for j in range(i + 1, len(self.entry_names)):
+                b = self.entry_names[j]
+                if self.entry_values[i][j]:
+                    out.add((min(a, b), max(a, b)))
+        return frozenset(out)
+
+    def is_allowed(self, a: str, b: str) -> bool:
+        """True when contact between `a` and `b` is never checked (entries, then defaults)."""
+        return bool(_core.acm_allows(self.message(), str(a), str(b)))
+
+
 class Scene:
     """An immutable set of convex obstacles, inflated by `inflation` for the searches.
 
@@ -240,11 +289,23 @@ class Scene:
     inflation
         Margin (≥ 0, same unit) every face plane is moved out by: the tool radius plus a
         clearance for arm planning, the paper's 0.5 for its grid scenes.
+    allowed_collision_matrix
+        Robot links allowed to touch objects (by the obstacles' ``name``: a base resting on its
+        pedestal), and link pairs added to the robot's own matrix; what a MoveIt scene's
+        ``allowed_collision_matrix`` says. Plans in this scene measure none of those contacts
+        (``result.stats.allowed_contacts`` lists them); a name that allows something but is
+        neither a link of the robot nor an object here makes ``plan`` raise.
     """
 
-    def __init__(self, obstacles: Iterable[Obstacle] = (), *, inflation: float = 0.0) -> None:
+    def __init__(self, obstacles: Iterable[Obstacle] = (), *, inflation: float = 0.0,
+                 allowed_collision_matrix: AllowedCollisionMatrix | None = None) -> None:
         self._obstacles: tuple[Obstacle, ...] = tuple(obstacles)
         self._inflation = as_positive("inflation", inflation, allow_zero=True)
+        acm = AllowedCollisionMatrix() if allowed_collision_matrix is None else allowed_collision_matrix
+        if not isinstance(acm, AllowedCollisionMatrix):
+            raise InvalidInputError(
+                f"allowed_collision_matrix must be an AllowedCollisionMatrix, got {type(acm).__name__}")
+        self._acm = acm
         half_spaces = []
         for i, ob in enumerate(self._obstacles):
             if not isinstance(ob, _OBSTACLE_TYPES):
@@ -254,7 +315,8 @@ class Scene:
                 half_spaces.append(ob.half_spaces())
             except InvalidInputError as exc:
                 raise type(exc)(f"obstacles[{i}]: {exc}") from None
-        self._core = _core.Scene(half_spaces, self._inflation)
+        names = [ob.name for ob in self._obstacles]
+        self._core = _core.Scene(half_spaces, self._inflation, names, acm.message() if acm else None)
 
     # ----------------------------------------------------------------- construction
     @classmethod
@@ -278,6 +340,22 @@ class Scene:
     def inflation(self) -> float:
         return self._inflation
 
+    @property
+    def allowed_collision_matrix(self) -> AllowedCollisionMatrix:
+        return self._acm
+
+    def allowed_contacts(self, robot: Any) -> list[tuple[str, str]]:
+        """``(link, object)`` and ``(link, link)`` name pairs the allowed-collision matrix allows
+        for `robot`: the contacts a plan of it here does not measure (resolved by the core).
+
+        Raises
+        ------
+        InvalidInputError
+            The matrix allows something for a name that is neither a link of `robot` (its
+            collision links, chain links, attached objects) nor an object of this scene.
+        """
+        return [(a, b) for a, b in self._core.allowed_contacts(robot._core)]
+
     def __len__(self) -> int:
         return len(self._obstacles)
 
@@ -286,7 +364,7 @@ class Scene:
 
     def with_inflation(self, inflation: float) -> "Scene":
         """The same obstacles with another inflation margin."""
-        return Scene(self._obstacles, inflation=inflation)
+        return Scene(self._obstacles, inflation=inflation, allowed_collision_matrix=self._acm)
 
     def bounds(self) -> FloatArray | None:
         """(2, 3) min/max corners of the inflated obstacles, None when empty."""
@@ -304,6 +382,8 @@ class Scene:
         h = hashlib.sha256(json.dumps({"inflation": self._inflation}).encode())
         for ob in self._obstacles:
             h.update(np.ascontiguousarray(ob.half_spaces()).tobytes())
+        if self._acm:  # names matter only when a matrix refers to them
+            h.update(json.dumps({"names": [ob.name for ob in self._obstacles], "acm": self._acm.message()}).encode())
         return h.hexdigest()
 
     # ----------------------------------------------------------------- queries

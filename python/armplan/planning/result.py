@@ -62,6 +62,9 @@ class PlanStats:
         requested one (the message then says so). Contact (distance <= 0) is what refuses a start or goal.
     requested_clearance_m : float
         ``settings.clearance_m`` as given.
+    allowed_contacts : tuple of (str, str)
+        ``(link, object)`` and ``(link, link)`` pairs the scene's allowed-collision matrix
+        allowed: contacts no stage measured (``scene.allowed_contacts(robot)``).
     """
 
     nodes_expanded: int = 0
@@ -77,6 +80,7 @@ class PlanStats:
     validation_tool_step_m: float = 0.002
     clearance_m: float = 0.015
     requested_clearance_m: float = 0.015
+    allowed_contacts: tuple[tuple[str, str], ...] = ()
 
 
 def _empty(shape: tuple[int, ...]) -> FloatArray:
