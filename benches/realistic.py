@@ -15,7 +15,9 @@ problem in --out, so anyone can rerun them). Planners, one problem at a time, in
 - OMPL RRTConnect + ``simplifySolution`` with armplan's core validator as its state and motion
   checker (benches/peers.py's OmplJoint/CoreChecker) at the same clearances;
 - VAMP ``rrtc`` + ``simplify`` (its own sphere model of this robot) when ``import vamp`` works;
-  wall time from Python and its own ``nanoseconds``.
+  wall time from Python and its own ``nanoseconds``. VAMP has no allowed-collision matrix, so it gets
+  the scene without the objects the file's matrix lets a robot link touch (the pedestal under the
+  base); armplan and OMPL (armplan's checker) get the whole scene with the matrix, as the oracle.
 
 Every success is judged by tests/oracle (coal on the meshes, own FK, SRDF self-collision pairs)
 at --resolution (0.001 rad): "violations" counts successes it finds in collision. Every armplan
@@ -78,10 +80,13 @@ def armplan_robot(kind: str = "mesh") -> Any:
     return ap.robots.ur5(joint_limited=True, world_from_base=base, tool_capsules=GRIPPER_CAPSULES)
 
 
-def planner_solids(problem: rs.Problem) -> list[tuple[str, np.ndarray, list[float]]]:
-    """(kind, world_from_solid, dims) of every primitive of the scene (the same the oracle judges)."""
+def planner_solids(problem: rs.Problem, without: frozenset[str] = frozenset()) -> list[tuple[str, np.ndarray, list[float]]]:
+    """(kind, world_from_solid, dims) of every primitive of the scene (the same the oracle judges), less
+    the objects whose ids are in `without`."""
     out = []
     for ob in problem.objects:
+        if ob.id in without:
+            continue
         w_o = ob.world_from_object()
         for s in ob.solids:
             t = np.eye(4)
@@ -92,10 +97,20 @@ def planner_solids(problem: rs.Problem) -> list[tuple[str, np.ndarray, list[floa
 
 
 def armplan_scene(scene_path: Path, robot: Any) -> ap.Scene:
-    """The problem's MoveIt scene file as armplan reads it. Its ACM (base_link/shoulder_link vs
-    pedestal) is not applied by ``ap.plan``: the pedestal column stops PEDESTAL_GAP_M below the base
-    instead (realistic_scenes.py), so the ACM is not needed for the scene to be the checker's."""
+    """The problem's MoveIt scene file as armplan reads it, with its allowed-collision matrix
+    (base_link/shoulder_link may touch the pedestal they rest on), which ``ap.plan`` and OMPL's
+    checker (armplan's core validator) apply as the oracle does."""
     return ap.io.read_planning_scene(scene_path, robot=robot).scene
+
+
+def objects_allowed_against_robot(problem: rs.Problem) -> frozenset[str]:
+    """Ids of the scene's objects its allowed-collision matrix lets some robot link touch (the
+    pedestal): dropped from the scene of a planner that has no such matrix (VAMP)."""
+    spec = problem.scene_spec()["allowed_collision_matrix"]
+    acm = ap.AllowedCollisionMatrix(tuple(spec["entry_names"]), tuple(tuple(r) for r in spec["entry_values"]),
+                                    tuple(spec.get("default_entry_names", ())), tuple(spec.get("default_entry_values", ())))
+    links = [b.name for b in default_checker().bodies]
+    return frozenset(ob.id for ob in problem.objects if any(acm.is_allowed(link, ob.id) for link in links))
 
 
 LINEAR_SPANS = re.compile(r"smoothing left (\d+) of the spline's spans linear")
@@ -154,7 +169,9 @@ class VampRunner:
     def __init__(self, vamp: Any, problem: rs.Problem) -> None:
         self.mod, self.plan_fn, self.plan_settings, self.simp_settings = vamp.configure_robot_and_planner_with_kwargs("ur5", "rrtc")
         env = vamp.Environment()
-        for kind, pose, dims in planner_solids(problem):
+        # VAMP has no allowed-collision matrix: it gets the scene without the objects the matrix lets
+        # a robot link touch (the pedestal under the base), which its own model never reaches otherwise
+        for kind, pose, dims in planner_solids(problem, without=objects_allowed_against_robot(problem)):
             yaw = float(np.arctan2(pose[1, 0], pose[0, 0]))  # every solid here turns about z only
             center = [float(v) for v in pose[:3, 3]]
             if kind == "box":

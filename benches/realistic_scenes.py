@@ -9,8 +9,11 @@ at zero clearance under the independent checker (tests/oracle). Problems are pla
 PlanningScene mapping (YAML lists form) plus start/goal joint vectors, written by :func:`write_problem`.
 
 The robot stands on a 0.9144 m pedestal (the URDF's offset joint): world = the URDF root
-``offset_link``; ``base_link`` at z = 0.9144, yaw 1.57 rad. The scene's pedestal column stops
-PEDESTAL_GAP_M below the base, so every planner gets exactly the scene the checker judges.
+``offset_link``; ``base_link`` at z = 0.9144, yaw 1.57 rad. The scene's pedestal column reaches
+the base (PEDESTAL_GAP_M = 0: base_link's mesh dips into it) and the scene's allowed-collision
+matrix allows base_link and shoulder_link against it, as MotionBenchMaker's scenes do; armplan and
+the checker both apply that matrix (planners without one get the scene less the pedestal, see
+benches/realistic.py).
 """
 
 from __future__ import annotations
@@ -85,9 +88,9 @@ def box(dims: Any, xyz: Any) -> Solid:
     return Solid("box", [float(v) for v in dims], [float(v) for v in xyz])
 
 
-#: the pedestal column stops this far below the base (the mounting flange, narrower than the base, is
-#: not modelled): planners without an allowed-collision matrix then see the same obstacles as MoveIt
-PEDESTAL_GAP_M = 0.12
+#: the pedestal column stops this far below the base: 0, it reaches the base, which rests on it; the
+#: contact is allowed by the scene's allowed-collision matrix (:func:`moveit_scene`)
+PEDESTAL_GAP_M = 0.0
 
 
 def pedestal() -> SceneObject:

@@ -103,3 +103,22 @@ def test_armplan_successes_pass_the_independent_check(problems):
         rep = default_checker().check_path(q, scene_path, resolution_rad=0.001)
         assert rep.ok, f"{p.name}: {rep.first_collision or rep.limit_violation}"
     assert solved >= 1  # else this test checks nothing: the benchmark's figures say how many
+
+
+def test_the_pedestal_reaches_the_base_and_only_the_matrix_allows_it(problems):
+    """The pedestal column touches base_link (gap 0): without the file's allowed-collision matrix the
+    oracle and armplan both find the start in contact; VAMP, which has no matrix, gets the scene less
+    the pedestal and nothing else."""
+    p, scene_path, _ = problems[0]
+    top = max(s.xyz[2] + s.dims[2] / 2 for s in p.objects[0].solids)
+    assert p.objects[0].id == "pedestal" and top == pytest.approx(rs.PEDESTAL_HEIGHT_M)
+    bare = p.scene_spec()
+    del bare["allowed_collision_matrix"]
+    rep = default_checker().check_state(p.start_q, bare)
+    assert not rep.ok and set(rep.first_collision.pair) & {"base_link", "shoulder_link"}
+    robot = realistic.armplan_robot()
+    scene = realistic.armplan_scene(scene_path, robot)
+    assert set(scene.allowed_contacts(robot)) == {("base_link", "pedestal"), ("shoulder_link", "pedestal")}
+    res = ap.plan(robot, ap.Scene(scene.obstacles), start=p.start_q, goal=p.goal_q)
+    assert res.status is ap.PlanStatus.START_IN_COLLISION and "'pedestal'" in res.message
+    assert realistic.objects_allowed_against_robot(p) == frozenset({"pedestal"})
