@@ -3,7 +3,9 @@
 the planner (its own URDF FK, the capsule JSON as data, exact closed-form distances). A success
 whose trajectory, sampled every RECHECK_STEP_RAD, comes closer to a box than the clearance,
 brings two checked capsules into contact (links >= 3 joints apart, less the file's disabled pairs), leaves the
-joint limits, or does not join start to goal is a violation; zero are allowed, no slack."""
+joint limits, or does not join start to goal is a violation; zero are allowed, no slack.
+On top, realistic cluttered problems (UR5 + Robotiq meshes in MoveIt scenes) are judged by the
+mesh oracle (coal), the timed motion included."""
 
 from __future__ import annotations
 
@@ -148,3 +150,47 @@ def test_the_listed_pairs_are_the_checked_pairs():
     for name, robot in (("ur5", ap.robots.ur5()), ("aubo_i10", ap.robots.aubo_i10())):
         listed = {frozenset(p) for p in robot.collision_pairs}
         assert listed == {frozenset(p) for p in SELF_PAIRS[name]}, name
+
+
+#: Realistic cluttered problems of benches/realistic_scenes.py planned on top of the 2,000 above
+#: (the UR5 + Robotiq with its meshes in MoveIt scenes): per family, problems 1..REALISTIC_PER_FAMILY
+#: (the smoke test plans problem 0).
+REALISTIC_PER_FAMILY = 2
+
+
+@pytest.mark.slow
+def test_realistic_successes_pass_the_mesh_oracle(tmp_path):
+    """Every success on realistic scenes, trajectory densified to 0.001 rad, and the motion a
+    controller executes (``result.timed`` at 1 ms, straight motions between samples densified the
+    same way), judged by tests/oracle's coal checker on the STL meshes (own URDF/SRDF parsing and
+    FK, self-collision included): no contact anywhere."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benches"))
+    import realistic
+    import realistic_scenes as rs
+    from oracle import default_checker
+
+    robot = realistic.armplan_robot()
+    checker = default_checker()
+    solved, violations = 0, []
+    for family in rs.FAMILIES:
+        for index in range(1, REALISTIC_PER_FAMILY + 1):
+            p = rs.generate(family, index, 7)
+            scene_path, _ = rs.write_problem(p, tmp_path)
+            res = ap.plan(robot, realistic.armplan_scene(scene_path, robot), start=p.start_q, goal=p.goal_q)
+            if not res:
+                continue
+            solved += 1
+            rep = checker.check_path(np.asarray(res.trajectory, float), scene_path, resolution_rad=0.001)
+            if not rep.ok:
+                violations.append(f"{p.name} trajectory: {rep.first_collision or rep.limit_violation}")
+            timed = ap.planning.timing.time_parameterize(
+                res, 0.001, acceleration_limits=realistic.TIMED_ACCELERATION_LIMITS_RAD_S2)
+            rep = checker.check_path(np.asarray(timed.q, float), scene_path, resolution_rad=0.001)
+            if not rep.ok:
+                violations.append(f"{p.name} timed: {rep.first_collision or rep.limit_violation}")
+    assert not violations, violations
+    # Most must plan, else this checks little (the benchmark's figures say how many).
+    assert solved >= len(rs.FAMILIES) * REALISTIC_PER_FAMILY // 2, solved
