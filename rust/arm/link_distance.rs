@@ -6,8 +6,9 @@
 //! A cheap AABB lower bound skips GJK whenever it already exceeds the cutoff of interest.
 
 use crate::geometry::{
-    box_box_distance, distance_bound_spheres_polyhedron, distance_bound_spheres_spheres,
-    distance_capsule_capsule, distance_segment_polyhedron, ConvexPolyhedron, HalfSpaces, Scene,
+    box_box_distance, distance_bound_spheres_box, distance_bound_spheres_polyhedron,
+    distance_bound_spheres_spheres, distance_capsule_capsule, distance_segment_polyhedron,
+    ConvexPolyhedron, HalfSpaces, OrientedBox, Scene,
 };
 use crate::kinematics::{JointVector, RobotModel, WorldCapsule, DOF};
 use crate::math::Point3;
@@ -44,9 +45,10 @@ pub struct ArmWorld<'a> {
     pub robot: &'a RobotModel,
     /// The scene; distances use the raw obstacles.
     pub scene: &'a Scene,
-    /// `reach[c][i]`: an upper bound on the distance from joint `i`'s axis to any point of the
-    /// axis segment of capsule `c`, over all configurations (0 when the joint does not move
-    /// it). A joint motion `Δq` moves capsule `c` by at most `Σ_i |Δq_i| reach[c][i]`.
+    /// `reach[c][i]`: an upper bound on the distance from joint `i`'s axis to any point of
+    /// body `c` — its collision shapes for a robot read with meshes, else the axis segment
+    /// of its capsule — over all configurations (0 when the joint does not move it). A joint
+    /// motion `Δq` moves body `c` by at most `Σ_i |Δq_i| reach[c][i]`.
     pub reach: Vec<[f64; DOF]>,
     /// Capsule pairs checked for self-collision: not in the robot's ignore list (same or
     /// adjacent frames, disabled pairs, the allowed-collision matrix of a mesh robot); for
@@ -59,6 +61,8 @@ pub struct ArmWorld<'a> {
     obstacle_boxes: Vec<(Point3, Point3)>,
     /// The raw obstacles as half-spaces, for the sphere kernel.
     obstacle_half_spaces: Vec<HalfSpaces>,
+    /// The raw obstacles that are boxes, for the exact (clamp) sphere kernel.
+    obstacle_oriented_boxes: Vec<Option<OrientedBox>>,
     /// Spheres covering each capsule (body) of the robot: the first, cheapest layer.
     pub spheres: &'a SphereModel,
 }
@@ -70,34 +74,25 @@ impl<'a> ArmWorld<'a> {
         let chain = &robot.chain;
         let joints = chain.joints();
         let links = chain.links();
-        let reach = robot
-            .capsules
-            .iter()
+        let spheres = robot.sphere_model();
+        let reach = (0..robot.capsules.len())
             .map(|c| {
-                let link = &links[c.link];
-                let k = link.frame; // capsule rides on joint frame k (0 = base)
-                let local = (link.frame_from_link * c.p0)
-                    .coords
-                    .norm()
-                    .max((link.frame_from_link * c.p1).coords.norm());
-                // A mesh robot's hulls lie within their bounding capsules: their points are up
-                // to the radius farther from a joint axis than the capsule's axis.
-                let local = if robot.collision.is_some() {
-                    local + c.radius
-                } else {
-                    local
-                };
+                let k = links[robot.capsules[c].link].frame; // body rides on joint frame k (0 = base)
+                let local = spheres.body_reach(c);
                 let mut r = [0.0; DOF];
                 // Joint i (0-based) rotates frame i+1 and everything after it. The axis passes
                 // through the origin of frame i+1; frame k's origin is at most
-                // Σ_{m=i+1}^{k-1} |origin_m| away from it.
+                // Σ_{m=i+1}^{k-1} |origin_m| away from it. For i = k − 1 the axis is fixed in
+                // frame k: the body's distance from that line is exact, not its norm.
                 for (i, ri) in r.iter_mut().enumerate() {
-                    if i < k {
+                    if i + 1 == k {
+                        *ri = local.from_own_axis_m;
+                    } else if i < k {
                         let chain_len: f64 = joints[i + 1..k]
                             .iter()
                             .map(|j| j.origin.translation.vector.norm())
                             .sum();
-                        *ri = chain_len + local;
+                        *ri = chain_len + local.from_origin_m;
                     }
                 }
                 r
@@ -129,6 +124,11 @@ impl<'a> ArmWorld<'a> {
             .iter()
             .map(|o| HalfSpaces::of(&o.raw))
             .collect();
+        let obstacle_oriented_boxes = scene
+            .obstacles()
+            .iter()
+            .map(|o| OrientedBox::of(&o.raw))
+            .collect();
         ArmWorld {
             robot,
             scene,
@@ -137,7 +137,8 @@ impl<'a> ArmWorld<'a> {
             apf_self_pairs,
             obstacle_boxes,
             obstacle_half_spaces,
-            spheres: robot.sphere_model(),
+            obstacle_oriented_boxes,
+            spheres,
         }
     }
 
@@ -179,8 +180,9 @@ impl<'a> ArmWorld<'a> {
     /// the body's geometry (its capsule, or its hulls for a robot read with meshes) to the
     /// obstacle when that bound is at least `decide_m`, else `None` (the spheres cannot
     /// decide; an exact layer must). `placed` is the sphere model at the state
-    /// ([`SphereModel::place`]). The body's bounding sphere against the obstacle's box is
-    /// tried first, then every sphere against the obstacle's faces.
+    /// ([`SphereModel::place`]). The body's bounding sphere is tried first, then every
+    /// sphere: against a box obstacle the exact sphere–box distance, against any other
+    /// obstacle its AABB (bounding sphere) and faces (spheres).
     #[must_use]
     #[inline]
     pub fn sphere_obstacle_bound(
@@ -193,6 +195,14 @@ impl<'a> ArmWorld<'a> {
         let (center, radius) = placed.bounding.get(b)?;
         if self.spheres.sphere_count(b) == 0 {
             return None;
+        }
+        if let Some(obb) = &self.obstacle_oriented_boxes[j] {
+            let cull = obb.distance_to_point(center) - radius;
+            if cull >= decide_m {
+                return Some(cull);
+            }
+            let lb = distance_bound_spheres_box(&placed.spheres, self.spheres.range(b), obb);
+            return (lb >= decide_m).then_some(lb);
         }
         let (lo, hi) = &self.obstacle_boxes[j];
         let cull = box_box_distance(center, center, lo, hi) - radius;
@@ -365,6 +375,7 @@ pub(crate) fn brute_capsule_distance(cap: &WorldCapsule, poly: &ConvexPolyhedron
 mod tests {
     use super::*;
     use crate::math::{Rotation3, Vector3};
+    use crate::robot::PlacedSpheres;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -430,5 +441,147 @@ mod tests {
                 assert!(moved <= w.motion_bound(c, &qa, &qb) + 1e-12);
             }
         }
+    }
+
+    fn ur5_robotiq() -> RobotModel {
+        let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("python/armplan/robots/data/ur5_robotiq/ur5_robotiq.urdf");
+        let loaded = crate::robot::load_urdf(&urdf, &crate::robot::UrdfOptions::default()).unwrap();
+        RobotModel::from_description(loaded, None, None).unwrap()
+    }
+
+    /// Thin tilted boards (boxes, on the clamp kernel) and a tetrahedron (on the face
+    /// kernel) around the UR5 + Robotiq: whatever the sphere layer returns is below the exact
+    /// hull distance (parry GJK, the collision model's own query) whenever it decides at a
+    /// non-negative level, and it decides pairs near the obstacles as well as far ones.
+    #[test]
+    fn sphere_obstacle_bound_is_below_the_hull_distance() {
+        let robot = ur5_robotiq();
+        let board = |c: [f64; 3], s: [f64; 3], yaw: f64, pitch: f64| {
+            ConvexPolyhedron::from_box(
+                &Point3::from(c),
+                &Vector3::from(s),
+                &Rotation3::from_euler_angles(0.1, pitch, yaw),
+            )
+            .unwrap()
+        };
+        let mut obstacles = vec![
+            board([0.4, 0.3, 1.0], [0.6, 0.22, 0.01], 2.3, 0.0),
+            board([-0.3, 0.5, 1.2], [0.02, 0.5, 0.6], 0.7, 0.4),
+            board([0.0, -0.5, 0.7], [0.8, 0.3, 0.3], -0.4, 0.0),
+        ];
+        obstacles.push(
+            ConvexPolyhedron::from_points(&[
+                Point3::new(0.3, -0.3, 1.2),
+                Point3::new(0.6, -0.3, 1.2),
+                Point3::new(0.3, 0.0, 1.2),
+                Point3::new(0.3, -0.3, 1.5),
+            ])
+            .unwrap(),
+        );
+        let scene = Scene::new(obstacles, 0.0).unwrap();
+        let w = ArmWorld::new(&robot, &scene);
+        assert!(w.obstacle_oriented_boxes[..3].iter().all(Option::is_some));
+        assert!(w.obstacle_oriented_boxes[3].is_none());
+        let cm = robot.collision.as_ref().unwrap();
+        let lims = robot.chain.position_limits();
+        let mut rng = ChaCha8Rng::seed_from_u64(31);
+        let mut placed = PlacedSpheres::default();
+        let (mut near_decided, mut checked) = (0, 0);
+        for _ in 0..200 {
+            let q: JointVector =
+                std::array::from_fn(|i| rng.gen_range(lims[i].0.max(-3.2)..lims[i].1.min(3.2)));
+            let f = robot.chain.joint_frames(&q);
+            w.spheres.place(&robot, &f, &mut placed);
+            let poses = cm.link_poses(&robot.chain, &q);
+            for b in 0..w.n_capsules() {
+                for j in 0..scene.len() {
+                    let hull = cm.link_obstacle_distance(
+                        &poses,
+                        b,
+                        &scene.obstacles()[j].raw,
+                        f64::INFINITY,
+                    );
+                    // The validator decides at clearance + margin ≥ 0: below zero spheres
+                    // bound no penetration depth, only contact.
+                    for decide in [hull - 0.05, hull - 0.02, hull - 0.005, 0.0] {
+                        let decide = decide.max(0.0);
+                        if let Some(lb) = w.sphere_obstacle_bound(&placed, b, j, decide) {
+                            checked += 1;
+                            assert!(lb <= hull + 1e-9, "body {b} obstacle {j}: {lb} > {hull}");
+                            if hull < 0.1 && decide >= hull - 0.02 {
+                                near_decided += 1;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            checked > 1000 && near_decided > 20,
+            "{checked} {near_decided}"
+        );
+    }
+
+    /// On the UR5 + Robotiq, no vertex of any collision shape moves farther than the motion
+    /// bound along a straight joint motion (sampled at 20 points), and the bound is tighter
+    /// than the bounding capsule's one for the wrist-3 joint turning the gripper.
+    #[test]
+    fn mesh_motion_bound_covers_every_hull_vertex() {
+        let robot = ur5_robotiq();
+        let scene = Scene::new(vec![], 0.0).unwrap();
+        let w = ArmWorld::new(&robot, &scene);
+        let cm = robot.collision.as_ref().unwrap();
+        let verts: Vec<Vec<Point3>> = cm
+            .links()
+            .iter()
+            .map(|l| {
+                l.shapes
+                    .iter()
+                    .flat_map(|(link_from_shape, shape)| {
+                        let (pts, _) = shape.bounding_points();
+                        pts.into_iter().map(move |p| link_from_shape * p)
+                    })
+                    .collect()
+            })
+            .collect();
+        let lims = robot.chain.position_limits();
+        let mut rng = ChaCha8Rng::seed_from_u64(32);
+        let mut tightest: f64 = 0.0;
+        for _ in 0..200 {
+            let qa: JointVector =
+                std::array::from_fn(|i| rng.gen_range(lims[i].0.max(-3.2)..lims[i].1.min(3.2)));
+            let qb: JointVector = std::array::from_fn(|i| qa[i] + rng.gen_range(-0.4..0.4));
+            let pa = cm.link_poses(&robot.chain, &qa);
+            for s in 1..=20 {
+                let t = f64::from(s) / 20.0;
+                let q: JointVector = std::array::from_fn(|i| qa[i] + t * (qb[i] - qa[i]));
+                let pq = cm.link_poses(&robot.chain, &q);
+                for (c, vs) in verts.iter().enumerate() {
+                    let bound = w.motion_bound(c, &qa, &q);
+                    for v in vs {
+                        let moved = (pq[c] * v - pa[c] * v).norm();
+                        assert!(moved <= bound + 1e-12, "body {c}: {moved} > {bound}");
+                        tightest = tightest.max(moved / bound.max(1e-12));
+                    }
+                }
+            }
+        }
+        assert!(tightest > 0.5, "the bound is loose everywhere: {tightest}");
+        // Turning wrist 3 alone: the gripper's points sit close to that axis.
+        let last = robot.capsules.len() - 1;
+        let cap = &robot.capsules[last];
+        let link = &robot.chain.links()[cap.link];
+        assert_eq!(link.frame, DOF);
+        let capsule_reach = (link.frame_from_link * cap.p0)
+            .coords
+            .norm()
+            .max((link.frame_from_link * cap.p1).coords.norm())
+            + cap.radius;
+        assert!(
+            w.reach[last][DOF - 1] < capsule_reach,
+            "{:?} vs {capsule_reach}",
+            w.reach[last]
+        );
     }
 }

@@ -5,6 +5,7 @@
 //! One file per operation and shape pair, after parry's layout.
 
 mod convex_decomposition;
+mod distance_bound_spheres_box;
 mod distance_bound_spheres_polyhedron;
 mod distance_bound_spheres_spheres;
 mod distance_segment_polyhedron;
@@ -15,6 +16,7 @@ mod primitives;
 mod scene;
 
 pub use convex_decomposition::{convex_decomposition, VHACD_RESOLUTION};
+pub use distance_bound_spheres_box::{distance_bound_spheres_box, OrientedBox};
 pub use distance_bound_spheres_polyhedron::{
     distance_bound_spheres_polyhedron, HalfSpaces, SphereSoa, SPHERE_LANES,
 };

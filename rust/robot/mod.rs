@@ -43,7 +43,7 @@ pub use signed_distance_convex_convex::{signed_distance, Gap, Posed};
 pub use sphere_cover::{
     cover_capsule, cover_points, enclosing_ball, hull_planes, SphereCover, SphereCoverSettings,
 };
-pub use sphere_model::{PlacedSpheres, SphereModel};
+pub use sphere_model::{BodyReach, PlacedSpheres, SphereModel};
 pub use urdf_collision::{
     load_urdf, load_urdf_str, resolve_mesh_path, Decomposition, LoadedRobot, SrdfChoice,
     UrdfOptions,

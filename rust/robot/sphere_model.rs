@@ -27,6 +27,39 @@ pub struct SphereModel {
     /// Per body, its convex shapes as half-spaces (chain-link frame) when every shape is a
     /// polytope (meshes, boxes, cylinders' prisms), for sphere-vs-faces self bounds.
     faces: Vec<Option<Vec<HalfSpaces>>>,
+    /// Per body, how far it reaches from its joint frame, for motion bounds.
+    reach: Vec<BodyReach>,
+}
+
+/// How far a body reaches in the joint frame it rides on (m): what a joint motion's bound
+/// multiplies. Measured on the collision shapes' vertices for a robot read with its meshes
+/// (what validation judges; far tighter than the bounding capsule), else on the capsule's
+/// axis ends (a capsule's slack is measured from its axis, which is all that moves).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyReach {
+    /// Largest distance from the frame's origin.
+    pub from_origin_m: f64,
+    /// Largest distance from the axis of the joint that turns the frame (through its origin,
+    /// fixed in it); `from_origin_m` for bodies on the base.
+    pub from_own_axis_m: f64,
+}
+
+impl BodyReach {
+    /// The reach of the hull of `points` grown by `rounding`, about `axis` (unit) when given.
+    fn of(points: &[Point3], rounding: f64, axis: Option<&crate::math::Vector3>) -> Self {
+        let from_origin_m = points.iter().map(|p| p.coords.norm()).fold(0.0, f64::max) + rounding;
+        let from_own_axis_m = axis.map_or(from_origin_m, |a| {
+            points
+                .iter()
+                .map(|p| (p.coords - a * a.dot(&p.coords)).norm())
+                .fold(0.0, f64::max)
+                + rounding
+        });
+        Self {
+            from_origin_m,
+            from_own_axis_m,
+        }
+    }
 }
 
 /// A [`SphereModel`] placed at one state: world spheres, bounding spheres and poses.
@@ -55,12 +88,17 @@ impl SphereModel {
             bounding: Vec::new(),
             overshoot_m: Vec::new(),
             faces: Vec::new(),
+            reach: Vec::new(),
         };
+        let joints = robot.chain.joints();
         for (b, cap) in robot.capsules.iter().enumerate() {
             let mut spheres = Vec::new();
             let mut overshoot: f64 = 0.0;
             let mut faces: Option<Vec<HalfSpaces>> = None;
             let collision_link = robot.collision.as_ref().and_then(|cm| cm.links().get(b));
+            // Frame-k coordinates of what the body moves (and their rounding), for its reach.
+            let mut frame_points = Vec::new();
+            let mut frame_rounding: f64 = 0.0;
             match (collision_link, links.get(cap.link)) {
                 (Some(cl), Some(chain_link)) => {
                     let chain_link_from_link =
@@ -68,6 +106,9 @@ impl SphereModel {
                     let mut all_faces = Some(Vec::new());
                     for (link_from_shape, shape) in &cl.shapes {
                         let (pts, rounding) = shape.bounding_points();
+                        let frame_from_shape = cl.frame_from_link * link_from_shape;
+                        frame_points.extend(pts.iter().map(|p| frame_from_shape * p));
+                        frame_rounding = frame_rounding.max(rounding);
                         let w = chain_link_from_link * link_from_shape;
                         let pts: Vec<Point3> = pts.iter().map(|p| w * p).collect();
                         match (rounding == 0.0, hull_planes(&pts), all_faces.as_mut()) {
@@ -82,13 +123,34 @@ impl SphereModel {
                         }
                     }
                     faces = all_faces;
+                    if cl.frame != chain_link.frame || frame_points.is_empty() {
+                        // Not measurable in the capsule's frame: the hulls lie within their
+                        // bounding capsule, up to its radius beyond the axis.
+                        let w = chain_link.frame_from_link;
+                        frame_points = vec![w * cap.p0, w * cap.p1];
+                        frame_rounding = cap.radius;
+                    }
                 }
                 _ => {
                     let c = cover_capsule(&cap.p0, &cap.p1, cap.radius, settings);
                     overshoot = c.overshoot_m;
                     spheres = c.spheres;
+                    let w = links
+                        .get(cap.link)
+                        .map_or_else(Isometry3::identity, |l| l.frame_from_link);
+                    frame_points = vec![w * cap.p0, w * cap.p1];
                 }
             }
+            let k = links.get(cap.link).map_or(0, |l| l.frame);
+            let own_axis = k
+                .checked_sub(1)
+                .and_then(|i| joints.get(i))
+                .map(|j| j.axis.into_inner());
+            model.reach.push(BodyReach::of(
+                &frame_points,
+                frame_rounding,
+                own_axis.as_ref(),
+            ));
             model.push_body(spheres, overshoot);
             model.faces.push(faces);
         }
@@ -166,6 +228,12 @@ impl SphereModel {
     #[must_use]
     pub fn overshoot_m(&self, b: usize) -> f64 {
         self.overshoot_m[b]
+    }
+
+    /// How far body `b` reaches in its joint frame.
+    #[must_use]
+    pub fn body_reach(&self, b: usize) -> BodyReach {
+        self.reach[b]
     }
 
     /// Body `b`'s convex shapes as half-spaces in its chain-link frame, when all are
