@@ -3,7 +3,7 @@
 //! A shape keeps the data it was defined by (serialised, compared) next to the parry shape
 //! the queries run on (rebuilt from that data when deserialised).
 
-use parry3d_f64::shape::{Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder, SupportMap};
+use parry3d_f64::shape::{Ball, Capsule, Cuboid, Cylinder, SupportMap};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{CoreError, CoreResult};
@@ -31,7 +31,8 @@ enum Parry {
     Sphere(Ball),
     Cylinder(Cylinder),
     Capsule(Capsule),
-    Hull(ConvexPolyhedron),
+    /// The hull as its edge graph, for support points by hill climbing.
+    Hull(super::support_map_hull::ClimbingHull),
 }
 
 /// A convex shape in its own frame, ready for GJK/EPA.
@@ -141,7 +142,8 @@ impl LinkShape {
                 let spec = ShapeSpec::Hull {
                     points: vertices.iter().map(|p| [p.x, p.y, p.z]).collect(),
                 };
-                (Parry::Hull(hull), vertices, spec)
+                let climbing = super::support_map_hull::ClimbingHull::of(&hull);
+                (Parry::Hull(climbing), vertices, spec)
             }
         };
         let mut shape = LinkShape {
@@ -176,7 +178,8 @@ impl LinkShape {
             Parry::Sphere(s) => s,
             Parry::Cylinder(s) => s,
             Parry::Capsule(s) => s,
-            Parry::Hull(s) => s,
+            // The scan over hundreds of vertices would dominate GJK; same maximum.
+            Parry::Hull(climbing) => climbing,
         }
     }
 

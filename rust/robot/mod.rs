@@ -26,6 +26,7 @@ mod mesh_file;
 mod signed_distance_convex_convex;
 mod sphere_cover;
 mod sphere_model;
+mod support_map_hull;
 mod urdf_collision;
 mod urdf_tree;
 
