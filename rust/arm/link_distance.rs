@@ -8,7 +8,7 @@
 use crate::geometry::{
     box_box_distance, distance_bound_spheres_box, distance_bound_spheres_polyhedron,
     distance_bound_spheres_spheres, distance_capsule_capsule, distance_segment_polyhedron,
-    ConvexPolyhedron, HalfSpaces, OrientedBox, Scene,
+    ConvexPolyhedron, HalfSpaces, OrientedBox, Scene, SphereSoa,
 };
 use crate::kinematics::{JointVector, RobotModel, WorldCapsule, DOF};
 use crate::math::Point3;
@@ -220,7 +220,8 @@ impl<'a> ArmWorld<'a> {
     /// The sphere layer for the self pair of bodies `a`, `b`: a lower bound of the distance
     /// between their geometries when it is at least `decide_m`, else `None`. Tried in turn:
     /// the bounding spheres, each body's spheres against the other's faces (in its frame;
-    /// one body's overshoot only), the two sphere sets against each other.
+    /// one body's overshoot only; a coarse face set first where a shape has many faces),
+    /// the two sphere sets against each other.
     #[must_use]
     pub fn sphere_pair_bound(
         &self,
@@ -251,10 +252,17 @@ impl<'a> ArmWorld<'a> {
                 let c = Point3::new(spheres.x[k], spheres.y[k], spheres.z[k]);
                 scratch.push(&(to_from_world * c), spheres.r[k]);
             }
-            let lb = faces
-                .iter()
-                .map(|h| distance_bound_spheres_polyhedron(scratch, 0..scratch.len(), h))
-                .fold(f64::INFINITY, f64::min);
+            let lb = match self.spheres.coarse_faces(to) {
+                Some(coarse) => {
+                    let lb = faces_bound(scratch, coarse, decide_m);
+                    if lb >= decide_m {
+                        lb
+                    } else {
+                        faces_bound(scratch, faces, decide_m)
+                    }
+                }
+                None => faces_bound(scratch, faces, decide_m),
+            };
             best = best.max(lb);
             if best >= decide_m {
                 return Some(best);
@@ -355,6 +363,23 @@ impl<'a> ArmWorld<'a> {
             .map(|&(a, b)| distance_capsule_capsule(&caps[a], &caps[b]))
             .fold(f64::INFINITY, f64::min)
     }
+}
+
+/// `min` over `faces` of the spheres' face bound, or `-inf` as soon as one shape's bound is
+/// below `decide_m` (the pair is then undecided whatever the other shapes give).
+fn faces_bound(spheres: &SphereSoa, faces: &[HalfSpaces], decide_m: f64) -> f64 {
+    let mut lb = f64::INFINITY;
+    for h in faces {
+        lb = lb.min(distance_bound_spheres_polyhedron(
+            spheres,
+            0..spheres.len(),
+            h,
+        ));
+        if lb < decide_m {
+            return f64::NEG_INFINITY;
+        }
+    }
+    lb
 }
 
 /// Signed capsule–box distance by brute force (dense sampling of the axis): a test oracle.
@@ -582,6 +607,50 @@ mod tests {
             w.reach[last][DOF - 1] < capsule_reach,
             "{:?} vs {capsule_reach}",
             w.reach[last]
+        );
+    }
+
+    /// The self-pair sphere layer (coarse face sets first for the many-faced hulls) never
+    /// decides with a bound above the exact hull distance of the pair (parry GJK).
+    #[test]
+    fn sphere_pair_bound_is_below_the_hull_distance() {
+        let robot = ur5_robotiq();
+        let scene = Scene::new(vec![], 0.0).unwrap();
+        let w = ArmWorld::new(&robot, &scene);
+        let coarse: Vec<usize> = (0..w.n_capsules())
+            .filter(|&b| w.spheres.coarse_faces(b).is_some())
+            .collect();
+        assert!(!coarse.is_empty());
+        let cm = robot.collision.as_ref().unwrap();
+        let lims = robot.chain.position_limits();
+        let mut rng = ChaCha8Rng::seed_from_u64(33);
+        let mut placed = PlacedSpheres::default();
+        let (mut decided, mut decided_coarse, mut near) = (0, 0, 0);
+        for _ in 0..300 {
+            let q: JointVector =
+                std::array::from_fn(|i| rng.gen_range(lims[i].0.max(-3.2)..lims[i].1.min(3.2)));
+            let f = robot.chain.joint_frames(&q);
+            w.spheres.place(&robot, &f, &mut placed);
+            let poses = cm.link_poses(&robot.chain, &q);
+            for &(a, b) in &w.self_pairs {
+                let hull = cm.pair_distance(&poses, a, b, f64::INFINITY);
+                if hull < 0.1 {
+                    near += 1;
+                }
+                for decide in [hull - 0.02, hull - 0.005, hull - 0.001, 0.0] {
+                    if let Some(lb) = w.sphere_pair_bound(&mut placed, a, b, decide.max(0.0)) {
+                        assert!(lb <= hull + 1e-9, "pair {a}-{b}: {lb} > {hull}");
+                        decided += 1;
+                        if coarse.contains(&a) || coarse.contains(&b) {
+                            decided_coarse += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            decided > 1000 && decided_coarse > 100 && near > 100,
+            "{decided} {decided_coarse} {near}"
         );
     }
 }

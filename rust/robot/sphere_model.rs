@@ -27,8 +27,44 @@ pub struct SphereModel {
     /// Per body, its convex shapes as half-spaces (chain-link frame) when every shape is a
     /// polytope (meshes, boxes, cylinders' prisms), for sphere-vs-faces self bounds.
     faces: Vec<Option<Vec<HalfSpaces>>>,
+    /// Per body with a shape of more than [`COARSE_PLANES`] faces, per shape at most that
+    /// many planes holding it (the shape's own when few, else a k-DOP): a cheap first pass
+    /// of the sphere-vs-faces self bound.
+    coarse_faces: Vec<Option<Vec<HalfSpaces>>>,
     /// Per body, how far it reaches from its joint frame, for motion bounds.
     reach: Vec<BodyReach>,
+}
+
+/// Most planes per shape in the coarse face sets. Mesh hulls carry up to thousands of faces
+/// (the UR5+Robotiq force-torque sensor 5205): every sphere against every face would cost
+/// more than the hull GJK it is meant to save. 128 spread directions leave at most ~0.2 rad
+/// between a normal and the nearest direction (1.6% of a round link's radius of slack).
+pub const COARSE_PLANES: usize = 128;
+
+/// `n` unit directions spread evenly over the sphere (Fibonacci lattice).
+fn spread_directions(n: usize) -> Vec<crate::math::Vector3> {
+    let golden = std::f64::consts::PI * (3.0 - 5.0f64.sqrt());
+    (0..n)
+        .map(|i| {
+            let z = 1.0 - (2.0 * i as f64 + 1.0) / n as f64;
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            let a = golden * i as f64;
+            crate::math::Vector3::new(r * a.cos(), r * a.sin(), z)
+        })
+        .collect()
+}
+
+/// At most [`COARSE_PLANES`] half-spaces holding `pts`: `own` when it has no more, else the
+/// k-DOP on [`spread_directions`].
+fn coarse_half_spaces(own: &HalfSpaces, pts: &[Point3]) -> HalfSpaces {
+    if own.len() <= COARSE_PLANES {
+        return own.clone();
+    }
+    let planes: Vec<(crate::math::Vector3, f64)> = spread_directions(COARSE_PLANES)
+        .into_iter()
+        .map(|n| (n, f64::NEG_INFINITY))
+        .collect();
+    HalfSpaces::of_planes_containing(&planes, pts)
 }
 
 /// How far a body reaches in the joint frame it rides on (m): what a joint motion's bound
@@ -88,6 +124,7 @@ impl SphereModel {
             bounding: Vec::new(),
             overshoot_m: Vec::new(),
             faces: Vec::new(),
+            coarse_faces: Vec::new(),
             reach: Vec::new(),
         };
         let joints = robot.chain.joints();
@@ -95,6 +132,7 @@ impl SphereModel {
             let mut spheres = Vec::new();
             let mut overshoot: f64 = 0.0;
             let mut faces: Option<Vec<HalfSpaces>> = None;
+            let mut coarse: Vec<HalfSpaces> = Vec::new();
             let collision_link = robot.collision.as_ref().and_then(|cm| cm.links().get(b));
             // Frame-k coordinates of what the body moves (and their rounding), for its reach.
             let mut frame_points = Vec::new();
@@ -113,7 +151,9 @@ impl SphereModel {
                         let pts: Vec<Point3> = pts.iter().map(|p| w * p).collect();
                         match (rounding == 0.0, hull_planes(&pts), all_faces.as_mut()) {
                             (true, Some(planes), Some(v)) => {
-                                v.push(HalfSpaces::of_planes_containing(&planes, &pts));
+                                let own = HalfSpaces::of_planes_containing(&planes, &pts);
+                                coarse.push(coarse_half_spaces(&own, &pts));
+                                v.push(own);
                             }
                             _ => all_faces = None,
                         }
@@ -152,6 +192,10 @@ impl SphereModel {
                 own_axis.as_ref(),
             ));
             model.push_body(spheres, overshoot);
+            let needs_coarse = faces
+                .as_ref()
+                .is_some_and(|f| f.iter().any(|h| h.len() > COARSE_PLANES));
+            model.coarse_faces.push(needs_coarse.then_some(coarse));
             model.faces.push(faces);
         }
         model
@@ -234,6 +278,13 @@ impl SphereModel {
     #[must_use]
     pub fn body_reach(&self, b: usize) -> BodyReach {
         self.reach[b]
+    }
+
+    /// Body `b`'s convex shapes as at most [`COARSE_PLANES`] half-spaces each (chain-link
+    /// frame), when all are polytopes and one has more faces than that.
+    #[must_use]
+    pub fn coarse_faces(&self, b: usize) -> Option<&[HalfSpaces]> {
+        self.coarse_faces.get(b)?.as_deref()
     }
 
     /// Body `b`'s convex shapes as half-spaces in its chain-link frame, when all are
