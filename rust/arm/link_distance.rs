@@ -220,7 +220,7 @@ impl<'a> ArmWorld<'a> {
     /// The sphere layer for the self pair of bodies `a`, `b`: a lower bound of the distance
     /// between their geometries when it is at least `decide_m`, else `None`. Tried in turn:
     /// the bounding spheres, each body's spheres against the other's faces (in its frame;
-    /// one body's overshoot only; a coarse face set first where a shape has many faces),
+    /// one body's overshoot only; a coarse face set where a shape has many faces),
     /// the two sphere sets against each other.
     #[must_use]
     pub fn sphere_pair_bound(
@@ -252,17 +252,13 @@ impl<'a> ArmWorld<'a> {
                 let c = Point3::new(spheres.x[k], spheres.y[k], spheres.z[k]);
                 scratch.push(&(to_from_world * c), spheres.r[k]);
             }
-            let lb = match self.spheres.coarse_faces(to) {
-                Some(coarse) => {
-                    let lb = faces_bound(scratch, coarse, decide_m);
-                    if lb >= decide_m {
-                        lb
-                    } else {
-                        faces_bound(scratch, faces, decide_m)
-                    }
-                }
-                None => faces_bound(scratch, faces, decide_m),
-            };
+            // Many-faced hulls only on their coarse set: where it cannot decide, the hull GJK
+            // (hill-climbing support) is cheaper than every sphere against every face.
+            let lb = faces_bound(
+                scratch,
+                self.spheres.coarse_faces(to).unwrap_or(faces),
+                decide_m,
+            );
             best = best.max(lb);
             if best >= decide_m {
                 return Some(best);
@@ -610,7 +606,7 @@ mod tests {
         );
     }
 
-    /// The self-pair sphere layer (coarse face sets first for the many-faced hulls) never
+    /// The self-pair sphere layer (coarse face sets for the many-faced hulls) never
     /// decides with a bound above the exact hull distance of the pair (parry GJK).
     #[test]
     fn sphere_pair_bound_is_below_the_hull_distance() {

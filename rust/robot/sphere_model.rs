@@ -28,8 +28,9 @@ pub struct SphereModel {
     /// polytope (meshes, boxes, cylinders' prisms), for sphere-vs-faces self bounds.
     faces: Vec<Option<Vec<HalfSpaces>>>,
     /// Per body with a shape of more than [`COARSE_PLANES`] faces, per shape at most that
-    /// many planes holding it (the shape's own when few, else a k-DOP): a cheap first pass
-    /// of the sphere-vs-faces self bound.
+    /// many planes holding it (the shape's own when few, else a k-DOP): what the
+    /// sphere-vs-faces self bound uses for such bodies (where it cannot decide, the hull GJK
+    /// is cheaper than the full faces).
     coarse_faces: Vec<Option<Vec<HalfSpaces>>>,
     /// Per body, how far it reaches from its joint frame, for motion bounds.
     reach: Vec<BodyReach>,
