@@ -8,7 +8,7 @@
 use crate::geometry::{
     box_box_distance, distance_bound_spheres_box, distance_bound_spheres_polyhedron,
     distance_bound_spheres_spheres, distance_capsule_capsule, distance_segment_polyhedron,
-    ConvexPolyhedron, HalfSpaces, OrientedBox, Scene, SphereSoa,
+    ConvexPolyhedron, HalfSpaces, OrientedBox, Scene, SphereSoa, SPHERE_LANES,
 };
 use crate::kinematics::{JointVector, RobotModel, WorldCapsule, DOF};
 use crate::math::Point3;
@@ -361,18 +361,17 @@ impl<'a> ArmWorld<'a> {
     }
 }
 
-/// `min` over `faces` of the spheres' face bound, or `-inf` as soon as one shape's bound is
-/// below `decide_m` (the pair is then undecided whatever the other shapes give).
+/// `min` over `faces` of the spheres' face bound, or `-inf` as soon as one block of spheres
+/// against one shape is below `decide_m` (the pair is then undecided whatever the rest give).
 fn faces_bound(spheres: &SphereSoa, faces: &[HalfSpaces], decide_m: f64) -> f64 {
     let mut lb = f64::INFINITY;
-    for h in faces {
-        lb = lb.min(distance_bound_spheres_polyhedron(
-            spheres,
-            0..spheres.len(),
-            h,
-        ));
-        if lb < decide_m {
-            return f64::NEG_INFINITY;
+    for block in (0..spheres.len()).step_by(SPHERE_LANES) {
+        for h in faces {
+            let b = distance_bound_spheres_polyhedron(spheres, block..block + SPHERE_LANES, h);
+            if b < decide_m {
+                return f64::NEG_INFINITY;
+            }
+            lb = lb.min(b);
         }
     }
     lb
