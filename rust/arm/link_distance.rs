@@ -221,7 +221,8 @@ impl<'a> ArmWorld<'a> {
     /// between their geometries when it is at least `decide_m`, else `None`. Tried in turn:
     /// the bounding spheres, each body's spheres against the other's faces (in its frame;
     /// one body's overshoot only; a coarse face set where a shape has many faces),
-    /// the two sphere sets against each other.
+    /// the two sphere sets against each other (only where a body has no faces: with both
+    /// face bounds failing, the two-overshoot sphere bound hardly ever decides).
     #[must_use]
     pub fn sphere_pair_bound(
         &self,
@@ -263,6 +264,10 @@ impl<'a> ArmWorld<'a> {
             if best >= decide_m {
                 return Some(best);
             }
+        }
+        if self.spheres.faces(a).is_some() && self.spheres.faces(b).is_some() {
+            // Not worth its N x M square roots: the hull GJK follows.
+            return None;
         }
         let lb = distance_bound_spheres_spheres(
             &placed.spheres,
