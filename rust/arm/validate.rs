@@ -137,8 +137,10 @@ pub struct Validator<'a> {
 }
 
 /// Sphere bounds this far (m) beyond the clearance decide a pair without exact distances: far
-/// enough that the motion certificates, which sum the slack at both ends, stay long.
-pub const SPHERE_DECIDES_BEYOND_M: f64 = 0.05;
+/// enough that the motion certificates, which sum the slack at both ends, stay long (at 2 cm
+/// as at 5 cm: the same states per motion on the realistic scenes), near enough that the
+/// capsule and hull layers run only close to an obstacle.
+pub const SPHERE_DECIDES_BEYOND_M: f64 = 0.02;
 
 /// Self pairs of a mesh robot are decided by their sphere bound this far (m) beyond the self
 /// clearance: lower than for obstacles, since neighbouring links sit a few cm apart and
