@@ -180,6 +180,11 @@ impl SphereModel {
                         .get(cap.link)
                         .map_or_else(Isometry3::identity, |l| l.frame_from_link);
                     frame_points = vec![w * cap.p0, w * cap.p1];
+                    // A capsule robot's slack is measured from the axis; a mesh robot's body
+                    // without a collision link is judged within its capsule, radius and all.
+                    if robot.collision.is_some() {
+                        frame_rounding = cap.radius;
+                    }
                 }
             }
             let k = links.get(cap.link).map_or(0, |l| l.frame);
