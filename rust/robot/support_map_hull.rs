@@ -19,6 +19,9 @@ pub struct ClimbingHull {
     neighbours: Vec<u32>,
     /// The vertices extreme along ±x, ±y, ±z: where walks start.
     seeds: [u32; 6],
+    /// False when the edge graph does not reach every vertex (never for a valid hull): the
+    /// support is then the scan over every vertex.
+    climbable: bool,
 }
 
 impl ClimbingHull {
@@ -60,11 +63,27 @@ impl ClimbingHull {
             extreme(Vector3::z()),
             extreme(-Vector3::z()),
         ];
+        // Every vertex reachable from the first: otherwise a walk could stop short.
+        let mut seen = vec![false; n];
+        let mut stack = vec![0usize];
+        while let Some(v) = stack.pop() {
+            if n == 0 || seen[v] {
+                continue;
+            }
+            seen[v] = true;
+            stack.extend(
+                neighbours[first[v] as usize..first[v + 1] as usize]
+                    .iter()
+                    .map(|&u| u as usize),
+            );
+        }
+        let climbable = seen.iter().all(|&s| s);
         Self {
             points,
             first,
             neighbours,
             seeds,
+            climbable,
         }
     }
 
@@ -72,6 +91,11 @@ impl ClimbingHull {
     #[must_use]
     pub fn support_index(&self, dir: &Vector3) -> usize {
         let value = |i: u32| dir.dot(&self.points[i as usize].coords);
+        if !self.climbable {
+            return (0..self.points.len() as u32)
+                .max_by(|&i, &j| value(i).total_cmp(&value(j)))
+                .unwrap_or(0) as usize;
+        }
         let mut best = self.seeds[0];
         let mut best_value = value(best);
         for &s in &self.seeds[1..] {
@@ -135,6 +159,7 @@ mod tests {
                 .collect();
             let hull = ConvexPolyhedron::from_convex_hull(&pts).unwrap();
             let climbing = ClimbingHull::of(&hull);
+            assert!(climbing.climbable);
             for _ in 0..2000 {
                 let dir = Vector3::new(
                     rng.gen_range(-1.0..1.0),
