@@ -7,8 +7,9 @@
 
 use super::allowed_contacts::AllowedContacts;
 use crate::geometry::{
-    box_box_distance, distance_bound_spheres_polyhedron, distance_bound_spheres_spheres,
-    distance_capsule_capsule, distance_segment_polyhedron, ConvexPolyhedron, HalfSpaces, Scene,
+    box_box_distance, distance_bound_spheres_box, distance_bound_spheres_polyhedron,
+    distance_bound_spheres_spheres, distance_capsule_capsule, distance_segment_polyhedron,
+    ConvexPolyhedron, HalfSpaces, OrientedBox, Scene, SphereSoa, SPHERE_LANES,
 };
 use crate::kinematics::{JointVector, RobotModel, WorldCapsule, DOF};
 use crate::math::Point3;
@@ -45,9 +46,10 @@ pub struct ArmWorld<'a> {
     pub robot: &'a RobotModel,
     /// The scene; distances use the raw obstacles.
     pub scene: &'a Scene,
-    /// `reach[c][i]`: an upper bound on the distance from joint `i`'s axis to any point of the
-    /// axis segment of capsule `c`, over all configurations (0 when the joint does not move
-    /// it). A joint motion `Δq` moves capsule `c` by at most `Σ_i |Δq_i| reach[c][i]`.
+    /// `reach[c][i]`: an upper bound on the distance from joint `i`'s axis to any point of
+    /// body `c` — its collision shapes for a robot read with meshes, else the axis segment
+    /// of its capsule — over all configurations (0 when the joint does not move it). A joint
+    /// motion `Δq` moves body `c` by at most `Σ_i |Δq_i| reach[c][i]`.
     pub reach: Vec<[f64; DOF]>,
     /// Capsule pairs checked for self-collision: not in the robot's ignore list (same or
     /// adjacent frames, disabled pairs, the allowed-collision matrix of a mesh robot); for
@@ -60,6 +62,8 @@ pub struct ArmWorld<'a> {
     obstacle_boxes: Vec<(Point3, Point3)>,
     /// The raw obstacles as half-spaces, for the sphere kernel.
     obstacle_half_spaces: Vec<HalfSpaces>,
+    /// The raw obstacles that are boxes, for the exact (clamp) sphere kernel.
+    obstacle_oriented_boxes: Vec<Option<OrientedBox>>,
     /// Spheres covering each capsule (body) of the robot: the first, cheapest layer.
     pub spheres: &'a SphereModel,
     /// The scene's allowed-collision matrix for this robot: body–obstacle pairs no query
@@ -77,34 +81,25 @@ impl<'a> ArmWorld<'a> {
         let chain = &robot.chain;
         let joints = chain.joints();
         let links = chain.links();
-        let reach = robot
-            .capsules
-            .iter()
+        let spheres = robot.sphere_model();
+        let reach = (0..robot.capsules.len())
             .map(|c| {
-                let link = &links[c.link];
-                let k = link.frame; // capsule rides on joint frame k (0 = base)
-                let local = (link.frame_from_link * c.p0)
-                    .coords
-                    .norm()
-                    .max((link.frame_from_link * c.p1).coords.norm());
-                // A mesh robot's hulls lie within their bounding capsules: their points are up
-                // to the radius farther from a joint axis than the capsule's axis.
-                let local = if robot.collision.is_some() {
-                    local + c.radius
-                } else {
-                    local
-                };
+                let k = links[robot.capsules[c].link].frame; // body rides on joint frame k (0 = base)
+                let local = spheres.body_reach(c);
                 let mut r = [0.0; DOF];
                 // Joint i (0-based) rotates frame i+1 and everything after it. The axis passes
                 // through the origin of frame i+1; frame k's origin is at most
-                // Σ_{m=i+1}^{k-1} |origin_m| away from it.
+                // Σ_{m=i+1}^{k-1} |origin_m| away from it. For i = k − 1 the axis is fixed in
+                // frame k: the body's distance from that line is exact, not its norm.
                 for (i, ri) in r.iter_mut().enumerate() {
-                    if i < k {
+                    if i + 1 == k {
+                        *ri = local.from_own_axis_m;
+                    } else if i < k {
                         let chain_len: f64 = joints[i + 1..k]
                             .iter()
                             .map(|j| j.origin.translation.vector.norm())
                             .sum();
-                        *ri = chain_len + local;
+                        *ri = chain_len + local.from_origin_m;
                     }
                 }
                 r
@@ -137,6 +132,11 @@ impl<'a> ArmWorld<'a> {
             .iter()
             .map(|o| HalfSpaces::of(&o.raw))
             .collect();
+        let obstacle_oriented_boxes = scene
+            .obstacles()
+            .iter()
+            .map(|o| OrientedBox::of(&o.raw))
+            .collect();
         ArmWorld {
             robot,
             scene,
@@ -145,7 +145,8 @@ impl<'a> ArmWorld<'a> {
             apf_self_pairs,
             obstacle_boxes,
             obstacle_half_spaces,
-            spheres: robot.sphere_model(),
+            obstacle_oriented_boxes,
+            spheres,
             allowed,
         }
     }
@@ -196,8 +197,9 @@ impl<'a> ArmWorld<'a> {
     /// the body's geometry (its capsule, or its hulls for a robot read with meshes) to the
     /// obstacle when that bound is at least `decide_m`, else `None` (the spheres cannot
     /// decide; an exact layer must). `placed` is the sphere model at the state
-    /// ([`SphereModel::place`]). The body's bounding sphere against the obstacle's box is
-    /// tried first, then every sphere against the obstacle's faces.
+    /// ([`SphereModel::place`]). The body's bounding sphere is tried first, then every
+    /// sphere: against a box obstacle the exact sphere–box distance, against any other
+    /// obstacle its AABB (bounding sphere) and faces (spheres).
     #[must_use]
     #[inline]
     pub fn sphere_obstacle_bound(
@@ -210,6 +212,14 @@ impl<'a> ArmWorld<'a> {
         let (center, radius) = placed.bounding.get(b)?;
         if self.spheres.sphere_count(b) == 0 {
             return None;
+        }
+        if let Some(obb) = &self.obstacle_oriented_boxes[j] {
+            let cull = obb.distance_to_point(center) - radius;
+            if cull >= decide_m {
+                return Some(cull);
+            }
+            let lb = distance_bound_spheres_box(&placed.spheres, self.spheres.range(b), obb);
+            return (lb >= decide_m).then_some(lb);
         }
         let (lo, hi) = &self.obstacle_boxes[j];
         let cull = box_box_distance(center, center, lo, hi) - radius;
@@ -227,7 +237,9 @@ impl<'a> ArmWorld<'a> {
     /// The sphere layer for the self pair of bodies `a`, `b`: a lower bound of the distance
     /// between their geometries when it is at least `decide_m`, else `None`. Tried in turn:
     /// the bounding spheres, each body's spheres against the other's faces (in its frame;
-    /// one body's overshoot only), the two sphere sets against each other.
+    /// one body's overshoot only; a coarse face set where a shape has many faces),
+    /// the two sphere sets against each other (only where a body has no faces: with both
+    /// face bounds failing, the two-overshoot sphere bound hardly ever decides).
     #[must_use]
     pub fn sphere_pair_bound(
         &self,
@@ -258,14 +270,21 @@ impl<'a> ArmWorld<'a> {
                 let c = Point3::new(spheres.x[k], spheres.y[k], spheres.z[k]);
                 scratch.push(&(to_from_world * c), spheres.r[k]);
             }
-            let lb = faces
-                .iter()
-                .map(|h| distance_bound_spheres_polyhedron(scratch, 0..scratch.len(), h))
-                .fold(f64::INFINITY, f64::min);
+            // Many-faced hulls only on their coarse set: where it cannot decide, the hull GJK
+            // (hill-climbing support) is cheaper than every sphere against every face.
+            let lb = faces_bound(
+                scratch,
+                self.spheres.coarse_faces(to).unwrap_or(faces),
+                decide_m,
+            );
             best = best.max(lb);
             if best >= decide_m {
                 return Some(best);
             }
+        }
+        if self.spheres.faces(a).is_some() && self.spheres.faces(b).is_some() {
+            // Not worth its N x M square roots: the hull GJK follows.
+            return None;
         }
         let lb = distance_bound_spheres_spheres(
             &placed.spheres,
@@ -370,6 +389,22 @@ impl<'a> ArmWorld<'a> {
     }
 }
 
+/// `min` over `faces` of the spheres' face bound, or `-inf` as soon as one block of spheres
+/// against one shape is below `decide_m` (the pair is then undecided whatever the rest give).
+fn faces_bound(spheres: &SphereSoa, faces: &[HalfSpaces], decide_m: f64) -> f64 {
+    let mut lb = f64::INFINITY;
+    for block in (0..spheres.len()).step_by(SPHERE_LANES) {
+        for h in faces {
+            let b = distance_bound_spheres_polyhedron(spheres, block..block + SPHERE_LANES, h);
+            if b < decide_m {
+                return f64::NEG_INFINITY;
+            }
+            lb = lb.min(b);
+        }
+    }
+    lb
+}
+
 /// Signed capsule–box distance by brute force (dense sampling of the axis): a test oracle.
 #[cfg(test)]
 pub(crate) fn brute_capsule_distance(cap: &WorldCapsule, poly: &ConvexPolyhedron) -> f64 {
@@ -388,6 +423,7 @@ pub(crate) fn brute_capsule_distance(cap: &WorldCapsule, poly: &ConvexPolyhedron
 mod tests {
     use super::*;
     use crate::math::{Rotation3, Vector3};
+    use crate::robot::PlacedSpheres;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -453,5 +489,191 @@ mod tests {
                 assert!(moved <= w.motion_bound(c, &qa, &qb) + 1e-12);
             }
         }
+    }
+
+    fn ur5_robotiq() -> RobotModel {
+        let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("python/armplan/robots/data/ur5_robotiq/ur5_robotiq.urdf");
+        let loaded = crate::robot::load_urdf(&urdf, &crate::robot::UrdfOptions::default()).unwrap();
+        RobotModel::from_description(loaded, None, None).unwrap()
+    }
+
+    /// Thin tilted boards (boxes, on the clamp kernel) and a tetrahedron (on the face
+    /// kernel) around the UR5 + Robotiq: whatever the sphere layer returns is below the exact
+    /// hull distance (parry GJK, the collision model's own query) whenever it decides at a
+    /// non-negative level, and it decides pairs near the obstacles as well as far ones.
+    #[test]
+    fn sphere_obstacle_bound_is_below_the_hull_distance() {
+        let robot = ur5_robotiq();
+        let board = |c: [f64; 3], s: [f64; 3], yaw: f64, pitch: f64| {
+            ConvexPolyhedron::from_box(
+                &Point3::from(c),
+                &Vector3::from(s),
+                &Rotation3::from_euler_angles(0.1, pitch, yaw),
+            )
+            .unwrap()
+        };
+        let mut obstacles = vec![
+            board([0.4, 0.3, 1.0], [0.6, 0.22, 0.01], 2.3, 0.0),
+            board([-0.3, 0.5, 1.2], [0.02, 0.5, 0.6], 0.7, 0.4),
+            board([0.0, -0.5, 0.7], [0.8, 0.3, 0.3], -0.4, 0.0),
+        ];
+        obstacles.push(
+            ConvexPolyhedron::from_points(&[
+                Point3::new(0.3, -0.3, 1.2),
+                Point3::new(0.6, -0.3, 1.2),
+                Point3::new(0.3, 0.0, 1.2),
+                Point3::new(0.3, -0.3, 1.5),
+            ])
+            .unwrap(),
+        );
+        let scene = Scene::new(obstacles, 0.0).unwrap();
+        let w = ArmWorld::new(&robot, &scene);
+        assert!(w.obstacle_oriented_boxes[..3].iter().all(Option::is_some));
+        assert!(w.obstacle_oriented_boxes[3].is_none());
+        let cm = robot.collision.as_ref().unwrap();
+        let lims = robot.chain.position_limits();
+        let mut rng = ChaCha8Rng::seed_from_u64(31);
+        let mut placed = PlacedSpheres::default();
+        let (mut near_decided, mut checked) = (0, 0);
+        for _ in 0..200 {
+            let q: JointVector =
+                std::array::from_fn(|i| rng.gen_range(lims[i].0.max(-3.2)..lims[i].1.min(3.2)));
+            let f = robot.chain.joint_frames(&q);
+            w.spheres.place(&robot, &f, &mut placed);
+            let poses = cm.link_poses(&robot.chain, &q);
+            for b in 0..w.n_capsules() {
+                for j in 0..scene.len() {
+                    let hull = cm.link_obstacle_distance(
+                        &poses,
+                        b,
+                        &scene.obstacles()[j].raw,
+                        f64::INFINITY,
+                    );
+                    // The validator decides at clearance + margin ≥ 0: below zero spheres
+                    // bound no penetration depth, only contact.
+                    for decide in [hull - 0.05, hull - 0.02, hull - 0.005, 0.0] {
+                        let decide = decide.max(0.0);
+                        if let Some(lb) = w.sphere_obstacle_bound(&placed, b, j, decide) {
+                            checked += 1;
+                            assert!(lb <= hull + 1e-9, "body {b} obstacle {j}: {lb} > {hull}");
+                            if hull < 0.1 && decide >= hull - 0.02 {
+                                near_decided += 1;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            checked > 1000 && near_decided > 20,
+            "{checked} {near_decided}"
+        );
+    }
+
+    /// On the UR5 + Robotiq, no vertex of any collision shape moves farther than the motion
+    /// bound along a straight joint motion (sampled at 20 points), and the bound is tighter
+    /// than the bounding capsule's one for the wrist-3 joint turning the gripper.
+    #[test]
+    fn mesh_motion_bound_covers_every_hull_vertex() {
+        let robot = ur5_robotiq();
+        let scene = Scene::new(vec![], 0.0).unwrap();
+        let w = ArmWorld::new(&robot, &scene);
+        let cm = robot.collision.as_ref().unwrap();
+        let verts: Vec<Vec<Point3>> = cm
+            .links()
+            .iter()
+            .map(|l| {
+                l.shapes
+                    .iter()
+                    .flat_map(|(link_from_shape, shape)| {
+                        let (pts, _) = shape.bounding_points();
+                        pts.into_iter().map(move |p| link_from_shape * p)
+                    })
+                    .collect()
+            })
+            .collect();
+        let lims = robot.chain.position_limits();
+        let mut rng = ChaCha8Rng::seed_from_u64(32);
+        let mut tightest: f64 = 0.0;
+        for _ in 0..200 {
+            let qa: JointVector =
+                std::array::from_fn(|i| rng.gen_range(lims[i].0.max(-3.2)..lims[i].1.min(3.2)));
+            let qb: JointVector = std::array::from_fn(|i| qa[i] + rng.gen_range(-0.4..0.4));
+            let pa = cm.link_poses(&robot.chain, &qa);
+            for s in 1..=20 {
+                let t = f64::from(s) / 20.0;
+                let q: JointVector = std::array::from_fn(|i| qa[i] + t * (qb[i] - qa[i]));
+                let pq = cm.link_poses(&robot.chain, &q);
+                for (c, vs) in verts.iter().enumerate() {
+                    let bound = w.motion_bound(c, &qa, &q);
+                    for v in vs {
+                        let moved = (pq[c] * v - pa[c] * v).norm();
+                        assert!(moved <= bound + 1e-12, "body {c}: {moved} > {bound}");
+                        tightest = tightest.max(moved / bound.max(1e-12));
+                    }
+                }
+            }
+        }
+        assert!(tightest > 0.5, "the bound is loose everywhere: {tightest}");
+        // Turning wrist 3 alone: the gripper's points sit close to that axis.
+        let last = robot.capsules.len() - 1;
+        let cap = &robot.capsules[last];
+        let link = &robot.chain.links()[cap.link];
+        assert_eq!(link.frame, DOF);
+        let capsule_reach = (link.frame_from_link * cap.p0)
+            .coords
+            .norm()
+            .max((link.frame_from_link * cap.p1).coords.norm())
+            + cap.radius;
+        assert!(
+            w.reach[last][DOF - 1] < capsule_reach,
+            "{:?} vs {capsule_reach}",
+            w.reach[last]
+        );
+    }
+
+    /// The self-pair sphere layer (coarse face sets for the many-faced hulls) never
+    /// decides with a bound above the exact hull distance of the pair (parry GJK).
+    #[test]
+    fn sphere_pair_bound_is_below_the_hull_distance() {
+        let robot = ur5_robotiq();
+        let scene = Scene::new(vec![], 0.0).unwrap();
+        let w = ArmWorld::new(&robot, &scene);
+        let coarse: Vec<usize> = (0..w.n_capsules())
+            .filter(|&b| w.spheres.coarse_faces(b).is_some())
+            .collect();
+        assert!(!coarse.is_empty());
+        let cm = robot.collision.as_ref().unwrap();
+        let lims = robot.chain.position_limits();
+        let mut rng = ChaCha8Rng::seed_from_u64(33);
+        let mut placed = PlacedSpheres::default();
+        let (mut decided, mut decided_coarse, mut near) = (0, 0, 0);
+        for _ in 0..300 {
+            let q: JointVector =
+                std::array::from_fn(|i| rng.gen_range(lims[i].0.max(-3.2)..lims[i].1.min(3.2)));
+            let f = robot.chain.joint_frames(&q);
+            w.spheres.place(&robot, &f, &mut placed);
+            let poses = cm.link_poses(&robot.chain, &q);
+            for &(a, b) in &w.self_pairs {
+                let hull = cm.pair_distance(&poses, a, b, f64::INFINITY);
+                if hull < 0.1 {
+                    near += 1;
+                }
+                for decide in [hull - 0.02, hull - 0.005, hull - 0.001, 0.0] {
+                    if let Some(lb) = w.sphere_pair_bound(&mut placed, a, b, decide.max(0.0)) {
+                        assert!(lb <= hull + 1e-9, "pair {a}-{b}: {lb} > {hull}");
+                        decided += 1;
+                        if coarse.contains(&a) || coarse.contains(&b) {
+                            decided_coarse += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            decided > 1000 && decided_coarse > 100 && near > 100,
+            "{decided} {decided_coarse} {near}"
+        );
     }
 }

@@ -27,6 +27,76 @@ pub struct SphereModel {
     /// Per body, its convex shapes as half-spaces (chain-link frame) when every shape is a
     /// polytope (meshes, boxes, cylinders' prisms), for sphere-vs-faces self bounds.
     faces: Vec<Option<Vec<HalfSpaces>>>,
+    /// Per body with a shape of more than [`COARSE_PLANES`] faces, per shape at most that
+    /// many planes holding it (the shape's own when few, else a k-DOP): what the
+    /// sphere-vs-faces self bound uses for such bodies (where it cannot decide, the hull GJK
+    /// is cheaper than the full faces).
+    coarse_faces: Vec<Option<Vec<HalfSpaces>>>,
+    /// Per body, how far it reaches from its joint frame, for motion bounds.
+    reach: Vec<BodyReach>,
+}
+
+/// Most planes per shape in the coarse face sets. Mesh hulls carry up to thousands of faces
+/// (the UR5+Robotiq force-torque sensor 5205): every sphere against every face would cost
+/// more than the hull GJK it is meant to save. 128 spread directions leave at most ~0.2 rad
+/// between a normal and the nearest direction (1.6% of a round link's radius of slack).
+pub const COARSE_PLANES: usize = 128;
+
+/// `n` unit directions spread evenly over the sphere (Fibonacci lattice).
+fn spread_directions(n: usize) -> Vec<crate::math::Vector3> {
+    let golden = std::f64::consts::PI * (3.0 - 5.0f64.sqrt());
+    (0..n)
+        .map(|i| {
+            let z = 1.0 - (2.0 * i as f64 + 1.0) / n as f64;
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            let a = golden * i as f64;
+            crate::math::Vector3::new(r * a.cos(), r * a.sin(), z)
+        })
+        .collect()
+}
+
+/// At most [`COARSE_PLANES`] half-spaces holding `pts`: `own` when it has no more, else the
+/// k-DOP on [`spread_directions`].
+fn coarse_half_spaces(own: &HalfSpaces, pts: &[Point3]) -> HalfSpaces {
+    if own.len() <= COARSE_PLANES {
+        return own.clone();
+    }
+    let planes: Vec<(crate::math::Vector3, f64)> = spread_directions(COARSE_PLANES)
+        .into_iter()
+        .map(|n| (n, f64::NEG_INFINITY))
+        .collect();
+    HalfSpaces::of_planes_containing(&planes, pts)
+}
+
+/// How far a body reaches in the joint frame it rides on (m): what a joint motion's bound
+/// multiplies. Measured on the collision shapes' vertices for a robot read with its meshes
+/// (what validation judges; far tighter than the bounding capsule), else on the capsule's
+/// axis ends (a capsule's slack is measured from its axis, which is all that moves).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyReach {
+    /// Largest distance from the frame's origin.
+    pub from_origin_m: f64,
+    /// Largest distance from the axis of the joint that turns the frame (through its origin,
+    /// fixed in it); `from_origin_m` for bodies on the base.
+    pub from_own_axis_m: f64,
+}
+
+impl BodyReach {
+    /// The reach of the hull of `points` grown by `rounding`, about `axis` (unit) when given.
+    fn of(points: &[Point3], rounding: f64, axis: Option<&crate::math::Vector3>) -> Self {
+        let from_origin_m = points.iter().map(|p| p.coords.norm()).fold(0.0, f64::max) + rounding;
+        let from_own_axis_m = axis.map_or(from_origin_m, |a| {
+            points
+                .iter()
+                .map(|p| (p.coords - a * a.dot(&p.coords)).norm())
+                .fold(0.0, f64::max)
+                + rounding
+        });
+        Self {
+            from_origin_m,
+            from_own_axis_m,
+        }
+    }
 }
 
 /// A [`SphereModel`] placed at one state: world spheres, bounding spheres and poses.
@@ -55,12 +125,19 @@ impl SphereModel {
             bounding: Vec::new(),
             overshoot_m: Vec::new(),
             faces: Vec::new(),
+            coarse_faces: Vec::new(),
+            reach: Vec::new(),
         };
+        let joints = robot.chain.joints();
         for (b, cap) in robot.capsules.iter().enumerate() {
             let mut spheres = Vec::new();
             let mut overshoot: f64 = 0.0;
             let mut faces: Option<Vec<HalfSpaces>> = None;
+            let mut coarse: Vec<HalfSpaces> = Vec::new();
             let collision_link = robot.collision.as_ref().and_then(|cm| cm.links().get(b));
+            // Frame-k coordinates of what the body moves (and their rounding), for its reach.
+            let mut frame_points = Vec::new();
+            let mut frame_rounding: f64 = 0.0;
             match (collision_link, links.get(cap.link)) {
                 (Some(cl), Some(chain_link)) => {
                     let chain_link_from_link =
@@ -68,11 +145,16 @@ impl SphereModel {
                     let mut all_faces = Some(Vec::new());
                     for (link_from_shape, shape) in &cl.shapes {
                         let (pts, rounding) = shape.bounding_points();
+                        let frame_from_shape = cl.frame_from_link * link_from_shape;
+                        frame_points.extend(pts.iter().map(|p| frame_from_shape * p));
+                        frame_rounding = frame_rounding.max(rounding);
                         let w = chain_link_from_link * link_from_shape;
                         let pts: Vec<Point3> = pts.iter().map(|p| w * p).collect();
                         match (rounding == 0.0, hull_planes(&pts), all_faces.as_mut()) {
                             (true, Some(planes), Some(v)) => {
-                                v.push(HalfSpaces::of_planes_containing(&planes, &pts));
+                                let own = HalfSpaces::of_planes_containing(&planes, &pts);
+                                coarse.push(coarse_half_spaces(&own, &pts));
+                                v.push(own);
                             }
                             _ => all_faces = None,
                         }
@@ -82,14 +164,44 @@ impl SphereModel {
                         }
                     }
                     faces = all_faces;
+                    if cl.frame != chain_link.frame || frame_points.is_empty() {
+                        // Not measurable in the capsule's frame: the hulls lie within their
+                        // bounding capsule, up to its radius beyond the axis.
+                        let w = chain_link.frame_from_link;
+                        frame_points = vec![w * cap.p0, w * cap.p1];
+                        frame_rounding = cap.radius;
+                    }
                 }
                 _ => {
                     let c = cover_capsule(&cap.p0, &cap.p1, cap.radius, settings);
                     overshoot = c.overshoot_m;
                     spheres = c.spheres;
+                    let w = links
+                        .get(cap.link)
+                        .map_or_else(Isometry3::identity, |l| l.frame_from_link);
+                    frame_points = vec![w * cap.p0, w * cap.p1];
+                    // A capsule robot's slack is measured from the axis; a mesh robot's body
+                    // without a collision link is judged within its capsule, radius and all.
+                    if robot.collision.is_some() {
+                        frame_rounding = cap.radius;
+                    }
                 }
             }
+            let k = links.get(cap.link).map_or(0, |l| l.frame);
+            let own_axis = k
+                .checked_sub(1)
+                .and_then(|i| joints.get(i))
+                .map(|j| j.axis.into_inner());
+            model.reach.push(BodyReach::of(
+                &frame_points,
+                frame_rounding,
+                own_axis.as_ref(),
+            ));
             model.push_body(spheres, overshoot);
+            let needs_coarse = faces
+                .as_ref()
+                .is_some_and(|f| f.iter().any(|h| h.len() > COARSE_PLANES));
+            model.coarse_faces.push(needs_coarse.then_some(coarse));
             model.faces.push(faces);
         }
         model
@@ -166,6 +278,19 @@ impl SphereModel {
     #[must_use]
     pub fn overshoot_m(&self, b: usize) -> f64 {
         self.overshoot_m[b]
+    }
+
+    /// How far body `b` reaches in its joint frame.
+    #[must_use]
+    pub fn body_reach(&self, b: usize) -> BodyReach {
+        self.reach[b]
+    }
+
+    /// Body `b`'s convex shapes as at most [`COARSE_PLANES`] half-spaces each (chain-link
+    /// frame), when all are polytopes and one has more faces than that.
+    #[must_use]
+    pub fn coarse_faces(&self, b: usize) -> Option<&[HalfSpaces]> {
+        self.coarse_faces.get(b)?.as_deref()
     }
 
     /// Body `b`'s convex shapes as half-spaces in its chain-link frame, when all are
