@@ -79,7 +79,7 @@ def main() -> None:
             S, G = ap.paper.table7_queries(case, r, args.n)
             rows: dict[str, list] = {k: [] for k in ("grid", "improved", "posture", "full")}
             invalid, checked, worst = [], 0, np.inf
-            timed_checked, worst_timed = 0, np.inf
+            timed_checked, worst_timed, lowered = 0, np.inf, 0
             for s, g in zip(S, G):
                 a, b = s[:3, 3], g[:3, 3]
                 t = time.perf_counter(); res = ap.search.grid_astar(tool_scene, a, b, step=s_full.step_m, goal_tolerance=s_full.goal_tolerance_m)
@@ -93,7 +93,11 @@ def main() -> None:
                     dt = time.perf_counter() - t
                     if out:  # re-checked by the independent oracle, not by the planner's validator
                         clr = checker.check_path(out.trajectory, RECHECK_STEP_RAD)
-                        bad = clr.violations(st.clearance_m)
+                        # Judged against the clearance the result states it kept: the requested one,
+                        # or half an end's obstacle distance when an end is nearer (README, Clearance).
+                        kept = out.stats.clearance_m
+                        lowered += key == "full" and kept < st.clearance_m
+                        bad = clr.violations(kept)
                         if np.any(out.trajectory < oracle.joint_lower) or np.any(out.trajectory > oracle.joint_upper):
                             bad.append("leaves the URDF joint limits")
                         invalid += [f"{key}: {b}" for b in bad]
@@ -104,7 +108,7 @@ def main() -> None:
                             # motions between samples densified to RECHECK_STEP_RAD by the oracle.
                             timed = out.timed(TIMED_DT_S)
                             tclr = checker.check_path(timed.q, RECHECK_STEP_RAD)
-                            invalid += [f"timed: {b}" for b in tclr.violations(st.clearance_m)]
+                            invalid += [f"timed: {b}" for b in tclr.violations(kept)]
                             timed_checked += 1
                             worst_timed = min(worst_timed, float(tclr.obstacle_m.min()))
                     rows[key].append((bool(out), dt))
@@ -115,8 +119,9 @@ def main() -> None:
                 succ = arr[:, 0].mean() * 100
                 print(f"| {case} | {r} | {name} | {succ:.1f}% | {arr[:, 1].mean() * 1e3:.3f} ms | {np.median(arr[:, 1]) * 1e3:.3f} ms | {p[i]} | {p[4 + i] if i < 3 else '—'} |")
             print(f"|  |  | independent re-check at {RECHECK_STEP_RAD} rad (oracle/capsules.py) of {checked} successes "
-                  f"and {timed_checked} timed motions (dt {TIMED_DT_S * 1e3:g} ms): {len(invalid)} violations, smallest "
-                  f"obstacle clearance {worst:.4f} m (timed {worst_timed:.4f} m) |  |  |  |  |")
+                  f"and {timed_checked} timed motions (dt {TIMED_DT_S * 1e3:g} ms), each against the clearance it states "
+                  f"({lowered} full plans at a lowered one: an end nearer than {s_full.clearance_m * 1e3:g} mm): "
+                  f"{len(invalid)} violations, smallest obstacle clearance {worst:.4f} m (timed {worst_timed:.4f} m) |  |  |  |  |")
             for v in invalid[:10]:
                 print(f"    violation: {v}")
     print()
