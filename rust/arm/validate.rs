@@ -264,7 +264,7 @@ impl<'a> Validator<'a> {
                 if self.world.contact_allowed(ci, j) {
                     continue;
                 }
-                let d = self.obstacle_distance(ci, j, &f, &mut link_poses);
+                let d = self.obstacle_distance(ci, j, &f, &mut link_poses, c + decide);
                 if d - c < obstacle_slack[ci] {
                     obstacle_slack[ci] = d - c;
                     nearest_obstacle[ci] = j;
@@ -282,17 +282,6 @@ impl<'a> Validator<'a> {
             tool,
             min_distance,
         }
-    }
-
-    /// Sphere layer for link `ci` and obstacle `j`: a lower bound of the link's geometry's
-    /// distance when it is at least the clearance + `SPHERE_DECIDES_BEYOND_M`, else `None`.
-    fn sphere_obstacle_distance(&self, ci: usize, j: usize) -> Option<f64> {
-        let decide = self.settings.clearance_m + self.sphere_decides_beyond_m.min(self.lookahead);
-        if !decide.is_finite() {
-            return None;
-        }
-        self.world
-            .sphere_obstacle_bound(&self.placed, ci, j, decide)
     }
 
     /// Capsule layer: distance from capsule `ci` (world pose in the buffer) to obstacle `j`,
@@ -319,17 +308,24 @@ impl<'a> Validator<'a> {
         cm.link_obstacle_distance(poses, ci, &self.world.scene.obstacles()[j].raw, cutoff)
     }
 
-    /// Link `ci` to obstacle `j`: the spheres where they decide, the capsule bound, then the
-    /// hulls of a mesh robot where the capsule's slack is below the hull margin.
+    /// Link `ci` to obstacle `j`: the spheres where their bound reaches `sphere_decide_m`
+    /// (infinite: sphere layer off), the capsule bound, then the hulls of a mesh robot where
+    /// the capsule's slack is below the hull margin.
     fn obstacle_distance(
         &self,
         ci: usize,
         j: usize,
         f: &[Isometry3; DOF + 1],
         link_poses: &mut Option<Vec<Isometry3>>,
+        sphere_decide_m: f64,
     ) -> f64 {
-        if let Some(lb) = self.sphere_obstacle_distance(ci, j) {
-            return lb;
+        if sphere_decide_m.is_finite() {
+            if let Some(lb) = self
+                .world
+                .sphere_obstacle_bound(&self.placed, ci, j, sphere_decide_m)
+            {
+                return lb;
+            }
         }
         let bound = self.capsule_obstacle_distance(ci, j);
         match &self.world.robot.collision {
@@ -789,6 +785,11 @@ mod mesh_tests {
         Scene::new(vec![b], 0.0).unwrap()
     }
 
+    /// The index of the collision link called `name`.
+    fn collision_link(cm: &CollisionModel, name: &str) -> usize {
+        cm.links().iter().position(|l| l.name == name).unwrap()
+    }
+
     /// A 1 cm cube inside the forearm's bounding capsule but clear of its hull, found by
     /// walking out from the capsule axis: `(scene, hull distance)`.
     fn cube_between_capsule_and_hull(robot: &RobotModel, li: usize) -> (Scene, f64) {
@@ -817,11 +818,7 @@ mod mesh_tests {
     fn an_obstacle_inside_the_capsule_but_clear_of_the_hull_is_free() {
         let robot = ur5_robotiq();
         let cm = robot.collision.as_ref().unwrap();
-        let li = cm
-            .links()
-            .iter()
-            .position(|l| l.name == "forearm_link")
-            .unwrap();
+        let li = collision_link(cm, "forearm_link");
         let (scene, hull_d) = cube_between_capsule_and_hull(&robot, li);
         let mut v = Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
         let c = v.clearance(&Q);
@@ -860,11 +857,7 @@ mod mesh_tests {
     fn certified_motions_near_a_hull_are_free_when_densely_sampled() {
         let robot = ur5_robotiq();
         let cm = robot.collision.as_ref().unwrap();
-        let li = cm
-            .links()
-            .iter()
-            .position(|l| l.name == "forearm_link")
-            .unwrap();
+        let li = collision_link(cm, "forearm_link");
         let (scene, _) = cube_between_capsule_and_hull(&robot, li);
         let settings = ValidationSettings {
             clearance_m: 0.002,
