@@ -109,26 +109,14 @@ fn screened(validator: &mut Validator<'_>, qa: &JointVector, qb: &JointVector) -
 mod tests {
     use super::*;
     use crate::arm::{ArmWorld, ValidationSettings};
-    use crate::budget::Budget;
     use crate::kinematics::RobotModel;
-    use crate::plan::tests::{case_q, case_scene};
-    use crate::plan::{plan, Endpoint, PlanStatus, PlannerKind, PlannerSettings, Problem};
+    use crate::plan::tests::{case_q, planned_case};
+    use crate::plan::PlannerSettings;
 
     fn planned(case: u8) -> (crate::geometry::Scene, Vec<JointVector>) {
-        let robot = RobotModel::aubo_i10();
-        let scene = case_scene(case);
-        let (qs, qg) = case_q(case);
         let mut s = PlannerSettings::default();
         s.smoothing.enabled = false;
-        let problem = Problem {
-            robot: &robot,
-            scene: &scene,
-            start: Endpoint::Joints(qs),
-            goal: Endpoint::Joints(qg),
-        };
-        let out = plan(&problem, &s, PlannerKind::Apf, &Budget::unlimited()).unwrap();
-        assert_eq!(out.status, PlanStatus::Success);
-        (scene, out.q_path)
+        planned_case(case, &s)
     }
 
     /// On the paper cases: ends kept, far fewer waypoints, in order, each kept motion passing

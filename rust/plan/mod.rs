@@ -36,6 +36,7 @@ pub use status::{FaultKind, PlanStatus};
 pub(crate) mod tests {
     use super::*;
     use crate::arm::{ArmWorld, ValidationSettings, Validator};
+    use crate::budget::Budget;
     use crate::geometry::{ConvexPolyhedron, Scene};
     use crate::kinematics::{JointVector, RobotModel};
     use crate::math::{Point3, Rotation3, Vector3};
@@ -58,6 +59,23 @@ pub(crate) mod tests {
             ]
         };
         Scene::new(boxes, 0.0).unwrap()
+    }
+
+    /// The AUBO-i10 planned from `case_q(case)` to its goal in `case_scene(case)` with
+    /// `settings`, asserted a success: `(scene, q_path)`.
+    pub(crate) fn planned_case(case: u8, settings: &PlannerSettings) -> (Scene, Vec<JointVector>) {
+        let robot = RobotModel::aubo_i10();
+        let scene = case_scene(case);
+        let (qs, qg) = case_q(case);
+        let problem = Problem {
+            robot: &robot,
+            scene: &scene,
+            start: Endpoint::Joints(qs),
+            goal: Endpoint::Joints(qg),
+        };
+        let out = plan(&problem, settings, PlannerKind::Apf, &Budget::unlimited()).unwrap();
+        assert_eq!(out.status, PlanStatus::Success, "{}", out.message);
+        (scene, out.q_path)
     }
 
     pub(crate) fn case_q(case: u8) -> (JointVector, JointVector) {

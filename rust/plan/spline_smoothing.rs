@@ -910,10 +910,9 @@ impl Combined {
 mod tests {
     use super::*;
     use crate::arm::{ArmWorld, ValidationSettings};
-    use crate::budget::Budget;
     use crate::kinematics::RobotModel;
-    use crate::plan::tests::{case_q, case_scene};
-    use crate::plan::{plan, Endpoint, PlanStatus, PlannerKind, PlannerSettings, Problem};
+    use crate::plan::tests::{case_q, case_scene, planned_case};
+    use crate::plan::PlannerSettings;
     use crate::rng::SplitMix64;
 
     fn random_knots(seed: u64, n: usize) -> Vec<JointVector> {
@@ -1087,19 +1086,9 @@ mod tests {
     }
 
     fn planned(case: u8) -> (crate::geometry::Scene, Vec<JointVector>, f64) {
-        let robot = RobotModel::aubo_i10();
-        let scene = case_scene(case);
-        let (qs, qg) = case_q(case);
         let s = PlannerSettings::default();
-        let problem = Problem {
-            robot: &robot,
-            scene: &scene,
-            start: Endpoint::Joints(qs),
-            goal: Endpoint::Joints(qg),
-        };
-        let out = plan(&problem, &s, PlannerKind::Apf, &Budget::unlimited()).unwrap();
-        assert_eq!(out.status, PlanStatus::Success);
-        (scene, out.q_path, s.validation.clearance_m)
+        let (scene, q_path) = planned_case(case, &s);
+        (scene, q_path, s.validation.clearance_m)
     }
 
     /// The paper cases (the tool passes between two boxes): smoothed, validated, every knot
