@@ -77,21 +77,26 @@ fn cases() -> Vec<Case> {
     ]
 }
 
+/// Axis-aligned boxes `(centre, size)` as an uninflated scene.
+fn boxes_scene(boxes: &[([f64; 3], [f64; 3])]) -> Scene {
+    let obstacles = boxes
+        .iter()
+        .map(|(c, s)| {
+            ConvexPolyhedron::from_box(
+                &Point3::from(*c),
+                &Vector3::from(*s),
+                &Rotation3::identity(),
+            )
+            .expect("a box")
+        })
+        .collect();
+    Scene::new(obstacles, 0.0).expect("a scene")
+}
+
 fn smoothing(c: &mut Criterion) {
     let robot = RobotModel::aubo_i10();
     for (name, boxes, qs, qg) in cases() {
-        let obstacles = boxes
-            .iter()
-            .map(|(c, s)| {
-                ConvexPolyhedron::from_box(
-                    &Point3::from(*c),
-                    &Vector3::from(*s),
-                    &Rotation3::identity(),
-                )
-                .expect("a box")
-            })
-            .collect();
-        let scene = Scene::new(obstacles, 0.0).expect("a scene");
+        let scene = boxes_scene(&boxes);
         let ps = PlannerSettings::default();
         let problem = Problem {
             robot: &robot,
@@ -297,18 +302,7 @@ fn validation(c: &mut Criterion) {
     validation_case(c, "ur5_robotiq_shelf", &ur5, &shelf_scene());
     let aubo = RobotModel::aubo_i10();
     let (_, boxes, ..) = &cases()[0];
-    let obstacles = boxes
-        .iter()
-        .map(|(c, s)| {
-            ConvexPolyhedron::from_box(
-                &Point3::from(*c),
-                &Vector3::from(*s),
-                &Rotation3::identity(),
-            )
-            .expect("a box")
-        })
-        .collect();
-    let case1 = Scene::new(obstacles, 0.0).expect("a scene");
+    let case1 = boxes_scene(boxes);
     validation_case(c, "aubo_case1", &aubo, &case1);
 }
 

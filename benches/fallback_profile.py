@@ -97,8 +97,8 @@ def main(argv: list[str] | None = None) -> int:
                        "message": r.message, "ms": dt * 1e3, "cpu_ms": cpu * 1e3, "fallback_ms": t["fallback"] * 1e3,
                        "search_ms": t["search"] * 1e3, "posture_ms": t["posture"] * 1e3,
                        "smoothing_ms": t["smoothing"] * 1e3, "validation_ms": t["validation"] * 1e3,
-                       "stretches": len(r.fallback_stretches), "samples": getattr(r, "fallback_samples", -1),
-                       "states": getattr(r, "states_checked", -1), "fallback_states": getattr(r, "fallback_states_checked", -1),
+                       "stretches": len(r.fallback_stretches), "samples": r.fallback_samples,
+                       "states": r.states_checked, "fallback_states": r.fallback_states_checked,
                        "waypoints": len(r.q_path), "flange_path": len(r.searched_tool_path) > 0}
                 rows[(family, planner)].append(row)
                 if args.verbose:

@@ -119,17 +119,17 @@ def test_link_link_entries_merge_with_the_robots_matrix():
         acm = ap.AllowedCollisionMatrix(tuple(names), tuple(tuple(frozenset((a, b)) in pairs for b in names)
                                                               for a in names))
         scene = ap.Scene(allowed_collision_matrix=acm)
-        ok, _, _, _, fault = ap._core.validate_q_path(robot._core, scene._core, folded[None], 0.0, 0.005, 0.002)
+        ok, _, _, _, fault = core_check(robot, scene, folded)
         if ok:
             break
         assert fault.kind.name == "SELF_COLLISION", fault
-        a, b = (names[i] for i in _collision_links(robot, folded, scene, fault))
+        a, b = (names[i] for i in _collision_links(robot, folded, scene))
         pairs.add(frozenset((a, b)))
     assert ok and pairs
     assert {frozenset(p) for p in scene.allowed_contacts(robot)} == pairs
 
 
-def _collision_links(robot: ap.Robot, q, scene: ap.Scene, fault) -> tuple[int, int]:
+def _collision_links(robot: ap.Robot, q, scene: ap.Scene) -> tuple[int, int]:
     """The collision links of a self-collision fault (the core's message names them)."""
     res = ap.plan(robot, scene, start=q, goal=q)
     names = robot.collision_link_names
@@ -174,7 +174,7 @@ def test_a_moveit_file_with_the_matrix_loads_plans_and_the_oracle_agrees(tmp_pat
     path.write_text(yaml.safe_dump(doc, default_flow_style=None, sort_keys=False), encoding="utf-8")
     loaded = ap.io.read_planning_scene(path, robot=robot)
     qs = loaded.start_q
-    assert loaded.scene.allowed_collision_matrix == loaded.acm
+    assert loaded.acm.is_allowed("base_link", "pedestal") and not loaded.acm.is_allowed("forearm_link", "pedestal")
     assert ap.Scene.from_file(path).allowed_collision_matrix == loaded.acm
     assert default_checker().check_state(qs, doc).ok and default_checker().check_state(qg, doc).ok
     res = ap.plan(robot, loaded.scene, start=qs, goal=qg)

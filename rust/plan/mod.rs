@@ -206,9 +206,8 @@ pub(crate) mod tests {
         assert!(PlannerKind::from_name("rrt").is_err());
     }
 
-    /// A box just above the highest capsule at the case-1 start: `(scene, distance)`, the
-    /// distance from that capsule to the box (`gap_m` + the box's position error: none, the
-    /// box's bottom face is horizontal and above the capsule's top).
+    /// A box `gap_m` above the highest capsule at the case-1 start (its bottom face is
+    /// horizontal and above the capsule's top, so `gap_m` is that capsule's distance to it).
     fn scene_with_box_above_start(robot: &RobotModel, gap_m: f64) -> Scene {
         let (qs, _) = case_q(1);
         let mut caps = vec![(Point3::origin(), Point3::origin(), 0.0); robot.capsules.len()];

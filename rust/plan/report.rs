@@ -115,11 +115,7 @@ impl PlanReport {
             .iter()
             .map(|q| chain.fk(q).translation.vector.into())
             .collect();
-        self.tool_path_length_m = self
-            .tool_trajectory
-            .windows(2)
-            .map(|w| (w[1] - w[0]).norm())
-            .sum();
+        self.tool_path_length_m = crate::search::path_length(&self.tool_trajectory);
         self.joint_path_length_rad = self
             .trajectory
             .windows(2)

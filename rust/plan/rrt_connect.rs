@@ -126,10 +126,6 @@ impl Tree {
             }
         }
     }
-
-    fn live(&self) -> usize {
-        self.alive.iter().filter(|&&a| a).count()
-    }
 }
 
 fn steer(from: &JointVector, to: &JointVector, step: f64) -> (JointVector, bool) {
@@ -365,8 +361,9 @@ pub fn rrt_connect_from(
                 }
             }
         }
-        if ta.live() == 0 || tb.live() == 0 {
-            // Unreachable: a root is never cut. Refuse rather than loop on nothing.
+        if !ta.alive[0] || !tb.alive[0] {
+            // Unreachable: a root is never cut (and a tree with its root has a live node).
+            // Refuse rather than loop on nothing.
             break BudgetStop::NodeLimit;
         }
         std::mem::swap(&mut ta, &mut tb);

@@ -1209,13 +1209,12 @@ mod tests {
             !curve.check_chords(0..spans, &q_path, &mut v),
             "nothing left to check"
         );
-        // A valid chord is only marked.
-        let mut two = Curve::new(&q_path, &[0, 2], SplineParameter::Centripetal);
-        if v.motion_valid(&q_path[0], &q_path[2]) {
-            assert!(!two.check_chords(0..1, &q_path, &mut v));
-            assert_eq!(two.knots, vec![q_path[0], q_path[2]]);
-            assert_eq!(two.chord_valid, vec![true]);
-        }
+        // A valid chord is only marked: consecutive waypoints of the validated path are one.
+        assert!(v.motion_valid(&q_path[0], &q_path[1]));
+        let mut two = Curve::new(&q_path, &[0, 1], SplineParameter::Centripetal);
+        assert!(!two.check_chords(0..1, &q_path, &mut v));
+        assert_eq!(two.knots, vec![q_path[0], q_path[1]]);
+        assert_eq!(two.chord_valid, vec![true]);
     }
 
     #[test]

@@ -410,8 +410,9 @@ fn ur5_robotiq_spheres_cover_every_hull() {
 fn an_attached_box_is_checked_against_obstacles_and_other_links_but_not_its_holders() {
     use crate::kinematics::RobotModel;
     let bare = RobotModel::from_description(load(&UrdfOptions::default()), None, None).unwrap();
-    let _ = bare.sphere_model(); // made before attaching: the held robot must not inherit it
-                                 // A 30 cm rod along tool0's z, from the fingertips (z ≈ 0.19 m) outwards.
+    // Made before attaching: the held robot must not inherit it.
+    let _ = bare.sphere_model();
+    // A 30 cm rod along tool0's z, from the fingertips (z ≈ 0.19 m) outwards.
     let rod = LinkShape::new(
         ShapeSpec::Box {
             half_extents: [0.01, 0.01, 0.15],
@@ -439,7 +440,8 @@ fn an_attached_box_is_checked_against_obstacles_and_other_links_but_not_its_hold
     assert!(has("rod", "upper_arm_link"));
     assert!(!has("rod", "robotiq_85_left_finger_tip_link")); // a touch link
     assert!(!has("rod", "robotiq_85_base_link")); // on the same rigid body
-                                                  // An obstacle at the rod's far end: contact for the robot holding it, not for the bare one.
+
+    // An obstacle at the rod's far end: contact for the robot holding it, not for the bare one.
     let q = [0.0, -1.2, 1.0, -1.4, -1.57, 0.0];
     let tip = held.chain.fk(&q) * Point3::new(0.0, 0.0, 0.48);
     let scene = box_scene(tip, Vector3::new(0.02, 0.02, 0.02));

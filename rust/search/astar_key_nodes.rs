@@ -420,9 +420,6 @@ impl Search<'_> {
     fn offer_goal(&mut self, parent: u32, g_new: f64) {
         self.visible
             .insert((parent.min(GOAL), parent.max(GOAL)), true);
-        if self.nodes[GOAL as usize].closed || g_new >= self.nodes[GOAL as usize].g {
-            return;
-        }
         let goal = &mut self.nodes[GOAL as usize];
         if goal.closed || g_new >= goal.g {
             return;
@@ -614,13 +611,10 @@ impl Search<'_> {
             .filter(|c| c.0 < limit)
             .collect();
         candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        // The search's own parent of `v` sees it (a tested move): the fallback.
-        let tree = self.nodes[v].parent;
-        let fallback = candidates.iter().copied().find(|c| c.1 == tree);
+        // The search's own parent of `v` (a tested move) is among the candidates.
         candidates
             .into_iter()
             .find(|&(_, u)| self.sees(u, v as u32))
-            .or_else(|| fallback.filter(|c| self.sees(c.1, v as u32)))
     }
 
     /// True when the segment between nodes `a` and `b` was tested and found blocked.

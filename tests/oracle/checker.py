@@ -30,7 +30,7 @@ from typing import Any
 import coal
 import numpy as np
 
-from .scene import Attached, Primitive, attached_from_moveit, primitives_from_moveit
+from .scene import Attached, Primitive, attached_from_moveit, load_scene_spec, primitives_from_moveit
 from .urdf import Geometry, RobotModel, load_robot
 
 FloatArray = np.ndarray
@@ -250,8 +250,9 @@ class MeshChecker:
         q_arr = np.atleast_2d(np.asarray(q_path, float))
         if q_arr.ndim != 2 or q_arr.shape[1] != len(self.model.joint_names) or not np.all(np.isfinite(q_arr)):
             raise ValueError(f"q_path must be a finite (N, {len(self.model.joint_names)}) array, got {q_arr.shape}")
-        primitives, allowed = primitives_from_moveit(scene_spec)
-        bodies, self_pairs = self._with_attached(attached_from_moveit(scene_spec))
+        spec = load_scene_spec(scene_spec)  # a YAML path is read and parsed once
+        primitives, allowed = primitives_from_moveit(spec)
+        bodies, self_pairs = self._with_attached(attached_from_moveit(spec))
         # the scene's ACM adds link-link pairs to the SRDF's, as MoveIt merges them
         self_pairs = [(i, j) for i, j in self_pairs if frozenset((bodies[i].name, bodies[j].name)) not in allowed]
         q = densify(q_arr, resolution_rad)

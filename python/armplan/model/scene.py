@@ -354,7 +354,7 @@ class Scene:
             The matrix allows something for a name that is neither a link of `robot` (its
             collision links, chain links, attached objects) nor an object of this scene.
         """
-        return [(a, b) for a, b in self._core.allowed_contacts(robot._core)]
+        return list(self._core.allowed_contacts(robot._core))
 
     def __len__(self) -> int:
         return len(self._obstacles)
