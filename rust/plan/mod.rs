@@ -370,4 +370,31 @@ pub(crate) mod tests {
             );
         }
     }
+
+    #[test]
+    fn a_budget_spent_after_the_motion_stage_ends_the_plan() {
+        // Joint-space RRT-Connect in an empty scene takes the straight motion without reading
+        // the budget, so the first read is the one between the stages.
+        let robot = RobotModel::aubo_i10();
+        let scene = Scene::new(vec![], 0.0).unwrap();
+        let (qs, qg) = case_q(1);
+        let s = PlannerSettings::default();
+        let problem = Problem {
+            robot: &robot,
+            scene: &scene,
+            start: Endpoint::Joints(qs),
+            goal: Endpoint::Joints(qg),
+        };
+        let free = plan(&problem, &s, PlannerKind::RrtConnect, &Budget::unlimited()).unwrap();
+        assert_eq!(free.status, PlanStatus::Success, "{}", free.message);
+        let spent = Budget::unlimited().with_poll(std::time::Duration::ZERO, || true);
+        let out = plan(&problem, &s, PlannerKind::RrtConnect, &spent).unwrap();
+        assert_eq!(out.status, PlanStatus::TimeLimit, "{}", out.message);
+        assert!(
+            out.message.contains("before the final validation"),
+            "{}",
+            out.message
+        );
+        assert!(out.q_path.is_empty() && out.trajectory.is_empty());
+    }
 }

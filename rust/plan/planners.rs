@@ -117,10 +117,15 @@ pub fn plan(
     }
 }
 
+/// The stages in order. The budget is read between them too, so a motion stage that ends
+/// just inside the time limit (or a cancel that arrives during one) does not buy the later
+/// stages unlimited time: a spent budget ends the plan with its status, never a late success.
 fn run_stages(ctx: &mut Ctx<'_>, planner: PlannerKind) -> Staged<()> {
     let (qs, qg) = resolve::endpoints(ctx)?;
     let q_path = planner.motion(ctx, &qs, &qg)?;
+    ctx.check_time(|| "spent before the final validation".into())?;
     finish::finish(ctx, q_path)?;
+    ctx.check_time(|| "spent before smoothing".into())?;
     smooth::smooth(ctx)?;
     ctx.report.fill_tool_paths(&ctx.problem.robot.chain);
     Ok(())
