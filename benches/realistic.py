@@ -20,11 +20,15 @@ problem in --out, so anyone can rerun them). Planners, one problem at a time, in
   base); armplan and OMPL (armplan's checker) get the whole scene with the matrix, as the oracle.
 
 Every success is judged by tests/oracle (coal on the meshes, own FK, SRDF self-collision pairs)
-at --resolution (0.001 rad): "violations" counts successes it finds in collision. Every armplan
-success is also timed at --timed-dt (``result.timed``, 1 ms) and what the robot executes, ``timed.q``
-with the straight motions between samples densified to --resolution, is re-checked by the same
-oracle: "timed checked / violations / min clearance" (the smallest oracle distance over those
-motions, mm; exact below the oracle's 10 mm, else a lower bound, marked ">=").
+at --resolution (0.001 rad): "violations" counts successes it finds in collision, and armplan
+successes on which a robot body comes nearer an obstacle than the clearance the result states
+(``stats.clearance_m``: the requested one unless an end state is nearer, then half that end's
+distance; "lowered" counts those, and in brackets how many do come below the requested clearance
+somewhere). Every armplan success is also timed at --timed-dt (``result.timed``, 1 ms) and what the
+robot executes, ``timed.q`` with the straight motions between samples densified to --resolution, is
+re-checked the same way: "timed checked / violations / min clearance" (the smallest robot-obstacle
+distance over those motions, mm; exact up to the stated clearance + 5 mm and below the oracle's
+10 mm, else a lower bound, marked ">=").
 """
 
 from __future__ import annotations
@@ -132,6 +136,8 @@ class Outcome:
     status: str = ""
     timed_q: np.ndarray | None = None  # armplan: result.timed(dt).q (what the robot executes)
     timing_error: str = ""  # armplan: why result.timed(dt) refused
+    clearance_m: float = 0.0  # armplan: the clearance its result states (stats.clearance_m); others: contact only
+    requested_clearance_m: float = 0.0
 
 
 @dataclass
@@ -146,6 +152,8 @@ class Cell:
     timed_violations: int = 0
     timed_min_m: float = float("inf")
     timed_min_exact: bool = True
+    lowered: int = 0  # armplan successes whose stated clearance is below the requested one (an end nearer)
+    below_requested: int = 0  # ... and that come nearer an obstacle than the requested clearance somewhere
 
 
 def run_armplan(robot: Any, scene: ap.Scene, problem: rs.Problem, settings: Any = None,
@@ -168,7 +176,9 @@ def run_armplan(robot: Any, scene: ap.Scene, problem: rs.Problem, settings: Any 
             timing_error = f"{type(exc).__name__}: {exc}"
     m = LINEAR_SPANS.search(str(res.message))
     return Outcome(ok, dt, q, linear_spans=int(m.group(1)) if m else 0, status=res.status.name,
-                   timed_q=timed_q, timing_error=timing_error)
+                   timed_q=timed_q, timing_error=timing_error,
+                   clearance_m=float(res.stats.clearance_m) if ok else 0.0,
+                   requested_clearance_m=float(res.stats.requested_clearance_m) if ok else 0.0)
 
 
 class VampRunner:
@@ -221,11 +231,13 @@ def record(cell: Cell, out: Outcome, problem: rs.Problem, resolution_rad: float,
         cell.violations += 1
         cell.violation_notes.append(f"{label} {problem.name}: path does not join start and goal")
         return
-    rep = default_checker().check_path(q, problem.scene_spec(), resolution_rad)
+    rep = default_checker().check_path(q, problem.scene_spec(), resolution_rad, out.clearance_m)
     if not rep.ok:
         cell.violations += 1
-        where = rep.first_collision.pair if rep.first_collision else rep.limit_violation
-        cell.violation_notes.append(f"{label} {problem.name}: {where} ({rep.min_distance_m * 1e3:.1f} mm)")
+        cell.violation_notes.append(f"{label} {problem.name}: {why_not_ok(rep)}")
+    if out.clearance_m < out.requested_clearance_m:
+        cell.lowered += 1
+        cell.below_requested += rep.obstacle_min_distance_m < out.requested_clearance_m
     cell.joint_lengths.append(float(np.sum(np.linalg.norm(np.diff(q, axis=0), axis=1))))
     cell.tool_lengths.append(tool_path_length(q))
     if out.timing_error:
@@ -234,14 +246,23 @@ def record(cell: Cell, out: Outcome, problem: rs.Problem, resolution_rad: float,
     if out.timed_q is None:
         return
     # The executed motion: the 1 ms samples, straight joint motions between them densified by the oracle.
-    timed = default_checker().check_path(out.timed_q, problem.scene_spec(), resolution_rad)
+    timed = default_checker().check_path(out.timed_q, problem.scene_spec(), resolution_rad, out.clearance_m)
     cell.timed_checked += 1
     if not timed.ok:
         cell.timed_violations += 1
-        where = timed.first_collision.pair if timed.first_collision else timed.limit_violation
-        cell.violation_notes.append(f"{label} {problem.name}: timed motion {where} ({timed.min_distance_m * 1e3:.1f} mm)")
-    if timed.min_distance_m < cell.timed_min_m:
-        cell.timed_min_m, cell.timed_min_exact = timed.min_distance_m, timed.min_distance_exact
+        cell.violation_notes.append(f"{label} {problem.name}: timed motion {why_not_ok(timed)}")
+    if timed.obstacle_min_distance_m < cell.timed_min_m:
+        cell.timed_min_m, cell.timed_min_exact = timed.obstacle_min_distance_m, timed.obstacle_min_exact
+
+
+def why_not_ok(rep: Any) -> str:
+    """What the oracle refused: contact, a joint limit, or an obstacle nearer than the stated clearance."""
+    if rep.first_collision is not None:
+        return f"contact {rep.first_collision.pair} ({rep.first_collision.distance_m * 1e3:.1f} mm)"
+    if rep.limit_violation:
+        return rep.limit_violation
+    return (f"{rep.obstacle_closest_pair} {rep.obstacle_min_distance_m * 1e3:.2f} mm from an obstacle, below the"
+            f" stated clearance {rep.obstacle_clearance_m * 1e3:.2f} mm")
 
 
 def pct(xs: list[float], p: float) -> float:
@@ -348,11 +369,14 @@ def main(argv: list[str] | None = None) -> int:
     print("Times are medians / p95 over the solved problems (ms, wall from Python); VAMP's own timer beside it.")
     print()
     print(f"timed: armplan's successes timed at {args.timed_dt * 1e3:g} ms and the executed motion re-checked at"
-          f" {args.resolution:g} rad (checked / violations incl. timing refusals / smallest clearance mm).")
+          f" {args.resolution:g} rad (checked / violations incl. timing refusals / smallest obstacle distance mm).")
+    print("violations: contact (every planner), and for armplan also any robot body nearer an obstacle than the"
+          " clearance its result states; 'lowered': armplan successes whose stated clearance is below the requested"
+          " one because an end state is nearer (of them, how many come below the requested clearance anywhere).")
     print()
     print("| family | planner | solved | median ms | p95 ms | VAMP own median ms | linear spans | joint len rad | tool len m |"
-          " violations | failures | timed checked | timed violations | timed min clearance mm |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          " violations | failures | timed checked | timed violations | timed min clearance mm | lowered (below requested) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for (family, label), c in cells.items():
         solved = [r for r in c.runs if r.ok]
         times = [r.time_s * 1e3 for r in solved]
@@ -366,7 +390,8 @@ def main(argv: list[str] | None = None) -> int:
               f"{fmt(statistics.median(c.tool_lengths) if c.tool_lengths else None, '.2f')} | {c.violations} | {fails or '-'} | "
               + (f"{c.timed_checked} | {c.timed_violations} | "
                  f"{'-' if not np.isfinite(c.timed_min_m) else ('' if c.timed_min_exact else '>=') + format(c.timed_min_m * 1e3, '.1f')} |"
-                 if label.startswith("armplan") else "- | - | - |"))
+                 f" {c.lowered} ({c.below_requested}) |"
+                 if label.startswith("armplan") else "- | - | - | - |"))
     notes = [note for c in cells.values() for note in c.violation_notes]
     if notes:
         print()
@@ -377,7 +402,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"# total {time.perf_counter() - t_start:.0f} s (generation {t_gen:.0f} s, independent checks {t_check:.0f} s)")
     summary = {f"{f}/{m}": {"success": sum(r.ok for r in c.runs), "n": len(c.runs), "violations": c.violations,
                             "timed_checked": c.timed_checked, "timed_violations": c.timed_violations,
-                            "timed_min_clearance_m": c.timed_min_m if np.isfinite(c.timed_min_m) else None}
+                            "timed_min_clearance_m": c.timed_min_m if np.isfinite(c.timed_min_m) else None,
+                            "lowered": c.lowered, "below_requested": c.below_requested}
                for (f, m), c in cells.items()}
     (args.out / "summary.json").write_text(json.dumps(summary, indent=1), encoding="utf-8")
     sys.stdout.flush()

@@ -50,10 +50,11 @@ def test_a_start_5mm_from_a_box_plans_at_half_that_and_the_path_keeps_it(robot: 
     assert res.stats.clearance_m <= res.stats.min_clearance_m <= 0.005 + 1e-6
     path = tmp_path / "slab.yaml"
     path.write_text(yaml.safe_dump(spec))
-    rep = default_checker().check_path(res.trajectory, path, resolution_rad=0.001)
-    assert rep.ok, rep.first_collision
-    # The oracle's minimum (meshes, exact below its 10 mm threshold) never goes below the working clearance.
-    assert rep.min_distance_m >= res.stats.clearance_m - 1e-6, (rep.min_distance_m, rep.closest_pair)
+    # The oracle (meshes; obstacle distances exact up to the clearance + 5 mm) finds no state below the
+    # working clearance.
+    rep = default_checker().check_path(res.trajectory, path, resolution_rad=0.001,
+                                       obstacle_clearance_m=res.stats.clearance_m)
+    assert rep.ok, (rep.first_collision, rep.obstacle_min_distance_m, rep.obstacle_closest_pair)
 
 
 def test_a_start_far_enough_keeps_the_requested_clearance(robot: ap.Robot):

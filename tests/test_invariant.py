@@ -163,7 +163,9 @@ def test_realistic_successes_pass_the_mesh_oracle(tmp_path):
     """Every success on realistic scenes, trajectory densified to 0.001 rad, and the motion a
     controller executes (``result.timed`` at 1 ms, straight motions between samples densified the
     same way), judged by tests/oracle's coal checker on the STL meshes (own URDF/SRDF parsing and
-    FK, self-collision included): no contact anywhere."""
+    FK, self-collision included): no contact anywhere, and no robot body nearer an obstacle than the
+    clearance the result states (the requested one unless an end state is nearer, see
+    tests/test_clearance.py)."""
     import sys
     from pathlib import Path
 
@@ -183,14 +185,16 @@ def test_realistic_successes_pass_the_mesh_oracle(tmp_path):
             if not res:
                 continue
             solved += 1
-            rep = checker.check_path(np.asarray(res.trajectory, float), scene_path, resolution_rad=0.001)
-            if not rep.ok:
-                violations.append(f"{p.name} trajectory: {rep.first_collision or rep.limit_violation}")
             timed = ap.planning.timing.time_parameterize(
                 res, 0.001, acceleration_limits=realistic.TIMED_ACCELERATION_LIMITS_RAD_S2)
-            rep = checker.check_path(np.asarray(timed.q, float), scene_path, resolution_rad=0.001)
-            if not rep.ok:
-                violations.append(f"{p.name} timed: {rep.first_collision or rep.limit_violation}")
+            for what, q in (("trajectory", res.trajectory), ("timed", timed.q)):
+                rep = checker.check_path(np.asarray(q, float), scene_path, resolution_rad=0.001,
+                                         obstacle_clearance_m=res.stats.clearance_m)
+                if not rep.ok:
+                    why = rep.first_collision or rep.limit_violation or (
+                        f"{rep.obstacle_closest_pair} {rep.obstacle_min_distance_m * 1e3:.2f} mm from an obstacle"
+                        f" < {res.stats.clearance_m * 1e3:.2f} mm")
+                    violations.append(f"{p.name} {what}: {why}")
     assert not violations, violations
     # Most must plan, else this checks little (the benchmark's figures say how many).
     assert solved >= len(rs.FAMILIES) * REALISTIC_PER_FAMILY // 2, solved

@@ -167,6 +167,32 @@ def test_distance_agrees_with_analytic_sphere_to_a_simple_link(tmp_path, q, expe
     assert rep.closest_pair == ("stick", "ball")
 
 
+def test_obstacle_clearance_is_judged_on_obstacle_pairs_only(tmp_path):
+    """The one-link stick upright is 0.2 m from the ball (analytic, as above): a clearance below that
+    passes, one above it fails with the obstacle pair named; and at HOME on the UR5 + Robotiq, whose
+    neighbouring links sit millimetres apart, a clearance larger than any self distance but smaller
+    than the obstacle distance still passes: self pairs are judged on contact only."""
+    from oracle import MeshChecker
+
+    urdf = tmp_path / "stick.urdf"
+    urdf.write_text(ONE_LINK_URDF)
+    checker = MeshChecker(urdf)
+    spec = scene(sphere_object("ball", [0.3, 0.0, 0.25], 0.05))
+    near = checker.check_state([0.0], spec, obstacle_clearance_m=0.19)
+    assert near.ok and near.obstacle_min_distance_m >= 0.19  # a lower bound that far above the clearance
+    far = checker.check_state([0.0], spec, obstacle_clearance_m=0.21)
+    assert not far.ok and far.first_collision is None and far.obstacle_closest_pair == ("stick", "ball")
+    assert far.obstacle_min_exact and far.obstacle_min_distance_m == pytest.approx(0.2, abs=1e-6)
+    with pytest.raises(ValueError, match="obstacle_clearance_m"):
+        checker.check_state([0.0], spec, obstacle_clearance_m=-0.01)
+
+    ur5 = default_checker()
+    away = scene(box_object("far", [2.0, 2.0, 0.5], [0.2, 0.2, 0.2]))
+    rep = ur5.check_state(HOME, away)
+    assert rep.min_distance_m < 0.05 < rep.obstacle_min_distance_m  # the overall minimum is a self pair
+    assert ur5.check_state(HOME, away, obstacle_clearance_m=0.05).ok
+
+
 def test_path_check_densifies_and_catches_a_collision_between_waypoints():
     """Both waypoints free, the straight joint motion between them sweeps the arm through a post."""
     q0 = HOME.copy()

@@ -67,7 +67,8 @@ class Collision:
 
 @dataclass(frozen=True)
 class CheckReport:
-    """The verdict on one path: ``ok`` when no state collides and all are within the joint limits."""
+    """The verdict on one path: ``ok`` when no state collides, all are within the joint limits and no
+    obstacle is nearer than the clearance asked for."""
 
     ok: bool
     min_distance_m: float  # smallest distance over all states and pairs (negative: penetration) ...
@@ -79,6 +80,10 @@ class CheckReport:
     n_states: int
     resolution_rad: float
     exact_queries: int  # coal calls made (cost figure)
+    obstacle_min_distance_m: float  # smallest robot-obstacle distance (self pairs left out) ...
+    obstacle_min_exact: bool  # ... exact when below max(exact_below_m, obstacle_clearance_m + 5 mm)
+    obstacle_closest_pair: tuple[str, str]
+    obstacle_clearance_m: float  # what obstacle distances were judged against (0: contact only)
 
     def __bool__(self) -> bool:
         return self.ok
@@ -239,14 +244,20 @@ class MeshChecker:
                                     a.link))
         return bodies, pairs
 
-    def check_path(self, q_path: Any, scene_spec: Any, resolution_rad: float = 0.001) -> CheckReport:
+    def check_path(self, q_path: Any, scene_spec: Any, resolution_rad: float = 0.001,
+                   obstacle_clearance_m: float = 0.0) -> CheckReport:
         """Judge a joint path (N, 6) against a MoveIt PlanningScene (mapping or YAML path).
 
         States are densified to at most ``resolution_rad`` per joint between neighbours (so the
-        report covers the motion, not just the given waypoints), self-collision included.
+        report covers the motion, not just the given waypoints), self-collision included. A path is
+        ``ok`` when no state is in contact (obstacle or self pair), none is outside the joint limits
+        and no robot body comes closer than ``obstacle_clearance_m`` to an obstacle (self pairs are
+        judged on contact only).
         """
         if not resolution_rad > 0:
             raise ValueError(f"resolution_rad must be positive, got {resolution_rad!r}")
+        if not obstacle_clearance_m >= 0:
+            raise ValueError(f"obstacle_clearance_m must be >= 0, got {obstacle_clearance_m!r}")
         q_arr = np.atleast_2d(np.asarray(q_path, float))
         if q_arr.ndim != 2 or q_arr.shape[1] != len(self.model.joint_names) or not np.all(np.isfinite(q_arr)):
             raise ValueError(f"q_path must be a finite (N, {len(self.model.joint_names)}) array, got {q_arr.shape}")
@@ -282,7 +293,8 @@ class MeshChecker:
             bounds.append(_box_gap(inverse[i] @ poses[j], bodies[i].box_center, bodies[i].box_half,
                                    bodies[j].box_center, bodies[j].box_half))
         if not keys:
-            return CheckReport(limit is None, np.inf, True, ("", ""), q[0], None, limit, len(q), resolution_rad, 0)
+            return CheckReport(limit is None, np.inf, True, ("", ""), q[0], None, limit, len(q), resolution_rad, 0,
+                               np.inf, True, ("", ""), obstacle_clearance_m)
         lb = np.stack(bounds)  # (P, M)
 
         queries = 0
@@ -300,44 +312,62 @@ class MeshChecker:
             o2 = other.hull if hulls else other.obj
             return (o1, _coal_transform(poses[a, s]), o2, _coal_transform(poses[b, s]), (body.name, other.name))
 
-        def exact_distance(p: int, s: int) -> tuple[float, tuple[str, str]]:
-            nonlocal queries
-            queries += 1
-            o1, t1, o2, t2, names = pair_objects(keys[p], s)
-            return float(coal.distance(o1, t1, o2, t2, coal.DistanceRequest(), coal.DistanceResult())), names
+        memo: dict[tuple[int, int, bool], tuple[float, tuple[str, str]]] = {}
 
-        # exact distances in increasing order of their bound, until the bound passes the best
-        # distance found or `exact_below_m`: the minimum is exact when below that, else a lower bound
-        flat = np.argsort(lb, axis=None, kind="stable")
-        best, best_pair, best_state = np.inf, ("", ""), 0
-        unresolved = np.inf  # smallest lower bound of a pair not computed exactly, and where
-        unresolved_at: tuple[tuple[str, int, int], int] = (keys[0], 0)
-        for f in flat:
-            p, s = (int(v) for v in np.unravel_index(f, lb.shape))
-            bound = float(lb[p, s])
-            if bound >= best:
-                break
-            if bound >= self.exact_below_m:
-                if bound < unresolved:
-                    unresolved, unresolved_at = bound, (keys[p], s)
-                break
-            o1, t1, o2, t2, names = pair_objects(keys[p], s, hulls=True)
-            queries += 1
-            hull_d = float(coal.distance(o1, t1, o2, t2, coal.DistanceRequest(), coal.DistanceResult()))
-            if hull_d >= best:
-                continue
-            if hull_d >= self.exact_below_m:
-                if hull_d < unresolved:
-                    unresolved, unresolved_at = hull_d, (keys[p], s)
-                continue
-            d, names = exact_distance(p, s)
-            if d < best:
-                best, best_pair, best_state = d, names, s
-        exact = best <= unresolved
-        if not exact:
-            (kind, a, b), best_state = unresolved_at
-            best = unresolved
-            best_pair = (bodies[a].name, obstacles[b].name if kind == "obstacle" else bodies[b].name)
+        def coal_distance(p: int, s: int, hulls: bool = False) -> tuple[float, tuple[str, str]]:
+            """coal's distance of pair ``p`` at state ``s`` (meshes, or their hulls), computed once."""
+            nonlocal queries
+            if (p, s, hulls) not in memo:
+                queries += 1
+                o1, t1, o2, t2, names = pair_objects(keys[p], s, hulls)
+                memo[p, s, hulls] = float(coal.distance(o1, t1, o2, t2, coal.DistanceRequest(),
+                                                        coal.DistanceResult())), names
+            return memo[p, s, hulls]
+
+        def exact_distance(p: int, s: int) -> tuple[float, tuple[str, str]]:
+            return coal_distance(p, s)
+
+        def smallest(rows: np.ndarray, exact_below_m: float) -> tuple[float, bool, tuple[str, str], int]:
+            """The least distance over the pairs ``rows`` of ``keys`` and every state: exact
+            distances in increasing order of their bound, until the bound passes the best distance
+            found or ``exact_below_m``; exact when below that, else a lower bound.
+            Returns (distance, exact, pair names, state)."""
+            if len(rows) == 0:
+                return np.inf, True, ("", ""), 0
+            sub = lb[rows]
+            best, best_pair, best_state = np.inf, ("", ""), 0
+            unresolved = np.inf  # smallest lower bound of a pair not computed exactly, and where
+            unresolved_at: tuple[tuple[str, int, int], int] = (keys[int(rows[0])], 0)
+            for f in np.argsort(sub, axis=None, kind="stable"):
+                r, s = (int(v) for v in np.unravel_index(f, sub.shape))
+                p = int(rows[r])
+                bound = float(sub[r, s])
+                if bound >= best:
+                    break
+                if bound >= exact_below_m:
+                    if bound < unresolved:
+                        unresolved, unresolved_at = bound, (keys[p], s)
+                    break
+                hull_d, _ = coal_distance(p, s, hulls=True)
+                if hull_d >= best:
+                    continue
+                if hull_d >= exact_below_m:
+                    if hull_d < unresolved:
+                        unresolved, unresolved_at = hull_d, (keys[p], s)
+                    continue
+                d, names = exact_distance(p, s)
+                if d < best:
+                    best, best_pair, best_state = d, names, s
+            if best <= unresolved:
+                return best, True, best_pair, best_state
+            (kind, a, b), s = unresolved_at
+            return unresolved, False, (bodies[a].name, obstacles[b].name if kind == "obstacle" else bodies[b].name), s
+
+        best, exact, best_pair, best_state = smallest(np.arange(len(keys)), self.exact_below_m)
+        # obstacle pairs alone, exact at least up to the clearance they are judged against
+        obstacle_rows = np.array([i for i, k in enumerate(keys) if k[0] == "obstacle"], dtype=int)
+        obstacle_best, obstacle_exact, obstacle_pair, _ = smallest(
+            obstacle_rows, max(self.exact_below_m, obstacle_clearance_m + 0.005))
         first = None
         if best <= 0.0:
             creq = coal.CollisionRequest()
@@ -351,8 +381,10 @@ class MeshChecker:
                     break
             if first is None:  # coal's distance said contact but collide did not: report it as contact
                 first = Collision(best_state, q[best_state].copy(), best_pair, best)
-        return CheckReport(first is None and limit is None, best, exact, best_pair, q[best_state].copy(), first, limit,
-                           len(q), resolution_rad, queries)
+        below_clearance = obstacle_clearance_m > 0 and obstacle_best < obstacle_clearance_m
+        return CheckReport(first is None and limit is None and not below_clearance, best, exact, best_pair,
+                           q[best_state].copy(), first, limit, len(q), resolution_rad, queries,
+                           obstacle_best, obstacle_exact, obstacle_pair, obstacle_clearance_m)
 
     @staticmethod
     def _obstacle_body(p: Primitive) -> _Body:
@@ -360,9 +392,10 @@ class MeshChecker:
         obj, c, h = _shape(p.kind, size)
         return _Body(p.object_id, obj, c, h, np.eye(4), obj)
 
-    def check_state(self, q: Any, scene_spec: Any) -> CheckReport:
+    def check_state(self, q: Any, scene_spec: Any, obstacle_clearance_m: float = 0.0) -> CheckReport:
         """One configuration (6,): a path of one state."""
-        return self.check_path(np.asarray(q, float).reshape(1, -1), scene_spec)
+        return self.check_path(np.asarray(q, float).reshape(1, -1), scene_spec,
+                               obstacle_clearance_m=obstacle_clearance_m)
 
 
 @functools.lru_cache(maxsize=1)
@@ -372,6 +405,6 @@ def default_checker() -> MeshChecker:
     return MeshChecker(d / "ur5_robotiq.urdf", d / "ur5_robotiq.srdf")
 
 
-def check_path(q_path: Any, scene_spec: Any, resolution_rad: float = 0.001) -> CheckReport:
+def check_path(q_path: Any, scene_spec: Any, resolution_rad: float = 0.001, obstacle_clearance_m: float = 0.0) -> CheckReport:
     """Judge a UR5 + Robotiq joint path (N, 6) in a MoveIt PlanningScene at ``resolution_rad``."""
-    return default_checker().check_path(q_path, scene_spec, resolution_rad)
+    return default_checker().check_path(q_path, scene_spec, resolution_rad, obstacle_clearance_m)
