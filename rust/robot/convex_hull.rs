@@ -4,8 +4,11 @@
 //! `geometry/polyhedron.rs`); the hull is therefore checked to reach as far as the input
 //! points along the principal axes and 26 fixed directions, and a hull that falls short is
 //! an error, never a shape thinner than the part. Large meshes are
-//! first reduced to the points outside the hull of their extreme points (Akl–Toussaint), so
-//! a 10⁶-triangle mesh costs one linear pass plus a hull of its outer shell.
+//! first reduced to the points outside the hull of their extreme points (Akl–Toussaint); a
+//! round part finely tessellated has too many of those for an exact hull in time (every
+//! vertex of a sphere is extreme), and is covered by the hull of a grid's cell corners
+//! instead ([`bounded_cover`]): conservative, at most 0.7 % of its diagonal larger. A
+//! 10⁶-triangle sphere loads in 1.6 s (benches/robot.rs; exact, 25 s).
 
 use parry3d_f64::shape::ConvexPolyhedron;
 
@@ -75,6 +78,60 @@ fn outer_candidates(points: &[Point3]) -> Vec<Point3> {
     out
 }
 
+/// Candidate hull vertices beyond which the exact hull is not attempted: parry's quickhull
+/// takes ~25 s on 10⁶ extreme points (a finely tessellated round part), ~0.1 s on this many.
+pub const MAX_EXACT_HULL_POINTS: usize = 20_000;
+
+/// Cells per bounding-box diagonal of the grid [`bounded_cover`] snaps to: the hull grows by
+/// at most one cell diagonal, `√3 / 256 ≈ 0.7 %` of the part's diagonal (1.4 mm on a 20 cm
+/// gripper), and only for meshes with more than [`MAX_EXACT_HULL_POINTS`] candidates.
+const COVER_CELLS_PER_DIAGONAL: f64 = 256.0;
+
+/// `candidates` itself when there are at most [`MAX_EXACT_HULL_POINTS`]; otherwise the
+/// corners of the grid cells that hold them (cell side `scale / COVER_CELLS_PER_DIAGONAL`),
+/// reduced like the input. Each point lies in its cell, the convex hull of the cell's
+/// corners, so the hull of the corners contains the hull of the points: conservative, as
+/// validation needs, and with far fewer vertices (lattice points on a round surface).
+fn bounded_cover(candidates: Vec<Point3>, scale: f64) -> Vec<Point3> {
+    if candidates.len() <= MAX_EXACT_HULL_POINTS || scale.is_nan() || scale <= 0.0 {
+        return candidates;
+    }
+    let cell = scale / COVER_CELLS_PER_DIAGONAL;
+    let origin = candidates.iter().fold(candidates[0], |lo, p| lo.inf(p));
+    let mut cells: Vec<[i64; 3]> = candidates
+        .iter()
+        .map(|p| {
+            let c = (p - origin) / cell;
+            // Non-negative and bounded by COVER_CELLS_PER_DIAGONAL: the casts cannot wrap.
+            [c.x.floor() as i64, c.y.floor() as i64, c.z.floor() as i64]
+        })
+        .collect();
+    cells.sort_unstable();
+    cells.dedup();
+    let mut corners: Vec<[i64; 3]> = Vec::with_capacity(cells.len() * 8);
+    for [i, j, k] in cells {
+        for (di, dj, dk) in [
+            (0, 0, 0),
+            (1, 0, 0),
+            (0, 1, 0),
+            (1, 1, 0),
+            (0, 0, 1),
+            (1, 0, 1),
+            (0, 1, 1),
+            (1, 1, 1),
+        ] {
+            corners.push([i + di, j + dj, k + dk]);
+        }
+    }
+    corners.sort_unstable();
+    corners.dedup();
+    let points: Vec<Point3> = corners
+        .into_iter()
+        .map(|[i, j, k]| origin + Vector3::new(i as f64, j as f64, k as f64) * cell)
+        .collect();
+    outer_candidates(&points)
+}
+
 fn bbox_diagonal(points: &[Point3]) -> f64 {
     let mut lo = points[0];
     let mut hi = points[0];
@@ -131,7 +188,7 @@ pub fn solid_hull(points: &[Point3], element: &str) -> CoreResult<ConvexPolyhedr
         ));
     }
     let scale = bbox_diagonal(points);
-    let candidates = outer_candidates(points);
+    let candidates = bounded_cover(outer_candidates(points), scale);
     let hull = ConvexPolyhedron::from_convex_hull(&candidates).ok_or_else(|| {
         CoreError::degenerate(
             element,
@@ -225,6 +282,45 @@ mod tests {
         for v in hull.points() {
             assert!(pts.contains(v), "hull vertex {v:?} is not an input point");
         }
+    }
+
+    #[test]
+    fn too_many_extreme_points_get_a_bounded_conservative_hull() {
+        // Every point of a finely sampled sphere is a hull vertex: far beyond the exact limit.
+        let (n, r) = (60_000usize, 0.1);
+        let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+        let pts: Vec<Point3> = (0..n)
+            .map(|i| {
+                let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+                let (s, a) = ((1.0 - z * z).sqrt(), golden * i as f64);
+                Point3::new(r * s * a.cos(), r * s * a.sin(), r * z)
+            })
+            .collect();
+        let hull = solid_hull(&pts, "sphere").unwrap();
+        let faces = planes(&hull);
+        let worst_inside = pts
+            .iter()
+            .map(|p| max_plane_distance(&faces, p))
+            .fold(f64::NEG_INFINITY, f64::max);
+        assert!(
+            worst_inside <= 1e-9,
+            "a point is {worst_inside:e} m outside"
+        );
+        let cell = bbox_diagonal(&pts) / COVER_CELLS_PER_DIAGONAL;
+        let overshoot = hull
+            .points()
+            .iter()
+            .map(|v| v.coords.norm() - r)
+            .fold(f64::NEG_INFINITY, f64::max);
+        assert!(
+            overshoot <= 3f64.sqrt() * cell + 1e-12,
+            "{overshoot} > a cell diagonal"
+        );
+        assert!(
+            hull.points().len() < MAX_EXACT_HULL_POINTS,
+            "{}",
+            hull.points().len()
+        );
     }
 
     #[test]
