@@ -107,6 +107,26 @@ def test_a_real_plan_is_timed_and_its_executed_motion_keeps_the_clearance():
     assert clr.min() >= result.stats.clearance_m - 1e-9, clr.min()
 
 
+def test_the_timed_motion_check_gives_the_exact_checks_verdict():
+    """Timing validates the executed motion with far pairs decided by their bounds (not every
+    distance computed exactly): the same verdict as the exact check, on a path that passes and on
+    one that does not, with a clearance that is a lower bound of the exact one."""
+    from armplan.planning.planner import validate_q_path
+
+    result = _real_plan("case1")
+    q = result.timed(0.01).q
+    scene, clearance = result.scene, result.stats.clearance_m
+    exact = validate_q_path(result.robot, scene, q, clearance_m=clearance)
+    fast = validate_q_path(result.robot, scene, q, clearance_m=clearance, exact_clearance=False)
+    assert exact[0] and fast[0]
+    assert fast[2] <= exact[2] + 1e-12
+    # Asked for more clearance than the path keeps, both refuse it at the same segment.
+    more = exact[2] + 0.01
+    refused = [validate_q_path(result.robot, scene, q, clearance_m=more, exact_clearance=e) for e in (True, False)]
+    assert not refused[0][0] and not refused[1][0]
+    assert refused[0][1] == refused[1][1]
+
+
 def test_the_reported_deviation_is_the_true_maximum_of_a_cubic_spline():
     from scipy.interpolate import CubicSpline
 

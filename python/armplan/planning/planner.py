@@ -56,16 +56,21 @@ def _endpoint(name: str, value: Any) -> FloatArray:
 
 
 def validate_q_path(robot: Any, scene: Any, q_path: Any, *, clearance_m: float = 0.015,
-                    joint_step_rad: float = 0.005, tool_step_m: float = 0.002) -> tuple[bool, int | None, float]:
-    """Validate a piecewise-linear joint path (every capsule vs every raw obstacle with the
-    clearance, self-collision, joint limits, at the stated resolution).
+                    joint_step_rad: float = 0.005, tool_step_m: float = 0.002,
+                    exact_clearance: bool = True) -> tuple[bool, int | None, float]:
+    """Validate a piecewise-linear joint path with the planner's validator: every link against
+    every obstacle with the clearance (less the scene's allowed contacts), self-collision, joint
+    limits, every motion at the stated resolution.
 
-    Returns ``(valid, first_bad_segment, min_clearance_m)``; the clearance is exact (every
-    capsule–obstacle distance computed, however far).
+    Returns ``(valid, first_bad_segment, min_clearance_m)``. With ``exact_clearance`` (default)
+    the clearance is exact (every link–obstacle distance computed, however far); without it the
+    verdict is the same but far pairs are decided by their bounds, so the clearance is only a
+    lower bound beyond the clearance + a few cm — several times faster on long paths.
     """
     q = as_array("q_path", q_path, (None, 6))
     ok, bad, clr, _n, _fault = _core.validate_q_path(robot._core, scene._core, q, float(clearance_m),
-                                                     float(joint_step_rad), float(tool_step_m), True)
+                                                     float(joint_step_rad), float(tool_step_m),
+                                                     bool(exact_clearance))
     return bool(ok), bad, float(clr)
 
 

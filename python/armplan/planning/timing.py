@@ -214,9 +214,10 @@ def _motion_check(result: Any, clearance_m: float | None) -> Any:
         raise InvalidInputError(f"clearance_m must be given (finite, >= 0) to validate the timed motion, got {clearance!r}")
 
     def check(q: FloatArray) -> int | None:
+        # Only the verdict is needed: far pairs decided by their bounds, as in planning.
         ok, bad, _ = validate_q_path(result.robot, result.scene, q, clearance_m=float(clearance),
                                      joint_step_rad=stats.validation_joint_step_rad,
-                                     tool_step_m=stats.validation_tool_step_m)
+                                     tool_step_m=stats.validation_tool_step_m, exact_clearance=False)
         return None if ok else int(bad if bad is not None else 0)
 
     return check
