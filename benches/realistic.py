@@ -119,7 +119,8 @@ def objects_allowed_against_robot(problem: rs.Problem) -> frozenset[str]:
     return frozenset(ob.id for ob in problem.objects if any(acm.is_allowed(link, ob.id) for link in links))
 
 
-LINEAR_SPANS = re.compile(r"smoothing left (\d+) of the spline's spans linear")
+#: The smoothing's velocity corners (straight spans meeting at an angle where no blend validated).
+LINEAR_SPANS = re.compile(r"smoothing left (\d+) velocity corners")
 
 
 @dataclass
@@ -128,7 +129,7 @@ class Outcome:
     time_s: float
     q_path: np.ndarray
     own_time_s: float = float("nan")  # VAMP's own timer
-    linear_spans: int = 0  # armplan: spans its smoothing left linear (from the message)
+    linear_spans: int = 0  # armplan: velocity corners its smoothing left (from the message)
     status: str = ""
     timed_q: np.ndarray | None = None  # armplan: result.timed(dt).q (what the robot executes)
     timing_error: str = ""  # armplan: why result.timed(dt) refused
@@ -350,7 +351,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"timed: armplan's successes timed at {args.timed_dt * 1e3:g} ms and the executed motion re-checked at"
           f" {args.resolution:g} rad (checked / violations incl. timing refusals / smallest clearance mm).")
     print()
-    print("| family | planner | solved | median ms | p95 ms | VAMP own median ms | linear spans | joint len rad | tool len m |"
+    print("| family | planner | solved | median ms | p95 ms | VAMP own median ms | velocity corners | joint len rad | tool len m |"
           " violations | failures | timed checked | timed violations | timed min clearance mm |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for (family, label), c in cells.items():
@@ -358,7 +359,7 @@ def main(argv: list[str] | None = None) -> int:
         times = [r.time_s * 1e3 for r in solved]
         own = [r.own_time_s * 1e3 for r in solved if np.isfinite(r.own_time_s)]
         with_linear = [r.linear_spans for r in solved if r.linear_spans]
-        fb = f"{len(with_linear)} ({sum(with_linear)} spans)"
+        fb = f"{len(with_linear)} ({sum(with_linear)} corners)"
         fails = ", ".join(f"{k} {v}" for k, v in c.statuses.most_common() if k not in ("SUCCESS", "SOLVED"))
         print(f"| {family} | {label} | {len(solved)}/{len(c.runs)} | {fmt(statistics.median(times) if times else None, '.1f')} | "
               f"{fmt(pct(times, 95) if times else None, '.1f')} | {fmt(statistics.median(own) if own else None, '.2f')} | "

@@ -6,6 +6,7 @@
 //! smooth → finish (validation). Settings are nested by stage ([`settings`]).
 
 mod context;
+mod corner_blend;
 mod fallback;
 pub mod farthest_shortcut;
 mod finish;

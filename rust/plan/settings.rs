@@ -159,6 +159,10 @@ pub struct SmoothingStage {
     pub enabled: bool,
     /// Largest joint change between trajectory samples, rad.
     pub sample_step_rad: f64,
+    /// Tries to round a velocity corner the spline repair left (two straight spans at an
+    /// angle) with a validated parabolic blend, halving it after each failure; 0 keeps the
+    /// corners.
+    pub corner_blend_tries: u32,
 }
 
 impl Default for SmoothingStage {
@@ -166,6 +170,7 @@ impl Default for SmoothingStage {
         Self {
             enabled: true,
             sample_step_rad: 0.05,
+            corner_blend_tries: 10,
         }
     }
 }

@@ -21,6 +21,7 @@ pub(crate) fn smooth(ctx: &mut Ctx<'_>) -> Staged<()> {
     let outcome = if stage.enabled {
         let settings = SmoothingSettings {
             sample_step_rad: stage.sample_step_rad,
+            corner_blend_tries: stage.corner_blend_tries,
             ..SmoothingSettings::default()
         };
 
@@ -52,11 +53,11 @@ pub(crate) fn smooth(ctx: &mut Ctx<'_>) -> Staged<()> {
         });
     }
     ctx.report.min_clearance_m = ctx.report.min_clearance_m.min(out.report.min_clearance_m);
-    ctx.report.smoothing_linear_spans = out.linear_spans;
-    if out.has_linear_stretch() {
+    ctx.report.smoothing_linear_spans = out.velocity_corners;
+    if out.has_velocity_corner() {
         ctx.report.message = format!(
-            "{}; smoothing left {} of the spline's spans linear",
-            ctx.report.message, out.linear_spans
+            "{}; smoothing left {} velocity corners (straight spans meeting at an angle, no blend validated)",
+            ctx.report.message, out.velocity_corners
         );
     }
     ctx.report.trajectory = out.samples;

@@ -13,10 +13,17 @@
 //!
 //! The returned curve is a chain of *stretches*: spline stretches (a C² interpolating cubic
 //! spline through the knots, C¹ where it meets a linear stretch) and linear stretches (the
-//! input polyline itself, used only on spans whose repair failed). Its samples are what the
-//! robot is given, and they are validated with [`Validator::path`] at the validator's own
+//! input polyline itself, used only on spans whose repair failed). Where two straight spans
+//! meet at an angle (a *velocity corner*: the robot would have to stop), the corner is
+//! rounded by a parabolic blend ([`ParabolicBlend`]: tangent to both spans, so the curve is C¹
+//! there) from a point `s` before the corner to one `s` after it, `s` the largest of
+//! ½, ¼, … (`corner_blend_tries` halvings) of the shorter span whose blend validates; a corner
+//! where none does is kept and counted (`velocity_corners`). Its samples are what the robot
+//! is given, and they are validated with [`Validator::path`] at the validator's own
 //! resolution (`joint_step_rad`, `tool_step_m`): every sample, and the straight joint motion
-//! between consecutive samples. Beyond that, on each spline stretch:
+//! between consecutive samples (on a linear stretch, the samples between blends lie on the
+//! validated chords, so their motions are parts of validated motions). Beyond that, on each
+//! spline stretch and each blend:
 //!
 //! - between consecutive samples the curve leaves its chord by at most `dev_j ≤
 //!   chord_tolerance_rad` on joint `j` (the interpolation-error bound `max|q''_j|·δ²/8` of a
@@ -26,7 +33,9 @@
 //!   Σ_j dev_j · reach_cj` ([`ArmWorld::motion_bound`](crate::arm::ArmWorld::motion_bound)), and
 //!   the self clearance by twice that: no capsule of the continuous curve is farther than
 //!   `margin_m` from the same capsule on the validated chord, so the *continuous spline* keeps
-//!   `clearance_m` (and the self clearance) wherever its chords do.
+//!   `clearance_m` (and the self clearance) wherever its chords do. A blend's `q''` is
+//!   constant, so its bound `|q''_j|·δ²/8` is exact; its samples are validated the same way,
+//!   on their own (the blend from its first sample to its last).
 //!
 //! Consecutive samples differ by at most `sample_step_rad` per joint (by the bound `max|q'_j|·δ`
 //! on each sub-interval). Joint limits are checked at the samples; between them the curve can
@@ -35,6 +44,7 @@
 // Joint-indexed arrays read more plainly with an index `j` than with zipped iterators.
 #![allow(clippy::needless_range_loop)]
 
+use super::corner_blend::{is_corner, ParabolicBlend};
 use super::farthest_shortcut::{farthest_screened_shortcut, farthest_visible_shortcut};
 use crate::arm::{PathReport, Validator};
 use crate::error::{check_positive, CoreError, CoreResult};
@@ -70,6 +80,10 @@ pub struct SmoothingSettings {
     pub max_refinements: u32,
     /// Repair rounds before every still-failing spline stretch is made linear. Default 200.
     pub max_rounds: usize,
+    /// Tries to round each velocity corner of a linear stretch with a parabolic blend, the
+    /// blend halved in size after each failed try (0: corners are kept). Default 10 (the first
+    /// try cuts half the shorter span from each side, the last 1/1024).
+    pub corner_blend_tries: u32,
 }
 
 impl Default for SmoothingSettings {
@@ -82,6 +96,7 @@ impl Default for SmoothingSettings {
             shortcut_margin_m: 0.003,
             max_refinements: 3,
             max_rounds: 200,
+            corner_blend_tries: 10,
         }
     }
 }
@@ -112,7 +127,8 @@ impl SmoothingSettings {
 /// The smoothed, validated curve.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SmoothedPath {
-    /// Samples (rad), first and last equal to the input's ends; every knot is a sample.
+    /// Samples (rad), first and last equal to the input's ends; every knot but a blended
+    /// corner is a sample.
     pub samples: Vec<JointVector>,
     /// The curve parameter of each sample, normalised to `[0, 1]`.
     pub s: Vec<f64>,
@@ -125,12 +141,18 @@ pub struct SmoothedPath {
     pub knots: usize,
     /// Repairs made: spans split or made linear.
     pub repaired_spans: usize,
-    /// Spans of the final curve that are straight (the input polyline there), 0 when the
-    /// whole curve is a spline.
+    /// Spans of the final curve that are straight (the input polyline there, but for the
+    /// corner blends), 0 when the whole curve is a spline.
     pub linear_spans: usize,
-    /// The largest chord deviation bound over the spline stretches, per joint (rad).
+    /// Velocity corners of the final curve: knots where two straight spans meet at an angle
+    /// and no blend validated (the robot must stop there). 0: the curve is C¹ throughout.
+    pub velocity_corners: usize,
+    /// Corners of straight stretches rounded by a parabolic blend.
+    pub blended_corners: usize,
+    /// The largest chord deviation bound over the spline stretches and blends, per joint
+    /// (rad).
     pub max_chord_deviation_rad: JointVector,
-    /// The largest clearance margin added on a spline stretch (m).
+    /// The largest clearance margin added on a spline stretch or a blend (m).
     pub margin_m: f64,
     /// Validation rounds run.
     pub rounds: usize,
@@ -141,6 +163,12 @@ impl SmoothedPath {
     #[must_use]
     pub fn has_linear_stretch(&self) -> bool {
         self.linear_spans > 0
+    }
+
+    /// True when the robot must stop somewhere inside the curve (see `velocity_corners`).
+    #[must_use]
+    pub fn has_velocity_corner(&self) -> bool {
+        self.velocity_corners > 0
     }
 }
 
@@ -218,14 +246,31 @@ pub fn smooth_path(
         }
         break combined.finish();
     };
-    let (samples, s) = curve.sample_all(settings);
+    let mut blends: Vec<Option<BlendedCorner>> = vec![None; curve.knots.len()];
+    let mut report = report;
+    let velocity_corners = if report.valid {
+        let (corners, blended) = blend_corners(&curve, settings, validator, &mut blends);
+        for b in blends.iter().flatten() {
+            report.min_clearance_m = report.min_clearance_m.min(b.report.min_clearance_m);
+            report.states_checked += b.report.states_checked;
+        }
+        corners - blended
+    } else {
+        curve.corners().len()
+    };
+    let (samples, s) = curve.sample_all(settings, &blends);
     let mut max_dev: JointVector = [0.0; DOF];
     let mut margin_m: f64 = 0.0;
-    for v in curve.validated.iter().flatten() {
+    let bounds = curve
+        .validated
+        .iter()
+        .flatten()
+        .map(|v| (v.dev, v.margin_m));
+    for (dev, margin) in bounds.chain(blends.iter().flatten().map(|b| (b.dev, b.margin_m))) {
         for j in 0..DOF {
-            max_dev[j] = max_dev[j].max(v.dev[j]);
+            max_dev[j] = max_dev[j].max(dev[j]);
         }
-        margin_m = margin_m.max(v.margin_m);
+        margin_m = margin_m.max(margin);
     }
     Ok(SmoothedPath {
         samples,
@@ -235,6 +280,8 @@ pub fn smooth_path(
         knots: curve.knots.len(),
         repaired_spans,
         linear_spans: curve.linear.iter().filter(|&&l| l).count(),
+        velocity_corners,
+        blended_corners: blends.iter().flatten().count(),
         max_chord_deviation_rad: max_dev,
         margin_m,
         rounds,
@@ -778,8 +825,13 @@ impl Curve {
         out
     }
 
-    /// Every sample of the curve with its normalised parameter.
-    fn sample_all(&self, settings: &SmoothingSettings) -> (Vec<JointVector>, Vec<f64>) {
+    /// Every sample of the curve with its normalised parameter; a corner with a blend is
+    /// sampled along the blend.
+    fn sample_all(
+        &self,
+        settings: &SmoothingSettings,
+        blends: &[Option<BlendedCorner>],
+    ) -> (Vec<JointVector>, Vec<f64>) {
         let total: f64 = self.h.iter().sum();
         let mut u0 = vec![0.0; self.spans() + 1];
         for i in 0..self.spans() {
@@ -787,7 +839,15 @@ impl Curve {
         }
         let mut samples = vec![self.knots[0]];
         let mut s = vec![0.0];
+        let norm_u = |u: f64| if total > 0.0 { u / total } else { 0.0 };
         for run in self.runs() {
+            if run.linear {
+                for (q, u) in self.linear_run_points(&run, settings, blends, &u0) {
+                    samples.push(q);
+                    s.push(norm_u(u));
+                }
+                continue;
+            }
             let rs = self.sample_run(&run, settings);
             // Samples are uniform in the parameter within each span.
             let mut k = 0;
@@ -797,7 +857,7 @@ impl Curve {
                 for m in 1..=count {
                     #[allow(clippy::cast_precision_loss)]
                     let u = u0[i] + self.h[i] * m as f64 / count as f64;
-                    s.push(if total > 0.0 { u / total } else { 0.0 });
+                    s.push(norm_u(u));
                 }
                 k += count;
             }
@@ -809,6 +869,72 @@ impl Curve {
             }
         }
         (samples, s)
+    }
+
+    /// A linear run's samples after its first knot, with their (unnormalised) parameter: each
+    /// span's chord from the end of the blend at its first knot (or the knot) to the start of
+    /// the blend at its last knot (or the knot), then that blend. Without blends these are
+    /// exactly [`Curve::sample_run`]'s.
+    fn linear_run_points(
+        &self,
+        run: &Run,
+        settings: &SmoothingSettings,
+        blends: &[Option<BlendedCorner>],
+        u0: &[f64],
+    ) -> Vec<(JointVector, f64)> {
+        let blend = |k: usize| blends.get(k).and_then(Option::as_ref);
+        let mut out = Vec::new();
+        for i in run.first..run.last {
+            let (k0, k1) = (self.knots[i], self.knots[i + 1]);
+            let length = norm(&sub(&k1, &k0));
+            let frac = |q: &JointVector, from: &JointVector| {
+                if length > 0.0 {
+                    norm(&sub(q, from)) / length
+                } else {
+                    0.0
+                }
+            };
+            let (a, fa) = blend(i).map_or((k0, 0.0), |b| (b.blend.b, frac(&b.blend.b, &k0)));
+            let (b, fb) =
+                blend(i + 1).map_or((k1, 1.0), |b| (b.blend.a, 1.0 - frac(&b.blend.a, &k1)));
+            if a != b {
+                let n = steps_for(max_abs(&sub(&b, &a)), settings.sample_step_rad);
+                for k in 1..=n {
+                    #[allow(clippy::cast_precision_loss)]
+                    let t = k as f64 / n as f64;
+                    let q = if k == n { b } else { lerp(&a, &b, t) };
+                    out.push((q, u0[i] + self.h[i] * (fa + t * (fb - fa))));
+                }
+            }
+            if let Some(bc) = blend(i + 1) {
+                // The blend runs from `fb` on this span to its end's fraction on the next.
+                let next_len = norm(&sub(&self.knots[i + 2], &k1));
+                let fc = if next_len > 0.0 {
+                    norm(&sub(&bc.blend.b, &k1)) / next_len
+                } else {
+                    0.0
+                };
+                let (ua, ub) = (u0[i] + self.h[i] * fb, u0[i + 1] + self.h[i + 1] * fc);
+                let points = bc.blend.samples(bc.n);
+                for (m, q) in points.iter().enumerate().skip(1) {
+                    #[allow(clippy::cast_precision_loss)]
+                    let t = m as f64 / bc.n as f64;
+                    out.push((*q, ua + t * (ub - ua)));
+                }
+            }
+        }
+        out
+    }
+
+    /// Interior knots of the linear runs where the path changes direction.
+    fn corners(&self) -> Vec<usize> {
+        (1..self.spans())
+            .filter(|&k| {
+                self.linear[k - 1]
+                    && self.linear[k]
+                    && is_corner(&self.knots[k - 1], &self.knots[k], &self.knots[k + 1])
+            })
+            .collect()
     }
 
     /// Samples before the first one of the run starting at span `first`.
@@ -831,14 +957,10 @@ fn validate_run(
     validator: &mut Validator<'_>,
 ) -> (PathReport, JointVector, f64) {
     let rs = curve.sample_run(run, settings);
-    let base = validator.settings;
-    let zero = [0.0; DOF];
     let margin_m = if run.linear {
         0.0
     } else {
-        (0..validator.world.n_capsules())
-            .map(|c| validator.world.motion_bound(c, &zero, &rs.dev))
-            .fold(0.0, f64::max)
+        deviation_margin(&rs.dev, validator)
     };
     if !margin_m.is_finite() {
         // A piece too curved to sample at the tolerance: fail it so it is repaired.
@@ -851,11 +973,87 @@ fn validate_run(
         };
         return (report, rs.dev, margin_m);
     }
+    let report = validate_raised(&rs.points, margin_m, validator);
+    (report, rs.dev, margin_m)
+}
+
+/// The largest clearance margin a chord deviation of `dev` per joint needs (module doc).
+fn deviation_margin(dev: &JointVector, validator: &Validator<'_>) -> f64 {
+    let zero = [0.0; DOF];
+    (0..validator.world.n_capsules())
+        .map(|c| validator.world.motion_bound(c, &zero, dev))
+        .fold(0.0, f64::max)
+}
+
+/// Validates `points` with the clearance raised by `margin_m` and the self clearance by twice
+/// that.
+fn validate_raised(
+    points: &[JointVector],
+    margin_m: f64,
+    validator: &mut Validator<'_>,
+) -> PathReport {
+    let base = validator.settings;
     validator.settings.clearance_m = base.clearance_m + margin_m;
     validator.settings.self_clearance_m = base.self_clearance_m + 2.0 * margin_m;
-    let report = validator.path(&rs.points);
+    let report = validator.path(points);
     validator.settings = base;
-    (report, rs.dev, margin_m)
+    report
+}
+
+/// A corner blend that validated, with its sample count and the bounds it was validated with.
+#[derive(Debug, Clone, PartialEq)]
+struct BlendedCorner {
+    blend: ParabolicBlend,
+    n: usize,
+    report: PathReport,
+    dev: JointVector,
+    margin_m: f64,
+}
+
+/// Rounds each velocity corner of the (validated) curve's linear runs with the largest
+/// parabolic blend that validates (halving it up to `corner_blend_tries` times); the blend is
+/// sampled and validated as a spline stretch is (module doc). Fills `blends` per knot and
+/// returns the corners found and those blended.
+fn blend_corners(
+    curve: &Curve,
+    settings: &SmoothingSettings,
+    validator: &mut Validator<'_>,
+    blends: &mut [Option<BlendedCorner>],
+) -> (usize, usize) {
+    let corners = curve.corners();
+    let mut blended = 0;
+    for &k in &corners {
+        let mut f = 0.5;
+        for _ in 0..settings.corner_blend_tries {
+            let tried = ParabolicBlend::at_corner(
+                &curve.knots[k - 1],
+                &curve.knots[k],
+                &curve.knots[k + 1],
+                f,
+            );
+            f *= 0.5;
+            let Some(blend) = tried else { break };
+            let (n, dev) =
+                blend.subdivision(settings.sample_step_rad, settings.chord_tolerance_rad);
+            let margin_m = deviation_margin(&dev, validator);
+            if !margin_m.is_finite() {
+                continue;
+            }
+            let report = validate_raised(&blend.samples(n), margin_m, validator);
+            if report.valid {
+                blends[k] = Some(BlendedCorner {
+                    blend,
+                    n,
+                    report,
+                    dev,
+                    margin_m,
+                });
+                blended += 1;
+                break;
+            }
+        }
+    }
+    (corners.len(), blended)
 }
 
 /// The combined report over runs.
@@ -1172,6 +1370,93 @@ mod tests {
                 let (dense, _) = densify_linear(&out.samples, 0.001).unwrap();
                 assert!(dense.iter().all(|q| exact.state_valid(q)));
             }
+        }
+    }
+
+    /// The samples where the chords before and after turn by more than `angle_rad` (an oracle
+    /// on the samples alone: a spline sampled coarsely where it bends turns there too).
+    fn sharp_turns(samples: &[JointVector], angle_rad: f64) -> Vec<JointVector> {
+        samples
+            .windows(3)
+            .filter(|w| {
+                let (d0, d1) = (sub(&w[1], &w[0]), sub(&w[2], &w[1]));
+                let dot: f64 = (0..DOF).map(|j| d0[j] * d1[j]).sum();
+                (dot / (norm(&d0) * norm(&d1))).clamp(-1.0, 1.0).acos() > angle_rad
+            })
+            .map(|w| w[1])
+            .collect()
+    }
+
+    /// Where a repair goes linear at once (no refinements, the grazing polyline of the test
+    /// above) it leaves velocity corners; the blends round every one: no corner left, the
+    /// samples turn sharply only where the curve with corners did too (its spline stretches)
+    /// and at fewer places, every sample and motion valid (re-checked by exact state checks at
+    /// 0.001 rad), steps and deviations within the settings, and the curve no longer.
+    #[test]
+    fn corners_of_a_linear_repair_are_blended() {
+        let robot = RobotModel::aubo_i10();
+        for case in [1u8, 2] {
+            let (scene, q_path, clearance_m) = planned(case);
+            let mut probe = Validator::new(
+                ArmWorld::new(&robot, &scene),
+                ValidationSettings {
+                    clearance_m,
+                    ..ValidationSettings::default()
+                },
+            )
+            .exact();
+            let graze = probe.path(&q_path).min_clearance_m - 2e-4;
+            let vs = ValidationSettings {
+                clearance_m: graze,
+                ..ValidationSettings::default()
+            };
+            let mut v = Validator::new(ArmWorld::new(&robot, &scene), vs);
+            let linear_at_once = SmoothingSettings {
+                shortcut: false,
+                max_refinements: 0,
+                corner_blend_tries: 0,
+                ..SmoothingSettings::default()
+            };
+            let kept = smooth_path(&q_path, &linear_at_once, &mut v).unwrap();
+            let settings = SmoothingSettings {
+                corner_blend_tries: 10,
+                ..linear_at_once
+            };
+            let out = smooth_path(&q_path, &settings, &mut v).unwrap();
+            let length =
+                |q: &[JointVector]| -> f64 { q.windows(2).map(|w| norm(&sub(&w[1], &w[0]))).sum() };
+            println!(
+                "case {case}: corners {} -> {} (blended {}), sharp turns {} -> {}, length {:.4} -> {:.4} rad, margin {:.5} m",
+                kept.velocity_corners, out.velocity_corners, out.blended_corners,
+                sharp_turns(&kept.samples, 0.12).len(), sharp_turns(&out.samples, 0.12).len(),
+                length(&kept.samples), length(&out.samples), out.margin_m
+            );
+            assert!(kept.report.valid && kept.velocity_corners > 0);
+            assert!(out.report.valid, "{:?}", out.report);
+            assert_eq!(out.velocity_corners, 0);
+            assert_eq!(out.blended_corners, kept.velocity_corners);
+            assert_eq!(out.linear_spans, kept.linear_spans);
+            let (before, after) = (
+                sharp_turns(&kept.samples, 0.12),
+                sharp_turns(&out.samples, 0.12),
+            );
+            assert!(after.iter().all(|q| before.contains(q)));
+            assert!(after.len() < before.len());
+            assert!(length(&out.samples) <= length(&kept.samples) + 1e-9);
+            assert_eq!(out.samples.first(), q_path.first());
+            assert_eq!(out.samples.last(), q_path.last());
+            assert_eq!(out.samples.len(), out.s.len());
+            assert!(out.s.windows(2).all(|p| p[1] >= p[0]));
+            for w in out.samples.windows(2) {
+                assert!(max_abs(&sub(&w[1], &w[0])) <= settings.sample_step_rad + 1e-12);
+            }
+            assert!(out
+                .max_chord_deviation_rad
+                .iter()
+                .all(|&d| d <= settings.chord_tolerance_rad));
+            let mut exact = Validator::new(ArmWorld::new(&robot, &scene), vs).exact();
+            let (dense, _) = densify_linear(&out.samples, 0.001).unwrap();
+            assert!(dense.iter().all(|q| exact.state_valid(q)));
         }
     }
 

@@ -59,6 +59,7 @@ macro_rules! int_setting {
 }
 int_setting!(u64);
 int_setting!(usize);
+int_setting!(u32);
 
 /// A value as Python writes it (`True`, `0.05`, `3`).
 trait PyRepr {
@@ -75,6 +76,11 @@ impl PyRepr for bool {
     }
 }
 impl PyRepr for u64 {
+    fn py_repr(&self) -> String {
+        self.to_string()
+    }
+}
+impl PyRepr for u32 {
     fn py_repr(&self) -> String {
         self.to_string()
     }
@@ -210,7 +216,7 @@ stage_class!(PyFallbackStage, "FallbackStage", FallbackStage, "fallback", [enabl
 stage_class!(PyValidationStage, "ValidationStage", ValidationStage, "validation", [
     clearance_m: f64, joint_step_rad: f64, tool_step_m: f64,
 ]);
-stage_class!(PySmoothingStage, "SmoothingStage", SmoothingStage, "smoothing", [enabled: bool, sample_step_rad: f64]);
+stage_class!(PySmoothingStage, "SmoothingStage", SmoothingStage, "smoothing", [enabled: bool, sample_step_rad: f64, corner_blend_tries: u32]);
 stage_class!(PyJiaStage, "JiaStage", JiaStage, "jia", [step_rad: f64]);
 
 /// Settings of `armplan.plan`, nested by stage (SI units). Flat keywords of the common
