@@ -37,7 +37,8 @@ pub struct PlanReport {
     pub trajectory: Vec<JointVector>,
     /// The trajectory's path parameter in `[0, 1]`, one per sample.
     pub trajectory_s: Vec<f64>,
-    /// Spans of the spline the smoothing had to leave straight (0: smooth throughout).
+    /// Velocity corners the smoothing left: straight spans meeting at an angle where no blend
+    /// validated (0: C¹ throughout).
     pub smoothing_linear_spans: usize,
     /// `world_from_flange` at each of `q_path` (on success).
     pub waypoint_poses: Vec<Isometry3>,

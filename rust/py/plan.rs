@@ -287,7 +287,8 @@ impl PyPlanReport {
     fn trajectory_s<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
         numpy::PyArray1::from_slice(py, &self.report.trajectory_s)
     }
-    /// Spans of the spline the smoothing left straight (0: smooth throughout).
+    /// Velocity corners the smoothing left: straight spans meeting at an angle where no blend
+    /// validated (0: C¹ throughout).
     #[getter]
     fn smoothing_linear_spans(&self) -> usize {
         self.report.smoothing_linear_spans

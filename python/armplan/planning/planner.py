@@ -140,7 +140,8 @@ def _result(robot: Any, scene: Any, s: PlannerSettings, report: Any, t0: float) 
                       requested_clearance_m=s.validation.clearance_m,
                       tool_path_length_m=tool_len, joint_path_length_rad=joint_len, min_clearance_m=min_clearance,
                       time_per_stage_secs=times, total_time_secs=time.perf_counter() - t0,
-                      allowed_contacts=tuple(report.allowed_contacts))
+                      allowed_contacts=tuple(report.allowed_contacts),
+                      smoothing_linear_spans=report.smoothing_linear_spans)
     return PlanResult(status=status, message=message, robot=robot, scene=scene, q_path=q_path, tool_points=tool_points,
                       waypoints=waypoints, trajectory=trajectory, trajectory_s=traj_s, tool_trajectory=tool_traj,
                       stats=stats)

@@ -62,6 +62,10 @@ class PlanStats:
         requested one (the message then says so). Contact (distance <= 0) is what refuses a start or goal.
     requested_clearance_m : float
         ``settings.clearance_m`` as given.
+    smoothing_linear_spans : int
+        Velocity corners the smoothing left: knots where two straight spans of the trajectory
+        meet at an angle and no blend validated, so the robot must stop there (0: the
+        trajectory is C¹ throughout; the message says when it is not).
     allowed_contacts : tuple of (str, str)
         ``(link, object)`` and ``(link, link)`` pairs the scene's allowed-collision matrix
         allowed: contacts no stage measured (``scene.allowed_contacts(robot)``).
@@ -78,6 +82,7 @@ class PlanStats:
     total_time_secs: float = 0.0
     validation_joint_step_rad: float = 0.005
     validation_tool_step_m: float = 0.002
+    smoothing_linear_spans: int = 0
     clearance_m: float = 0.015
     requested_clearance_m: float = 0.015
     allowed_contacts: tuple[tuple[str, str], ...] = ()
