@@ -235,7 +235,10 @@ def _toppra(path: FloatArray, s: FloatArray, dt: float, vmax: FloatArray, amax: 
     vlim = np.stack([-vmax * shrink, vmax * shrink], axis=1)
     alim = np.stack([-amax * shrink, amax * shrink], axis=1)
     n_grid = int(min(max(100, 2 * len(path)), 2000))
-    grid = np.linspace(0.0, s[-1], n_grid)
+    # The samples' own parameters too: a short, tight stretch (a corner blend of the smoothing)
+    # between uniform grid points is otherwise unseen by TOPP-RA, and the limits it breaks
+    # there are then met by slowing the whole motion down.
+    grid = np.unique(np.r_[np.linspace(0.0, s[-1], n_grid), s])
     instance = algo.TOPPRA(
         [constraint.JointVelocityConstraint(vlim), constraint.JointAccelerationConstraint(alim)],
         spline,
