@@ -123,7 +123,8 @@ def objects_allowed_against_robot(problem: rs.Problem) -> frozenset[str]:
     return frozenset(ob.id for ob in problem.objects if any(acm.is_allowed(link, ob.id) for link in links))
 
 
-LINEAR_SPANS = re.compile(r"smoothing left (\d+) of the spline's spans linear")
+#: The smoothing's velocity corners (straight spans meeting at an angle where no blend validated).
+VELOCITY_CORNERS = re.compile(r"smoothing left (\d+) velocity corners")
 
 
 @dataclass
@@ -132,7 +133,7 @@ class Outcome:
     time_s: float
     q_path: np.ndarray
     own_time_s: float = float("nan")  # VAMP's own timer
-    linear_spans: int = 0  # armplan: spans its smoothing left linear (from the message)
+    velocity_corners: int = 0  # armplan: velocity corners its smoothing left (from the message)
     status: str = ""
     timed_q: np.ndarray | None = None  # armplan: result.timed(dt).q (what the robot executes)
     timing_error: str = ""  # armplan: why result.timed(dt) refused
@@ -174,8 +175,8 @@ def run_armplan(robot: Any, scene: ap.Scene, problem: rs.Problem, settings: Any 
             timed_q = np.asarray(timed.q, float)
         except ap.ArmplanError as exc:
             timing_error = f"{type(exc).__name__}: {exc}"
-    m = LINEAR_SPANS.search(str(res.message))
-    return Outcome(ok, dt, q, linear_spans=int(m.group(1)) if m else 0, status=res.status.name,
+    m = VELOCITY_CORNERS.search(str(res.message))
+    return Outcome(ok, dt, q, velocity_corners=int(m.group(1)) if m else 0, status=res.status.name,
                    timed_q=timed_q, timing_error=timing_error,
                    clearance_m=float(res.stats.clearance_m) if ok else 0.0,
                    requested_clearance_m=float(res.stats.requested_clearance_m) if ok else 0.0)
@@ -374,15 +375,15 @@ def main(argv: list[str] | None = None) -> int:
           " clearance its result states; 'lowered': armplan successes whose stated clearance is below the requested"
           " one because an end state is nearer (of them, how many come below the requested clearance anywhere).")
     print()
-    print("| family | planner | solved | median ms | p95 ms | VAMP own median ms | linear spans | joint len rad | tool len m |"
+    print("| family | planner | solved | median ms | p95 ms | VAMP own median ms | velocity corners | joint len rad | tool len m |"
           " violations | failures | timed checked | timed violations | timed min clearance mm | lowered (below requested) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for (family, label), c in cells.items():
         solved = [r for r in c.runs if r.ok]
         times = [r.time_s * 1e3 for r in solved]
         own = [r.own_time_s * 1e3 for r in solved if np.isfinite(r.own_time_s)]
-        with_linear = [r.linear_spans for r in solved if r.linear_spans]
-        fb = f"{len(with_linear)} ({sum(with_linear)} spans)"
+        with_corners = [r.velocity_corners for r in solved if r.velocity_corners]
+        fb = f"{len(with_corners)} ({sum(with_corners)} corners)"
         fails = ", ".join(f"{k} {v}" for k, v in c.statuses.most_common() if k not in ("SUCCESS", "SOLVED"))
         print(f"| {family} | {label} | {len(solved)}/{len(c.runs)} | {fmt(statistics.median(times) if times else None, '.1f')} | "
               f"{fmt(pct(times, 95) if times else None, '.1f')} | {fmt(statistics.median(own) if own else None, '.2f')} | "

@@ -37,8 +37,9 @@ pub struct PlanReport {
     pub trajectory: Vec<JointVector>,
     /// The trajectory's path parameter in `[0, 1]`, one per sample.
     pub trajectory_s: Vec<f64>,
-    /// Spans of the spline the smoothing had to leave straight (0: smooth throughout).
-    pub smoothing_linear_spans: usize,
+    /// Velocity corners the smoothing left: straight spans meeting at an angle where no blend
+    /// validated (0: C¹ throughout).
+    pub smoothing_velocity_corners: usize,
     /// `world_from_flange` at each of `q_path` (on success).
     pub waypoint_poses: Vec<Isometry3>,
     /// Flange positions along `trajectory`, world frame (m).
@@ -83,7 +84,7 @@ impl Default for PlanReport {
             q_path: Vec::new(),
             trajectory: Vec::new(),
             trajectory_s: Vec::new(),
-            smoothing_linear_spans: 0,
+            smoothing_velocity_corners: 0,
             waypoint_poses: Vec::new(),
             tool_trajectory: Vec::new(),
             tool_path_length_m: 0.0,

@@ -344,9 +344,32 @@ fn a_large_mesh_loads_to_a_hull_containing_every_vertex() {
         "big",
     )
     .unwrap();
-    // Scaled by 2: radius 0.2 m, and the hull is inside the sphere and close to it.
-    assert!((shape.radius_about_origin() - 0.2).abs() < 1e-6);
-    assert!(hull.points().iter().all(|p| p.coords.norm() <= 0.2 + 1e-6));
+    // Scaled by 2: radius 0.2 m. Every vertex is extreme, far beyond the exact-hull limit, so
+    // the hull is the grid cover's: it contains the sphere's vertices and is at most one cell
+    // diagonal (√3 · diagonal / 256 of the bounding box) larger.
+    let cell_diagonal = 3f64.sqrt() * (0.4 * 3f64.sqrt()) / 256.0;
+    let radius = shape.radius_about_origin();
+    assert!(
+        radius >= 0.2 - 1e-6 && radius <= 0.2 + cell_diagonal,
+        "{radius}"
+    );
+    let inside = |v: &Point3| {
+        hull.faces().iter().all(|f| {
+            let n = f.normal.into_inner();
+            let p0 = hull.points()
+                [hull.vertices_adj_to_face()[f.first_vertex_or_edge as usize] as usize];
+            n.dot(&(v - p0)) <= 1e-9
+        })
+    };
+    assert!(
+        mesh.vertices.iter().all(inside),
+        "a vertex is outside the hull"
+    );
+    assert!(
+        hull.points().len() < mesh.vertices.len() / 10,
+        "{}",
+        hull.points().len()
+    );
 }
 
 /// Every collision shape of the UR5 + Robotiq is covered by its link's spheres (dense random
