@@ -397,5 +397,17 @@ pub(crate) mod tests {
             out.message
         );
         assert!(out.q_path.is_empty() && out.trajectory.is_empty());
+        // Spent from the third read on: the two reads between the stages pass, the smoothing's
+        // first round stops it.
+        let reads = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+        let counter = reads.clone();
+        let late = Budget::unlimited().with_poll(std::time::Duration::ZERO, move || {
+            counter.fetch_add(1, std::sync::atomic::Ordering::SeqCst) >= 2
+        });
+        let out = plan(&problem, &s, PlannerKind::RrtConnect, &late).unwrap();
+        assert_eq!(out.status, PlanStatus::TimeLimit, "{}", out.message);
+        assert!(out.message.contains("while smoothing"), "{}", out.message);
+        assert!(out.trajectory.is_empty());
+        assert!(reads.load(std::sync::atomic::Ordering::SeqCst) >= 3);
     }
 }

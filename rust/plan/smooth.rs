@@ -1,19 +1,20 @@
 //! Stage 6: the final trajectory — the validated waypoints smoothed into a cubic spline
-//! ([`smooth_path`]: shortcut, spline, validation as a curve, local repair), or, with smoothing
+//! ([`smooth_path_within`]: shortcut, spline, validation as a curve, local repair, within the
+//! plan's budget), or, with smoothing
 //! off, the waypoint polyline itself sampled at the trajectory step.
 
 use std::time::Instant;
 
-use super::context::{secs_since, Ctx, Staged, Stop};
-use super::spline_smoothing::{densify_linear, smooth_path, SmoothingSettings};
+use super::context::{budget_status, secs_since, Ctx, Staged, Stop};
+use super::spline_smoothing::{densify_linear, smooth_path_within, SmoothingSettings};
 use super::status::PlanStatus;
 
 /// Fills `report.trajectory` / `trajectory_s` from the validated `report.q_path`.
 ///
 /// With smoothing off the samples lie on the validated straight motions, so the waypoints'
-/// validation covers them. Smoothed, the curve is validated by [`smooth_path`] (module doc
-/// of [`super::spline_smoothing`]): a failure there is VALIDATION_FAILED, never a silent
-/// fall-back to the polyline.
+/// validation covers them. Smoothed, the curve is validated by [`smooth_path_within`] (module
+/// doc of [`super::spline_smoothing`]): a failure there is VALIDATION_FAILED, never a silent
+/// fall-back to the polyline; a budget spent during it ends the plan with the budget's status.
 pub(crate) fn smooth(ctx: &mut Ctx<'_>) -> Staged<()> {
     let t = Instant::now();
     let stage = ctx.settings.smoothing;
@@ -25,7 +26,7 @@ pub(crate) fn smooth(ctx: &mut Ctx<'_>) -> Staged<()> {
             ..SmoothingSettings::default()
         };
 
-        smooth_path(&waypoints, &settings, &mut ctx.validator).map(Some)
+        smooth_path_within(&waypoints, &settings, &mut ctx.validator, ctx.budget).map(Some)
     } else {
         densify_linear(&waypoints, stage.sample_step_rad).map(|(q, s)| {
             ctx.report.trajectory = q;
@@ -35,8 +36,15 @@ pub(crate) fn smooth(ctx: &mut Ctx<'_>) -> Staged<()> {
     };
     ctx.report.q_path = waypoints;
     ctx.report.times.smoothing += secs_since(t);
-    let Some(out) = outcome? else {
-        return Ok(());
+    let out = match outcome? {
+        None => return Ok(()),
+        Some(Ok(out)) => out,
+        Some(Err(stop)) => {
+            return Err(Stop::new(
+                budget_status(stop),
+                "time limit spent while smoothing",
+            ))
+        }
     };
     if !out.report.valid {
         let why = out.report.fault.map_or_else(

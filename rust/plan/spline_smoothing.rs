@@ -47,6 +47,7 @@
 use super::corner_blend::{is_corner, ParabolicBlend};
 use super::farthest_shortcut::{farthest_screened_shortcut, farthest_visible_shortcut};
 use crate::arm::{PathReport, Validator};
+use crate::budget::{Budget, BudgetStop};
 use crate::error::{check_positive, CoreError, CoreResult};
 use crate::kinematics::{check_joint_vector, JointVector, DOF};
 
@@ -182,6 +183,19 @@ pub fn smooth_path(
     settings: &SmoothingSettings,
     validator: &mut Validator<'_>,
 ) -> CoreResult<SmoothedPath> {
+    smooth_path_within(waypoints, settings, validator, &Budget::unlimited())
+        .map(|out| out.unwrap_or_else(|stop| unreachable!("an unlimited budget stopped: {stop:?}")))
+}
+
+/// [`smooth_path`] within `budget`: its clock and cancel flag are read before every
+/// validation round and before the corners are blended, so a plan's time limit also bounds
+/// its smoothing (by one round's validation); `Err(stop)` when the budget ran out first.
+pub fn smooth_path_within(
+    waypoints: &[JointVector],
+    settings: &SmoothingSettings,
+    validator: &mut Validator<'_>,
+    budget: &Budget,
+) -> CoreResult<Result<SmoothedPath, BudgetStop>> {
     settings.validate()?;
     check_waypoints(waypoints)?;
     let input = dedup(waypoints);
@@ -205,6 +219,9 @@ pub fn smooth_path(
             if let Some(v) = &curve.validated[run.first] {
                 combined.add(&v.report);
                 continue;
+            }
+            if let Some(stop) = budget.out_of_time() {
+                return Ok(Err(stop));
             }
             rounds += 1;
             let (r, dev, margin) = validate_run(&curve, &run, settings, validator);
@@ -248,6 +265,9 @@ pub fn smooth_path(
     };
     let mut blends: Vec<Option<BlendedCorner>> = vec![None; curve.knots.len()];
     let mut report = report;
+    if let Some(stop) = budget.out_of_time() {
+        return Ok(Err(stop));
+    }
     let velocity_corners = if report.valid {
         let (corners, blended) = blend_corners(&curve, settings, validator, &mut blends);
         for b in blends.iter().flatten() {
@@ -272,7 +292,7 @@ pub fn smooth_path(
         }
         margin_m = margin_m.max(margin);
     }
-    Ok(SmoothedPath {
+    Ok(Ok(SmoothedPath {
         samples,
         s,
         report,
@@ -285,7 +305,7 @@ pub fn smooth_path(
         max_chord_deviation_rad: max_dev,
         margin_m,
         rounds,
-    })
+    }))
 }
 
 /// The piecewise-linear path through `waypoints` sampled at ≤ `max_step_rad` per joint, with
