@@ -332,7 +332,14 @@ impl<'a> Validator<'a> {
             Some(cm) if bound - self.settings.clearance_m < self.hull_margin => {
                 let poses = link_poses.get_or_insert_with(|| cm.link_poses_from_frames(f));
                 // Both are lower bounds of the hull distance: keep the better one.
-                self.hull_obstacle_distance(cm, poses, ci, j).max(bound)
+                let hull = self.hull_obstacle_distance(cm, poses, ci, j).max(bound);
+                if hull < self.settings.clearance_m && cm.has_mesh(ci) {
+                    // Mesh layer: only where the hulls would refuse the pair.
+                    let obs = &self.world.scene.obstacles()[j].raw;
+                    cm.mesh_obstacle_distance(poses, ci, obs, hull)
+                } else {
+                    hull
+                }
             }
             _ => bound,
         }
@@ -363,7 +370,13 @@ impl<'a> Validator<'a> {
                     }
                 }
                 let poses = link_poses.get_or_insert_with(|| cm.link_poses_from_frames(f));
-                cm.pair_distance(poses, a, b, sc + HULL_MARGIN_M)
+                let hull = cm.pair_distance(poses, a, b, sc + HULL_MARGIN_M);
+                if hull < sc && (cm.has_mesh(a) || cm.has_mesh(b)) {
+                    // Mesh layer: only where the hulls would refuse the pair.
+                    cm.mesh_pair_distance(poses, a, b, hull)
+                } else {
+                    hull
+                }
             }
             _ => bound,
         }
@@ -831,8 +844,11 @@ mod mesh_tests {
         let nearest = cm.obstacle_clearances(&poses, &scene, 1.0);
         let other = nearest.iter().find(|p| p.link == li).unwrap();
         assert!((other.gap.distance_m - hull_d).abs() < 1e-9);
-        // A clearance beyond the hull distance is a fault naming the link and the obstacle.
-        v.settings.clearance_m = hull_d + 0.01;
+        // A clearance beyond the hull distance is judged on the mesh (never nearer than the
+        // hull); beyond the mesh distance too, it is a fault naming the link and the obstacle.
+        let mesh_d = cm.mesh_obstacle_distance(&poses, li, &scene.obstacles()[0].raw, hull_d);
+        assert!(mesh_d >= hull_d, "{mesh_d} < {hull_d}");
+        v.settings.clearance_m = mesh_d + 0.01;
         let f = v.state_fault(&Q).unwrap();
         let StateFault::Obstacle {
             capsule,
@@ -844,7 +860,7 @@ mod mesh_tests {
             panic!("{f:?}")
         };
         assert_eq!(obstacle, 0);
-        assert!((distance_m - hull_d).abs() < 1e-12);
+        assert!(distance_m <= mesh_d + 1e-12, "{distance_m} > {mesh_d}");
         // The farthest-inside part of the forearm's capsule may belong to a neighbour link:
         // whichever link it is, it is the one nearer than the clearance.
         assert!(v.clearance(&Q).obstacle_slack[capsule] < 0.0);
@@ -852,7 +868,8 @@ mod mesh_tests {
     }
 
     /// Motions certified by the bisection stay clear at every densely sampled state, judged
-    /// by the model's own nearest-obstacle query (not the validator's layers).
+    /// by the model's own nearest-obstacle query on the hulls, then its mesh query where the
+    /// hull is nearer than the clearance (not the validator's layers).
     #[test]
     fn certified_motions_near_a_hull_are_free_when_densely_sampled() {
         let robot = ur5_robotiq();
@@ -882,10 +899,137 @@ mod mesh_tests {
                 let q: JointVector = std::array::from_fn(|i| Q[i] + u * (qb[i] - Q[i]));
                 let poses = cm.link_poses(&robot.chain, &q);
                 for p in cm.obstacle_clearances(&poses, &scene, 0.01) {
-                    assert!(p.gap.distance_m >= 0.002 - 1e-9, "motion {k} at {u}: {p:?}");
+                    // Where the hull is nearer than the clearance, the mesh judges.
+                    let d = cm.mesh_obstacle_distance(
+                        &poses,
+                        p.link,
+                        &scene.obstacles()[0].raw,
+                        p.gap.distance_m,
+                    );
+                    assert!(d >= 0.002 - 1e-9, "motion {k} at {u}: {d} {p:?}");
                 }
             }
         }
         assert!(valid > 0 && invalid > 0, "{valid} valid, {invalid} invalid");
+    }
+
+    /// bookshelf_thin_003's end states (benches/realistic.py, copied into tests/data): at one
+    /// of them the forearm and wrist_2 hulls overlap while their meshes are apart.
+    const BOOKSHELF_THIN_003_ENDS: [JointVector; 2] = [
+        [
+            -0.7960120708788905,
+            -1.9444613423379855,
+            -1.8739586702062716,
+            0.6768273589544646,
+            1.1236817622334296,
+            -1.5707963267948968,
+        ],
+        [
+            -0.6701660458598968,
+            -1.9503832547790607,
+            -0.674299697856571,
+            2.624682952635633,
+            -0.9978357372144367,
+            0.0,
+        ],
+    ];
+
+    #[test]
+    fn a_state_whose_hulls_touch_but_meshes_do_not_is_valid() {
+        let robot = ur5_robotiq();
+        let cm = robot.collision.as_ref().unwrap();
+        let (fa, w2) = (
+            collision_link(cm, "forearm_link"),
+            collision_link(cm, "wrist_2_link"),
+        );
+        assert!(cm.pair_indices().contains(&(fa.min(w2), fa.max(w2))));
+        let hull_at = |q: &JointVector| {
+            let poses = cm.link_poses(&robot.chain, q);
+            (cm.pair_distance(&poses, fa, w2, 1.0), poses)
+        };
+        let q = BOOKSHELF_THIN_003_ENDS
+            .iter()
+            .find(|q| hull_at(q).0 < 0.0)
+            .expect("one end's forearm and wrist_2 hulls overlap");
+        let (hull, poses) = hull_at(q);
+        let mesh = cm.mesh_pair_distance(&poses, fa, w2, hull);
+        assert!(mesh > 0.0, "hull {hull}, mesh {mesh}");
+        let empty = Scene::new(Vec::new(), 0.0).unwrap();
+        let mut v = Validator::new(ArmWorld::new(&robot, &empty), ValidationSettings::default());
+        assert!(v.state_fault(q).is_none(), "{:?}", v.state_fault(q));
+        let k = v
+            .world
+            .self_pairs
+            .iter()
+            .position(|&p| p == (fa.min(w2), fa.max(w2)))
+            .unwrap();
+        assert!((v.clearance(q).self_slack[k] - mesh).abs() < 1e-12);
+        // Asked for more self clearance than the meshes have, the pair is a fault again.
+        v.settings.self_clearance_m = mesh + 0.001;
+        assert!(matches!(
+            v.state_fault(q),
+            Some(StateFault::SelfCollision { .. })
+        ));
+    }
+
+    /// A cube in the forearm's hull: refused where it is inside the mesh's solid (its surface
+    /// distance is positive: only the inside test sees it), accepted where it is only in the
+    /// hull's concave excess.
+    #[test]
+    fn an_obstacle_in_the_hull_is_judged_on_the_mesh() {
+        let robot = ur5_robotiq();
+        let cm = robot.collision.as_ref().unwrap();
+        let poses = cm.link_poses(&robot.chain, &Q);
+        let mut inside_found = false;
+        let mut excess_found = false;
+        for name in [
+            "forearm_link",
+            "upper_arm_link",
+            "shoulder_link",
+            "wrist_1_link",
+        ] {
+            let li = collision_link(cm, name);
+            let link = &cm.links()[li];
+            let m = &link.meshes[0];
+            let world_from_mesh = poses[li] * m.link_from_mesh;
+            for v in m.mesh.spec().vertices.iter().step_by(7) {
+                // Points 1 cm and 3 cm inward along the direction to the hull's centre.
+                let vw = world_from_mesh * Point3::from(*v);
+                let c = poses[li] * link.bounding_sphere.center;
+                for t in [0.01, 0.03] {
+                    let p = vw + (c - vw).normalize() * t;
+                    let scene = cube(p, 0.002);
+                    let obs = &scene.obstacles()[0].raw;
+                    let hull = cm.link_obstacle_distance(&poses, li, obs, 1.0);
+                    if hull >= 0.0 {
+                        continue;
+                    }
+                    let best = cm.mesh_obstacle_distance(&poses, li, obs, hull);
+                    let local = world_from_mesh.inverse_transform_point(&p);
+                    let inside = m.mesh.contains_local_point(&local);
+                    let mut val = Validator::new(
+                        ArmWorld::new(&robot, &scene),
+                        ValidationSettings::default(),
+                    );
+                    if inside && !inside_found {
+                        inside_found = true;
+                        assert!(best <= 0.0, "{name}: inside but {best}");
+                        assert!(val.state_fault(&Q).is_some());
+                    } else if !inside && best > 0.003 && !excess_found {
+                        let c = val.clearance(&Q);
+                        assert!((c.obstacle_slack[li] - best).abs() < 1e-12);
+                        // Judged on the whole robot only where no other link is in the way.
+                        if c.obstacle_slack.iter().all(|&s| s >= 0.0) {
+                            excess_found = true;
+                            assert!(val.state_fault(&Q).is_none(), "{:?}", val.state_fault(&Q));
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            inside_found && excess_found,
+            "{inside_found} {excess_found}"
+        );
     }
 }

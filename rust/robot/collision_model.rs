@@ -1,10 +1,12 @@
-//! The robot's own collision geometry: per link, its convex shapes (exact, what validation
-//! judges) and the bounds in front of them (a capsule and a sphere chain), and which link
+//! The robot's own collision geometry: per link, its convex shapes (hulls of its meshes,
+//! primitives), the closed meshes those hulls came from (what validation judges where the
+//! hulls touch), the bounds in front of them (a capsule and a sphere chain), and which link
 //! pairs are checked for self-collision (every pair not in the allowed-collision matrix).
 
 use serde::{Deserialize, Serialize};
 
 use super::bounds::{fit_capsule, spheres_covering, CapsuleBound, SphereBound};
+use super::link_mesh::LinkMesh;
 use super::link_shape::LinkShape;
 use crate::error::{CoreError, CoreResult};
 use crate::kinematics::{JointVector, SerialChain, DOF};
@@ -27,6 +29,21 @@ pub struct CollisionLink {
     pub spheres: Vec<SphereBound>,
     /// A sphere containing every shape (link frame): the first, cheapest test.
     pub bounding_sphere: SphereBound,
+    /// The closed meshes some of `shapes` are the hull (or VHACD parts) of; shapes of open
+    /// meshes and primitives are in none.
+    #[serde(default)]
+    pub meshes: Vec<SourceMesh>,
+}
+
+/// A closed collision mesh of a link and the convex shapes made from it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SourceMesh {
+    /// `link_from_mesh` (the `<collision>` origin, shared with its shapes).
+    pub link_from_mesh: Isometry3,
+    /// The mesh.
+    pub mesh: LinkMesh,
+    /// Indices into the link's `shapes` of the hull or parts made from it.
+    pub shapes: Vec<usize>,
 }
 
 impl CollisionLink {
@@ -64,7 +81,21 @@ impl CollisionLink {
             capsule,
             spheres,
             bounding_sphere: SphereBound { center, radius },
+            meshes: Vec::new(),
         })
+    }
+
+    /// This link with the closed meshes its shapes were made from.
+    #[must_use]
+    pub fn with_meshes(mut self, meshes: Vec<SourceMesh>) -> Self {
+        self.meshes = meshes;
+        self
+    }
+
+    /// Indices of the shapes no closed mesh stands for (primitives, hulls of open meshes):
+    /// judged on themselves by the mesh layer.
+    pub fn shapes_without_mesh(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.shapes.len()).filter(|s| !self.meshes.iter().any(|m| m.shapes.contains(s)))
     }
 }
 

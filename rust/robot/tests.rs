@@ -474,3 +474,184 @@ fn an_attached_box_is_checked_against_obstacles_and_other_links_but_not_its_hold
         "shapes"
     );
 }
+
+/// Distance from `p` to the box of half-extents `h` at `world_from_box` (0 inside).
+fn point_box_distance(p: &Point3, world_from_box: &crate::math::Isometry3, h: &Vector3) -> f64 {
+    let l = world_from_box.inverse_transform_point(p);
+    (l.coords.abs() - h).sup(&Vector3::zeros()).norm()
+}
+
+/// Crossings of the ray `x + t·dir` (t > 0) with the triangles (Möller–Trumbore): odd inside
+/// a closed mesh. Shares no code with the winding-number test it checks.
+fn ray_crossings(spec: &MeshSpec, x: &Point3, dir: &Vector3) -> usize {
+    let v = |i: u32| Point3::from(spec.vertices[i as usize]);
+    spec.triangles
+        .iter()
+        .filter(|t| {
+            let (a, b, c) = (v(t[0]), v(t[1]), v(t[2]));
+            let (e1, e2) = (b - a, c - a);
+            let pv = dir.cross(&e2);
+            let det = e1.dot(&pv);
+            if det.abs() < 1e-14 {
+                return false;
+            }
+            let s = x - a;
+            let u = s.dot(&pv) / det;
+            let qv = s.cross(&e1);
+            let w = dir.dot(&qv) / det;
+            let t = e2.dot(&qv) / det;
+            u >= 0.0 && w >= 0.0 && u + w <= 1.0 && t > 0.0
+        })
+        .count()
+}
+
+/// Points on every triangle at most `step_m` apart (world frame).
+fn surface_samples(
+    spec: &MeshSpec,
+    world_from_mesh: &crate::math::Isometry3,
+    step_m: f64,
+) -> Vec<Point3> {
+    let mut out = Vec::new();
+    for t in &spec.triangles {
+        let [a, b, c] = t.map(|i| world_from_mesh * Point3::from(spec.vertices[i as usize]));
+        let longest = (b - a).norm().max((c - b).norm()).max((a - c).norm());
+        let n = (longest / step_m).ceil().max(1.0) as usize;
+        for i in 0..=n {
+            for j in 0..=n - i {
+                let (u, w) = (i as f64 / n as f64, j as f64 / n as f64);
+                out.push(a + (b - a) * u + (c - a) * w);
+            }
+        }
+    }
+    out
+}
+
+/// The mesh layer against dense sampling of the same mesh: for random boxes about the
+/// UR5's forearm, its distance is never above the sampled surface distance (and within the
+/// sampling step of it), and it reports contact exactly when the box reaches the sampled
+/// surface or the box's centre is inside the mesh by ray parity.
+#[test]
+fn mesh_layer_agrees_with_dense_sampling_and_ray_parity() {
+    use rand::{Rng, SeedableRng};
+    let r = load(&UrdfOptions::default());
+    let cm = &r.collision;
+    let li = cm
+        .links()
+        .iter()
+        .position(|l| l.name == "forearm_link")
+        .unwrap();
+    assert!(cm.has_mesh(li));
+    let q = [0.3, -1.2, 1.0, -1.4, -1.57, 0.2];
+    let poses = cm.link_poses(&r.chain, &q);
+    let m = &cm.links()[li].meshes[0];
+    let world_from_mesh = poses[li] * m.link_from_mesh;
+    let step = 0.002;
+    let samples = surface_samples(m.mesh.spec(), &world_from_mesh, step);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(31);
+    let (mut apart, mut touching, mut inside) = (0, 0, 0);
+    for _ in 0..300 {
+        // About a random vertex of the mesh: boxes outside, straddling and inside it.
+        let spec = m.mesh.spec();
+        let vertex =
+            world_from_mesh * Point3::from(spec.vertices[rng.gen_range(0..spec.vertices.len())]);
+        let offset = Vector3::new(
+            rng.gen_range(-1.0..1.0),
+            rng.gen_range(-1.0..1.0),
+            rng.gen_range(-1.0..1.0),
+        ) * 0.05;
+        let c = vertex + offset;
+        let h = Vector3::new(
+            rng.gen_range(0.002..0.03),
+            rng.gen_range(0.002..0.03),
+            rng.gen_range(0.002..0.03),
+        );
+        let rot = Rotation3::from_euler_angles(
+            rng.gen_range(-3.0..3.0),
+            rng.gen_range(-3.0..3.0),
+            rng.gen_range(-3.0..3.0),
+        );
+        let world_from_box = crate::math::Isometry3::from_parts(c.coords.into(), rot.into());
+        let obs = ConvexPolyhedron::from_box(&c, &(h * 2.0), &rot).unwrap();
+        let d = cm.mesh_obstacle_distance(&poses, li, &obs, f64::NEG_INFINITY);
+        let sampled = samples
+            .iter()
+            .map(|p| point_box_distance(p, &world_from_box, &h))
+            .fold(f64::INFINITY, f64::min);
+        let local = world_from_mesh.inverse_transform_point(&c);
+        let dir = Vector3::new(0.5377, 0.8323, -0.1337).normalize();
+        let centre_inside = ray_crossings(m.mesh.spec(), &local, &dir) % 2 == 1;
+        if d == f64::NEG_INFINITY {
+            touching += 1;
+            // Contact: the box reaches the surface (to within the sampling) or is inside.
+            assert!(
+                sampled <= step || centre_inside,
+                "contact claimed at {sampled}"
+            );
+            inside += usize::from(centre_inside && sampled > step);
+        } else {
+            apart += 1;
+            assert!(!centre_inside, "box centre inside but apart by {d}");
+            assert!(d <= sampled + 1e-9, "mesh {d} above sampled {sampled}");
+            assert!(d >= sampled - step, "mesh {d} far below sampled {sampled}");
+        }
+    }
+    assert!(
+        apart > 20 && touching > 20 && inside > 3,
+        "{apart} {touching} {inside}"
+    );
+}
+
+/// Which shipped collision meshes are closed (the mesh layer measures those; the others
+/// keep their hull's verdict).
+#[test]
+fn ur5_meshes_are_closed_and_some_gripper_meshes_are_not() {
+    let r = load(&UrdfOptions::default());
+    let closed = |name: &str| {
+        r.collision
+            .links()
+            .iter()
+            .find(|l| l.name == name)
+            .is_some_and(|l| !l.meshes.is_empty())
+    };
+    for l in [
+        "base_link",
+        "shoulder_link",
+        "upper_arm_link",
+        "forearm_link",
+        "wrist_1_link",
+        "wrist_2_link",
+        "wrist_3_link",
+    ] {
+        assert!(closed(l), "{l}");
+    }
+    // The FT-300's and the 2F-85 base's STLs have open edges.
+    assert!(!closed("robotiq_85_base_link"));
+    // A model clone shares the meshes, and one that went through serde equals it.
+    let copy = r.collision.clone();
+    assert_eq!(copy, r.collision);
+    let bytes = postcard::to_stdvec(&r.collision).unwrap();
+    let back: CollisionModel = postcard::from_bytes(&bytes).unwrap();
+    assert_eq!(back, r.collision);
+}
+
+/// VHACD parts come from one mesh: the link's mesh stands for all of them.
+#[test]
+fn vhacd_parts_share_their_source_mesh() {
+    let r = load(&UrdfOptions {
+        decomposition: Decomposition::Vhacd {
+            resolution: 32,
+            max_hulls: 8,
+        },
+        ..UrdfOptions::default()
+    });
+    let l = r
+        .collision
+        .links()
+        .iter()
+        .find(|l| l.name == "upper_arm_link")
+        .unwrap();
+    assert_eq!(l.meshes.len(), 1);
+    assert_eq!(l.meshes[0].shapes, (0..l.shapes.len()).collect::<Vec<_>>());
+    assert!(l.shapes.len() > 1);
+    assert_eq!(l.shapes_without_mesh().count(), 0);
+}

@@ -14,7 +14,8 @@ use parry3d_f64::transformation::vhacd::{VHACDParameters, VHACD};
 use serde::{Deserialize, Serialize};
 
 use super::acm::{sampled_allowed_pairs, srdf_disabled_pairs, ACM_SEED, DEFAULT_ACM_SAMPLES};
-use super::collision_model::{AcmSource, AllowedPair, CollisionLink, CollisionModel};
+use super::collision_model::{AcmSource, AllowedPair, CollisionLink, CollisionModel, SourceMesh};
+use super::link_mesh::LinkMesh;
 use super::link_shape::{LinkShape, ShapeSpec};
 use super::mesh_file::{file_err, load_mesh};
 use super::urdf_tree::{attachments, discover_chain, root_from};
@@ -163,8 +164,9 @@ pub fn resolve_mesh_path(
     ))
 }
 
-/// The shapes of one mesh file (hull or decomposition), cached by (path, scale).
-type MeshCache = HashMap<(PathBuf, [u64; 3]), Vec<LinkShape>>;
+/// The shapes of one mesh file (hull or decomposition) and the mesh itself when it is closed,
+/// cached by (path, scale).
+type MeshCache = HashMap<(PathBuf, [u64; 3]), (Vec<LinkShape>, Option<LinkMesh>)>;
 
 fn mesh_shapes(
     path: &Path,
@@ -172,7 +174,7 @@ fn mesh_shapes(
     decomposition: Decomposition,
     element: &str,
     cache: &mut MeshCache,
-) -> CoreResult<Vec<LinkShape>> {
+) -> CoreResult<(Vec<LinkShape>, Option<LinkMesh>)> {
     let key = (path.to_path_buf(), scale.map(f64::to_bits));
     if let Some(s) = cache.get(&key) {
         return Ok(s.clone());
@@ -239,8 +241,10 @@ fn mesh_shapes(
             out
         }
     };
-    cache.insert(key, shapes.clone());
-    Ok(shapes)
+    // Built once per file and shared (Arc) by every link and model clone using it.
+    let closed = LinkMesh::closed(&mesh);
+    cache.insert(key, (shapes.clone(), closed.clone()));
+    Ok((shapes, closed))
 }
 
 fn collision_shapes(
@@ -248,8 +252,9 @@ fn collision_shapes(
     urdf_file: &Path,
     options: &UrdfOptions,
     cache: &mut MeshCache,
-) -> CoreResult<Vec<(Isometry3, LinkShape)>> {
+) -> CoreResult<(Vec<(Isometry3, LinkShape)>, Vec<SourceMesh>)> {
     let mut out = Vec::new();
+    let mut meshes = Vec::new();
     for (k, c) in link.collision.iter().enumerate() {
         let element = format!("link '{}' collision[{k}]", link.name);
         let link_from_shape = pose(&c.origin, urdf_file, &element)?;
@@ -291,13 +296,23 @@ fn collision_shapes(
             urdf_rs::Geometry::Mesh { filename, scale } => {
                 let path = resolve_mesh_path(filename, urdf_file, options, &element)?;
                 let scale = scale.map_or([1.0; 3], |s| s.0);
-                for s in mesh_shapes(&path, scale, options.decomposition, &element, cache)? {
+                let (shapes, closed) =
+                    mesh_shapes(&path, scale, options.decomposition, &element, cache)?;
+                let first = out.len();
+                for s in shapes {
                     out.push((link_from_shape, s));
+                }
+                if let Some(mesh) = closed {
+                    meshes.push(SourceMesh {
+                        link_from_mesh: link_from_shape,
+                        mesh,
+                        shapes: (first..out.len()).collect(),
+                    });
                 }
             }
         }
     }
-    Ok(out)
+    Ok((out, meshes))
 }
 
 /// Adjacent link pairs as MoveIt's setup assistant defines them: each link with geometry and
@@ -365,9 +380,9 @@ pub fn load_urdf_str(
             // Not connected to the arm (a second tree in the file): not part of this robot.
             continue;
         };
-        let shapes = collision_shapes(l, urdf_file, options, &mut cache)?;
+        let (shapes, meshes) = collision_shapes(l, urdf_file, options, &mut cache)?;
         if let Some(cl) = CollisionLink::new(l.name.clone(), frame, frame_from_link, shapes) {
-            links.push(cl);
+            links.push(cl.with_meshes(meshes));
         }
     }
     let srdf_path = match &options.srdf {

@@ -1,0 +1,325 @@
+//! A link's collision mesh itself, as a closed triangle surface: the validator's last layer,
+//! asked only where the mesh's convex hull (which contains it) is too near to accept a pair.
+//!
+//! parry's distance on a `TriMesh` is a *surface* distance: a solid wholly inside a closed
+//! mesh is "apart" from its surface yet in contact. So a pair counts as touching when the
+//! surfaces meet, or when a point of one solid lies inside the other — decided here by the
+//! winding number, which needs a closed, consistently oriented surface. Meshes that are not
+//! (open, non-manifold) get no `LinkMesh`: their hulls keep the verdict.
+
+use std::collections::HashMap;
+use std::sync::Arc;
+
+use parry3d_f64::shape::{Shape, TriMesh};
+use serde::{Deserialize, Serialize};
+
+use super::mesh_file::TriangleMesh;
+use crate::math::{Isometry3, Point3};
+
+/// GJK stops within its tolerance of the true distance: subtracted so a surface distance is
+/// never above the true one.
+const GJK_TOLERANCE_M: f64 = 1e-9;
+
+/// The defining data of a [`LinkMesh`] (what it serialises as).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MeshSpec {
+    /// Welded vertex positions (mesh frame, m).
+    pub vertices: Vec<[f64; 3]>,
+    /// Outward-oriented triangles.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// A closed, outward-oriented triangle mesh with its BVH (parry `TriMesh`), shared by `Arc`
+/// wherever the robot model is cloned.
+#[derive(Clone, Serialize, Deserialize)]
+#[serde(try_from = "MeshSpec", into = "MeshSpec")]
+pub struct LinkMesh(Arc<Inner>);
+
+struct Inner {
+    spec: MeshSpec,
+    trimesh: TriMesh,
+}
+
+impl std::fmt::Debug for LinkMesh {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "LinkMesh({} vertices, {} triangles)",
+            self.0.spec.vertices.len(),
+            self.0.spec.triangles.len()
+        )
+    }
+}
+
+impl PartialEq for LinkMesh {
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0) || self.0.spec == other.0.spec
+    }
+}
+
+impl From<LinkMesh> for MeshSpec {
+    fn from(m: LinkMesh) -> Self {
+        m.0.spec.clone()
+    }
+}
+
+impl TryFrom<MeshSpec> for LinkMesh {
+    type Error = String;
+    fn try_from(spec: MeshSpec) -> Result<Self, String> {
+        let mesh = TriangleMesh {
+            vertices: spec.vertices.iter().map(|p| Point3::from(*p)).collect(),
+            triangles: spec.triangles,
+        };
+        LinkMesh::closed(&mesh).ok_or_else(|| "a link mesh must be closed and oriented".into())
+    }
+}
+
+/// How a mesh and another solid stand.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MeshGap {
+    /// Apart by at least this distance (m, > 0): a lower bound within GJK's tolerance.
+    Apart(f64),
+    /// Surfaces meet, or one solid holds a point of the other.
+    Touching,
+}
+
+impl LinkMesh {
+    /// The mesh as a solid: vertices with equal coordinates welded, triangles with a repeated
+    /// vertex dropped, oriented outward (by the sign of its volume). `None` unless every edge
+    /// is shared by exactly two triangles that run it in opposite directions (closed and
+    /// consistently oriented), which the inside test needs.
+    #[must_use]
+    pub fn closed(mesh: &TriangleMesh) -> Option<Self> {
+        let mut index: HashMap<[u64; 3], u32> = HashMap::new();
+        let mut vertices: Vec<[f64; 3]> = Vec::new();
+        let mut remap = Vec::with_capacity(mesh.vertices.len());
+        for p in &mesh.vertices {
+            let key = [p.x, p.y, p.z].map(|c| (c + 0.0).to_bits());
+            let k = *index.entry(key).or_insert_with(|| {
+                vertices.push([p.x, p.y, p.z]);
+                u32::try_from(vertices.len() - 1).unwrap_or(u32::MAX)
+            });
+            remap.push(k);
+        }
+        let mut triangles = Vec::with_capacity(mesh.triangles.len());
+        for t in &mesh.triangles {
+            let t = t.map(|i| remap.get(i as usize).copied().unwrap_or(u32::MAX));
+            if t.contains(&u32::MAX) {
+                return None;
+            }
+            if t[0] != t[1] && t[1] != t[2] && t[2] != t[0] {
+                triangles.push(t);
+            }
+        }
+        if triangles.is_empty() || !is_closed_and_oriented(&triangles) {
+            return None;
+        }
+        let p = |i: u32| Point3::from(vertices[i as usize]);
+        let volume: f64 = triangles
+            .iter()
+            .map(|t| p(t[0]).coords.dot(&p(t[1]).coords.cross(&p(t[2]).coords)))
+            .sum();
+        if volume.abs() < 1e-15 {
+            return None;
+        }
+        if volume < 0.0 {
+            for t in &mut triangles {
+                t.swap(1, 2);
+            }
+        }
+        let trimesh = TriMesh::new(
+            vertices.iter().map(|v| Point3::from(*v)).collect(),
+            triangles.clone(),
+        )
+        .ok()?;
+        Some(LinkMesh(Arc::new(Inner {
+            spec: MeshSpec {
+                vertices,
+                triangles,
+            },
+            trimesh,
+        })))
+    }
+
+    /// The defining data.
+    #[must_use]
+    pub fn spec(&self) -> &MeshSpec {
+        &self.0.spec
+    }
+
+    /// Number of triangles.
+    #[must_use]
+    pub fn n_triangles(&self) -> usize {
+        self.0.spec.triangles.len()
+    }
+
+    /// True when `x` (mesh frame) is inside the solid: its winding number (the solid angle
+    /// of the surface seen from `x`, over 4π) is 1 inside and 0 outside a closed mesh.
+    /// Undefined on the surface itself, where callers have already found contact.
+    #[must_use]
+    pub fn contains_local_point(&self, x: &Point3) -> bool {
+        let v = &self.0.spec.vertices;
+        let mut omega = 0.0;
+        for t in &self.0.spec.triangles {
+            let [a, b, c] = t.map(|i| Point3::from(v[i as usize]) - x);
+            let (la, lb, lc) = (a.norm(), b.norm(), c.norm());
+            let num = a.dot(&b.cross(&c));
+            let den = la * lb * lc + a.dot(&b) * lc + b.dot(&c) * la + c.dot(&a) * lb;
+            omega += 2.0 * num.atan2(den);
+        }
+        (omega / (4.0 * std::f64::consts::PI)).abs() > 0.5
+    }
+
+    /// The mesh at `world_from_mesh` against a convex solid `other` at `world_from_other`,
+    /// one of whose points is `other_point` (world): touching when the surfaces meet (a
+    /// triangle inside the convex solid is at distance 0 from it, so a mesh inside it is
+    /// caught there) or `other_point` is inside the mesh.
+    #[must_use]
+    pub fn gap_to_convex(
+        &self,
+        world_from_mesh: &Isometry3,
+        other: &dyn Shape,
+        world_from_other: &Isometry3,
+        other_point: &Point3,
+    ) -> MeshGap {
+        let d =
+            parry3d_f64::query::distance(world_from_mesh, &self.0.trimesh, world_from_other, other)
+                .unwrap_or(0.0);
+        if d <= GJK_TOLERANCE_M
+            || self.contains_local_point(&world_from_mesh.inverse_transform_point(other_point))
+        {
+            MeshGap::Touching
+        } else {
+            MeshGap::Apart(d - GJK_TOLERANCE_M)
+        }
+    }
+
+    /// This mesh at `world_from_a` against `other` at `world_from_b` (parry's composite
+    /// dispatch, triangle against triangle): touching when the surfaces meet or a vertex of
+    /// either is inside the other.
+    #[must_use]
+    pub fn gap_to_mesh(
+        &self,
+        world_from_a: &Isometry3,
+        other: &LinkMesh,
+        world_from_b: &Isometry3,
+    ) -> MeshGap {
+        let d = parry3d_f64::query::distance(
+            world_from_a,
+            &self.0.trimesh,
+            world_from_b,
+            &other.0.trimesh,
+        )
+        .unwrap_or(0.0);
+        if d <= GJK_TOLERANCE_M {
+            return MeshGap::Touching;
+        }
+        let b_in_a = world_from_a.inverse_transform_point(&(world_from_b * other.first_vertex()));
+        let a_in_b = world_from_b.inverse_transform_point(&(world_from_a * self.first_vertex()));
+        if self.contains_local_point(&b_in_a) || other.contains_local_point(&a_in_b) {
+            MeshGap::Touching
+        } else {
+            MeshGap::Apart(d - GJK_TOLERANCE_M)
+        }
+    }
+
+    fn first_vertex(&self) -> Point3 {
+        Point3::from(self.0.spec.vertices[0])
+    }
+}
+
+/// Every directed edge appears once and its reverse once: a closed, consistently oriented
+/// 2-manifold edge structure.
+fn is_closed_and_oriented(triangles: &[[u32; 3]]) -> bool {
+    let mut directed: HashMap<(u32, u32), u32> = HashMap::with_capacity(3 * triangles.len());
+    for t in triangles {
+        for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+            *directed.entry((a, b)).or_insert(0) += 1;
+        }
+    }
+    directed
+        .iter()
+        .all(|(&(a, b), &n)| n == 1 && directed.get(&(b, a)) == Some(&1))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Vector3;
+
+    /// A closed box mesh of half-extents `h` centred at the origin (12 triangles).
+    pub(crate) fn box_mesh(h: [f64; 3]) -> TriangleMesh {
+        let vertices = (0..8)
+            .map(|i| {
+                let s = |bit: usize, h: f64| if i & bit == 0 { -h } else { h };
+                Point3::new(s(1, h[0]), s(2, h[1]), s(4, h[2]))
+            })
+            .collect();
+        let quads = [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ];
+        let triangles = quads
+            .iter()
+            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+            .collect();
+        TriangleMesh {
+            vertices,
+            triangles,
+        }
+    }
+
+    #[test]
+    fn a_box_is_closed_and_an_open_box_is_not() {
+        let mut m = box_mesh([0.1, 0.2, 0.3]);
+        let closed = LinkMesh::closed(&m).unwrap();
+        assert_eq!(closed.n_triangles(), 12);
+        assert!(closed.contains_local_point(&Point3::new(0.09, -0.19, 0.29)));
+        assert!(!closed.contains_local_point(&Point3::new(0.11, 0.0, 0.0)));
+        // Inside-out winding is turned outward.
+        for t in &mut m.triangles {
+            t.swap(0, 1);
+        }
+        assert!(LinkMesh::closed(&m).is_some());
+        m.triangles.pop();
+        assert!(LinkMesh::closed(&m).is_none());
+    }
+
+    #[test]
+    fn a_solid_inside_the_mesh_touches_it() {
+        let mesh = LinkMesh::closed(&box_mesh([0.2, 0.2, 0.2])).unwrap();
+        let small = parry3d_f64::shape::Cuboid::new(Vector3::new(0.01, 0.01, 0.01));
+        let id = Isometry3::identity();
+        let at = |x: f64| Isometry3::translation(x, 0.0, 0.0);
+        // Wholly inside: the surfaces are 0.17 m apart, yet in contact.
+        assert_eq!(
+            mesh.gap_to_convex(&id, &small, &at(0.02), &Point3::new(0.03, 0.01, 0.01)),
+            MeshGap::Touching
+        );
+        // Outside: apart by the gap.
+        let MeshGap::Apart(d) =
+            mesh.gap_to_convex(&id, &small, &at(0.3), &Point3::new(0.29, 0.0, 0.0))
+        else {
+            panic!()
+        };
+        assert!((d - 0.09).abs() < 1e-6, "{d}");
+        // The mesh inside a big solid box: its triangles are at distance 0 from it.
+        let big = parry3d_f64::shape::Cuboid::new(Vector3::new(1.0, 1.0, 1.0));
+        assert_eq!(
+            mesh.gap_to_convex(&id, &big, &id, &Point3::new(1.0, 1.0, 1.0)),
+            MeshGap::Touching
+        );
+        // Mesh in mesh, either way round.
+        let inner = LinkMesh::closed(&box_mesh([0.05, 0.05, 0.05])).unwrap();
+        assert_eq!(mesh.gap_to_mesh(&id, &inner, &at(0.1)), MeshGap::Touching);
+        assert_eq!(inner.gap_to_mesh(&at(0.1), &mesh, &id), MeshGap::Touching);
+        let MeshGap::Apart(d) = inner.gap_to_mesh(&at(0.5), &mesh, &id) else {
+            panic!()
+        };
+        assert!((d - 0.25).abs() < 1e-6, "{d}");
+    }
+}

@@ -1,0 +1,146 @@
+//! The mesh layer of a collision model: link–obstacle and link–link distances on the closed
+//! meshes the hulls were made from, for the pairs whose hulls are too near to accept.
+//!
+//! A hull contains its mesh, so the hull distance is a lower bound of the mesh distance (in
+//! penetration too: separating the hull separates the mesh). Each query here takes that
+//! bound and returns the larger of it and the mesh's own; parts of a link without a closed
+//! mesh (primitives, hulls of open meshes) are judged on their convex shapes, as before.
+
+use super::collision_model::{CollisionLink, CollisionModel};
+use super::link_mesh::MeshGap;
+use super::signed_distance_convex_convex::{signed_distance, Posed};
+use crate::geometry::ConvexPolyhedron;
+use crate::math::Isometry3;
+
+/// One solid of a link as the mesh layer sees it.
+enum Part<'a> {
+    /// A closed mesh (standing for its hull or parts).
+    Mesh(&'a super::collision_model::SourceMesh),
+    /// A convex shape no closed mesh stands for (index into the link's shapes).
+    Shape(usize),
+}
+
+fn parts(link: &CollisionLink) -> Vec<Part<'_>> {
+    link.meshes
+        .iter()
+        .map(Part::Mesh)
+        .chain(link.shapes_without_mesh().map(Part::Shape))
+        .collect()
+}
+
+fn shape_indices<'a>(p: &'a Part<'_>) -> &'a [usize] {
+    match p {
+        Part::Mesh(m) => &m.shapes,
+        Part::Shape(s) => std::slice::from_ref(s),
+    }
+}
+
+/// Signed distance of two posed convex shapes, never above the true one (`cutoff` as in
+/// [`signed_distance`]; a value ≥ it when beyond).
+fn convex_distance(a: &Posed<'_>, b: &Posed<'_>, cutoff: f64) -> f64 {
+    signed_distance(a, b, cutoff).map_or(cutoff, |g| g.distance_m)
+}
+
+impl CollisionModel {
+    /// True when link `li` has a closed mesh the mesh layer can measure.
+    #[must_use]
+    pub fn has_mesh(&self, li: usize) -> bool {
+        !self.links()[li].meshes.is_empty()
+    }
+
+    /// The best lower bound of the signed distance between link `li` at `poses` and the
+    /// convex obstacle `obs`, given `hull_distance_m` (a lower bound from its convex shapes,
+    /// [`Self::link_obstacle_distance`]): the larger of that and the distance measured on
+    /// the link's closed meshes (`min(hull, 0)` when a mesh touches the obstacle).
+    #[must_use]
+    pub fn mesh_obstacle_distance(
+        &self,
+        poses: &[Isometry3],
+        li: usize,
+        obs: &ConvexPolyhedron,
+        hull_distance_m: f64,
+    ) -> f64 {
+        let link = &self.links()[li];
+        if link.meshes.is_empty() {
+            return hull_distance_m;
+        }
+        let (lo, hi) = obs.aabb();
+        let obstacle = Posed {
+            world_from_shape: Isometry3::identity(),
+            shape: obs.parry_shape(),
+            ball: (nalgebra::center(&lo, &hi), (hi - lo).norm() / 2.0),
+        };
+        let Some(vertex) = obs.vertices().first() else {
+            return hull_distance_m;
+        };
+        let mut best = f64::INFINITY;
+        for part in parts(link) {
+            let d = match part {
+                Part::Mesh(m) => match m.mesh.gap_to_convex(
+                    &(poses[li] * m.link_from_mesh),
+                    obs.parry_shape(),
+                    &Isometry3::identity(),
+                    vertex,
+                ) {
+                    MeshGap::Touching => return hull_distance_m.min(0.0),
+                    MeshGap::Apart(d) => d,
+                },
+                Part::Shape(s) => {
+                    let (link_from_shape, shape) = &link.shapes[s];
+                    let posed = Posed::link_shape(&(poses[li] * link_from_shape), shape);
+                    convex_distance(&posed, &obstacle, f64::INFINITY)
+                }
+            };
+            best = best.min(d);
+        }
+        best.max(hull_distance_m)
+    }
+
+    /// The best lower bound of the signed distance between links `i` and `j` at `poses`,
+    /// given `hull_distance_m` ([`Self::pair_distance`]): mesh against mesh where both parts
+    /// have one (`min(hull, 0)` when they touch), convex shapes against each other where
+    /// either has none.
+    #[must_use]
+    pub fn mesh_pair_distance(
+        &self,
+        poses: &[Isometry3],
+        i: usize,
+        j: usize,
+        hull_distance_m: f64,
+    ) -> f64 {
+        let (a, b) = (&self.links()[i], &self.links()[j]);
+        if a.meshes.is_empty() && b.meshes.is_empty() {
+            return hull_distance_m;
+        }
+        let mut best = f64::INFINITY;
+        for pa in parts(a) {
+            for pb in parts(b) {
+                let d = match (&pa, &pb) {
+                    (Part::Mesh(ma), Part::Mesh(mb)) => match ma.mesh.gap_to_mesh(
+                        &(poses[i] * ma.link_from_mesh),
+                        &mb.mesh,
+                        &(poses[j] * mb.link_from_mesh),
+                    ) {
+                        MeshGap::Touching => return hull_distance_m.min(0.0),
+                        MeshGap::Apart(d) => d,
+                    },
+                    _ => {
+                        let mut d = f64::INFINITY;
+                        for &sa in shape_indices(&pa) {
+                            let (fa, shape_a) = &a.shapes[sa];
+                            let posed_a = Posed::link_shape(&(poses[i] * fa), shape_a);
+                            for &sb in shape_indices(&pb) {
+                                let (fb, shape_b) = &b.shapes[sb];
+                                let posed_b = Posed::link_shape(&(poses[j] * fb), shape_b);
+                                d = d.min(convex_distance(&posed_a, &posed_b, f64::INFINITY));
+                            }
+                        }
+                        d
+                    }
+                };
+                best = best.min(d);
+            }
+        }
+        best.max(hull_distance_m)
+    }
+}
