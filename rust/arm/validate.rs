@@ -136,6 +136,9 @@ pub struct Validator<'a> {
     /// Pairs whose sphere bound exceeds the clearance by this much are decided by it.
     sphere_decides_beyond_m: f64,
     placed: PlacedSpheres,
+    /// Measure the mesh distance wherever the hull refuses a pair, even where a cheap test
+    /// shows the mesh refuses it too (for distances reported, not decisions).
+    pub mesh_distances_exact: bool,
 }
 
 /// Sphere bounds this far (m) beyond the clearance decide a pair without exact distances: far
@@ -163,6 +166,7 @@ impl<'a> Validator<'a> {
             hull_margin: HULL_MARGIN_M,
             sphere_decides_beyond_m: SPHERE_DECIDES_BEYOND_M,
             placed: PlacedSpheres::default(),
+            mesh_distances_exact: false,
         }
     }
 
@@ -336,7 +340,9 @@ impl<'a> Validator<'a> {
                 if hull < self.settings.clearance_m && cm.has_mesh(ci) {
                     // Mesh layer: only where the hulls would refuse the pair.
                     let obs = &self.world.scene.obstacles()[j].raw;
-                    cm.mesh_obstacle_distance(poses, ci, obs, hull)
+                    let shortcut =
+                        (!self.mesh_distances_exact).then_some(self.settings.clearance_m);
+                    cm.mesh_obstacle_distance(poses, ci, obs, hull, shortcut)
                 } else {
                     hull
                 }
@@ -373,7 +379,7 @@ impl<'a> Validator<'a> {
                 let hull = cm.pair_distance(poses, a, b, sc + HULL_MARGIN_M);
                 if hull < sc && (cm.has_mesh(a) || cm.has_mesh(b)) {
                     // Mesh layer: only where the hulls would refuse the pair.
-                    cm.mesh_pair_distance(poses, a, b, hull)
+                    cm.mesh_pair_distance(poses, a, b, hull, sc + HULL_MARGIN_M)
                 } else {
                     hull
                 }
@@ -846,7 +852,7 @@ mod mesh_tests {
         assert!((other.gap.distance_m - hull_d).abs() < 1e-9);
         // A clearance beyond the hull distance is judged on the mesh (never nearer than the
         // hull); beyond the mesh distance too, it is a fault naming the link and the obstacle.
-        let mesh_d = cm.mesh_obstacle_distance(&poses, li, &scene.obstacles()[0].raw, hull_d);
+        let mesh_d = cm.mesh_obstacle_distance(&poses, li, &scene.obstacles()[0].raw, hull_d, None);
         assert!(mesh_d >= hull_d, "{mesh_d} < {hull_d}");
         v.settings.clearance_m = mesh_d + 0.01;
         let f = v.state_fault(&Q).unwrap();
@@ -905,6 +911,7 @@ mod mesh_tests {
                         p.link,
                         &scene.obstacles()[0].raw,
                         p.gap.distance_m,
+                        None,
                     );
                     assert!(d >= 0.002 - 1e-9, "motion {k} at {u}: {d} {p:?}");
                 }
@@ -952,7 +959,7 @@ mod mesh_tests {
             .find(|q| hull_at(q).0 < 0.0)
             .expect("one end's forearm and wrist_2 hulls overlap");
         let (hull, poses) = hull_at(q);
-        let mesh = cm.mesh_pair_distance(&poses, fa, w2, hull);
+        let mesh = cm.mesh_pair_distance(&poses, fa, w2, hull, 1.0);
         assert!(mesh > 0.0, "hull {hull}, mesh {mesh}");
         let empty = Scene::new(Vec::new(), 0.0).unwrap();
         let mut v = Validator::new(ArmWorld::new(&robot, &empty), ValidationSettings::default());
@@ -1004,7 +1011,7 @@ mod mesh_tests {
                     if hull >= 0.0 {
                         continue;
                     }
-                    let best = cm.mesh_obstacle_distance(&poses, li, obs, hull);
+                    let best = cm.mesh_obstacle_distance(&poses, li, obs, hull, None);
                     let local = world_from_mesh.inverse_transform_point(&p);
                     let inside = m.mesh.contains_local_point(&local);
                     let mut val = Validator::new(

@@ -91,10 +91,15 @@ fn working_clearance(
 }
 
 /// The link nearest an obstacle at `q`, as an obstacle fault carrying its signed distance
-/// (exact below the requested clearance + the hull margin, a lower bound above it: at worst
-/// the working clearance comes out lower than it needed to be); `None` without obstacles.
+/// (exact below the requested clearance + the hull margin — on the meshes where the hulls are
+/// nearer than the clearance —, a lower bound above it: at worst the working clearance comes
+/// out lower than it needed to be); `None` without obstacles.
 fn nearest_obstacle(ctx: &mut Ctx<'_>, q: &JointVector) -> Option<StateFault> {
+    // The end's distance sets the working clearance: measured on the meshes wherever the
+    // hulls are nearer than the clearance, never left at the hull's bound.
+    ctx.validator.mesh_distances_exact = true;
     let c = ctx.validator.clearance(q);
+    ctx.validator.mesh_distances_exact = false;
     let robot = ctx.problem.robot;
     let ci = (0..c.obstacle_slack.len())
         .min_by(|&a, &b| c.obstacle_slack[a].total_cmp(&c.obstacle_slack[b]))?;

@@ -10,6 +10,7 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
+use parry3d_f64::partitioning::BvhNode;
 use parry3d_f64::shape::{Shape, TriMesh};
 use serde::{Deserialize, Serialize};
 
@@ -185,8 +186,8 @@ impl LinkMesh {
         let d =
             parry3d_f64::query::distance(world_from_mesh, &self.0.trimesh, world_from_other, other)
                 .unwrap_or(0.0);
-        if d <= GJK_TOLERANCE_M
-            || self.contains_local_point(&world_from_mesh.inverse_transform_point(other_point))
+        let local = world_from_mesh.inverse_transform_point(other_point);
+        if d <= GJK_TOLERANCE_M || self.maybe_contains(&local) && self.contains_local_point(&local)
         {
             MeshGap::Touching
         } else {
@@ -194,38 +195,120 @@ impl LinkMesh {
         }
     }
 
-    /// This mesh at `world_from_a` against `other` at `world_from_b` (parry's composite
-    /// dispatch, triangle against triangle): touching when the surfaces meet or a vertex of
-    /// either is inside the other.
+    /// This mesh at `world_from_a` against `other` at `world_from_b`, up to `cap_m`: both
+    /// BVHs descended together, pruning node pairs farther apart than the nearest triangle
+    /// pair found so far (parry's composite dispatch nests one tree query per triangle: 6.6 ms
+    /// for the UR5 forearm against wrist_2, against ~0.1 ms here); touching when two triangles
+    /// meet or a vertex of either is inside the other. Beyond `cap_m`: `Apart(cap_m)`.
     #[must_use]
     pub fn gap_to_mesh(
         &self,
         world_from_a: &Isometry3,
         other: &LinkMesh,
         world_from_b: &Isometry3,
+        cap_m: f64,
     ) -> MeshGap {
-        let d = parry3d_f64::query::distance(
-            world_from_a,
-            &self.0.trimesh,
-            world_from_b,
-            &other.0.trimesh,
-        )
-        .unwrap_or(0.0);
-        if d <= GJK_TOLERANCE_M {
-            return MeshGap::Touching;
+        let a_from_b = world_from_a.inv_mul(world_from_b);
+        let rot = a_from_b.rotation.to_rotation_matrix().matrix().abs();
+        let (ta, tb) = (&self.0.trimesh, &other.0.trimesh);
+        let cap_m = cap_m.max(0.0);
+        let mut best = f64::INFINITY;
+        // Growing thresholds: a pass at `t` sees every triangle pair nearer than `t`, so once
+        // one is found the minimum is exact; near pairs, the common case, cost few nodes.
+        // Within a pass, pairs go nearest box first and stop where the boxes are farther
+        // apart than the best triangle distance.
+        let mut pairs: Vec<(f64, u32, u32)> = Vec::new();
+        for t in [0.004, 0.016, cap_m] {
+            let t = t.min(cap_m);
+            let near = |na: &BvhNode, nb: &BvhNode| {
+                box_gap(
+                    &na.center(),
+                    &((na.maxs() - na.mins()) * 0.5),
+                    &a_from_b,
+                    &rot,
+                    nb,
+                ) <= t
+            };
+            pairs.clear();
+            for (i, j) in ta.bvh().leaf_pairs(tb.bvh(), near) {
+                let (Some(na), Some(nb)) = (ta.bvh().leaf_node(i), tb.bvh().leaf_node(j)) else {
+                    continue;
+                };
+                let gap = box_gap(
+                    &na.center(),
+                    &((na.maxs() - na.mins()) * 0.5),
+                    &a_from_b,
+                    &rot,
+                    nb,
+                );
+                pairs.push((gap, i, j));
+            }
+            pairs.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
+            for &(gap, i, j) in &pairs {
+                if gap > best {
+                    break;
+                }
+                let d = parry3d_f64::query::distance(
+                    &Isometry3::identity(),
+                    &ta.triangle(i),
+                    &a_from_b,
+                    &tb.triangle(j),
+                )
+                .unwrap_or(0.0);
+                if d <= GJK_TOLERANCE_M {
+                    return MeshGap::Touching;
+                }
+                best = best.min(d);
+            }
+            if best <= t || t >= cap_m {
+                break;
+            }
         }
-        let b_in_a = world_from_a.inverse_transform_point(&(world_from_b * other.first_vertex()));
-        let a_in_b = world_from_b.inverse_transform_point(&(world_from_a * self.first_vertex()));
-        if self.contains_local_point(&b_in_a) || other.contains_local_point(&a_in_b) {
+        let best = best.min(cap_m);
+        let b_in_a = a_from_b * other.first_vertex();
+        let a_in_b = a_from_b.inverse_transform_point(&self.first_vertex());
+        if self.maybe_contains(&b_in_a) && self.contains_local_point(&b_in_a)
+            || other.maybe_contains(&a_in_b) && other.contains_local_point(&a_in_b)
+        {
             MeshGap::Touching
         } else {
-            MeshGap::Apart(d - GJK_TOLERANCE_M)
+            MeshGap::Apart(best - GJK_TOLERANCE_M)
         }
+    }
+
+    /// Distance (m) from `x` (mesh frame) to the mesh's surface (parry's BVH point query).
+    #[must_use]
+    pub fn surface_distance_to_local_point(&self, x: &Point3) -> f64 {
+        use parry3d_f64::query::PointQuery;
+        (self.0.trimesh.project_local_point(x, false).point - x).norm()
+    }
+
+    /// False when `x` (mesh frame) is outside the mesh's bounding box: the winding number,
+    /// a sum over every triangle, is then not needed.
+    fn maybe_contains(&self, x: &Point3) -> bool {
+        self.0.trimesh.local_aabb().contains_local_point(x)
     }
 
     fn first_vertex(&self) -> Point3 {
         Point3::from(self.0.spec.vertices[0])
     }
+}
+
+/// Distance between the box (centre `ca`, half-extents `ha`, frame A) and BVH node `nb` of
+/// frame B, through the box of `nb` turned into frame A (`rot_abs` = |rotation of a_from_b|):
+/// a lower bound of the distance between anything inside them.
+fn box_gap(
+    ca: &Point3,
+    ha: &nalgebra::Vector3<f64>,
+    a_from_b: &Isometry3,
+    rot_abs: &nalgebra::Matrix3<f64>,
+    nb: &BvhNode,
+) -> f64 {
+    let cb = a_from_b * nb.center();
+    let hb = rot_abs * (nb.maxs() - nb.mins()) * 0.5;
+    ((ca - cb).abs() - ha - hb)
+        .sup(&nalgebra::Vector3::zeros())
+        .norm()
 }
 
 /// Every directed edge appears once and its reverse once: a closed, consistently oriented
@@ -315,9 +398,15 @@ mod tests {
         );
         // Mesh in mesh, either way round.
         let inner = LinkMesh::closed(&box_mesh([0.05, 0.05, 0.05])).unwrap();
-        assert_eq!(mesh.gap_to_mesh(&id, &inner, &at(0.1)), MeshGap::Touching);
-        assert_eq!(inner.gap_to_mesh(&at(0.1), &mesh, &id), MeshGap::Touching);
-        let MeshGap::Apart(d) = inner.gap_to_mesh(&at(0.5), &mesh, &id) else {
+        assert_eq!(
+            mesh.gap_to_mesh(&id, &inner, &at(0.1), 1.0),
+            MeshGap::Touching
+        );
+        assert_eq!(
+            inner.gap_to_mesh(&at(0.1), &mesh, &id, 1.0),
+            MeshGap::Touching
+        );
+        let MeshGap::Apart(d) = inner.gap_to_mesh(&at(0.5), &mesh, &id, 1.0) else {
             panic!()
         };
         assert!((d - 0.25).abs() < 1e-6, "{d}");

@@ -41,6 +41,40 @@ fn convex_distance(a: &Posed<'_>, b: &Posed<'_>, cutoff: f64) -> f64 {
     signed_distance(a, b, cutoff).map_or(cutoff, |g| g.distance_m)
 }
 
+/// True when link `link` (one convex hull of one closed mesh) at `world_from_link` certainly
+/// comes nearer than `needed_m` to `obstacle` (`obs`): the mesh has a point within δ of the
+/// hull's witness point (δ = the witness's distance to the mesh surface), so the mesh distance
+/// is at most the hull distance + δ; in penetration, that mesh point is inside the obstacle
+/// when δ is below the witness's depth in it. `false` when the test cannot tell.
+fn mesh_certainly_nearer(
+    link: &CollisionLink,
+    world_from_link: &Isometry3,
+    obstacle: &Posed<'_>,
+    obs: &ConvexPolyhedron,
+    needed_m: f64,
+) -> bool {
+    let ([m], [(link_from_shape, shape)]) = (link.meshes.as_slice(), link.shapes.as_slice()) else {
+        return false;
+    };
+    let posed = Posed::link_shape(&(world_from_link * link_from_shape), shape);
+    let Some(gap) = signed_distance(&posed, obstacle, needed_m) else {
+        return false;
+    };
+    if !gap.exact {
+        return false;
+    }
+    let world_from_mesh = world_from_link * m.link_from_mesh;
+    let witness = world_from_mesh.inverse_transform_point(&gap.point_a);
+    let delta = m.mesh.surface_distance_to_local_point(&witness);
+    if gap.distance_m >= 0.0 {
+        gap.distance_m + delta < needed_m
+    } else {
+        // Depth of the witness inside the convex obstacle: its least distance to a face plane.
+        let depth = -obs.max_plane_distance(&gap.point_a);
+        delta < depth
+    }
+}
+
 impl CollisionModel {
     /// True when link `li` has a closed mesh the mesh layer can measure.
     #[must_use]
@@ -52,6 +86,11 @@ impl CollisionModel {
     /// convex obstacle `obs`, given `hull_distance_m` (a lower bound from its convex shapes,
     /// [`Self::link_obstacle_distance`]): the larger of that and the distance measured on
     /// the link's closed meshes (`min(hull, 0)` when a mesh touches the obstacle).
+    ///
+    /// With `shortcut_below_m = Some(c)` the hull bound is returned unimproved where a cheap
+    /// test shows the mesh itself nearer than `c` (a point of the mesh within `c` of the
+    /// obstacle, from the hull's witness point): a pair refused either way skips the mesh
+    /// query, the dear part of this layer.
     #[must_use]
     pub fn mesh_obstacle_distance(
         &self,
@@ -59,6 +98,7 @@ impl CollisionModel {
         li: usize,
         obs: &ConvexPolyhedron,
         hull_distance_m: f64,
+        shortcut_below_m: Option<f64>,
     ) -> f64 {
         let link = &self.links()[li];
         if link.meshes.is_empty() {
@@ -73,6 +113,11 @@ impl CollisionModel {
         let Some(vertex) = obs.vertices().first() else {
             return hull_distance_m;
         };
+        if let Some(needed) = shortcut_below_m {
+            if mesh_certainly_nearer(link, &poses[li], &obstacle, obs, needed) {
+                return hull_distance_m;
+            }
+        }
         let mut best = f64::INFINITY;
         for part in parts(link) {
             let d = match part {
@@ -98,8 +143,9 @@ impl CollisionModel {
 
     /// The best lower bound of the signed distance between links `i` and `j` at `poses`,
     /// given `hull_distance_m` ([`Self::pair_distance`]): mesh against mesh where both parts
-    /// have one (`min(hull, 0)` when they touch), convex shapes against each other where
-    /// either has none.
+    /// have one (`min(hull, 0)` when they touch; measured up to `max_distance_m`, a value
+    /// that is still a lower bound beyond it), convex shapes against each other where either
+    /// has none.
     #[must_use]
     pub fn mesh_pair_distance(
         &self,
@@ -107,6 +153,7 @@ impl CollisionModel {
         i: usize,
         j: usize,
         hull_distance_m: f64,
+        max_distance_m: f64,
     ) -> f64 {
         let (a, b) = (&self.links()[i], &self.links()[j]);
         if a.meshes.is_empty() && b.meshes.is_empty() {
@@ -120,6 +167,7 @@ impl CollisionModel {
                         &(poses[i] * ma.link_from_mesh),
                         &mb.mesh,
                         &(poses[j] * mb.link_from_mesh),
+                        max_distance_m,
                     ) {
                         MeshGap::Touching => return hull_distance_m.min(0.0),
                         MeshGap::Apart(d) => d,

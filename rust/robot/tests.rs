@@ -548,7 +548,7 @@ fn mesh_layer_agrees_with_dense_sampling_and_ray_parity() {
     let step = 0.002;
     let samples = surface_samples(m.mesh.spec(), &world_from_mesh, step);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(31);
-    let (mut apart, mut touching, mut inside) = (0, 0, 0);
+    let (mut apart, mut touching, mut inside, mut shortcuts) = (0, 0, 0, 0);
     for _ in 0..300 {
         // About a random vertex of the mesh: boxes outside, straddling and inside it.
         let spec = m.mesh.spec();
@@ -572,7 +572,17 @@ fn mesh_layer_agrees_with_dense_sampling_and_ray_parity() {
         );
         let world_from_box = crate::math::Isometry3::from_parts(c.coords.into(), rot.into());
         let obs = ConvexPolyhedron::from_box(&c, &(h * 2.0), &rot).unwrap();
-        let d = cm.mesh_obstacle_distance(&poses, li, &obs, f64::NEG_INFINITY);
+        let d = cm.mesh_obstacle_distance(&poses, li, &obs, f64::NEG_INFINITY, None);
+        // The shortcut leaves the hull bound only where the mesh is nearer than asked.
+        let hull = cm.link_obstacle_distance(&poses, li, &obs, 1.0);
+        let exact = cm.mesh_obstacle_distance(&poses, li, &obs, hull, None);
+        let needed = rng.gen_range(0.0..0.03);
+        let short = cm.mesh_obstacle_distance(&poses, li, &obs, hull, Some(needed));
+        assert!(
+            short == exact || (short == hull && exact < needed),
+            "{short} {exact} {hull}"
+        );
+        shortcuts += usize::from(short != exact);
         let sampled = samples
             .iter()
             .map(|p| point_box_distance(p, &world_from_box, &h))
