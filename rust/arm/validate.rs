@@ -4,15 +4,23 @@
 //! every raw obstacle (but those the scene's allowed-collision matrix lets it touch, which are
 //! not measured at all) and no two checked links (not in the robot's or the scene's
 //! allowed-collision matrix) touch.
-//! "Link" is the robot's collision geometry: its capsules for the capsule-only built-ins, the
-//! exact convex hulls for a robot read with its meshes. Each pair is judged in layers, one
+//! "Link" is the robot's collision geometry: its capsules for the capsule-only built-ins, its
+//! collision meshes (through their convex hulls) for a robot read with its meshes. Each pair is judged in layers, one
 //! function each, cheapest first: the covering spheres' lower bound decides pairs far apart
 //! ([`SPHERE_DECIDES_BEYOND_M`] beyond the clearance); then the bounding capsule of each link
 //! (a lower bound of the hull distance); then, for a mesh robot and only where the capsule's
 //! slack is below [`HULL_MARGIN_M`], the hulls themselves (GJK/EPA; a lower bound where EPA
-//! fails, never an upper bound). Every slack is therefore a lower bound of (true distance −
-//! clearance) on the robot's own geometry, which is all the certification below needs: the
-//! hulls lie inside the capsules whose motion bound it uses.
+//! fails, never an upper bound); then, only where the hull distance is below the clearance
+//! the pair needs (obstacle or self clearance), the closed collision meshes the hulls were
+//! made from (`robot::LinkMesh`: surface distance, and contact when a solid holds a point of
+//! the other), keeping the larger of the two lower bounds. A mesh that is not closed and
+//! consistently oriented keeps its hull's verdict; VHACD parts are judged the same way, per
+//! source mesh. Obstacle pairs skip the mesh query where the hull's witness point shows the
+//! mesh nearer than the clearance anyway (the refusal stands; resolve's end distances, which
+//! set the working clearance, are always measured: [`Validator::mesh_distances_exact`]).
+//! Every slack is therefore a lower bound of (true distance − clearance) on the robot's own
+//! geometry, which is all the certification below needs: the meshes lie inside the hulls,
+//! and these inside the capsules whose motion bound it uses.
 //!
 //! A motion (straight line in joint space) is checked by bisection:
 //! a sub-segment is *certified* free when the clearances at its two ends exceed what the
@@ -652,8 +660,8 @@ mod tests {
     }
 
     /// Every state of the UR5 + Robotiq the validator accepts with its sphere layer is free
-    /// on the exact hulls (checked by the collision model's own GJK queries), and the sphere
-    /// layer decides most obstacle pairs.
+    /// on the exact hulls (checked by the collision model's own GJK queries), or where they
+    /// touch, on the meshes (its mesh queries).
     #[test]
     fn ur5_robotiq_states_accepted_with_spheres_are_free_on_the_hulls() {
         use rand::{Rng, SeedableRng};
@@ -676,14 +684,29 @@ mod tests {
         let cm = robot.collision.as_ref().unwrap();
         let lims = robot.chain.position_limits();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(22);
-        let (mut valid, mut invalid) = (0, 0);
+        let (mut valid, mut invalid, mut mesh_judged) = (0, 0, 0);
         for _ in 0..300 {
             let q: JointVector =
                 std::array::from_fn(|i| rng.gen_range(lims[i].0.max(-3.2)..lims[i].1.min(3.2)));
             if v.state_valid(&q) {
                 valid += 1;
-                let hit = cm.contact(&robot.chain, &q, &scene);
-                assert!(hit.is_none(), "{q:?} accepted but {hit:?}");
+                // Every hull contact of an accepted state is a pair the meshes keep apart.
+                let poses = cm.link_poses(&robot.chain, &q);
+                let hulls = cm.state_clearance(&robot.chain, &q, &scene, 0.0);
+                for p in hulls.obstacles.iter().chain(&hulls.self_pairs) {
+                    let d = p.gap.distance_m;
+                    let mesh = match p.other {
+                        crate::robot::Other::Link(j) => {
+                            cm.mesh_pair_distance(&poses, p.link, j, d, 1.0)
+                        }
+                        crate::robot::Other::Obstacle(o) => {
+                            let obs = &scene.obstacles()[o].raw;
+                            cm.mesh_obstacle_distance(&poses, p.link, obs, d, None)
+                        }
+                    };
+                    assert!(mesh > 0.0, "{q:?} accepted but {p:?}, mesh {mesh}");
+                    mesh_judged += 1;
+                }
             } else {
                 invalid += 1;
             }
@@ -692,6 +715,8 @@ mod tests {
             valid > 30 && invalid > 30,
             "{valid} valid, {invalid} invalid"
         );
+        // Some accepted states are ones only the meshes accept.
+        assert!(mesh_judged > 0, "{mesh_judged}");
     }
     /// A contact the scene's matrix allows is not measured (the base in its pedestal), and an
     /// allowed pair masks no other link touching the same object.

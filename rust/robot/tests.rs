@@ -606,8 +606,8 @@ fn mesh_layer_agrees_with_dense_sampling_and_ray_parity() {
         }
     }
     assert!(
-        apart > 20 && touching > 20 && inside > 3,
-        "{apart} {touching} {inside}"
+        apart > 20 && touching > 20 && inside > 3 && shortcuts > 3,
+        "{apart} {touching} {inside} {shortcuts}"
     );
 }
 

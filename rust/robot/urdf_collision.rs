@@ -247,12 +247,15 @@ fn mesh_shapes(
     Ok((shapes, closed))
 }
 
+/// A link's convex shapes (with `link_from_shape`) and the closed meshes they were made from.
+type LinkGeometry = (Vec<(Isometry3, LinkShape)>, Vec<SourceMesh>);
+
 fn collision_shapes(
     link: &urdf_rs::Link,
     urdf_file: &Path,
     options: &UrdfOptions,
     cache: &mut MeshCache,
-) -> CoreResult<(Vec<(Isometry3, LinkShape)>, Vec<SourceMesh>)> {
+) -> CoreResult<LinkGeometry> {
     let mut out = Vec::new();
     let mut meshes = Vec::new();
     for (k, c) in link.collision.iter().enumerate() {
