@@ -58,3 +58,17 @@ def test_an_end_inside_an_obstacle_is_still_refused_naming_the_link(robot):
     res = ap.plan(robot, scene, start=start, goal=goal)
     assert res.status is ap.PlanStatus.START_IN_COLLISION, res.message
     assert "collision link '" in res.message
+
+
+def test_the_working_clearance_comes_from_the_mesh_distance(robot):
+    """box_004's start: the upper arm's hull is inside the pedestal, its mesh 3.2 mm from it. The
+    working clearance is half the mesh distance, which the coal oracle measures the same."""
+    problem = json.loads((DATA / "box_004.json").read_text())
+    scene_path = DATA / problem["scene"]
+    start, goal = np.array(problem["start_q"]), np.array(problem["goal_q"])
+    oracle = default_checker().check_state(start, scene_path)
+    assert oracle.min_distance_exact and oracle.closest_pair == ("upper_arm_link", "pedestal")
+    res = ap.plan(robot, realistic.armplan_scene(scene_path, robot), start=start, goal=goal)
+    assert res and res.stats.requested_clearance_m == pytest.approx(0.015)
+    assert res.stats.clearance_m == pytest.approx(oracle.min_distance_m / 2, abs=1e-6)
+    assert "'upper_arm_link'" in res.message and "'pedestal'" in res.message
