@@ -4,15 +4,23 @@
 //! every raw obstacle (but those the scene's allowed-collision matrix lets it touch, which are
 //! not measured at all) and no two checked links (not in the robot's or the scene's
 //! allowed-collision matrix) touch.
-//! "Link" is the robot's collision geometry: its capsules for the capsule-only built-ins, the
-//! exact convex hulls for a robot read with its meshes. Each pair is judged in layers, one
+//! "Link" is the robot's collision geometry: its capsules for the capsule-only built-ins, its
+//! collision meshes (through their convex hulls) for a robot read with its meshes. Each pair is judged in layers, one
 //! function each, cheapest first: the covering spheres' lower bound decides pairs far apart
 //! ([`SPHERE_DECIDES_BEYOND_M`] beyond the clearance); then the bounding capsule of each link
 //! (a lower bound of the hull distance); then, for a mesh robot and only where the capsule's
 //! slack is below [`HULL_MARGIN_M`], the hulls themselves (GJK/EPA; a lower bound where EPA
-//! fails, never an upper bound). Every slack is therefore a lower bound of (true distance −
-//! clearance) on the robot's own geometry, which is all the certification below needs: the
-//! hulls lie inside the capsules whose motion bound it uses.
+//! fails, never an upper bound); then, only where the hull distance is below the clearance
+//! the pair needs (obstacle or self clearance), the closed collision meshes the hulls were
+//! made from (`robot::LinkMesh`: surface distance, and contact when a solid holds a point of
+//! the other), keeping the larger of the two lower bounds. A mesh that is not closed and
+//! consistently oriented keeps its hull's verdict; VHACD parts are judged the same way, per
+//! source mesh. Obstacle pairs skip the mesh query where the hull's witness point shows the
+//! mesh nearer than the clearance anyway (the refusal stands; resolve's end distances, which
+//! set the working clearance, are always measured: [`Validator::mesh_distances_exact`]).
+//! Every slack is therefore a lower bound of (true distance − clearance) on the robot's own
+//! geometry, which is all the certification below needs: the meshes lie inside the hulls,
+//! and these inside the capsules whose motion bound it uses.
 //!
 //! A motion (straight line in joint space) is checked by bisection:
 //! a sub-segment is *certified* free when the clearances at its two ends exceed what the
@@ -136,6 +144,9 @@ pub struct Validator<'a> {
     /// Pairs whose sphere bound exceeds the clearance by this much are decided by it.
     sphere_decides_beyond_m: f64,
     placed: PlacedSpheres,
+    /// Measure the mesh distance wherever the hull refuses a pair, even where a cheap test
+    /// shows the mesh refuses it too (for distances reported, not decisions).
+    pub mesh_distances_exact: bool,
 }
 
 /// Sphere bounds this far (m) beyond the clearance decide a pair without exact distances: far
@@ -163,6 +174,7 @@ impl<'a> Validator<'a> {
             hull_margin: HULL_MARGIN_M,
             sphere_decides_beyond_m: SPHERE_DECIDES_BEYOND_M,
             placed: PlacedSpheres::default(),
+            mesh_distances_exact: false,
         }
     }
 
@@ -332,7 +344,16 @@ impl<'a> Validator<'a> {
             Some(cm) if bound - self.settings.clearance_m < self.hull_margin => {
                 let poses = link_poses.get_or_insert_with(|| cm.link_poses_from_frames(f));
                 // Both are lower bounds of the hull distance: keep the better one.
-                self.hull_obstacle_distance(cm, poses, ci, j).max(bound)
+                let hull = self.hull_obstacle_distance(cm, poses, ci, j).max(bound);
+                if hull < self.settings.clearance_m && cm.has_mesh(ci) {
+                    // Mesh layer: only where the hulls would refuse the pair.
+                    let obs = &self.world.scene.obstacles()[j].raw;
+                    let shortcut =
+                        (!self.mesh_distances_exact).then_some(self.settings.clearance_m);
+                    cm.mesh_obstacle_distance(poses, ci, obs, hull, shortcut)
+                } else {
+                    hull
+                }
             }
             _ => bound,
         }
@@ -363,7 +384,13 @@ impl<'a> Validator<'a> {
                     }
                 }
                 let poses = link_poses.get_or_insert_with(|| cm.link_poses_from_frames(f));
-                cm.pair_distance(poses, a, b, sc + HULL_MARGIN_M)
+                let hull = cm.pair_distance(poses, a, b, sc + HULL_MARGIN_M);
+                if hull < sc && (cm.has_mesh(a) || cm.has_mesh(b)) {
+                    // Mesh layer: only where the hulls would refuse the pair.
+                    cm.mesh_pair_distance(poses, a, b, hull, sc + HULL_MARGIN_M)
+                } else {
+                    hull
+                }
             }
             _ => bound,
         }
@@ -633,8 +660,8 @@ mod tests {
     }
 
     /// Every state of the UR5 + Robotiq the validator accepts with its sphere layer is free
-    /// on the exact hulls (checked by the collision model's own GJK queries), and the sphere
-    /// layer decides most obstacle pairs.
+    /// on the exact hulls (checked by the collision model's own GJK queries), or where they
+    /// touch, on the meshes (its mesh queries).
     #[test]
     fn ur5_robotiq_states_accepted_with_spheres_are_free_on_the_hulls() {
         use rand::{Rng, SeedableRng};
@@ -657,14 +684,29 @@ mod tests {
         let cm = robot.collision.as_ref().unwrap();
         let lims = robot.chain.position_limits();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(22);
-        let (mut valid, mut invalid) = (0, 0);
+        let (mut valid, mut invalid, mut mesh_judged) = (0, 0, 0);
         for _ in 0..300 {
             let q: JointVector =
                 std::array::from_fn(|i| rng.gen_range(lims[i].0.max(-3.2)..lims[i].1.min(3.2)));
             if v.state_valid(&q) {
                 valid += 1;
-                let hit = cm.contact(&robot.chain, &q, &scene);
-                assert!(hit.is_none(), "{q:?} accepted but {hit:?}");
+                // Every hull contact of an accepted state is a pair the meshes keep apart.
+                let poses = cm.link_poses(&robot.chain, &q);
+                let hulls = cm.state_clearance(&robot.chain, &q, &scene, 0.0);
+                for p in hulls.obstacles.iter().chain(&hulls.self_pairs) {
+                    let d = p.gap.distance_m;
+                    let mesh = match p.other {
+                        crate::robot::Other::Link(j) => {
+                            cm.mesh_pair_distance(&poses, p.link, j, d, 1.0)
+                        }
+                        crate::robot::Other::Obstacle(o) => {
+                            let obs = &scene.obstacles()[o].raw;
+                            cm.mesh_obstacle_distance(&poses, p.link, obs, d, None)
+                        }
+                    };
+                    assert!(mesh > 0.0, "{q:?} accepted but {p:?}, mesh {mesh}");
+                    mesh_judged += 1;
+                }
             } else {
                 invalid += 1;
             }
@@ -673,6 +715,8 @@ mod tests {
             valid > 30 && invalid > 30,
             "{valid} valid, {invalid} invalid"
         );
+        // Some accepted states are ones only the meshes accept.
+        assert!(mesh_judged > 0, "{mesh_judged}");
     }
     /// A contact the scene's matrix allows is not measured (the base in its pedestal), and an
     /// allowed pair masks no other link touching the same object.
@@ -831,8 +875,11 @@ mod mesh_tests {
         let nearest = cm.obstacle_clearances(&poses, &scene, 1.0);
         let other = nearest.iter().find(|p| p.link == li).unwrap();
         assert!((other.gap.distance_m - hull_d).abs() < 1e-9);
-        // A clearance beyond the hull distance is a fault naming the link and the obstacle.
-        v.settings.clearance_m = hull_d + 0.01;
+        // A clearance beyond the hull distance is judged on the mesh (never nearer than the
+        // hull); beyond the mesh distance too, it is a fault naming the link and the obstacle.
+        let mesh_d = cm.mesh_obstacle_distance(&poses, li, &scene.obstacles()[0].raw, hull_d, None);
+        assert!(mesh_d >= hull_d, "{mesh_d} < {hull_d}");
+        v.settings.clearance_m = mesh_d + 0.01;
         let f = v.state_fault(&Q).unwrap();
         let StateFault::Obstacle {
             capsule,
@@ -844,7 +891,7 @@ mod mesh_tests {
             panic!("{f:?}")
         };
         assert_eq!(obstacle, 0);
-        assert!((distance_m - hull_d).abs() < 1e-12);
+        assert!(distance_m <= mesh_d + 1e-12, "{distance_m} > {mesh_d}");
         // The farthest-inside part of the forearm's capsule may belong to a neighbour link:
         // whichever link it is, it is the one nearer than the clearance.
         assert!(v.clearance(&Q).obstacle_slack[capsule] < 0.0);
@@ -852,7 +899,8 @@ mod mesh_tests {
     }
 
     /// Motions certified by the bisection stay clear at every densely sampled state, judged
-    /// by the model's own nearest-obstacle query (not the validator's layers).
+    /// by the model's own nearest-obstacle query on the hulls, then its mesh query where the
+    /// hull is nearer than the clearance (not the validator's layers).
     #[test]
     fn certified_motions_near_a_hull_are_free_when_densely_sampled() {
         let robot = ur5_robotiq();
@@ -882,10 +930,138 @@ mod mesh_tests {
                 let q: JointVector = std::array::from_fn(|i| Q[i] + u * (qb[i] - Q[i]));
                 let poses = cm.link_poses(&robot.chain, &q);
                 for p in cm.obstacle_clearances(&poses, &scene, 0.01) {
-                    assert!(p.gap.distance_m >= 0.002 - 1e-9, "motion {k} at {u}: {p:?}");
+                    // Where the hull is nearer than the clearance, the mesh judges.
+                    let d = cm.mesh_obstacle_distance(
+                        &poses,
+                        p.link,
+                        &scene.obstacles()[0].raw,
+                        p.gap.distance_m,
+                        None,
+                    );
+                    assert!(d >= 0.002 - 1e-9, "motion {k} at {u}: {d} {p:?}");
                 }
             }
         }
         assert!(valid > 0 && invalid > 0, "{valid} valid, {invalid} invalid");
+    }
+
+    /// bookshelf_thin_003's end states (benches/realistic.py, copied into tests/data): at one
+    /// of them the forearm and wrist_2 hulls overlap while their meshes are apart.
+    const BOOKSHELF_THIN_003_ENDS: [JointVector; 2] = [
+        [
+            -0.7960120708788905,
+            -1.9444613423379855,
+            -1.8739586702062716,
+            0.6768273589544646,
+            1.1236817622334296,
+            -1.5707963267948968,
+        ],
+        [
+            -0.6701660458598968,
+            -1.9503832547790607,
+            -0.674299697856571,
+            2.624682952635633,
+            -0.9978357372144367,
+            0.0,
+        ],
+    ];
+
+    #[test]
+    fn a_state_whose_hulls_touch_but_meshes_do_not_is_valid() {
+        let robot = ur5_robotiq();
+        let cm = robot.collision.as_ref().unwrap();
+        let (fa, w2) = (
+            collision_link(cm, "forearm_link"),
+            collision_link(cm, "wrist_2_link"),
+        );
+        assert!(cm.pair_indices().contains(&(fa.min(w2), fa.max(w2))));
+        let hull_at = |q: &JointVector| {
+            let poses = cm.link_poses(&robot.chain, q);
+            (cm.pair_distance(&poses, fa, w2, 1.0), poses)
+        };
+        let q = BOOKSHELF_THIN_003_ENDS
+            .iter()
+            .find(|q| hull_at(q).0 < 0.0)
+            .expect("one end's forearm and wrist_2 hulls overlap");
+        let (hull, poses) = hull_at(q);
+        let mesh = cm.mesh_pair_distance(&poses, fa, w2, hull, 1.0);
+        assert!(mesh > 0.0, "hull {hull}, mesh {mesh}");
+        let empty = Scene::new(Vec::new(), 0.0).unwrap();
+        let mut v = Validator::new(ArmWorld::new(&robot, &empty), ValidationSettings::default());
+        assert!(v.state_fault(q).is_none(), "{:?}", v.state_fault(q));
+        let k = v
+            .world
+            .self_pairs
+            .iter()
+            .position(|&p| p == (fa.min(w2), fa.max(w2)))
+            .unwrap();
+        assert!((v.clearance(q).self_slack[k] - mesh).abs() < 1e-12);
+        // Asked for more self clearance than the meshes have, the pair is a fault again.
+        v.settings.self_clearance_m = mesh + 0.001;
+        assert!(matches!(
+            v.state_fault(q),
+            Some(StateFault::SelfCollision { .. })
+        ));
+    }
+
+    /// A cube in the forearm's hull: refused where it is inside the mesh's solid (its surface
+    /// distance is positive: only the inside test sees it), accepted where it is only in the
+    /// hull's concave excess.
+    #[test]
+    fn an_obstacle_in_the_hull_is_judged_on_the_mesh() {
+        let robot = ur5_robotiq();
+        let cm = robot.collision.as_ref().unwrap();
+        let poses = cm.link_poses(&robot.chain, &Q);
+        let mut inside_found = false;
+        let mut excess_found = false;
+        for name in [
+            "forearm_link",
+            "upper_arm_link",
+            "shoulder_link",
+            "wrist_1_link",
+        ] {
+            let li = collision_link(cm, name);
+            let link = &cm.links()[li];
+            let m = &link.meshes[0];
+            let world_from_mesh = poses[li] * m.link_from_mesh;
+            for v in m.mesh.spec().vertices.iter().step_by(7) {
+                // Points 1 cm and 3 cm inward along the direction to the hull's centre.
+                let vw = world_from_mesh * Point3::from(*v);
+                let c = poses[li] * link.bounding_sphere.center;
+                for t in [0.01, 0.03] {
+                    let p = vw + (c - vw).normalize() * t;
+                    let scene = cube(p, 0.002);
+                    let obs = &scene.obstacles()[0].raw;
+                    let hull = cm.link_obstacle_distance(&poses, li, obs, 1.0);
+                    if hull >= 0.0 {
+                        continue;
+                    }
+                    let best = cm.mesh_obstacle_distance(&poses, li, obs, hull, None);
+                    let local = world_from_mesh.inverse_transform_point(&p);
+                    let inside = m.mesh.contains_local_point(&local);
+                    let mut val = Validator::new(
+                        ArmWorld::new(&robot, &scene),
+                        ValidationSettings::default(),
+                    );
+                    if inside && !inside_found {
+                        inside_found = true;
+                        assert!(best <= 0.0, "{name}: inside but {best}");
+                        assert!(val.state_fault(&Q).is_some());
+                    } else if !inside && best > 0.003 && !excess_found {
+                        let c = val.clearance(&Q);
+                        assert!((c.obstacle_slack[li] - best).abs() < 1e-12);
+                        // Judged on the whole robot only where no other link is in the way.
+                        if c.obstacle_slack.iter().all(|&s| s >= 0.0) {
+                            excess_found = true;
+                            assert!(val.state_fault(&Q).is_none(), "{:?}", val.state_fault(&Q));
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            inside_found && excess_found,
+            "{inside_found} {excess_found}"
+        );
     }
 }
