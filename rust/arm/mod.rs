@@ -4,6 +4,7 @@
 pub mod allowed_contacts;
 pub mod link_distance;
 pub mod posture_apf;
+pub mod state_screen;
 pub mod validate;
 
 pub use allowed_contacts::{body_name, AllowedContacts};

@@ -80,6 +80,13 @@ impl OrientedBox {
         })
     }
 
+    /// Axes (world, `box_from_world` rows), centre (world) and half-extents (m), for kernels
+    /// that test against the box in its own frame (the state screen).
+    #[must_use]
+    pub(crate) fn axes_center_half(&self) -> (&[Vector3; 3], &Point3, &[f64; 3]) {
+        (&self.axes, &self.center, &self.half)
+    }
+
     /// Signed distance from `p` to the box: positive outside, minus the depth inside.
     #[must_use]
     #[inline]

@@ -3,13 +3,16 @@
 //! stretches where the potential field is stuck with it; the "rrt_connect" planner is it.
 //!
 //! States cost most (each one is a forward kinematics and every link against every obstacle),
-//! so the trees are grown *lazily*: a new node's motion is checked by a coarse copy of the
-//! validator ([`RrtSettings::coarse_joint_step_rad`], `coarse_tool_step_m`). Where the trees
-//! meet, the joining path is shortcut on the coarse check, and only its remaining motions are
-//! checked at the validator's own resolution; a shortcut failing there falls back to the tree
-//! edges it spanned, and a tree edge failing is cut with the subtree behind it, the trees then
-//! growing on. Every motion of a returned path passed the validator's own check.
+//! so the trees are grown *lazily*: a new node's motion is checked by the boolean sphere
+//! screen ([`StateScreen`]: uniform samples at [`RrtSettings::coarse_joint_step_rad`],
+//! `coarse_tool_step_m`, each decided by the covering spheres or, where they cannot, by the
+//! validator's state check). Where the trees meet, the joining path is shortcut on the
+//! screen, and only its remaining motions are checked at the validator's own resolution; a
+//! shortcut failing there falls back to the tree edges it spanned, and a tree edge failing is
+//! cut with the subtree behind it, the trees then growing on. Every motion of a returned path
+//! passed the validator's own check.
 
+use crate::arm::state_screen::StateScreen;
 use crate::arm::Validator;
 use crate::budget::{Budget, BudgetStop};
 use crate::kinematics::{JointVector, DOF};
@@ -63,8 +66,11 @@ pub struct RrtOutcome {
     pub nodes: usize,
     /// Samples drawn (iterations).
     pub samples: usize,
-    /// States the validator and its coarse copy evaluated in this call.
+    /// States evaluated in this call: by the validator, and by the screen alone.
     pub states_checked: usize,
+    /// States the screen evaluated, and of those the ones it left to the validator.
+    pub states_screened: usize,
+    pub screen_undecided: usize,
     /// Why it gave up, when it did (samples, time or cancel).
     pub stop: Option<BudgetStop>,
 }
@@ -143,23 +149,34 @@ fn steer(from: &JointVector, to: &JointVector, step: f64) -> (JointVector, bool)
     }
 }
 
-/// The validator and a coarse copy of it: the trees grow on the coarse check, a motion is
-/// accepted only by the validator's own.
+/// The validator and the sphere screen: the trees grow on the screen, a motion is accepted
+/// only by the validator's own check.
 struct Graded<'v, 'a> {
-    coarse: Validator<'a>,
+    screen: StateScreen<'a>,
     fine: &'v mut Validator<'a>,
+    /// Screened states already added to the validator's count.
+    settled: usize,
 }
 
 impl<'v, 'a> Graded<'v, 'a> {
     fn new(fine: &'v mut Validator<'a>, settings: &RrtSettings) -> Self {
-        let mut coarse = fine.clone();
-        coarse.states_checked = 0;
-        coarse.settings.joint_step_rad = fine
-            .settings
-            .joint_step_rad
-            .max(settings.coarse_joint_step_rad);
-        coarse.settings.tool_step_m = fine.settings.tool_step_m.max(settings.coarse_tool_step_m);
-        Self { coarse, fine }
+        let screen = StateScreen::new(
+            fine,
+            fine.settings
+                .joint_step_rad
+                .max(settings.coarse_joint_step_rad),
+            fine.settings.tool_step_m.max(settings.coarse_tool_step_m),
+        );
+        Self {
+            screen,
+            fine,
+            settled: 0,
+        }
+    }
+
+    /// The motion on the screen (its undecided states by the validator's state check).
+    fn coarse_motion(&mut self, a: &JointVector, b: &JointVector) -> bool {
+        self.screen.motion_free(self.fine, a, b)
     }
 
     /// The motion at the validator's own resolution.
@@ -167,10 +184,12 @@ impl<'v, 'a> Graded<'v, 'a> {
         self.fine.motion_valid(a, b)
     }
 
-    /// Adds the coarse copy's states to the validator's count.
+    /// Adds the states the screen decided alone to the validator's count (the undecided
+    /// ones the validator counted itself).
     fn settle(&mut self) {
-        self.fine.states_checked += self.coarse.states_checked;
-        self.coarse.states_checked = 0;
+        let decided = self.screen.screened - self.screen.undecided;
+        self.fine.states_checked += decided - self.settled;
+        self.settled = decided;
     }
 }
 
@@ -180,11 +199,11 @@ enum Extend {
     Reached(usize),
 }
 
-/// One extension of `t` towards `x`, its motion checked by the coarse validator.
-fn extend(t: &mut Tree, x: &JointVector, coarse: &mut Validator<'_>, step: f64) -> Extend {
+/// One extension of `t` towards `x`, its motion checked on the screen.
+fn extend(t: &mut Tree, x: &JointVector, g: &mut Graded<'_, '_>, step: f64) -> Extend {
     let n = t.nearest(x);
     let (qn, reached) = steer(&t.q[n], x, step);
-    if qn == t.q[n] || coarse.limit_fault(&qn).is_some() || !coarse.motion_valid(&t.q[n], &qn) {
+    if qn == t.q[n] || g.fine.limit_fault(&qn).is_some() || !g.coarse_motion(&t.q[n], &qn) {
         return Extend::Trapped;
     }
     t.q.push(qn);
@@ -218,7 +237,7 @@ impl Junction {
         Self { q, edge }
     }
 
-    /// Shortcuts the path on the coarse check, then checks each of its motions at the fine
+    /// Shortcuts the path on the screen, then checks each of its motions at the fine
     /// resolution; a shortcut that fails there is replaced by the tree edges it spanned, and
     /// a tree edge that fails is cut (with its subtree): `None`, the trees grow on.
     fn confirm(
@@ -230,7 +249,7 @@ impl Junction {
         g: &mut Graded<'_, '_>,
     ) -> Option<Vec<JointVector>> {
         let keep = shortcut_with((0..self.q.len()).collect(), settings, rng, |&a, &b| {
-            g.coarse.motion_valid(&self.q[a], &self.q[b])
+            g.coarse_motion(&self.q[a], &self.q[b])
         });
         let mut out = vec![self.q[0]];
         for w in keep.windows(2) {
@@ -285,6 +304,8 @@ pub fn rrt_connect_from(
             nodes: 0,
             samples: 0,
             states_checked: 0,
+            states_screened: 0,
+            screen_undecided: 0,
             stop: None,
         };
     };
@@ -292,7 +313,7 @@ pub fn rrt_connect_from(
     let lim = v.world.robot.chain.position_limits();
     let mut g = Graded::new(v, settings);
     // The straight motion first (unless the caller just found it invalid).
-    if settings.try_straight && g.coarse.motion_valid(&last, qb) && g.fine_motion(&last, qb) {
+    if settings.try_straight && g.coarse_motion(&last, qb) && g.fine_motion(&last, qb) {
         let mut path = start_chain.to_vec();
         path.push(*qb);
         g.settle();
@@ -301,6 +322,8 @@ pub fn rrt_connect_from(
             nodes: 0,
             samples: 0,
             states_checked: g.fine.states_checked - states_before,
+            states_screened: g.screen.screened,
+            screen_undecided: g.screen.undecided,
             stop: None,
         };
     }
@@ -313,12 +336,17 @@ pub fn rrt_connect_from(
     let mut tb = Tree::from_chain(&[*qb]);
     let mut a_is_start = true;
     let mut it = 0usize;
-    let outcome = |path, ta: &Tree, tb: &Tree, it, stop, states| RrtOutcome {
-        path,
-        nodes: ta.q.len() + tb.q.len() - start_chain.len() - 1,
-        samples: it,
-        states_checked: states,
-        stop,
+    let outcome = |path, ta: &Tree, tb: &Tree, it, stop, g: &mut Graded<'_, '_>| {
+        g.settle();
+        RrtOutcome {
+            path,
+            nodes: ta.q.len() + tb.q.len() - start_chain.len() - 1,
+            samples: it,
+            states_checked: g.fine.states_checked - states_before,
+            states_screened: g.screen.screened,
+            screen_undecided: g.screen.undecided,
+            stop,
+        }
     };
     let stop = loop {
         if let Some(stop) = budget.exhausted(it) {
@@ -335,12 +363,12 @@ pub fn rrt_connect_from(
             lo + (hi - lo) * rng.next_f64()
         });
         if let Extend::Advanced(new) | Extend::Reached(new) =
-            extend(&mut ta, &x, &mut g.coarse, settings.step_rad)
+            extend(&mut ta, &x, &mut g, settings.step_rad)
         {
             let target = ta.q[new];
             // Connect: extend tb towards the new node until reached or trapped.
             loop {
-                match extend(&mut tb, &target, &mut g.coarse, settings.step_rad) {
+                match extend(&mut tb, &target, &mut g, settings.step_rad) {
                     Extend::Advanced(_) => continue,
                     Extend::Trapped => break,
                     Extend::Reached(bid) => {
@@ -354,9 +382,7 @@ pub fn rrt_connect_from(
                         let Some(path) = joined.confirm(st, gt, settings, &mut rng, &mut g) else {
                             break; // an edge failed the fine check and was cut: grow on
                         };
-                        g.settle();
-                        let states = g.fine.states_checked - states_before;
-                        return outcome(Some(path), &ta, &tb, it, None, states);
+                        return outcome(Some(path), &ta, &tb, it, None, &mut g);
                     }
                 }
             }
@@ -369,9 +395,7 @@ pub fn rrt_connect_from(
         std::mem::swap(&mut ta, &mut tb);
         a_is_start = !a_is_start;
     };
-    g.settle();
-    let states = g.fine.states_checked - states_before;
-    outcome(None, &ta, &tb, it, Some(stop), states)
+    outcome(None, &ta, &tb, it, Some(stop), &mut g)
 }
 
 /// Random shortcutting: replace `path[i..=j]` by the straight motion when it is valid.
