@@ -7,11 +7,15 @@
 //! every checked self pair's spheres are apart, the state is free: the screen answers yes
 //! with squared distances only (no square root, no distance value). A self pair whose
 //! spheres overlap (a mesh robot's bodies a link apart, whose spheres overshoot their hulls)
-//! gets one more try, the sphere layer's own spheres-against-faces bound. Anything else is
-//! *undecided*, and the [`Validator`]'s exact state check decides. The screen never says
+//! gets one more try, the sphere layer's own spheres-against-faces bound. For a robot read
+//! with its meshes, a pair the spheres cannot clear is then measured alone by the hull query
+//! the validator itself uses, at its cutoff: clear, or *blocked* (closer than the clearance,
+//! which the validator refuses too). Anything else is *undecided*, and the [`Validator`]'s
+//! exact state check decides. The screen never says
 //! "free" where the validator would refuse (tests below), and it certifies no motion: the
 //! RRT grows its trees on it, then checks the joining path with the validator.
 
+use super::validate::HULL_MARGIN_M;
 use super::{ArmWorld, Validator};
 use crate::geometry::{distance_bound_spheres_polyhedron, HalfSpaces, OrientedBox, SphereSoa};
 use crate::kinematics::{JointVector, RobotModel, DOF};
@@ -33,6 +37,17 @@ fn affine(w: &Isometry3) -> Affine {
         std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)])),
         [w.translation.x, w.translation.y, w.translation.z],
     )
+}
+
+/// What the screen makes of one state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// Surely free: the validator accepts it.
+    Free,
+    /// A pair measured closer than its clearance by the validator's own hull query.
+    Blocked,
+    /// Left to the validator's state check.
+    Undecided,
 }
 
 /// How one obstacle is tested: boxes exactly in their own frame, other polytopes by their
@@ -76,6 +91,11 @@ pub struct StateScreen<'a> {
     /// The clearances tested, [`SCREEN_MARGIN_M`] included (m).
     clearance_m: f64,
     self_clearance_m: f64,
+    /// The validator's own clearances (m).
+    exact_clearance_m: f64,
+    exact_self_clearance_m: f64,
+    /// A mesh robot's collision-link poses at the state, made when a pair needs the hulls.
+    link_poses: Option<Vec<Isometry3>>,
     /// A checked body without spheres: no state can be decided.
     undecidable: bool,
     /// Resolution of the motion screen (rad per joint, m of flange travel).
@@ -179,6 +199,9 @@ impl<'a> StateScreen<'a> {
             self_pairs,
             clearance_m: v.settings.clearance_m + SCREEN_MARGIN_M,
             self_clearance_m: v.settings.self_clearance_m + SCREEN_MARGIN_M,
+            exact_clearance_m: v.settings.clearance_m,
+            exact_self_clearance_m: v.settings.self_clearance_m,
+            link_poses: None,
             undecidable,
             joint_step_rad: joint_step_rad.max(1e-6),
             tool_step_m: tool_step_m.max(1e-6),
@@ -190,16 +213,38 @@ impl<'a> StateScreen<'a> {
         }
     }
 
-    /// True when the state whose joint frames are `f` is surely free: every sphere clear of
-    /// every checked obstacle by more than the clearance, every checked self pair's spheres
-    /// apart by more than the self clearance (or its sphere-face bound above it). False means
-    /// undecided, not in collision. `world` is the one the screen was made from.
+    /// True when the state whose joint frames are `f` is surely free (see [`Self::judge`]).
+    /// `world` is the one the screen was made from.
     pub fn surely_free(&mut self, world: &ArmWorld<'_>, f: &[Isometry3; DOF + 1]) -> bool {
+        self.judge(world, f) == Verdict::Free
+    }
+
+    /// The screen's verdict on the state whose joint frames are `f`: free when every sphere
+    /// clears every checked obstacle by more than the clearance and every checked self pair
+    /// is apart by more than the self clearance, by the spheres or, for the pairs they cannot
+    /// clear, by the validator's own hull query; blocked when that query finds a pair closer.
+    pub fn judge(&mut self, world: &ArmWorld<'_>, f: &[Isometry3; DOF + 1]) -> Verdict {
         if self.undecidable {
-            return false;
+            return Verdict::Undecided;
         }
         self.place(f);
-        self.obstacles_clear() && self.self_pairs_clear(world, f)
+        self.link_poses = None;
+        match self.obstacles_clear(world, f) {
+            Verdict::Free => self.self_pairs_clear(world, f),
+            other => other,
+        }
+    }
+
+    /// A pair the spheres could not clear, judged on its hull distance `d` (m, the
+    /// validator's query) against the validator's clearance `exact` (m).
+    fn by_distance(d: f64, exact: f64) -> Verdict {
+        if d > exact + SCREEN_MARGIN_M {
+            Verdict::Free
+        } else if d < exact {
+            Verdict::Blocked
+        } else {
+            Verdict::Undecided
+        }
     }
 
     /// World spheres and bounding centres at frames `f`.
@@ -247,7 +292,9 @@ impl<'a> StateScreen<'a> {
         }
     }
 
-    fn obstacles_clear(&self) -> bool {
+    /// Link–obstacle pairs: AABB cull of the body's bounding sphere, its spheres, then (mesh
+    /// robot) the hull query.
+    fn obstacles_clear(&mut self, world: &ArmWorld<'_>, f: &[Isometry3; DOF + 1]) -> Verdict {
         let c = self.clearance_m;
         for (b, range) in self.body_range.iter().enumerate() {
             let center = self.world_bounding[b];
@@ -265,15 +312,30 @@ impl<'a> StateScreen<'a> {
                         distance_bound_spheres_polyhedron(&self.world, range.clone(), h) > c
                     }
                 };
-                if !clear {
-                    return false;
+                if clear {
+                    continue;
+                }
+                let Some(cm) = &world.robot.collision else {
+                    return Verdict::Undecided;
+                };
+                let poses = self
+                    .link_poses
+                    .get_or_insert_with(|| cm.link_poses_from_frames(f));
+                let exact = self.exact_clearance_m;
+                let raw = &world.scene.obstacles()[j].raw;
+                let d = cm.link_obstacle_distance(poses, b, raw, exact + HULL_MARGIN_M);
+                match Self::by_distance(d, exact) {
+                    Verdict::Free => continue,
+                    other => return other,
                 }
             }
         }
-        true
+        Verdict::Free
     }
 
-    fn self_pairs_clear(&mut self, world: &ArmWorld<'_>, f: &[Isometry3; DOF + 1]) -> bool {
+    /// Checked self pairs: bounding spheres, sphere pairs, the sphere layer's
+    /// spheres-against-faces bound, then (mesh robot) the hull query.
+    fn self_pairs_clear(&mut self, world: &ArmWorld<'_>, f: &[Isometry3; DOF + 1]) -> Verdict {
         let sc = self.self_clearance_m;
         let mut placed = false;
         for &(a, b) in &self.self_pairs {
@@ -293,12 +355,24 @@ impl<'a> StateScreen<'a> {
             }
             if world
                 .sphere_pair_bound(&mut self.placed, a, b, sc)
-                .is_none()
+                .is_some()
             {
-                return false;
+                continue;
+            }
+            let Some(cm) = &world.robot.collision else {
+                return Verdict::Undecided;
+            };
+            let poses = self
+                .link_poses
+                .get_or_insert_with(|| cm.link_poses_from_frames(f));
+            let exact = self.exact_self_clearance_m;
+            let d = cm.pair_distance(poses, a, b, exact + HULL_MARGIN_M);
+            match Self::by_distance(d, exact) {
+                Verdict::Free => continue,
+                other => return other,
             }
         }
-        true
+        Verdict::Free
     }
 
     /// `q` (within the limits) is free: the screen, else the validator's state check.
@@ -306,11 +380,14 @@ impl<'a> StateScreen<'a> {
         let f = self.robot.chain.joint_frames(q);
         let tool = f[DOF] * self.robot.chain.joint6_from_flange();
         self.screened += 1;
-        if self.surely_free(&exact.world, &f) {
-            return (true, tool);
+        match self.judge(&exact.world, &f) {
+            Verdict::Free => (true, tool),
+            Verdict::Blocked => (false, tool),
+            Verdict::Undecided => {
+                self.undecided += 1;
+                (exact.state_valid(q), tool)
+            }
         }
-        self.undecided += 1;
-        (exact.state_valid(q), tool)
     }
 
     /// True when the straight motion `qa → qb` is free at the screen's resolution: its ends
@@ -536,7 +613,7 @@ mod tests {
     }
 
     /// Over `n` random states within the limits (and within ±3.2 rad): asserts the screen
-    /// says "free" only where `v` accepts; returns (states `v` accepts, of them the ones the
+    /// says "free" only where `v` accepts and "blocked" only where it refuses; returns (states `v` accepts, of them the ones the
     /// screen decided).
     fn screen_against_validator(
         robot: &RobotModel,
@@ -551,11 +628,16 @@ mod tests {
         for _ in 0..n {
             let q: JointVector =
                 std::array::from_fn(|i| rng.gen_range(lims[i].0.max(-3.2)..lims[i].1.min(3.2)));
-            let says_free = screen.surely_free(&v.world, &robot.chain.joint_frames(&q));
+            let verdict = screen.judge(&v.world, &robot.chain.joint_frames(&q));
             let fault = v.state_fault(&q);
+            let says_free = verdict == Verdict::Free;
             assert!(
                 !says_free || fault.is_none(),
                 "{q:?}: screened free, {fault:?}"
+            );
+            assert!(
+                verdict != Verdict::Blocked || fault.is_some(),
+                "{q:?}: blocked, but valid"
             );
             free += usize::from(fault.is_none());
             decided += usize::from(says_free);
@@ -563,8 +645,9 @@ mod tests {
         (free, decided)
     }
 
-    /// The screen never calls free a state the validator refuses, on the UR5 + Robotiq with
-    /// its meshes in realistic scenes at two clearances, and decides most free states.
+    /// The screen never calls free a state the validator refuses (nor blocked one it
+    /// accepts), on the UR5 + Robotiq with its meshes in realistic scenes at two clearances,
+    /// and decides most free states (all 3,460 of 6,000 here).
     #[test]
     fn never_free_where_the_validator_refuses_realistic() {
         let robot = ur5_robotiq();
