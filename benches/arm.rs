@@ -6,6 +6,7 @@
 //!
 //! `cargo bench --bench arm -- --warm-up-time 0.5 --measurement-time 3`
 
+use armplan::arm::state_screen::{StateScreen, Verdict};
 use armplan::arm::{ArmWorld, ValidationSettings, Validator};
 use armplan::budget::Budget;
 use armplan::geometry::{ConvexPolyhedron, Scene};
@@ -243,6 +244,29 @@ fn validation_case(c: &mut Criterion, name: &str, robot: &RobotModel, scene: &Sc
         });
     }
     g.finish();
+    // The RRT's sphere screen on the same states: FK, spheres, per-pair hull queries where
+    // the spheres cannot clear a pair.
+    let mut screen = StateScreen::new(&with, 0.1, 0.05);
+    let verdicts: Vec<Verdict> = qs
+        .iter()
+        .map(|q| screen.judge(&with.world, &robot.chain.joint_frames(q)))
+        .collect();
+    let count = |v: Verdict| verdicts.iter().filter(|&&x| x == v).count();
+    println!(
+        "{name}: screen: {} free, {} blocked, {} undecided of 256 (the validator accepts {valid_with})",
+        count(Verdict::Free),
+        count(Verdict::Blocked),
+        count(Verdict::Undecided)
+    );
+    let mut g = c.benchmark_group(format!("state_screen/{name}"));
+    g.bench_function("judge", |b| {
+        b.iter(|| {
+            k = (k + 1) & 255;
+            let f = robot.chain.joint_frames(black_box(&qs[k]));
+            black_box(screen.judge(&with.world, &f))
+        })
+    });
+    g.finish();
     // Motions of up to 0.3 rad per joint from the valid states that the reference accepts.
     let free: Vec<JointVector> = qs
         .iter()
@@ -284,6 +308,26 @@ fn validation_case(c: &mut Criterion, name: &str, robot: &RobotModel, scene: &Sc
             })
         });
     }
+    g.finish();
+    // The same motions on the screen at the RRT's coarse resolution (0.1 rad, 5 cm).
+    screen.screened = 0;
+    let screened_free = motions
+        .iter()
+        .filter(|(a, b)| screen.motion_free(&mut with, a, b))
+        .count();
+    println!(
+        "{name}: screen: {screened_free} of {} motions free at 0.1 rad / 5 cm, {:.1} states per motion",
+        motions.len(),
+        screen.screened as f64 / motions.len().max(1) as f64
+    );
+    let mut g = c.benchmark_group(format!("motion_screen/{name}"));
+    g.bench_function("coarse", |b| {
+        b.iter(|| {
+            k = (k + 1) % motions.len().max(1);
+            let (qa, qb) = &motions[k];
+            black_box(screen.motion_free(&mut with, black_box(qa), black_box(qb)))
+        })
+    });
     g.finish();
 }
 

@@ -559,9 +559,11 @@ mod tests {
     }
 
     /// Scenes of the realistic benchmark's kinds around the UR5 base (a bookshelf, a table
-    /// with a shelf under it, a rotated cage), each on a pedestal the scene's matrix lets the
-    /// base touch.
+    /// with a shelf under it, a rotated cage), each with the pedestal column under the base
+    /// that the scene's matrix lets the base touch (the upper arm passes it a few cm away).
     fn realistic_scenes(robot: &RobotModel) -> Vec<(&'static str, Scene)> {
+        let z0 = robot.chain.joint_frames(&[0.0; DOF])[0].translation.z;
+        let board = |c: [f64; 3], s: [f64; 3], yaw: f64| board([c[0], c[1], c[2] + z0], s, yaw);
         let mut shelf: Vec<ConvexPolyhedron> = [0.1, 0.4, 0.7, 1.0]
             .iter()
             .map(|&z| board([0.0, 0.7, z], [0.8, 0.3, 0.02], 0.0))
@@ -592,7 +594,7 @@ mod tests {
         [("bookshelf", shelf), ("table", table), ("cage", cage)]
             .into_iter()
             .map(|(name, mut boxes)| {
-                boxes.push(board([0.0, 0.0, -0.45], [0.4, 0.4, 0.92], 0.0));
+                boxes.push(board([0.0, 0.0, -0.46], [0.4, 0.4, 0.92], 0.0));
                 let n = boxes.len();
                 let mut names: Vec<String> = (0..n - 1).map(|i| format!("o{i}")).collect();
                 names.push("pedestal".to_owned());
@@ -647,7 +649,7 @@ mod tests {
 
     /// The screen never calls free a state the validator refuses (nor blocked one it
     /// accepts), on the UR5 + Robotiq with its meshes in realistic scenes at two clearances,
-    /// and decides most free states (all 3,460 of 6,000 here).
+    /// and decides most free states (all 2,079 of 9,000 random states here).
     #[test]
     fn never_free_where_the_validator_refuses_realistic() {
         let robot = ur5_robotiq();
