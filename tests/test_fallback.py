@@ -67,9 +67,10 @@ def test_the_budget_stops_the_fallback(narrow):
     """A time limit far below what the problem needs ends the plan as TIME_LIMIT soon after it (the
     clock is read every sample; one motion check, ~1000 states on this machine, is not cut); the node
     limit bounds the samples of plain RRT-Connect. The plan needs ~70 ms once the robot's bounds are
-    built (an earlier test in this module builds them), so the limit is 10 ms."""
+    built (an earlier test in this module builds them), but its trees, grown on the sphere screen, can
+    meet within 10 ms (the fine checks and smoothing after that are not cut), so the limit is 1 ms."""
     t0 = time.perf_counter()
-    r = plan(narrow, time_limit_secs=0.01)
+    r = plan(narrow, time_limit_secs=0.001)
     elapsed = time.perf_counter() - t0
     assert r.status == ap.PlanStatus.TIME_LIMIT, r.message
     assert elapsed < 2.0, elapsed
