@@ -23,15 +23,16 @@ use crate::rng::SplitMix64;
 pub struct RrtSettings {
     /// Largest joint step of one extension (rad, max over joints). The defaults of this and of
     /// the coarse resolution and shortcut attempts are the fewest states checked on the
-    /// realistic benchmark (benches/fallback_profile.py; 0.2 rad checked ~1.5x as many).
+    /// realistic benchmark (benches/fallback_profile.py; 0.2 rad checked ~1.5x as many; with
+    /// the sphere screen, 100 shortcut attempts or a 0.05 rad / 2.5 cm screen checked no fewer).
     pub step_rad: f64,
     /// Half-width (rad) added around the box spanned by the two ends when sampling.
     pub sample_margin_rad: f64,
     /// Fraction of samples drawn within the joint limits rather than the box around the ends
     /// (the box finds most paths sooner; the limits keep the search complete).
     pub global_sample_fraction: f64,
-    /// Joint and flange resolution of the coarse check while the trees grow (rad, m; never
-    /// finer than the validator's own).
+    /// Joint and flange resolution of the screen while the trees grow (rad, m; never finer
+    /// than the validator's own): uniform samples this far apart.
     pub coarse_joint_step_rad: f64,
     pub coarse_tool_step_m: f64,
     /// Try the straight motion to the goal first (off when the caller just found it invalid).
