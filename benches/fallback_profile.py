@@ -10,14 +10,23 @@ family: solved, median / p95 plan time, how many plans used the joint-space fall
 median time and samples (RRT-Connect iterations), states the validator checked (whole plan and
 fallback), and the failures with their messages. ``-v`` prints one line per problem. Wall times on a
 shared machine: compare planners within one run.
+
+    python benches/fallback_profile.py --n 5 --against /tmp/pkg_before --rounds 2
+
+``--against DIR`` compares another armplan build (DIR holds its ``armplan`` package) with this one
+in one run: each family is profiled by both in turn (``--rounds`` times, alternating, so both see
+the same machine load), and a per-family table of before/after medians is printed.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from collections import Counter, defaultdict
 from pathlib import Path
@@ -49,6 +58,63 @@ def end_refused(robot: Any, scene: Any, q: np.ndarray, settings: Any) -> str | N
     return None if r.status.name == "SUCCESS" else f"{r.status.name}: {r.message}"
 
 
+def per_problem(rows: list[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
+    out: dict[str, list[dict[str, Any]]] = defaultdict(list)
+    for x in rows:
+        out[x["name"]].append(x)
+    return out
+
+
+def compare(args: argparse.Namespace, argv: list[str]) -> int:
+    """Profiles every family with the build in ``args.against`` and with this one, alternating."""
+    passed = [a for i, a in enumerate(argv) if a != "--against" and (i == 0 or argv[i - 1] != "--against")]
+    print(f"# machine: {realistic.machine()}")
+    print(f"# command: python benches/fallback_profile.py {' '.join(argv)}")
+    rows: dict[str, dict[str, list[dict[str, Any]]]] = {"before": defaultdict(list), "after": defaultdict(list)}
+    with tempfile.TemporaryDirectory() as tmp:
+        for family in [f for f in args.families.split(",") if f]:
+            for r in range(args.rounds):
+                for kind in ("before", "after"):
+                    env = dict(os.environ)
+                    if kind == "before":
+                        env["PYTHONPATH"] = os.pathsep.join([str(args.against), env.get("PYTHONPATH", "")])
+                    out = Path(tmp) / f"{kind}_{family}_{r}.json"
+                    cmd = [sys.executable, __file__, *passed, "--families", family, "--json", str(out),
+                           "--out", str(args.out / kind)]
+                    subprocess.run(cmd, env=env, check=True, stdout=subprocess.DEVNULL)
+                    for v in json.loads(out.read_text(encoding="utf-8")).values():
+                        rows[kind][family].extend(v)
+            print(f"#   {family} done", file=sys.stderr, flush=True)
+    print()
+    print("Per problem the median over rounds, then per family the median over problems (fallback columns: "
+          "problems whose before-plan used the fallback).")
+    print()
+    print("| family | plans | used fallback | fallback ms before | after | fallback states before | after "
+          "| plan ms before | after | all solved before / after |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    every: dict[str, list[float]] = defaultdict(list)
+    for family in rows["before"]:
+        b, a = per_problem(rows["before"][family]), per_problem(rows["after"][family])
+        names = sorted(set(b) & set(a))
+        fb = [n for n in names if any(x["stretches"] or x["samples"] for x in b[n])]
+        m = {(kind, key, field): [med([x[field] for x in d[n]]) for n in key_names]
+             for kind, d in (("b", b), ("a", a))
+             for key, key_names in (("fb", fb), ("all", names))
+             for field in ("fallback_ms", "fallback_states", "ms")}
+        for k in ("b", "a"):
+            every[f"{k}_plan"] += m[(k, "all", "ms")]
+            every[f"{k}_fb"] += m[(k, "fb", "fallback_ms")]
+        solved = [all(x["ok"] for n in names for x in d[n]) for d in (b, a)]
+        print(f"| {family} | {len(names)} | {len(fb)} | {med(m[('b', 'fb', 'fallback_ms')]):.1f} | "
+              f"{med(m[('a', 'fb', 'fallback_ms')]):.1f} | {med(m[('b', 'fb', 'fallback_states')]):.0f} | "
+              f"{med(m[('a', 'fb', 'fallback_states')]):.0f} | {med(m[('b', 'all', 'ms')]):.1f} | "
+              f"{med(m[('a', 'all', 'ms')]):.1f} | {solved[0]} / {solved[1]} |")
+    print()
+    print(f"all: {len(every['b_plan'])} plans, median {med(every['b_plan']):.1f} -> {med(every['a_plan']):.1f} ms; "
+          f"{len(every['b_fb'])} fallbacks, median {med(every['b_fb']):.1f} -> {med(every['a_fb']):.1f} ms")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--n", type=int, default=10, help="problems per family")
@@ -61,7 +127,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--only", default="", help="comma-separated problem names (e.g. cage_003): only these")
     p.add_argument("--json", type=Path, help="also write every row here")
     p.add_argument("-v", "--verbose", action="store_true")
+    p.add_argument("--against", type=Path, help="folder holding another build's armplan package: compare with it")
+    p.add_argument("--rounds", type=int, default=2, help="with --against: alternating rounds per family")
     args = p.parse_args(argv)
+    if args.against:
+        return compare(args, list(argv if argv is not None else sys.argv[1:]))
     robot = realistic.armplan_robot("mesh")
     settings = ap.PlannerSettings(clearance_m=args.clearance)
     planners = [x for x in args.planners.split(",") if x]
