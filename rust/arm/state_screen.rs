@@ -9,8 +9,9 @@
 //! spheres overlap (a mesh robot's bodies a link apart, whose spheres overshoot their hulls)
 //! gets one more try, the sphere layer's own spheres-against-faces bound. For a robot read
 //! with its meshes, a pair the spheres cannot clear is then measured alone by the hull query
-//! the validator itself uses, at its cutoff: clear, or *blocked* (closer than the clearance,
-//! which the validator refuses too). Anything else is *undecided*, and the [`Validator`]'s
+//! the validator itself uses, at its cutoff (and by its mesh layer where the hull is nearer
+//! than the clearance): clear, or *blocked* (closer than the clearance, which the validator
+//! refuses too). Anything else is *undecided*, and the [`Validator`]'s
 //! exact state check decides. The screen never says
 //! "free" where the validator would refuse (tests below), and it certifies no motion: the
 //! RRT grows its trees on it, then checks the joining path with the validator.
@@ -222,7 +223,7 @@ impl<'a> StateScreen<'a> {
     /// The screen's verdict on the state whose joint frames are `f`: free when every sphere
     /// clears every checked obstacle by more than the clearance and every checked self pair
     /// is apart by more than the self clearance, by the spheres or, for the pairs they cannot
-    /// clear, by the validator's own hull query; blocked when that query finds a pair closer.
+    /// clear, by the validator's own hull (then mesh) query; blocked when that finds a pair closer.
     pub fn judge(&mut self, world: &ArmWorld<'_>, f: &[Isometry3; DOF + 1]) -> Verdict {
         if self.undecidable {
             return Verdict::Undecided;
@@ -235,7 +236,7 @@ impl<'a> StateScreen<'a> {
         }
     }
 
-    /// A pair the spheres could not clear, judged on its hull distance `d` (m, the
+    /// A pair the spheres could not clear, judged on its hull-or-mesh distance `d` (m, the
     /// validator's query) against the validator's clearance `exact` (m).
     fn by_distance(d: f64, exact: f64) -> Verdict {
         if d > exact + SCREEN_MARGIN_M {
@@ -323,7 +324,12 @@ impl<'a> StateScreen<'a> {
                     .get_or_insert_with(|| cm.link_poses_from_frames(f));
                 let exact = self.exact_clearance_m;
                 let raw = &world.scene.obstacles()[j].raw;
-                let d = cm.link_obstacle_distance(poses, b, raw, exact + HULL_MARGIN_M);
+                let mut d = cm.link_obstacle_distance(poses, b, raw, exact + HULL_MARGIN_M);
+                if d < exact && cm.has_mesh(b) {
+                    // The validator's mesh layer: a hull nearer than the clearance is not yet
+                    // a refusal where the closed mesh is farther.
+                    d = cm.mesh_obstacle_distance(poses, b, raw, d, Some(exact));
+                }
                 match Self::by_distance(d, exact) {
                     Verdict::Free => continue,
                     other => return other,
@@ -366,7 +372,11 @@ impl<'a> StateScreen<'a> {
                 .link_poses
                 .get_or_insert_with(|| cm.link_poses_from_frames(f));
             let exact = self.exact_self_clearance_m;
-            let d = cm.pair_distance(poses, a, b, exact + HULL_MARGIN_M);
+            let mut d = cm.pair_distance(poses, a, b, exact + HULL_MARGIN_M);
+            if d < exact && (cm.has_mesh(a) || cm.has_mesh(b)) {
+                // The validator's mesh layer, as for obstacles.
+                d = cm.mesh_pair_distance(poses, a, b, d, exact + HULL_MARGIN_M);
+            }
             match Self::by_distance(d, exact) {
                 Verdict::Free => continue,
                 other => return other,
@@ -669,6 +679,33 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// bookshelf_thin_003's end where the forearm and wrist_2 hulls overlap but their closed
+    /// meshes are apart: the validator accepts it, so the screen must not call it blocked
+    /// (the RRT could not leave it), and the motions leaving it screen as free.
+    #[test]
+    fn hulls_touching_where_the_meshes_do_not_is_not_blocked() {
+        let robot = ur5_robotiq();
+        let empty = Scene::new(Vec::new(), 0.0).unwrap();
+        let mut v = Validator::new(ArmWorld::new(&robot, &empty), ValidationSettings::default());
+        let mut screen = StateScreen::new(&v, 0.1, 0.05);
+        let ends = crate::arm::validate::mesh_tests::BOOKSHELF_THIN_003_ENDS;
+        let mut seen_overlap = false;
+        for q in ends {
+            let cm = robot.collision.as_ref().unwrap();
+            let poses = cm.link_poses(&robot.chain, &q);
+            let hull_overlap = cm
+                .pair_indices()
+                .iter()
+                .any(|&(a, b)| cm.pair_distance(&poses, a, b, 1.0) < 0.0);
+            seen_overlap |= hull_overlap;
+            assert!(v.state_fault(&q).is_none(), "{q:?}");
+            let verdict = screen.judge(&v.world, &robot.chain.joint_frames(&q));
+            assert_ne!(verdict, Verdict::Blocked, "{q:?}");
+        }
+        assert!(seen_overlap, "one end's hulls overlap");
+        assert!(screen.motion_free(&mut v, &ends[0], &ends[0]));
     }
 
     /// The same on the AUBO-i10's capsules in the paper's two case scenes.

@@ -803,7 +803,7 @@ mod tests {
 
 /// The hull layer on the UR5 + Robotiq read with its meshes.
 #[cfg(test)]
-mod mesh_tests {
+pub(crate) mod mesh_tests {
     use super::*;
     use crate::geometry::{ConvexPolyhedron, Scene};
     use crate::kinematics::RobotModel;
@@ -947,7 +947,7 @@ mod mesh_tests {
 
     /// bookshelf_thin_003's end states (benches/realistic.py, copied into tests/data): at one
     /// of them the forearm and wrist_2 hulls overlap while their meshes are apart.
-    const BOOKSHELF_THIN_003_ENDS: [JointVector; 2] = [
+    pub(crate) const BOOKSHELF_THIN_003_ENDS: [JointVector; 2] = [
         [
             -0.7960120708788905,
             -1.9444613423379855,
