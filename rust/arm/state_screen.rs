@@ -665,20 +665,33 @@ mod tests {
         let robot = ur5_robotiq();
         for (name, scene) in realistic_scenes(&robot) {
             for clearance_m in [0.0, 0.02] {
-                let settings = ValidationSettings {
-                    clearance_m,
-                    ..ValidationSettings::default()
-                };
-                let mut v = Validator::new(ArmWorld::new(&robot, &scene), settings);
-                let (free, decided) = screen_against_validator(&robot, &mut v, 1500, 7);
-                eprintln!("{name} c={clearance_m}: screen decided {decided} of {free} free states");
-                assert!(free > 150, "{name}: only {free} free states");
-                assert!(
-                    decided * 10 >= free * 5,
-                    "{name}: decided {decided} of {free}"
-                );
+                screened_soundly(&robot, &scene, clearance_m, name, 1500, 7);
             }
         }
+    }
+
+    /// [`screen_against_validator`] on `n` states of `scene` at `clearance_m`, asserting
+    /// that a tenth of them are free and the screen decides at least half of those.
+    fn screened_soundly(
+        robot: &RobotModel,
+        scene: &Scene,
+        clearance_m: f64,
+        name: &str,
+        n: usize,
+        seed: u64,
+    ) {
+        let settings = ValidationSettings {
+            clearance_m,
+            ..ValidationSettings::default()
+        };
+        let mut v = Validator::new(ArmWorld::new(robot, scene), settings);
+        let (free, decided) = screen_against_validator(robot, &mut v, n, seed);
+        eprintln!("{name} c={clearance_m}: screen decided {decided} of {free} free states");
+        assert!(free * 10 > n, "{name}: only {free} free states");
+        assert!(
+            decided * 10 >= free * 5,
+            "{name}: decided {decided} of {free}"
+        );
     }
 
     /// bookshelf_thin_003's end where the forearm and wrist_2 hulls overlap but their closed
@@ -714,15 +727,8 @@ mod tests {
         let robot = RobotModel::aubo_i10();
         for case in [1, 2] {
             let scene = crate::plan::tests::case_scene(case);
-            let mut v =
-                Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
-            let (free, decided) = screen_against_validator(&robot, &mut v, 3000, 8);
-            eprintln!("paper case {case}: screen decided {decided} of {free} free states");
-            assert!(free > 300, "case {case}: only {free} free states");
-            assert!(
-                decided * 10 >= free * 5,
-                "case {case}: decided {decided} of {free}"
-            );
+            let name = format!("paper case {case}");
+            screened_soundly(&robot, &scene, 0.0, &name, 3000, 8);
         }
     }
 

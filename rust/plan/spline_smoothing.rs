@@ -1348,6 +1348,30 @@ mod tests {
         }
     }
 
+    /// Paper case `case` planned, with validation settings whose clearance is raised until
+    /// its polyline grazes it (0.2 mm of slack left): `(scene, q_path, settings)`.
+    fn grazing(
+        robot: &RobotModel,
+        case: u8,
+    ) -> (crate::geometry::Scene, Vec<JointVector>, ValidationSettings) {
+        let (scene, q_path, clearance_m) = planned(case);
+        let mut probe = Validator::new(
+            ArmWorld::new(robot, &scene),
+            ValidationSettings {
+                clearance_m,
+                ..ValidationSettings::default()
+            },
+        )
+        .exact();
+        let graze = probe.path(&q_path).min_clearance_m - 2e-4;
+        assert!(graze > clearance_m);
+        let vs = ValidationSettings {
+            clearance_m: graze,
+            ..ValidationSettings::default()
+        };
+        (scene, q_path, vs)
+    }
+
     /// A tight gap: the clearance is raised until the planner's polyline grazes it (slack
     /// 0.2 mm), so the spline through its waypoints must be repaired where it bulges. The
     /// repair stays local: valid, and most spans still spline.
@@ -1355,21 +1379,7 @@ mod tests {
     fn grazing_polyline_is_repaired_locally() {
         let robot = RobotModel::aubo_i10();
         for case in [1u8, 2] {
-            let (scene, q_path, clearance_m) = planned(case);
-            let mut probe = Validator::new(
-                ArmWorld::new(&robot, &scene),
-                ValidationSettings {
-                    clearance_m,
-                    ..ValidationSettings::default()
-                },
-            )
-            .exact();
-            let graze = probe.path(&q_path).min_clearance_m - 2e-4;
-            assert!(graze > clearance_m);
-            let vs = ValidationSettings {
-                clearance_m: graze,
-                ..ValidationSettings::default()
-            };
+            let (scene, q_path, vs) = grazing(&robot, case);
             let mut v = Validator::new(ArmWorld::new(&robot, &scene), vs);
             assert!(v.path(&q_path).valid);
             for parameter in [SplineParameter::Centripetal, SplineParameter::ChordLength] {
@@ -1416,20 +1426,7 @@ mod tests {
     fn corners_of_a_linear_repair_are_blended() {
         let robot = RobotModel::aubo_i10();
         for case in [1u8, 2] {
-            let (scene, q_path, clearance_m) = planned(case);
-            let mut probe = Validator::new(
-                ArmWorld::new(&robot, &scene),
-                ValidationSettings {
-                    clearance_m,
-                    ..ValidationSettings::default()
-                },
-            )
-            .exact();
-            let graze = probe.path(&q_path).min_clearance_m - 2e-4;
-            let vs = ValidationSettings {
-                clearance_m: graze,
-                ..ValidationSettings::default()
-            };
+            let (scene, q_path, vs) = grazing(&robot, case);
             let mut v = Validator::new(ArmWorld::new(&robot, &scene), vs);
             let linear_at_once = SmoothingSettings {
                 shortcut: false,
