@@ -18,6 +18,10 @@ use crate::budget::{Budget, BudgetStop};
 use crate::kinematics::{JointVector, DOF};
 use crate::rng::SplitMix64;
 
+/// Samples after which the sampling box around the ends grows by another
+/// `sample_margin_rad` on every side.
+const WIDEN_EVERY_SAMPLES: usize = 300;
+
 /// Settings of one RRT-Connect call (its sample limit is the budget's node limit).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RrtSettings {
@@ -328,10 +332,17 @@ pub fn rrt_connect_from(
             stop: None,
         };
     }
-    let local_lo: JointVector =
-        std::array::from_fn(|k| (qa[k].min(qb[k]) - settings.sample_margin_rad).max(lim[k].0));
-    let local_hi: JointVector =
-        std::array::from_fn(|k| (qa[k].max(qb[k]) + settings.sample_margin_rad).min(lim[k].1));
+    // The box around the ends widens with the samples drawn (by `sample_margin_rad` every
+    // WIDEN_EVERY_SAMPLES): most problems connect inside the first box, and those whose way
+    // round swings a joint far past both ends (an elbow flipping over, in a cage) are
+    // reached well before the global samples alone would find them.
+    let local_box = |it: usize| -> (JointVector, JointVector) {
+        let margin = settings.sample_margin_rad * (1.0 + (it / WIDEN_EVERY_SAMPLES) as f64);
+        (
+            std::array::from_fn(|k| (qa[k].min(qb[k]) - margin).max(lim[k].0)),
+            std::array::from_fn(|k| (qa[k].max(qb[k]) + margin).min(lim[k].1)),
+        )
+    };
     let mut rng = SplitMix64::new(settings.seed);
     let mut ta = Tree::from_chain(start_chain);
     let mut tb = Tree::from_chain(&[*qb]);
@@ -355,6 +366,7 @@ pub fn rrt_connect_from(
         }
         it += 1;
         let global = rng.next_f64() < settings.global_sample_fraction;
+        let (local_lo, local_hi) = local_box(it);
         let x: JointVector = std::array::from_fn(|k| {
             let (lo, hi) = if global {
                 lim[k]
