@@ -1330,22 +1330,32 @@ mod tests {
                 out.linear_spans, out.rounds, out.max_chord_deviation_rad, out.margin_m, out.report.min_clearance_m
             );
             assert!(out.report.valid, "{:?}", out.report);
-            assert_eq!(out.samples.first(), q_path.first());
-            assert_eq!(out.samples.last(), q_path.last());
-            assert_eq!(out.samples.len(), out.s.len());
-            assert!(out.s.windows(2).all(|p| p[1] >= p[0]));
-            for w in out.samples.windows(2) {
-                assert!(max_abs(&sub(&w[1], &w[0])) <= settings.sample_step_rad + 1e-12);
-            }
-            assert!(out
-                .max_chord_deviation_rad
-                .iter()
-                .all(|&d| d <= settings.chord_tolerance_rad));
+            assert_well_formed(&out, &q_path, &settings);
             assert!(out.linear_spans * 5 <= out.knots, "mostly smoothed");
             let mut exact = Validator::new(ArmWorld::new(&robot, &scene), vs).exact();
             let (dense, _) = densify_linear(&out.samples, 0.001).unwrap();
             assert!(dense.iter().all(|q| exact.state_valid(q)));
         }
+    }
+
+    /// `out` joins `q_path`'s ends, its parameter rises, its samples are at most the sample
+    /// step apart and its chord deviation within the tolerance.
+    fn assert_well_formed(
+        out: &SmoothedPath,
+        q_path: &[JointVector],
+        settings: &SmoothingSettings,
+    ) {
+        assert_eq!(out.samples.first(), q_path.first());
+        assert_eq!(out.samples.last(), q_path.last());
+        assert_eq!(out.samples.len(), out.s.len());
+        assert!(out.s.windows(2).all(|p| p[1] >= p[0]));
+        for w in out.samples.windows(2) {
+            assert!(max_abs(&sub(&w[1], &w[0])) <= settings.sample_step_rad + 1e-12);
+        }
+        assert!(out
+            .max_chord_deviation_rad
+            .iter()
+            .all(|&d| d <= settings.chord_tolerance_rad));
     }
 
     /// Paper case `case` planned, with validation settings whose clearance is raised until
@@ -1460,17 +1470,7 @@ mod tests {
             assert!(after.iter().all(|q| before.contains(q)));
             assert!(after.len() < before.len());
             assert!(length(&out.samples) <= length(&kept.samples) + 1e-9);
-            assert_eq!(out.samples.first(), q_path.first());
-            assert_eq!(out.samples.last(), q_path.last());
-            assert_eq!(out.samples.len(), out.s.len());
-            assert!(out.s.windows(2).all(|p| p[1] >= p[0]));
-            for w in out.samples.windows(2) {
-                assert!(max_abs(&sub(&w[1], &w[0])) <= settings.sample_step_rad + 1e-12);
-            }
-            assert!(out
-                .max_chord_deviation_rad
-                .iter()
-                .all(|&d| d <= settings.chord_tolerance_rad));
+            assert_well_formed(&out, &q_path, &settings);
             let mut exact = Validator::new(ArmWorld::new(&robot, &scene), vs).exact();
             let (dense, _) = densify_linear(&out.samples, 0.001).unwrap();
             assert!(dense.iter().all(|q| exact.state_valid(q)));
