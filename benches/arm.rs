@@ -19,6 +19,9 @@ use armplan::plan::spline_smoothing::{
 use armplan::plan::{plan, Endpoint, PlanStatus, PlannerKind, PlannerSettings, Problem};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
+#[path = "support/mod.rs"]
+mod support;
+
 type Case = (
     &'static str,
     Vec<([f64; 3], [f64; 3])>,
@@ -78,20 +81,9 @@ fn cases() -> Vec<Case> {
     ]
 }
 
-/// Axis-aligned boxes `(centre, size)` as an uninflated scene.
+/// Axis-aligned boxes `(centre, size)` as a scene (inflated by 0.0, as this bench's searches need).
 fn boxes_scene(boxes: &[([f64; 3], [f64; 3])]) -> Scene {
-    let obstacles = boxes
-        .iter()
-        .map(|(c, s)| {
-            ConvexPolyhedron::from_box(
-                &Point3::from(*c),
-                &Vector3::from(*s),
-                &Rotation3::identity(),
-            )
-            .expect("a box")
-        })
-        .collect();
-    Scene::new(obstacles, 0.0).expect("a scene")
+    support::boxes_scene(boxes, 0.0)
 }
 
 fn smoothing(c: &mut Criterion) {

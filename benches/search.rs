@@ -5,10 +5,13 @@
 //! `cargo bench --bench search -- --warm-up-time 0.5 --measurement-time 2`
 
 use armplan::budget::Budget;
-use armplan::geometry::{ConvexPolyhedron, Scene};
-use armplan::math::{Point3, Rotation3, Vector3};
+use armplan::geometry::Scene;
+use armplan::math::Point3;
 use armplan::search::{grid_astar, improved_astar, SearchSettings};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
+
+#[path = "support/mod.rs"]
+mod support;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -61,19 +64,9 @@ fn table1() -> Vec<(&'static str, Env)> {
     ]
 }
 
+/// Axis-aligned boxes `(centre, size)` as a scene (inflated by 0.5, as this bench's searches need).
 fn boxes_scene(boxes: &[([f64; 3], [f64; 3])]) -> Scene {
-    let polys = boxes
-        .iter()
-        .map(|(c, s)| {
-            ConvexPolyhedron::from_box(
-                &Point3::from(*c),
-                &Vector3::from(*s),
-                &Rotation3::identity(),
-            )
-            .expect("valid box")
-        })
-        .collect();
-    Scene::new(polys, 0.5).expect("valid scene")
+    support::boxes_scene(boxes, 0.5)
 }
 
 /// `n` boxes (sizes 1..4) in a cube whose side grows as n^(1/3) (constant density, ~10 boxes

@@ -324,12 +324,10 @@ impl<'a> StateScreen<'a> {
                     .get_or_insert_with(|| cm.link_poses_from_frames(f));
                 let exact = self.exact_clearance_m;
                 let raw = &world.scene.obstacles()[j].raw;
-                let mut d = cm.link_obstacle_distance(poses, b, raw, exact + HULL_MARGIN_M);
-                if d < exact && cm.has_mesh(b) {
-                    // The validator's mesh layer: a hull nearer than the clearance is not yet
-                    // a refusal where the closed mesh is farther.
-                    d = cm.mesh_obstacle_distance(poses, b, raw, d, Some(exact));
-                }
+                let hull = cm.link_obstacle_distance(poses, b, raw, exact + HULL_MARGIN_M);
+                // The validator's mesh layer: a hull nearer than the clearance is not yet a
+                // refusal where the closed mesh is farther.
+                let d = cm.refined_obstacle_distance(poses, b, raw, hull, exact, true);
                 match Self::by_distance(d, exact) {
                     Verdict::Free => continue,
                     other => return other,
@@ -372,11 +370,9 @@ impl<'a> StateScreen<'a> {
                 .link_poses
                 .get_or_insert_with(|| cm.link_poses_from_frames(f));
             let exact = self.exact_self_clearance_m;
-            let mut d = cm.pair_distance(poses, a, b, exact + HULL_MARGIN_M);
-            if d < exact && (cm.has_mesh(a) || cm.has_mesh(b)) {
-                // The validator's mesh layer, as for obstacles.
-                d = cm.mesh_pair_distance(poses, a, b, d, exact + HULL_MARGIN_M);
-            }
+            let hull = cm.pair_distance(poses, a, b, exact + HULL_MARGIN_M);
+            // The validator's mesh layer, as for obstacles.
+            let d = cm.refined_pair_distance(poses, a, b, hull, exact, exact + HULL_MARGIN_M);
             match Self::by_distance(d, exact) {
                 Verdict::Free => continue,
                 other => return other,

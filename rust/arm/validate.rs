@@ -345,15 +345,10 @@ impl<'a> Validator<'a> {
                 let poses = link_poses.get_or_insert_with(|| cm.link_poses_from_frames(f));
                 // Both are lower bounds of the hull distance: keep the better one.
                 let hull = self.hull_obstacle_distance(cm, poses, ci, j).max(bound);
-                if hull < self.settings.clearance_m && cm.has_mesh(ci) {
-                    // Mesh layer: only where the hulls would refuse the pair.
-                    let obs = &self.world.scene.obstacles()[j].raw;
-                    let shortcut =
-                        (!self.mesh_distances_exact).then_some(self.settings.clearance_m);
-                    cm.mesh_obstacle_distance(poses, ci, obs, hull, shortcut)
-                } else {
-                    hull
-                }
+                // Mesh layer: only where the hulls would refuse the pair.
+                let obs = &self.world.scene.obstacles()[j].raw;
+                let c = self.settings.clearance_m;
+                cm.refined_obstacle_distance(poses, ci, obs, hull, c, !self.mesh_distances_exact)
             }
             _ => bound,
         }
@@ -385,12 +380,8 @@ impl<'a> Validator<'a> {
                 }
                 let poses = link_poses.get_or_insert_with(|| cm.link_poses_from_frames(f));
                 let hull = cm.pair_distance(poses, a, b, sc + HULL_MARGIN_M);
-                if hull < sc && (cm.has_mesh(a) || cm.has_mesh(b)) {
-                    // Mesh layer: only where the hulls would refuse the pair.
-                    cm.mesh_pair_distance(poses, a, b, hull, sc + HULL_MARGIN_M)
-                } else {
-                    hull
-                }
+                // Mesh layer: only where the hulls would refuse the pair.
+                cm.refined_pair_distance(poses, a, b, hull, sc, sc + HULL_MARGIN_M)
             }
             _ => bound,
         }

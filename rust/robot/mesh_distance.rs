@@ -82,6 +82,44 @@ impl CollisionModel {
         !self.links()[li].meshes.is_empty()
     }
 
+    /// The mesh layer as the validator and the sphere screen apply it: `hull_distance_m`
+    /// itself where it already reaches `needed_m` (the clearance the pair must keep), else
+    /// [`Self::mesh_obstacle_distance`] (with its shortcut at `needed_m` when `shortcut`).
+    #[must_use]
+    pub fn refined_obstacle_distance(
+        &self,
+        poses: &[Isometry3],
+        li: usize,
+        obs: &ConvexPolyhedron,
+        hull_distance_m: f64,
+        needed_m: f64,
+        shortcut: bool,
+    ) -> f64 {
+        if hull_distance_m >= needed_m {
+            return hull_distance_m;
+        }
+        let shortcut_below_m = shortcut.then_some(needed_m);
+        self.mesh_obstacle_distance(poses, li, obs, hull_distance_m, shortcut_below_m)
+    }
+
+    /// [`Self::refined_obstacle_distance`] for the self pair `(i, j)`:
+    /// [`Self::mesh_pair_distance`] only where the hull distance is below `needed_m`.
+    #[must_use]
+    pub fn refined_pair_distance(
+        &self,
+        poses: &[Isometry3],
+        i: usize,
+        j: usize,
+        hull_distance_m: f64,
+        needed_m: f64,
+        max_distance_m: f64,
+    ) -> f64 {
+        if hull_distance_m >= needed_m {
+            return hull_distance_m;
+        }
+        self.mesh_pair_distance(poses, i, j, hull_distance_m, max_distance_m)
+    }
+
     /// The best lower bound of the signed distance between link `li` at `poses` and the
     /// convex obstacle `obs`, given `hull_distance_m` (a lower bound from its convex shapes,
     /// [`Self::link_obstacle_distance`]): the larger of that and the distance measured on

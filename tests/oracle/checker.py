@@ -324,9 +324,6 @@ class MeshChecker:
                                                         coal.DistanceResult())), names
             return memo[p, s, hulls]
 
-        def exact_distance(p: int, s: int) -> tuple[float, tuple[str, str]]:
-            return coal_distance(p, s)
-
         def smallest(rows: np.ndarray, exact_below_m: float) -> tuple[float, bool, tuple[str, str], int]:
             """The least distance over the pairs ``rows`` of ``keys`` and every state: exact
             distances in increasing order of their bound, until the bound passes the best distance
@@ -355,7 +352,7 @@ class MeshChecker:
                     if hull_d < unresolved:
                         unresolved, unresolved_at = hull_d, (keys[p], s)
                     continue
-                d, names = exact_distance(p, s)
+                d, names = coal_distance(p, s)
                 if d < best:
                     best, best_pair, best_state = d, names, s
             if best <= unresolved:
@@ -376,7 +373,7 @@ class MeshChecker:
                 o1, t1, o2, t2, names = pair_objects(keys[int(p)], int(s))
                 queries += 1
                 if coal.collide(o1, t1, o2, t2, creq, coal.CollisionResult()):
-                    d, _ = exact_distance(int(p), int(s))
+                    d, _ = coal_distance(int(p), int(s))
                     first = Collision(int(s), q[int(s)].copy(), names, min(d, 0.0))
                     break
             if first is None:  # coal's distance said contact but collide did not: report it as contact
