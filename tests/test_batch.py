@@ -187,3 +187,53 @@ def test_unpicklable_arguments_are_named(setup):
         plan_many(_NoPickle(), scene, qs, backend="processes", planner=fake_plan)
     with pytest.raises(ap.InvalidInputError, match=r"settings must pickle to reach backend='processes'"):
         plan_many(robot, scene, qs, backend="processes", planner=fake_plan, settings=_NoPickle())
+
+
+def test_default_planner_batch_in_the_core_equals_plan_one_by_one():
+    """plan_many's threads backend runs ap.plan's batch in the core (planner.plan_batch); each
+    slot is what ap.plan returns or raises for that query, for any worker count."""
+    robot = ap.robots.aubo_i10()
+    scene = ap.paper.arm_cases()["case2"].scene()
+    starts, goals = ap.paper.table7_queries("case2", 0.05, 6)
+    pairs = list(zip(starts, goals)) + [(np.zeros(5), goals[0]), (np.zeros(6), goals[1]), (starts[2], np.full(6, np.nan))]
+    settings = ap.PlannerSettings(clearance_m=0.01)
+    expected = []
+    for s, g in pairs:
+        try:
+            expected.append(ap.plan(robot, scene, start=s, goal=g, settings=settings))
+        except ap.InvalidInputError as exc:
+            expected.append(QueryError(len(expected), type(exc).__name__, str(exc)))
+    assert sum(isinstance(e, QueryError) for e in expected) == 2  # a malformed start, a NaN goal
+    assert sum(bool(e) for e in expected) >= 4
+    for workers in (1, 2):
+        got = plan_many(robot, scene, pairs, workers=workers, settings=settings, progress=False)
+        assert all(same(a, b) for a, b in zip(expected, got)), workers
+        assert all(r.stats.total_time_secs > 0 for r in got if isinstance(r, PlanResult))
+
+
+def test_core_batch_gives_every_plan_its_own_time_limit_and_reports_progress():
+    from armplan.planning.planner import plan_batch
+
+    robot = ap.robots.ur5()
+    goal = robot.fk(np.array([0.3, -1.2, 1.3, -1.6, -1.57, 0.0]))
+    start = np.array([-0.5, -1.0, 1.0, -1.5, -1.5, 0.0])  # IK steps this fine take minutes
+    settings = ap.PlannerSettings(ik_step_m=5e-7, max_nodes=10**9, time_limit_secs=0.3)
+    seen: list[int] = []
+    results = plan_batch(robot, ap.Scene([]), [(start, goal)] * 4, settings=settings, workers=2, progress=seen.append)
+    assert [r.status for r in results] == [PlanStatus.TIME_LIMIT] * 4
+    # A budget made once for the batch would leave the later plans no time at all.
+    assert all(r.stats.total_time_secs >= 0.25 for r in results), [r.stats.total_time_secs for r in results]
+    assert seen and seen == sorted(seen) and seen[-1] <= 4
+
+
+def test_core_batch_refuses_malformed_arguments_by_name():
+    from armplan import _core
+
+    robot, scene = ap.robots.ur5(), ap.Scene([])
+    q = np.zeros((1, 6))
+    with pytest.raises(ap.InvalidInputError, match="goals"):
+        _core.plan_batch(robot._core, scene._core, [q, q], [q], ap.PlannerSettings())
+    with pytest.raises(ap.InvalidInputError, match="workers"):
+        _core.plan_batch(robot._core, scene._core, [q], [q], ap.PlannerSettings(), "apf", 0)
+    with pytest.raises(ap.InvalidInputError, match="planner"):
+        _core.plan_batch(robot._core, scene._core, [q], [q], ap.PlannerSettings(), "rrt")

@@ -398,6 +398,8 @@ class PlanReport:
     def allowed_contacts(self) -> list[tuple[str, str]]: ...
     @property
     def time_per_stage_secs(self) -> dict[str, float]: ...
+    @property
+    def wall_secs(self) -> float: ...
 
 def plan(
     robot: Robot,
@@ -407,6 +409,16 @@ def plan(
     settings: PlannerSettings,
     planner: str = "apf",
 ) -> PlanReport: ...
+def plan_batch(
+    robot: Robot,
+    scene: Scene,
+    starts: list[NDArray[np.float64]],
+    goals: list[NDArray[np.float64]],
+    settings: PlannerSettings,
+    planner: str = "apf",
+    workers: int = 1,
+    progress: Callable[[int], object] | None = None,
+) -> list[PlanReport | BaseException]: ...
 def validate_q_path(
     robot: Robot,
     scene: Scene,

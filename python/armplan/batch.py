@@ -1,9 +1,11 @@
 """Many plans at once: on all cores (threads or processes) or on a Ray cluster.
 
-``backend="threads"`` relies on the Rust core releasing the GIL; the Python part of a plan
-(orchestration, smoothing: about a fifth of its time for the paper's cases) still serialises, so
-``backend="processes"`` (spawned worker processes, the scene and robot sent once to each) scales
-better on many cores for large batches, at a start-up cost of about a second.
+``backend="threads"`` with the default planner runs the whole batch in one core call on the
+core's own thread pool (rayon, the GIL released; :func:`armplan.planning.planner.plan_batch`):
+only the argument checks and the result objects are Python, on the calling thread. Any other
+`planner` runs on Python threads and relies on it releasing the GIL; ``backend="processes"``
+(spawned worker processes, the scene and robot sent once to each) suits planners that do not,
+at a start-up cost of about a second.
 
 :func:`plan_many` keeps the input order and gives the same results whatever the worker count
 or backend (each query is planned independently; the planner is deterministic). A query that
@@ -30,6 +32,7 @@ from typing import Any, Callable, Optional, Sequence
 
 import numpy as np
 
+from ._core import PlannerSettings
 from .errors import InvalidInputError
 
 __all__ = ["QueryError", "plan_many", "as_queries"]
@@ -170,6 +173,8 @@ def plan_many(
     try:
         if backend == "processes":
             _run_processes(fn, robot, scene, settings, pairs, chunks, nw, out, bar)
+        elif fn is _default_planner() and (settings is None or isinstance(settings, PlannerSettings)):
+            _run_native(robot, scene, settings, pairs, nw, out, bar)
         elif nw == 1:
             for r in chunks:
                 for i in r:
@@ -201,6 +206,27 @@ def plan_many(
         if bar is not None:
             bar.close()
     return out
+
+
+def _run_native(robot: Any, scene: Any, settings: Any, pairs: list[tuple[Any, Any]], nw: int, out: list[Any],
+                bar: Any) -> None:
+    """The default planner on the core's own threads (:func:`armplan.planning.planner.plan_batch`):
+    no plan waits on another's GIL; Ctrl-C cancels them all in the core."""
+    from .planning.planner import plan_batch
+
+    shown = 0
+
+    def progress(n: int) -> None:
+        nonlocal shown
+        bar.update(n - shown)
+        shown = n
+
+    results = plan_batch(robot, scene, pairs, settings=settings, workers=nw,
+                         progress=progress if bar is not None else None)
+    for i, r in enumerate(results):
+        out[i] = QueryError(i, type(r).__name__, str(r)) if isinstance(r, Exception) else r
+    if bar is not None:
+        bar.update(len(pairs) - shown)
 
 
 # ----------------------------------------------------------------------------- processes

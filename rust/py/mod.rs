@@ -1,6 +1,7 @@
 //! The only PyO3 code: the `armplan._core` extension module. Bindings convert arrays, release
 //! the GIL around real work and call the core; they hold no logic of their own.
 
+mod batch;
 mod convert;
 mod errors;
 mod geometry;
@@ -26,6 +27,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     kinematics::register(m)?;
     settings::register(m)?;
     plan::register(m)?;
+    batch::register(m)?;
     validate::register(m)?;
     robot_description::register(m)?;
     Ok(())

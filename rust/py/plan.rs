@@ -251,6 +251,17 @@ impl PyFault {
 pub(crate) struct PyPlanReport {
     report: PlanReport,
     planner: &'static str,
+    wall_secs: f64,
+}
+
+impl PyPlanReport {
+    pub(crate) fn new(report: PlanReport, planner: PlannerKind, wall_secs: f64) -> Self {
+        Self {
+            report,
+            planner: planner.name(),
+            wall_secs,
+        }
+    }
 }
 
 #[pymethods]
@@ -375,6 +386,11 @@ impl PyPlanReport {
     fn allowed_contacts(&self) -> Vec<(String, String)> {
         self.report.allowed_contacts.clone()
     }
+    /// Wall time of the whole core call (s), the stages and what lies between them.
+    #[getter]
+    fn wall_secs(&self) -> f64 {
+        self.wall_secs
+    }
     /// Wall time per stage (s): search, ik, posture, fallback, smoothing, validation.
     #[getter]
     fn time_per_stage_secs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -428,12 +444,10 @@ fn plan<'py>(
     let budget = s.budget().map_err(CoreErr)?;
     // On the calling thread with the GIL released; Ctrl-C is checked every 50 ms by the
     // budget's poll hook (no thread per call).
+    let t = std::time::Instant::now();
     let report = detach_interruptible(py, budget, |budget| plan_core(&problem, &s, kind, budget))?
         .map_err(CoreErr)?;
-    Ok(PyPlanReport {
-        report,
-        planner: kind.name(),
-    })
+    Ok(PyPlanReport::new(report, kind, t.elapsed().as_secs_f64()))
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

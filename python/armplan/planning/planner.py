@@ -97,14 +97,8 @@ def plan(robot: Any, scene: Any, *, start: Any, goal: Any, settings: PlannerSett
         ``bool(result)`` is true only when the final trajectory passed validation.
     """
     t0 = time.perf_counter()
-    s = settings if settings is not None else PlannerSettings()
-    if not isinstance(s, PlannerSettings):
-        raise InvalidInputError(f"settings must be a PlannerSettings, got {type(s).__name__}")
-    if planner not in PLANNERS:
-        raise InvalidInputError(f"planner must be one of {', '.join(PLANNERS)}, got {planner!r}")
-    a, b = _passed_through(start), _passed_through(goal)
-    if a is None or b is None:
-        a, b = _endpoint("start", start), _endpoint("goal", goal)
+    s = _settings(settings, planner)
+    a, b = _endpoints(start, goal)
     try:
         report = _core.plan(robot._core, scene._core, a, b, s, planner)
     except InvalidInputError:
@@ -113,7 +107,60 @@ def plan(robot: Any, scene: Any, *, start: Any, goal: Any, settings: PlannerSett
         _endpoint("start", start)
         _endpoint("goal", goal)
         raise
-    return _result(robot, scene, s, report, t0)
+    return _result(robot, scene, s, report, time.perf_counter() - t0)
+
+
+def plan_batch(robot: Any, scene: Any, pairs: list[tuple[Any, Any]], *, settings: PlannerSettings | None = None,
+               planner: str = "apf", workers: int = 1, progress: Any = None) -> list[PlanResult | Exception]:
+    """:func:`plan` for every ``(start, goal)`` of `pairs` on `workers` native threads (the core's
+    rayon pool, the GIL released for the whole batch): what :func:`armplan.plan_many`'s threads
+    backend runs for the default planner. Returns, in input order, a :class:`PlanResult` — the
+    same as :func:`plan` would return — or the exception :func:`plan` would have raised for that
+    query. `progress(n_finished)` is called about every 50 ms. Ctrl-C cancels the whole batch.
+    """
+    s = _settings(settings, planner)
+    ends: list[tuple[FloatArray, FloatArray] | Exception] = []
+    for start, goal in pairs:
+        try:
+            ends.append(_endpoints(start, goal))
+        except InvalidInputError as exc:
+            ends.append(exc)
+    ready = [e for e in ends if not isinstance(e, Exception)]
+    reports = iter(_core.plan_batch(robot._core, scene._core, [a for a, _ in ready], [b for _, b in ready], s,
+                                    planner, workers, progress))
+    out: list[PlanResult | Exception] = []
+    for (start, goal), e in zip(pairs, ends):
+        if isinstance(e, Exception):
+            out.append(e)
+            continue
+        t0 = time.perf_counter()
+        report = next(reports)
+        if isinstance(report, InvalidInputError):
+            try:  # as in plan: the Python checks name an endpoint's problem
+                _endpoint("start", start)
+                _endpoint("goal", goal)
+            except InvalidInputError as exc:
+                report = exc
+        out.append(report if isinstance(report, Exception)
+                   else _result(robot, scene, s, report, report.wall_secs + time.perf_counter() - t0))
+    return out
+
+
+def _settings(settings: PlannerSettings | None, planner: str) -> PlannerSettings:
+    s = settings if settings is not None else PlannerSettings()
+    if not isinstance(s, PlannerSettings):
+        raise InvalidInputError(f"settings must be a PlannerSettings, got {type(s).__name__}")
+    if planner not in PLANNERS:
+        raise InvalidInputError(f"planner must be one of {', '.join(PLANNERS)}, got {planner!r}")
+    return s
+
+
+def _endpoints(start: Any, goal: Any) -> tuple[FloatArray, FloatArray]:
+    """`start` and `goal` as the core takes them: float64 (1, 6) joints or (4, 4) poses."""
+    a, b = _passed_through(start), _passed_through(goal)
+    if a is None or b is None:
+        a, b = _endpoint("start", start), _endpoint("goal", goal)
+    return a, b
 
 
 def _passed_through(value: Any) -> FloatArray | None:
@@ -127,7 +174,7 @@ def _passed_through(value: Any) -> FloatArray | None:
     return None
 
 
-def _result(robot: Any, scene: Any, s: PlannerSettings, report: Any, t0: float) -> PlanResult:
+def _result(robot: Any, scene: Any, s: PlannerSettings, report: Any, total_secs: float) -> PlanResult:
     status = report.status
     times = dict(report.time_per_stage_secs)
     q_path = report.q_path
@@ -144,7 +191,7 @@ def _result(robot: Any, scene: Any, s: PlannerSettings, report: Any, t0: float) 
                       validation_tool_step_m=s.validation.tool_step_m, clearance_m=report.clearance_m,
                       requested_clearance_m=s.validation.clearance_m,
                       tool_path_length_m=tool_len, joint_path_length_rad=joint_len, min_clearance_m=min_clearance,
-                      time_per_stage_secs=times, total_time_secs=time.perf_counter() - t0,
+                      time_per_stage_secs=times, total_time_secs=total_secs,
                       allowed_contacts=tuple(report.allowed_contacts),
                       smoothing_velocity_corners=report.smoothing_velocity_corners)
     return PlanResult(status=status, message=message, robot=robot, scene=scene, q_path=q_path, tool_points=tool_points,
