@@ -387,6 +387,44 @@ impl<'a> ArmWorld<'a> {
             .map(|&(a, b)| distance_capsule_capsule(&caps[a], &caps[b]))
             .fold(f64::INFINITY, f64::min)
     }
+
+    /// Body `b`'s nearest obstacle on its convex hulls (a robot read with meshes, collision
+    /// model `cm`, link poses `poses`) when within `cutoff`: signed distance and witness
+    /// points. The body's capsule `cap` contains its hulls, so an obstacle whose capsule
+    /// distance exceeds the cutoff, or the nearest hull distance found so far, costs no hull
+    /// GJK (an AABB test first, then the segment GJK). Allowed contacts are skipped.
+    #[must_use]
+    pub fn nearest_obstacle_on_hulls(
+        &self,
+        cm: &crate::robot::CollisionModel,
+        poses: &[crate::math::Isometry3],
+        b: usize,
+        cap: &WorldCapsule,
+        cutoff: f64,
+    ) -> Option<crate::robot::PairClearance> {
+        let mut best: Option<crate::robot::PairClearance> = None;
+        for j in 0..self.scene.len() {
+            if self.contact_allowed(b, j) {
+                continue;
+            }
+            let bound = best.map_or(cutoff, |n| n.gap.distance_m.min(cutoff));
+            let (d, exact) = self.capsule_obstacle(b, cap, j, bound);
+            if !exact || d.distance > bound {
+                continue;
+            }
+            let raw = &self.scene.obstacles()[j].raw;
+            if let Some(gap) = cm.link_obstacle_gap(poses, b, raw, bound) {
+                if best.is_none_or(|n| gap.distance_m < n.gap.distance_m) {
+                    best = Some(crate::robot::PairClearance {
+                        link: b,
+                        other: crate::robot::Other::Obstacle(j),
+                        gap,
+                    });
+                }
+            }
+        }
+        best
+    }
 }
 
 /// `min` over `faces` of the spheres' face bound, or `-inf` as soon as one block of spheres

@@ -2,15 +2,22 @@
 //! Eq. 21-31).
 //!
 //! What is implemented, per node of the flange path (Fig. 8):
-//! - `U` (Eq. 21-22) sums, per link capsule, `½ k_r (1/x − 1/d_0)²` of its nearest obstacle's
+//! - `U` (Eq. 21-22) sums, per link, `½ k_r (1/x − 1/d_0)²` of its nearest obstacle's
 //!   slack `x` = distance − required clearance (paper: one term per obstacle, its nearest
 //!   link, Eq. 19), plus the same term on the self-collision pairs the validator checks
 //!   (range `d0_self_m`; not in the paper). Below `x` = 1 mm the term is continued by its
 //!   tangent (the paper's is infinite at contact), so deeper violations still cost more.
-//! - The gradient is Eq. 24-26: `∂U/∂q = Σ dU/dx · nᵀ J*(q)` with the point Jacobian of each
-//!   capsule's closest point, mapped to the tool by a damped `J_X^{-T}`; its orientation rows
-//!   are `∂U/∂(α, β, γ)` (small rotations about the world x, y, z axes). Self-collision
-//!   terms are in `U` (so in the acceptance test) but not in this gradient.
+//! - The link's shape: for a robot read with meshes its convex hulls (the nearest pair and
+//!   its witness points, [`ArmWorld::nearest_obstacle_on_hulls`]; the bounding capsule only
+//!   as the cheap bound in front), so `d_0` triggers on the real link, not on a capsule
+//!   centimetres fatter; for the capsule built-ins (or `on_hulls` off) the capsule.
+//! - The gradient is Eq. 24-26: `∂U/∂q = Σ dU/dx · nᵀ J*(q)` with the point Jacobian at each
+//!   link's witness point (on the hull, or the capsule axis's closest point), mapped to the
+//!   tool by a damped `J_X^{-T}`; its orientation rows are `∂U/∂(α, β, γ)` (small rotations
+//!   about the world x, y, z axes). Self-collision terms are in `U` (so in the acceptance
+//!   test) but not in this gradient. A hull's distance is not smooth where a face is
+//!   parallel to the obstacle's (any tilt brings a corner nearer): there the acceptance test
+//!   refuses the step and the walk moves on.
 //! - The step (Eq. 27-28, 31) is `δ = −∂U/∂(α, β, γ)` in rad, so `k_r` is the step gain;
 //!   it is shrunk uniformly when a component exceeds `ε_α, ε_β, ε_γ`. With the default
 //!   `k_r` = 1 and `d_0` = 2 cm the gradient exceeds the bounds almost everywhere inside
@@ -32,6 +39,7 @@ use super::link_distance::ArmWorld;
 use crate::geometry::distance_capsule_capsule;
 use crate::kinematics::{JointVector, WorldCapsule, DOF};
 use crate::math::{Isometry3, Point3};
+use crate::robot::{CollisionModel, Gap};
 
 /// Settings of the potential field.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -63,6 +71,9 @@ pub struct ApfSettings {
     /// The offset is also bounded by this × the remaining flange path length (rad/m), so it
     /// is zero at the goal and the goal pose is met exactly.
     pub offset_per_remaining_m: f64,
+    /// A robot read with meshes is measured on its convex hulls (witness points of each
+    /// link's nearest pair); off, on its bounding capsules. Capsule robots: no effect.
+    pub on_hulls: bool,
 }
 
 impl Default for ApfSettings {
@@ -79,6 +90,7 @@ impl Default for ApfSettings {
             max_offset_rad: 0.8,
             offset_decay: 0.8,
             offset_per_remaining_m: 8.0,
+            on_hulls: true,
         }
     }
 }
@@ -111,6 +123,9 @@ pub fn clearance_potential(
 ) -> f64 {
     world.capsules_at(q, caps);
     let cutoff = clearance_m + s.d0_m;
+    if let Some(cm) = hull_model(world, s) {
+        return hull_potential(world, cm, q, clearance_m, s, caps);
+    }
     let mut u = 0.0;
     for (c, cap) in caps.iter().enumerate() {
         let mut best = f64::INFINITY;
@@ -138,6 +153,57 @@ pub fn clearance_potential(
     u
 }
 
+/// The hulls the field measures: a robot read with meshes, unless `on_hulls` is off.
+fn hull_model<'w>(world: &ArmWorld<'w>, s: &ApfSettings) -> Option<&'w CollisionModel> {
+    world.robot.collision.as_ref().filter(|_| s.on_hulls)
+}
+
+/// [`clearance_potential`] on the hulls: per link its nearest obstacle on its hulls
+/// ([`ArmWorld::nearest_obstacle_on_hulls`]); per self pair the hull distance where the
+/// bounding capsules (which contain the hulls) are within `d0_self_m`. `caps` are at `q`.
+fn hull_potential(
+    world: &ArmWorld<'_>,
+    cm: &CollisionModel,
+    q: &JointVector,
+    clearance_m: f64,
+    s: &ApfSettings,
+    caps: &[WorldCapsule],
+) -> f64 {
+    let poses = cm.link_poses(&world.robot.chain, q);
+    let cutoff = clearance_m + s.d0_m;
+    let mut u = 0.0;
+    for (c, cap) in caps.iter().enumerate() {
+        if let Some(p) = world.nearest_obstacle_on_hulls(cm, &poses, c, cap, cutoff) {
+            u += repulsive(p.gap.distance_m - clearance_m, s.d0_m, s.k_r).0;
+        }
+    }
+    for &(a, b) in &world.apf_self_pairs {
+        let bound = distance_capsule_capsule(&caps[a], &caps[b]);
+        if bound < s.d0_self_m {
+            let d = cm.pair_distance(&poses, a, b, s.d0_self_m);
+            u += repulsive(d, s.d0_self_m, s.k_r).0;
+        }
+    }
+    u
+}
+
+/// The unit direction that moves the link's witness point away from the obstacle (the
+/// signed distance's gradient): from the obstacle's witness to the link's when apart, the
+/// other way when they overlap (EPA's witnesses are the deepest points). `None` at exact
+/// touching, where it is undefined.
+fn outward(gap: &Gap) -> Option<Vector3<f64>> {
+    let v = gap.point_a - gap.point_b;
+    let len = v.norm();
+    if len < 1e-12 {
+        return None;
+    }
+    Some(if gap.distance_m < 0.0 {
+        -v / len
+    } else {
+        v / len
+    })
+}
+
 /// `∂U/∂θ` (world-frame small rotation of the tool, flange position held) by Eq. 24-26:
 /// `∂U/∂q = Σ_c dU/dx_c · n_cᵀ J_c*(q)` over each capsule's nearest obstacle point, mapped to
 /// the tool by `J_X^{-T}` (damped) and restricted to its orientation rows.
@@ -153,36 +219,51 @@ fn jacobian_gradient(
     let f = chain.joint_frames(q);
     let cutoff = clearance_m + s.d0_m;
     let mut grad_q = Vector6::zeros();
-    for (c, cap) in caps.iter().enumerate() {
-        let mut best = None;
-        for j in 0..world.scene.len() {
-            if world.contact_allowed(c, j) {
+    // Eq. 24's term of one link: dU/dx · nᵀ J*(q) at its witness point.
+    let mut push = |link: usize, point: &Point3, n: &Vector3<f64>, slope: f64| {
+        if let Ok(jp) = chain.point_jacobian_from_frames(&f, link, point) {
+            grad_q += (jp.transpose() * n) * slope;
+        }
+    };
+    if let Some(cm) = hull_model(world, s) {
+        let poses = cm.link_poses_from_frames(&f);
+        for (c, cap) in caps.iter().enumerate() {
+            let Some(p) = world.nearest_obstacle_on_hulls(cm, &poses, c, cap, cutoff) else {
+                continue;
+            };
+            let (_, slope) = repulsive(p.gap.distance_m - clearance_m, s.d0_m, s.k_r);
+            if let (Some(n), true) = (outward(&p.gap), slope != 0.0) {
+                push(world.robot.capsules[c].link, &p.gap.point_a, &n, slope);
+            }
+        }
+    } else {
+        for (c, cap) in caps.iter().enumerate() {
+            let mut best = None;
+            for j in 0..world.scene.len() {
+                if world.contact_allowed(c, j) {
+                    continue;
+                }
+                let bound = best.map_or(cutoff, |b: super::link_distance::LinkObstacleDistance| {
+                    b.distance.min(cutoff)
+                });
+                let (d, exact) = world.capsule_obstacle(c, cap, j, bound);
+                if exact && d.distance <= bound {
+                    best = Some(d);
+                }
+            }
+            let Some(d) = best else { continue };
+            let (_, slope) = repulsive(d.distance - clearance_m, s.d0_m, s.k_r);
+            let mut n = d.point_on_link - d.point_on_obstacle;
+            let len = n.norm();
+            if slope == 0.0 || len < 1e-12 {
                 continue;
             }
-            let bound = best.map_or(cutoff, |b: super::link_distance::LinkObstacleDistance| {
-                b.distance.min(cutoff)
-            });
-            let (d, exact) = world.capsule_obstacle(c, cap, j, bound);
-            if exact && d.distance <= bound {
-                best = Some(d);
+            n /= len;
+            if d.distance + cap.2 < 0.0 {
+                n = -n; // the capsule's axis is inside the obstacle: out is the other way
             }
+            push(world.robot.capsules[c].link, &d.point_on_link, &n, slope);
         }
-        let Some(d) = best else { continue };
-        let (_, slope) = repulsive(d.distance - clearance_m, s.d0_m, s.k_r);
-        let mut n = d.point_on_link - d.point_on_obstacle;
-        let len = n.norm();
-        if slope == 0.0 || len < 1e-12 {
-            continue;
-        }
-        n /= len;
-        if d.distance + cap.2 < 0.0 {
-            n = -n; // the capsule's axis is inside the obstacle: out is the other way
-        }
-        let link = world.robot.capsules[c].link;
-        let Ok(jp) = chain.point_jacobian_from_frames(&f, link, &d.point_on_link) else {
-            continue;
-        };
-        grad_q += (jp.transpose() * n) * slope;
     }
     let flange = f[DOF] * chain.joint6_from_flange();
     let jx = chain.jacobian_from_frames(&f, &flange.translation.vector);
@@ -340,6 +421,7 @@ pub fn adjust_orientation_offset(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::{ConvexPolyhedron, Scene};
     use crate::kinematics::RobotModel;
     use crate::plan::tests::{case_q, case_scene};
 
@@ -544,5 +626,225 @@ mod tests {
                 "x {x}: {fd} vs {slope}"
             );
         }
+    }
+
+    /// Bit-for-bit fingerprint (FNV-1a over the f64 bits) of the field's outcomes at 41 nodes
+    /// of paper case `case`'s straight joint path, offset carried from node to node, and the
+    /// accepted steps.
+    fn capsule_field_fingerprint(robot: &RobotModel, case: u8) -> (u64, usize) {
+        let scene = case_scene(case);
+        let world = ArmWorld::new(robot, &scene);
+        let (qs, qg) = case_q(case);
+        let (s, mut caps, mut bits) = (ApfSettings::default(), Vec::new(), Vec::new());
+        let (mut offset, mut q_prev, mut steps) = (Vector3::zeros(), qs, 0);
+        for k in 0..=40 {
+            let t = f64::from(k) / 40.0;
+            let q: JointVector = std::array::from_fn(|i| qs[i] + (qg[i] - qs[i]) * t);
+            let pose = robot.chain.fk(&q);
+            let position = Point3::from(pose.translation.vector);
+            let o = adjust_orientation_offset(
+                &world,
+                &q_prev,
+                &position,
+                &pose.rotation,
+                &offset,
+                0.8,
+                CLEARANCE_M,
+                &s,
+                &mut caps,
+            );
+            let Some(o) = o else {
+                bits.push(u64::MAX);
+                continue;
+            };
+            bits.extend(o.q.iter().chain(o.offset.iter()).map(|x| x.to_bits()));
+            bits.extend([o.potential.to_bits(), o.steps as u64]);
+            (offset, q_prev, steps) = (o.offset, o.q, steps + o.steps);
+        }
+        let hash = bits.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
+            (h ^ b).wrapping_mul(0x0100_0000_01b3)
+        });
+        (hash, steps)
+    }
+
+    /// The built-in capsule robots keep the field they had before it learnt the hulls: the
+    /// fingerprints were recorded on commit ff5b6f3 (before the change).
+    #[test]
+    fn capsule_robots_keep_the_field_recorded_before_the_hulls() {
+        let recorded = [
+            ("aubo_i10", 1, 0xad2d_e01c_adbc_c3b0_u64),
+            ("aubo_i10", 2, 0xd98c_2fb3_7bc6_94a0),
+            ("ur5", 1, 0x0f6f_e35b_a3ea_dbec),
+            ("ur5", 2, 0x7782_116b_a6b0_5565),
+        ];
+        for (name, case, want) in recorded {
+            let robot = if name == "ur5" {
+                RobotModel::ur5()
+            } else {
+                RobotModel::aubo_i10()
+            };
+            let (hash, steps) = capsule_field_fingerprint(&robot, case);
+            // The paper's scenes are the AUBO's: the UR5 only keeps its (zero) field there.
+            assert!(
+                name == "ur5" || steps > 0,
+                "{name} case {case}: the field never acted"
+            );
+            assert_eq!(hash, want, "{name} case {case}: {hash:#018x}");
+        }
+    }
+
+    fn ur5_robotiq() -> RobotModel {
+        let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("python/armplan/robots/data/ur5_robotiq/ur5_robotiq.urdf");
+        let loaded = crate::robot::load_urdf(&urdf, &crate::robot::UrdfOptions::default()).unwrap();
+        RobotModel::from_description(loaded, None, None).unwrap()
+    }
+
+    /// A configuration of the UR5 + Robotiq with the wrist and gripper highest.
+    const Q_MESH: JointVector = [0.0, -1.2, 1.0, -1.4, -1.57, 0.0];
+
+    /// The smallest hull–obstacle distance at `q` (every link, every obstacle).
+    fn hull_min_distance(robot: &RobotModel, scene: &Scene, q: &JointVector) -> f64 {
+        let cm = robot.collision.as_ref().unwrap();
+        let poses = cm.link_poses(&robot.chain, q);
+        (0..cm.links().len())
+            .flat_map(|li| {
+                let poses = &poses;
+                scene
+                    .obstacles()
+                    .iter()
+                    .map(move |o| cm.link_obstacle_distance(poses, li, &o.raw, f64::INFINITY))
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// A wide 10 cm slab, tilted (`tilt_rad` about the world x axis), whose underside is
+    /// `gap_m` from the robot's hulls at `q`, above them.
+    fn slab_above(robot: &RobotModel, q: &JointVector, gap_m: f64, tilt_rad: f64) -> Scene {
+        let rot = crate::math::Rotation3::from_euler_angles(tilt_rad, 0.0, 0.0);
+        let up = rot * Vector3::z();
+        let slab = |center: Point3| {
+            ConvexPolyhedron::from_box(&center, &Vector3::new(4.0, 4.0, 0.1), &rot).unwrap()
+        };
+        let probe = Point3::new(0.0, 0.0, 3.0);
+        let d = hull_min_distance(robot, &Scene::new(vec![slab(probe)], 0.0).unwrap(), q);
+        // Moving a half-space along its normal changes every distance to it by as much.
+        Scene::new(vec![slab(probe - up * (d - gap_m))], 0.0).unwrap()
+    }
+
+    /// A slab tilted so that a hull vertex or edge is nearest (a face parallel to the slab's
+    /// has no descent direction in orientation: every tilt brings one of its corners nearer).
+    #[test]
+    fn on_the_hulls_the_field_pushes_the_nearest_hull_away() {
+        let robot = ur5_robotiq();
+        let s = ApfSettings {
+            max_steps: 20,
+            ..ApfSettings::default()
+        };
+        let gap = CLEARANCE_M + 0.5 * s.d0_m;
+        for tilt in [0.3, -0.3] {
+            let scene = slab_above(&robot, &Q_MESH, gap, tilt);
+            let world = ArmWorld::new(&robot, &scene);
+            let before = hull_min_distance(&robot, &scene, &Q_MESH);
+            assert!((before - gap).abs() < 1e-6, "{before} vs {gap}");
+            let o = adjust(&world, &Q_MESH, &Vector3::zeros(), s.max_offset_rad, &s);
+            let after = hull_min_distance(&robot, &scene, &o.q);
+            assert!(o.steps >= 1, "tilt {tilt}: no step");
+            assert!(
+                after > before + 1e-3,
+                "tilt {tilt}: hull clearance {before} -> {after} m"
+            );
+            let moved = robot.chain.fk(&o.q).translation.vector
+                - robot.chain.fk(&Q_MESH).translation.vector;
+            assert!(moved.norm() < 1e-9, "flange moved {} m", moved.norm());
+        }
+    }
+
+    #[test]
+    fn the_hull_trigger_ignores_what_only_the_bounding_capsule_reaches() {
+        let robot = ur5_robotiq();
+        let s = ApfSettings::default();
+        // The hulls are 5 mm beyond d0 of the slab: the field on the hulls is zero.
+        let scene = slab_above(&robot, &Q_MESH, CLEARANCE_M + s.d0_m + 0.005, 0.3);
+        let world = ArmWorld::new(&robot, &scene);
+        let mut caps = Vec::new();
+        world.capsules_at(&Q_MESH, &mut caps);
+        let capsule_min = world.min_obstacle_distance(&caps, f64::INFINITY);
+        assert!(
+            capsule_min < CLEARANCE_M + s.d0_m,
+            "the bounding capsules are {capsule_min} m from the slab: not within d0"
+        );
+        let capsules = ApfSettings {
+            on_hulls: false,
+            ..s
+        };
+        let u_hulls = clearance_potential(&world, &Q_MESH, CLEARANCE_M, &s, &mut caps);
+        let u_caps = clearance_potential(&world, &Q_MESH, CLEARANCE_M, &capsules, &mut caps);
+        assert_eq!(u_hulls, 0.0);
+        assert!(u_caps > 0.0);
+        let o = adjust(&world, &Q_MESH, &Vector3::zeros(), s.max_offset_rad, &s);
+        assert_eq!((o.steps, o.offset), (0, Vector3::zeros()));
+        let o = adjust(
+            &world,
+            &Q_MESH,
+            &Vector3::zeros(),
+            s.max_offset_rad,
+            &capsules,
+        );
+        assert!(o.steps >= 1);
+    }
+
+    /// The field's nearest pair per link is the collision model's (the same witness function
+    /// `Robot.clearance` returns, checked against coal in tests/test_robot_geometry.py): the
+    /// capsule pre-cull drops no pair within the cutoff.
+    #[test]
+    fn the_fields_nearest_pairs_are_the_collision_models() {
+        use rand::{Rng, SeedableRng};
+        let robot = ur5_robotiq();
+        let cm = robot.collision.as_ref().unwrap();
+        let lims = robot.chain.position_limits();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let (mut caps, mut near) = (Vec::new(), 0);
+        for _ in 0..60 {
+            let q: JointVector =
+                std::array::from_fn(|i| rng.gen_range(lims[i].0.max(-3.0)..lims[i].1.min(3.0)));
+            // A 20 cm box 0-6 cm beyond a random link's hull, along world z.
+            let poses = cm.link_poses(&robot.chain, &q);
+            let li = rng.gen_range(0..cm.links().len());
+            let c = poses[li] * cm.links()[li].bounding_sphere.center;
+            let side = Point3::new(c.x, c.y, c.z + 1.5);
+            let board = |z: f64| {
+                ConvexPolyhedron::from_box(
+                    &Point3::new(side.x, side.y, z),
+                    &Vector3::new(0.2, 0.2, 0.2),
+                    &crate::math::Rotation3::identity(),
+                )
+                .unwrap()
+            };
+            let probe = board(side.z);
+            let d = cm.link_obstacle_distance(&poses, li, &probe, f64::INFINITY);
+            let z = side.z - d + rng.gen_range(0.0..0.06);
+            let scene = Scene::new(vec![board(z)], 0.0).unwrap();
+            let world = ArmWorld::new(&robot, &scene);
+            world.capsules_at(&q, &mut caps);
+            let cutoff = 0.035;
+            let all = cm.obstacle_clearances(&poses, &scene, cutoff);
+            for (b, cap) in caps.iter().enumerate() {
+                let ours = world.nearest_obstacle_on_hulls(cm, &poses, b, cap, cutoff);
+                let theirs = all.iter().find(|p| p.link == b);
+                match (ours, theirs) {
+                    (None, None) => {}
+                    (Some(a), Some(t)) => {
+                        near += 1;
+                        assert!((a.gap.distance_m - t.gap.distance_m).abs() < 1e-12);
+                        assert!((a.gap.point_a - t.gap.point_a).norm() < 1e-9);
+                        let span = (a.gap.point_a - a.gap.point_b).norm();
+                        assert!((span - a.gap.distance_m.abs()).abs() < 1e-9);
+                    }
+                    other => panic!("link {b}: {other:?}"),
+                }
+            }
+        }
+        assert!(near > 40, "{near}");
     }
 }

@@ -169,6 +169,7 @@ impl Follow {
                 } else {
                     0
                 },
+                on_hulls: p.on_hulls,
                 ..ApfSettings::default()
             },
             caps: Vec::new(),

@@ -46,6 +46,10 @@ pub struct PostureStage {
     pub max_delta_gamma_rad: f64,
     /// Spacing of IK nodes along the flange path, m (joint steps stay small).
     pub ik_step_m: f64,
+    /// For a robot read with meshes, the field acts on each link's nearest pair on its convex
+    /// hulls (witness points, Eq. 24-26); off, on its bounding capsule (the model before the
+    /// hulls, kept for comparison). Capsule robots have only capsules either way.
+    pub on_hulls: bool,
 }
 
 impl Default for PostureStage {
@@ -58,6 +62,7 @@ impl Default for PostureStage {
             max_delta_beta_rad: 0.2,
             max_delta_gamma_rad: 0.1,
             ik_step_m: 0.02,
+            on_hulls: true,
         }
     }
 }

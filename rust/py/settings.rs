@@ -210,7 +210,7 @@ macro_rules! stage_class {
 stage_class!(PySearchStage, "SearchStage", SearchStage, "search", [step_m: f64, goal_tolerance_m: f64]);
 stage_class!(PyPostureStage, "PostureStage", PostureStage, "posture", [
     enabled: bool, k_r: f64, d0_m: f64, max_delta_alpha_rad: f64, max_delta_beta_rad: f64,
-    max_delta_gamma_rad: f64, ik_step_m: f64,
+    max_delta_gamma_rad: f64, ik_step_m: f64, on_hulls: bool,
 ]);
 stage_class!(PyFallbackStage, "FallbackStage", FallbackStage, "fallback", [enabled: bool, seed: u64]);
 stage_class!(PyValidationStage, "ValidationStage", ValidationStage, "validation", [

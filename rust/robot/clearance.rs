@@ -92,29 +92,15 @@ impl CollisionModel {
                 if point_box_distance(&c, &lo, &hi) - r > cutoff {
                     continue;
                 }
-                let center = nalgebra::center(&lo, &hi);
-                let obstacle = Posed {
-                    world_from_shape: Isometry3::identity(),
-                    shape: obs.raw.parry_shape(),
-                    ball: (center, (hi - lo).norm() / 2.0),
-                };
-                for (link_from_shape, shape) in &link.shapes {
-                    let posed = Posed::link_shape(&(pose * link_from_shape), shape);
-                    let cutoff =
-                        best.map_or(max_distance_m, |b| b.gap.distance_m.min(max_distance_m));
-                    if point_box_distance(&posed.ball.0, &lo, &hi) - posed.ball.1 > cutoff {
-                        continue;
-                    }
-                    if let Some(gap) = signed_distance(&posed, &obstacle, cutoff) {
-                        keep_nearer(
-                            &mut best,
-                            PairClearance {
-                                link: li,
-                                other: Other::Obstacle(oi),
-                                gap,
-                            },
-                        );
-                    }
+                if let Some(gap) = self.link_obstacle_gap(poses, li, &obs.raw, cutoff) {
+                    keep_nearer(
+                        &mut best,
+                        PairClearance {
+                            link: li,
+                            other: Other::Obstacle(oi),
+                            gap,
+                        },
+                    );
                 }
             }
             out.extend(best);
@@ -174,6 +160,33 @@ impl CollisionModel {
         obs: &ConvexPolyhedron,
         max_distance_m: f64,
     ) -> f64 {
+        self.nearest_shape_gap(poses, li, obs, max_distance_m).0
+    }
+
+    /// The nearest pair between collision link `li` at `poses` and the convex obstacle `obs`
+    /// when it is within `max_distance_m`: signed distance and witness points (`point_a` on
+    /// the link's hull, `point_b` on the obstacle). What the potential field pushes on.
+    #[must_use]
+    pub fn link_obstacle_gap(
+        &self,
+        poses: &[Isometry3],
+        li: usize,
+        obs: &ConvexPolyhedron,
+        max_distance_m: f64,
+    ) -> Option<Gap> {
+        self.nearest_shape_gap(poses, li, obs, max_distance_m).1
+    }
+
+    /// The one loop over a link's shapes against an obstacle, the ball bound before each GJK:
+    /// (the value of [`Self::link_obstacle_distance`], the nearest gap GJK/EPA found within
+    /// the cutoff).
+    fn nearest_shape_gap(
+        &self,
+        poses: &[Isometry3],
+        li: usize,
+        obs: &ConvexPolyhedron,
+        max_distance_m: f64,
+    ) -> (f64, Option<Gap>) {
         let (lo, hi) = obs.aabb();
         let obstacle = Posed {
             world_from_shape: Isometry3::identity(),
@@ -181,6 +194,7 @@ impl CollisionModel {
             ball: (nalgebra::center(&lo, &hi), (hi - lo).norm() / 2.0),
         };
         let mut best = f64::INFINITY;
+        let mut nearest: Option<Gap> = None;
         for (link_from_shape, shape) in &self.links()[li].shapes {
             let posed = Posed::link_shape(&(poses[li] * link_from_shape), shape);
             let cutoff = best.min(max_distance_m);
@@ -191,11 +205,16 @@ impl CollisionModel {
                 continue;
             }
             match signed_distance(&posed, &obstacle, cutoff) {
-                Some(gap) => best = best.min(gap.distance_m),
+                Some(gap) => {
+                    best = best.min(gap.distance_m);
+                    if nearest.is_none_or(|n| gap.distance_m < n.distance_m) {
+                        nearest = Some(gap);
+                    }
+                }
                 None => best = best.min(boxed.max(cutoff)),
             }
         }
-        best
+        (best, nearest)
     }
 
     /// Signed distance between collision links `i` and `j` at `poses` (exact below
