@@ -249,6 +249,27 @@ def test_every_planner_through_the_same_call(planner: str) -> None:
         ap.plan(ROBOT, c.scene(), start=c.start_q, goal=c.goal_q, planner="rrt")
 
 
+def test_the_posture_field_acts_on_the_hulls_of_a_mesh_robot_unless_asked_otherwise() -> None:
+    """Default: each link's nearest pair on its convex hulls; ``on_hulls=False``: its bounding
+    capsule (the field before the hulls). The bounding capsules of the UR5 + Robotiq are centimetres
+    fatter, so on a start 3 cm below a slab the two fields turn the tool differently; both plans are
+    validated successes."""
+    assert ap.PostureStage().on_hulls is True
+    robot = ap.robots.ur5_robotiq()
+    start = np.array([0.0, -1.2, 1.0, -1.4, -1.57, 0.0])
+    goal = np.array([0.5, -0.8, 1.2, -1.9, -1.57, 0.3])
+    probe = ap.Scene([ap.Box(center=[0.0, 0.0, 3.05], size=[4.0, 4.0, 0.1])])
+    top = 3.0 - min(r["distance_m"] for r in robot.clearance(start, probe, max_distance_m=5.0)
+                    if r["other_kind"] == "obstacle")
+    scene = ap.Scene([ap.Box(center=[0.0, 0.0, top + 0.03 + 0.05], size=[4.0, 4.0, 0.1])])
+    base = ap.PlannerSettings()
+    capsules = base.replace(posture=base.posture.replace(on_hulls=False))
+    assert capsules.posture.on_hulls is False and "on_hulls=False" in repr(capsules)
+    on_hulls, on_capsules = (ap.plan(robot, scene, start=start, goal=goal, settings=s) for s in (base, capsules))
+    assert on_hulls and on_capsules, (on_hulls.message, on_capsules.message)
+    assert not np.array_equal(np.asarray(on_hulls.q_path), np.asarray(on_capsules.q_path))
+
+
 def test_settings_are_the_core_class_nested_by_stage() -> None:
     import pickle
 

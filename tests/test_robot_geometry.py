@@ -70,6 +70,52 @@ def test_gripper_inside_a_box_is_a_contact_and_a_far_box_is_not(robot: ap.Robot)
     assert gap == pytest.approx(nearest["distance_m"], abs=1e-9)
 
 
+def test_clearance_witnesses_lie_on_the_hulls_at_coals_distance(robot: ap.Robot) -> None:
+    """The nearest pair per link that ``Robot.clearance`` returns is the one the posture field
+    pushes on (issue 11 item 4): its link witness lies on the surface of one of the link's convex
+    hulls (the hull of the oracle's own mesh vertices, by scipy), the other on the box, and the
+    distance is coal's between those hulls and the box (tests/oracle's parsing and FK)."""
+    import coal
+    from oracle import default_checker
+    from scipy.spatial import ConvexHull
+
+    checker = default_checker()
+    geometries = checker.model.geometries
+    hulls = {i: ConvexHull(g.vertices) for i, g in enumerate(geometries) if g.kind == "mesh"}
+    lo, hi = checker.joint_limits[:, 0].clip(-3.0), checker.joint_limits[:, 1].clip(None, 3.0)
+    rng = np.random.default_rng(7)
+    checked = 0
+    for _ in range(40):
+        q = rng.uniform(lo, hi)
+        poses = checker.body_poses(q[None])[:, 0]  # (B, 4, 4) world_from_geometry
+        near = poses[rng.choice(sorted(hulls)), :3, 3]
+        half = rng.uniform(0.03, 0.1, 3)
+        center = near + rng.normal(size=3) / np.sqrt(3) * rng.uniform(0.08, 0.25)
+        scene = ap.Scene([ap.Box(center=center, size=2 * half)])
+        box, box_pose = coal.Box(*(2 * half)), coal.Transform3s(np.eye(3), center)
+        for row in robot.clearance(q, scene, max_distance_m=0.1):
+            if row["other_kind"] != "obstacle" or row["distance_m"] <= 1e-4:
+                continue
+            mine = [i for i, g in enumerate(geometries) if g.link == row["link"]]
+            if not mine or any(i not in hulls for i in mine):
+                continue  # primitives: no mesh hull to judge the witness by
+            dist = {i: coal.distance(checker.bodies[i].hull, coal.Transform3s(poses[i, :3, :3], poses[i, :3, 3]),
+                                     box, box_pose, coal.DistanceRequest(), coal.DistanceResult()) for i in mine}
+            assert row["distance_m"] == pytest.approx(min(dist.values()), abs=1e-5), row
+            pa, pb = np.asarray(row["point_on_link"]), np.asarray(row["point_on_other"])
+            assert np.linalg.norm(pa - pb) == pytest.approx(row["distance_m"], abs=1e-9)
+            # On a hull's surface: the largest facet-plane residual of the point is zero (< 0 inside).
+            residual = []
+            for i in mine:
+                local = np.linalg.inv(poses[i]) @ np.append(pa, 1.0)
+                eq = hulls[i].equations
+                residual.append(float(np.max(eq[:, :3] @ local[:3] + eq[:, 3])))
+            assert min(abs(r) for r in residual) < 1e-6 and max(residual) < 1e-6, (row["link"], residual)
+            assert np.max(np.abs(pb - center) - half) == pytest.approx(0.0, abs=1e-6)
+            checked += 1
+    assert checked >= 20, checked
+
+
 def test_tcp_moves_fk_and_ik_to_the_tool_point() -> None:
     flange_from_tcp = np.eye(4)
     flange_from_tcp[2, 3] = 0.15
