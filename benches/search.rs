@@ -8,7 +8,7 @@ use armplan::budget::Budget;
 use armplan::geometry::Scene;
 use armplan::math::Point3;
 use armplan::search::{grid_astar, improved_astar, SearchSettings};
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use criterion::{black_box, criterion_group, criterion_main, BatchSize, Criterion};
 
 #[path = "support/mod.rs"]
 mod support;
@@ -122,6 +122,7 @@ fn bench_table1(c: &mut Criterion) {
         group.bench_function(format!("improved/{name}"), |b| {
             b.iter(|| improved_astar(black_box(&scene), &s, &g, &settings, &Budget::unlimited()))
         });
+        bench_cold(&mut group, name, &scene, &s, &g);
         group.bench_function(format!("grid/{name}"), |b| {
             b.iter(|| grid_astar(black_box(&scene), &s, &g, &settings, &Budget::unlimited()))
         });
@@ -174,8 +175,29 @@ fn bench_table3(c: &mut Criterion) {
         group.bench_function(format!("improved/{name}"), |b| {
             b.iter(|| improved_astar(black_box(&scene), &s, &g, &settings, &Budget::unlimited()))
         });
+        bench_cold(&mut group, &name, &scene, &s, &g);
     }
     group.finish();
+}
+
+/// The first query on a scene (its search cache built during the query): each iteration
+/// runs on a clone, whose cache starts empty (the clone is made and dropped outside the
+/// timing). `improved/...` is every later query of the same kind on a warm scene.
+fn bench_cold(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    scene: &Scene,
+    s: &Point3,
+    g: &Point3,
+) {
+    let settings = SearchSettings::default();
+    group.bench_function(format!("improved_first_query/{name}"), |b| {
+        b.iter_batched_ref(
+            || scene.clone(),
+            |fresh| improved_astar(black_box(fresh), s, g, &settings, &Budget::unlimited()),
+            BatchSize::SmallInput,
+        )
+    });
 }
 
 fn bench_scaling(c: &mut Criterion) {

@@ -13,6 +13,7 @@ use super::polyhedron::ConvexPolyhedron;
 use super::scene_acm::SceneAcm;
 use crate::error::{CoreError, CoreResult};
 use crate::math::Point3;
+use crate::search::{SearchCache, SearchCacheSlot};
 
 /// One obstacle: the shape as given and the same shape grown by the scene's inflation.
 #[derive(Debug, Clone)]
@@ -39,6 +40,9 @@ pub struct Scene {
     names: Vec<String>,
     /// Contacts never checked, by link and object name.
     acm: SceneAcm,
+    /// What the improved A* keeps for this scene (rust/search/scene_cache.rs), built on the
+    /// first search.
+    search_cache: SearchCacheSlot,
 }
 
 /// A leaf of the nearest-obstacle search: the obstacle and its signed distance.
@@ -89,6 +93,7 @@ impl Scene {
             obstacles,
             inflation,
             acm: SceneAcm::default(),
+            search_cache: SearchCacheSlot::default(),
         })
     }
 
@@ -117,6 +122,12 @@ impl Scene {
     #[must_use]
     pub fn acm(&self) -> &SceneAcm {
         &self.acm
+    }
+
+    /// The improved A*'s per-scene cache, built on first use.
+    #[must_use]
+    pub fn search_cache(&self) -> &SearchCache {
+        self.search_cache.get_or_build(self)
     }
 
     /// The obstacles, in input order.

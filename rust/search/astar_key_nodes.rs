@@ -62,7 +62,8 @@
 use std::collections::{BinaryHeap, HashMap};
 
 use super::result::{check_inputs, SearchResult, SearchSettings, SearchStats, SearchStatus};
-use super::shortcut::shortcut_counting;
+use super::scene_cache::{directed_key, undirected_key, PairKey, SearchCache};
+use super::shortcut::shortcut_by;
 use super::util::{FastHash, OpenEntry};
 use crate::budget::Budget;
 use crate::error::CoreResult;
@@ -134,8 +135,12 @@ pub fn improved_astar(
     budget: &Budget,
 ) -> CoreResult<SearchResult> {
     check_inputs(start, goal, settings)?;
+    let cache = scene.search_cache();
     let mut search = Search {
         scene,
+        cache,
+        fresh_free: Vec::new(),
+        fresh_hit: Vec::new(),
         goal: *goal,
         settings,
         stats: SearchStats::start(budget),
@@ -146,23 +151,30 @@ pub fn improved_astar(
         prune_at: f64::INFINITY,
     };
     search.stats.checks += 2;
-    if scene.contains_point(start) {
+    if cache.obstacle_containing(scene, start).is_some() {
         return Ok(SearchResult::failure(
             SearchStatus::StartInCollision,
             &search.stats,
         ));
     }
-    if scene.contains_point(goal) {
+    if cache.obstacle_containing(scene, goal).is_some() {
         return Ok(SearchResult::failure(
             SearchStatus::GoalInCollision,
             &search.stats,
         ));
     }
-    search.run(start)
+    let result = search.run(start);
+    cache.remember(&search.fresh_free, &search.fresh_hit);
+    result
 }
 
 struct Search<'a> {
     scene: &'a Scene,
+    /// The scene's flat bounds and stored answers between key nodes (rust/search/scene_cache.rs).
+    cache: &'a SearchCache,
+    /// This query's new answers between key nodes, stored in `cache` when it ends.
+    fresh_free: Vec<(PairKey, bool)>,
+    fresh_hit: Vec<(PairKey, Option<usize>)>,
     goal: Point3,
     settings: &'a SearchSettings,
     stats: SearchStats<'a>,
@@ -206,7 +218,7 @@ fn quantise_coord(v: f64) -> i64 {
 }
 
 impl Search<'_> {
-    fn run(mut self, start: &Point3) -> CoreResult<SearchResult> {
+    fn run(&mut self, start: &Point3) -> CoreResult<SearchResult> {
         let h0 = (self.goal - start).norm();
         self.nodes.push(Node {
             pos: *start,
@@ -305,7 +317,7 @@ impl Search<'_> {
         let x = self.nodes[id as usize].pos;
         let g = self.nodes[id as usize].g;
         self.stats.checks += 1;
-        let Some(hit) = self.scene.first_segment_hit(&x, &self.goal) else {
+        let Some(hit) = self.cache.first_segment_hit(self.scene, &x, &self.goal) else {
             let g_goal = g + (self.goal - x).norm();
             self.offer_goal(id, g_goal);
             return;
@@ -342,11 +354,11 @@ impl Search<'_> {
                     continue;
                 }
                 self.stats.checks += 1;
-                let blocker = match self.scene.obstacle_containing(&q) {
+                let blocker = match self.cache.obstacle_containing(self.scene, &q) {
                     Some(b) => Some(b),
                     None => {
                         self.stats.checks += 1;
-                        self.scene.first_segment_hit(&x, &q).map(|hit| hit.obstacle)
+                        self.first_obstacle_on_move(id, &x, &q)
                     }
                 };
                 match blocker {
@@ -396,7 +408,9 @@ impl Search<'_> {
                 continue;
             }
             self.stats.checks += 2;
-            if self.scene.contains_point(&q) || self.scene.segment_collides(&x, &q) {
+            if self.cache.obstacle_containing(self.scene, &q).is_some()
+                || !self.move_is_free(id, &x, &q)
+            {
                 continue;
             }
             let (a, b_end) = if before { (ea, on_edge) } else { (on_edge, eb) };
@@ -407,6 +421,47 @@ impl Search<'_> {
             };
             self.offer(id, q, g + (q - x).norm(), Some(clipped));
         }
+    }
+
+    /// The first obstacle on the move from node `id` (at `x`) to the key node `q`; read from
+    /// and stored in the scene cache when `id` is a key node too.
+    fn first_obstacle_on_move(&mut self, id: u32, x: &Point3, q: &Point3) -> Option<usize> {
+        if self.nodes[id as usize].edge.is_none() {
+            return self
+                .cache
+                .first_segment_hit(self.scene, x, q)
+                .map(|h| h.obstacle);
+        }
+        let key = directed_key(x, q);
+        if let Some(known) = self.cache.known_first_hit(&key) {
+            return known;
+        }
+        let hit = self
+            .cache
+            .first_segment_hit(self.scene, x, q)
+            .map(|h| h.obstacle);
+        self.fresh_hit.push((key, hit));
+        hit
+    }
+
+    /// Whether the move from node `id` (at `x`) to the key node `q` is free; read from and
+    /// stored in the scene cache when `id` is a key node too.
+    fn move_is_free(&mut self, id: u32, x: &Point3, q: &Point3) -> bool {
+        if self.nodes[id as usize].edge.is_none() {
+            return !self.cache.segment_collides(self.scene, x, q);
+        }
+        self.key_nodes_see(x, q)
+    }
+
+    /// Whether the segment between two key nodes is free, from the scene cache if stored.
+    fn key_nodes_see(&mut self, p: &Point3, q: &Point3) -> bool {
+        let key = undirected_key(p, q);
+        if let Some(free) = self.cache.known_free(&key) {
+            return free;
+        }
+        let free = !self.cache.segment_collides(self.scene, p, q);
+        self.fresh_free.push((key, free));
+        free
     }
 
     /// True when every path through `q` is at least [`Search::prune_at`] long (the straight
@@ -488,7 +543,8 @@ impl Search<'_> {
         }
         let chain = self.relax(chain);
         let points: Vec<Point3> = chain.iter().map(|c| c.0).collect();
-        let (points, checks) = shortcut_counting(self.scene, &points);
+        let (scene, cache) = (self.scene, self.cache);
+        let (points, checks) = shortcut_by(&points, |a, b| cache.segment_collides(scene, a, b));
         self.stats.checks += checks;
         (points, dist)
     }
@@ -630,9 +686,12 @@ impl Search<'_> {
             return free;
         }
         self.stats.checks += 1;
-        let free = !self
-            .scene
-            .segment_collides(&self.nodes[a as usize].pos, &self.nodes[b as usize].pos);
+        let (na, nb) = (self.nodes[a as usize], self.nodes[b as usize]);
+        let free = if na.edge.is_some() && nb.edge.is_some() {
+            self.key_nodes_see(&na.pos, &nb.pos)
+        } else {
+            !self.cache.segment_collides(self.scene, &na.pos, &nb.pos)
+        };
         self.visible.insert(key, free);
         free
     }
@@ -656,9 +715,9 @@ impl Search<'_> {
                     continue;
                 }
                 self.stats.checks += 3;
-                if self.scene.contains_point(&q)
-                    || self.scene.segment_collides(&prev, &q)
-                    || self.scene.segment_collides(&q, &next)
+                if self.cache.obstacle_containing(self.scene, &q).is_some()
+                    || self.cache.segment_collides(self.scene, &prev, &q)
+                    || self.cache.segment_collides(self.scene, &q, &next)
                 {
                     continue;
                 }

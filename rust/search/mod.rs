@@ -6,6 +6,7 @@
 mod astar_grid;
 mod astar_key_nodes;
 mod result;
+mod scene_cache;
 mod shortcut;
 mod util;
 
@@ -13,6 +14,8 @@ mod util;
 mod test_support;
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_cache;
 #[cfg(test)]
 mod tests_reliability;
 
@@ -22,4 +25,5 @@ pub use astar_key_nodes::{
     MAX_OBSTACLES_PER_EXPANSION,
 };
 pub use result::{SearchResult, SearchSettings, SearchStatus};
+pub use scene_cache::{SearchCache, SearchCacheSlot};
 pub use shortcut::{count_turns, path_length, shortcut_path};

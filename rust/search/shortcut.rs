@@ -16,6 +16,14 @@ pub fn shortcut_path(scene: &Scene, points: &[Point3]) -> Vec<Point3> {
 
 /// [`shortcut_path`] plus the number of segment tests it made.
 pub(crate) fn shortcut_counting(scene: &Scene, points: &[Point3]) -> (Vec<Point3>, usize) {
+    shortcut_by(points, |a, b| scene.segment_collides(a, b))
+}
+
+/// [`shortcut_counting`] with the segment test given (`collides(a, b)` true when blocked).
+pub(crate) fn shortcut_by(
+    points: &[Point3],
+    mut collides: impl FnMut(&Point3, &Point3) -> bool,
+) -> (Vec<Point3>, usize) {
     let n = points.len();
     if n < 3 {
         return (points.to_vec(), 0);
@@ -28,7 +36,7 @@ pub(crate) fn shortcut_counting(scene: &Scene, points: &[Point3]) -> (Vec<Point3
         let mut next = i + 1;
         for j in (i + 2..n).rev() {
             checks += 1;
-            if !scene.segment_collides(&points[i], &points[j]) {
+            if !collides(&points[i], &points[j]) {
                 next = j;
                 break;
             }
