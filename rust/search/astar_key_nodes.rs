@@ -596,6 +596,13 @@ impl Search<'_> {
         // Contiguous copies for the all-nodes loop below.
         let pos: Vec<Point3> = self.nodes.iter().map(|v| v.pos).collect();
         let h: Vec<f64> = pos.iter().map(|p| (self.goal - p).norm()).collect();
+        // Nodes no chain below `bound` can reach: the straight distances from the start and to
+        // the goal bound every chain through them (with a margin for rounding, so the pass
+        // is the same as over all nodes).
+        let start = pos[START as usize];
+        let reachable: Vec<usize> = (0..n)
+            .filter(|&w| (pos[w] - start).norm() + h[w] < bound * (1.0 + 1e-9) + 1e-12)
+            .collect();
         let mut open = BinaryHeap::new();
         g[START as usize] = 0.0;
         open.push(OpenEntry::new(0.0, 0.0, 0, START));
@@ -626,12 +633,19 @@ impl Search<'_> {
             if bound.is_finite() && finished.len() % 32 == 0 && self.stats.budget_stop().is_some() {
                 break;
             }
-            let pv = pos[v];
-            for w in 0..n {
+            let (pv, gv) = (pos[v], g[v]);
+            for &w in &reachable {
                 if done[w] {
                     continue;
                 }
-                let gw = g[v] + (pos[w] - pv).norm();
+                // `gw` must beat `g[w]` and keep `gw + h[w]` below the bound: first on the
+                // squared distance, without the square root (a margin keeps it conservative).
+                let cap = g[w].min(bound - h[w]) - gv;
+                let d2 = (pos[w] - pv).norm_squared();
+                if cap <= 0.0 || d2 > cap * cap * (1.0 + 1e-9) {
+                    continue;
+                }
+                let gw = gv + d2.sqrt();
                 if gw >= g[w] || gw + h[w] >= bound || self.known_blocked(v as u32, w as u32) {
                     continue;
                 }
@@ -661,16 +675,20 @@ impl Search<'_> {
         limit: f64,
     ) -> Option<(f64, u32)> {
         let pv = self.nodes[v].pos;
-        let mut candidates: Vec<(f64, u32)> = finished
+        // A heap, not a sort: the nearest few are usually all that is tried.
+        let mut candidates: BinaryHeap<std::cmp::Reverse<Candidate>> = finished
             .iter()
-            .map(|&u| (g[u as usize] + (self.nodes[u as usize].pos - pv).norm(), u))
+            .map(|&u| Candidate(g[u as usize] + (self.nodes[u as usize].pos - pv).norm(), u))
             .filter(|c| c.0 < limit)
+            .map(std::cmp::Reverse)
             .collect();
-        candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         // The search's own parent of `v` (a tested move) is among the candidates.
-        candidates
-            .into_iter()
-            .find(|&(_, u)| self.sees(u, v as u32))
+        while let Some(std::cmp::Reverse(Candidate(d, u))) = candidates.pop() {
+            if self.sees(u, v as u32) {
+                return Some((d, u));
+            }
+        }
+        None
     }
 
     /// True when the segment between nodes `a` and `b` was tested and found blocked.
@@ -729,6 +747,27 @@ impl Search<'_> {
             }
         }
         chain
+    }
+}
+
+/// A parent candidate in the visibility graph: distance through it, then its id.
+#[derive(Debug, Clone, Copy)]
+struct Candidate(f64, u32);
+
+impl PartialEq for Candidate {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == std::cmp::Ordering::Equal
+    }
+}
+impl Eq for Candidate {}
+impl PartialOrd for Candidate {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Candidate {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0).then(self.1.cmp(&other.1))
     }
 }
 
