@@ -140,3 +140,48 @@ def test_random_scenes_every_success_is_free(boxes, start, goal):
             assert_free(scene, r, np.asarray(start), np.asarray(goal))
         else:
             assert r.status is not SearchStatus.TIME_LIMIT
+
+
+def _fresh(scene: ap.Scene) -> ap.Scene:
+    """The same obstacles in a new scene (whose search cache is empty)."""
+    return ap.Scene(scene.obstacles, inflation=scene.inflation)
+
+
+def _same(a: ap.search.SearchResult, b: ap.search.SearchResult) -> None:
+    assert a.status is b.status
+    np.testing.assert_array_equal(a.points, b.points)
+    assert (a.nodes_expanded, a.nodes_generated, a.collision_checks, a.length) == (
+        b.nodes_expanded,
+        b.nodes_generated,
+        b.collision_checks,
+        b.length,
+    )
+
+
+@pytest.mark.parametrize("name", ["case2", "case4", "env3"])
+def test_first_cached_and_threaded_queries_agree(name):
+    """The scene keeps a search cache built by its first query (rust/search/scene_cache.rs):
+    a repeated query, queries warmed by other queries, and queries on threads sharing the
+    scene give what a fresh scene gives."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    p = ap.paper.point_problems()[name]
+    queries = [(p.start + d, p.goal - d) for d in np.linspace([0.0, 0.0, 0.0], [0.6, -0.4, 0.3], 6)]
+    expected = [ap.search.improved_astar(_fresh(p.scene), s, g) for s, g in queries]
+    assert all(expected), [r.status for r in expected]
+    shared = _fresh(p.scene)
+    first = ap.search.improved_astar(shared, *queries[0])
+    _same(first, expected[0])
+    _same(ap.search.improved_astar(shared, *queries[0]), first)
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        got = list(pool.map(lambda q: ap.search.improved_astar(shared, *q), queries[::-1] * 2))
+    for k, r in enumerate(got):
+        _same(r, expected[::-1][k % len(queries)])
+
+
+def test_points_array_is_built_once():
+    p = ap.paper.point_problems()["env1"]
+    r = ap.search.improved_astar(p.scene, p.start, p.goal)
+    assert r.points is r.points
+    assert not r.points.flags.writeable
+    assert repr(r).startswith(f"SearchResult(status=SUCCESS, points=<{len(r.points)} x 3>")

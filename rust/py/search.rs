@@ -2,9 +2,10 @@
 //! `armplan._validate`, whose messages are reused for anything the fast path refuses), one
 //! call on the calling thread with the GIL released, and a frozen result built here.
 
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::intern;
 use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyBool, PyInt};
 
 use super::convert::points_to;
@@ -62,8 +63,10 @@ pub struct PySearchResult {
     /// How the search ended (the enum's own member, so `is` comparisons hold).
     #[pyo3(get)]
     status: Py<PyAny>,
-    #[pyo3(get)]
-    points: Py<PyArray2<f64>>,
+    /// The path as the core returned it; the array is made on the first read of `points`
+    /// (a caller that only looks at the status or length pays nothing for it).
+    path: Vec<Point3>,
+    points: PyOnceLock<Py<PyArray2<f64>>>,
     /// Nodes taken off the open list and expanded (the paper's "nodes searched").
     #[pyo3(get)]
     nodes_expanded: usize,
@@ -91,11 +94,25 @@ impl PySearchResult {
         self.success
     }
 
+    /// `(N, 3)` float64, read-only (the same array on every read).
+    #[getter]
+    fn points(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
+        self.points
+            .get_or_try_init(py, || {
+                let points = points_to(py, &self.path);
+                points
+                    .getattr(intern!(py, "flags"))?
+                    .setattr(intern!(py, "writeable"), false)?;
+                Ok::<_, PyErr>(points.unbind())
+            })
+            .map(|p| p.clone_ref(py))
+    }
+
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         let status = self.status.bind(py).getattr("name")?;
         Ok(format!(
             "SearchResult(status={status}, points=<{} x 3>, nodes_expanded={}, length={})",
-            self.points.bind(py).len(),
+            self.path.len(),
             self.nodes_expanded,
             self.length
         ))
@@ -104,26 +121,46 @@ impl PySearchResult {
 
 impl PySearchResult {
     fn build(py: Python<'_>, r: SearchResult) -> PyResult<Self> {
-        let status = py
-            .get_type::<PySearchStatus>()
-            .getattr(r.status.name())?
-            .unbind();
-        let points = points_to(py, &r.points);
-        points
-            .getattr(intern!(py, "flags"))?
-            .setattr(intern!(py, "writeable"), false)?;
+        let status = status_member(py, r.status)?;
+        let success = r.is_success();
         Ok(Self {
             status,
-            points: points.unbind(),
+            path: r.points,
+            points: PyOnceLock::new(),
             nodes_expanded: r.nodes_expanded,
             nodes_generated: r.nodes_generated,
             collision_checks: r.collision_checks,
             length: r.length,
             turns: r.turns,
             time_secs: r.time_secs,
-            success: r.is_success(),
+            success,
         })
     }
+}
+
+/// Every status, in [`SearchStatus`] order.
+const STATUSES: [SearchStatus; 7] = [
+    SearchStatus::Success,
+    SearchStatus::StartInCollision,
+    SearchStatus::GoalInCollision,
+    SearchStatus::NoPath,
+    SearchStatus::NodeLimit,
+    SearchStatus::TimeLimit,
+    SearchStatus::Cancelled,
+];
+
+/// The `SearchStatus` member for `status`, looked up on the class once per interpreter.
+fn status_member(py: Python<'_>, status: SearchStatus) -> PyResult<Py<PyAny>> {
+    static MEMBERS: PyOnceLock<Vec<Py<PyAny>>> = PyOnceLock::new();
+    let members = MEMBERS.get_or_try_init(py, || {
+        let class = py.get_type::<PySearchStatus>();
+        STATUSES
+            .iter()
+            .map(|s| class.getattr(s.name()).map(Bound::unbind))
+            .collect::<PyResult<Vec<_>>>()
+    })?;
+    let k = STATUSES.iter().position(|s| *s == status).unwrap_or(0);
+    Ok(members[k].clone_ref(py))
 }
 
 /// Calls `armplan.<module>.<function>(*args)`: the Python checks, for whatever the fast
@@ -141,9 +178,10 @@ fn python_check<'py>(
 /// through `armplan._validate.as_point` (which raises the documented error, or converts).
 fn point_arg(py: Python<'_>, name: &str, value: &Bound<'_, PyAny>) -> PyResult<Point3> {
     let fast = if let Ok(a) = value.cast::<PyArray1<f64>>() {
-        a.try_readonly()
+        // A copy of three floats: no borrow bookkeeping needed (and none paid for).
+        a.to_vec()
             .ok()
-            .and_then(|r| r.as_slice().ok().and_then(|s| <[f64; 3]>::try_from(s).ok()))
+            .and_then(|v| <[f64; 3]>::try_from(v.as_slice()).ok())
     } else if value.is_instance_of::<pyo3::types::PyList>()
         || value.is_instance_of::<pyo3::types::PyTuple>()
     {

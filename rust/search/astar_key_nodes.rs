@@ -426,7 +426,7 @@ impl Search<'_> {
     /// The first obstacle on the move from node `id` (at `x`) to the key node `q`; read from
     /// and stored in the scene cache when `id` is a key node too.
     fn first_obstacle_on_move(&mut self, id: u32, x: &Point3, q: &Point3) -> Option<usize> {
-        if self.nodes[id as usize].edge.is_none() {
+        if self.nodes[id as usize].edge.is_none() || !self.cache.remembers() {
             return self
                 .cache
                 .first_segment_hit(self.scene, x, q)
@@ -447,7 +447,7 @@ impl Search<'_> {
     /// Whether the move from node `id` (at `x`) to the key node `q` is free; read from and
     /// stored in the scene cache when `id` is a key node too.
     fn move_is_free(&mut self, id: u32, x: &Point3, q: &Point3) -> bool {
-        if self.nodes[id as usize].edge.is_none() {
+        if self.nodes[id as usize].edge.is_none() || !self.cache.remembers() {
             return !self.cache.segment_collides(self.scene, x, q);
         }
         self.key_nodes_see(x, q)
@@ -705,7 +705,7 @@ impl Search<'_> {
         }
         self.stats.checks += 1;
         let (na, nb) = (self.nodes[a as usize], self.nodes[b as usize]);
-        let free = if na.edge.is_some() && nb.edge.is_some() {
+        let free = if na.edge.is_some() && nb.edge.is_some() && self.cache.remembers() {
             self.key_nodes_see(&na.pos, &nb.pos)
         } else {
             !self.cache.segment_collides(self.scene, &na.pos, &nb.pos)

@@ -23,6 +23,10 @@ use crate::math::Point3;
 
 /// Up to this many obstacles the segment tests scan the flat bounds; above, the scene's BVH.
 const FLAT_SCAN_MAX: usize = 64;
+/// Up to this many obstacles the stored answers are not used: a lookup (a lock and a hash of
+/// two positions) costs as much as testing a segment against so few boxes (Table I's scenes
+/// of 1-4 boxes were 5-15% slower with it).
+const REMEMBER_MIN_OBSTACLES: usize = 9;
 /// The tables stop growing at this many entries each (a few MB), so a long-lived scene that
 /// serves many steps or queries stays bounded; past it, queries test what is not stored.
 const MAX_ENTRIES: usize = 1 << 18;
@@ -55,6 +59,9 @@ pub struct SearchCache {
     /// Per inflated obstacle, its bounds `[lo; 3]`, `[hi; 3]`; empty above [`FLAT_SCAN_MAX`].
     lo: Vec<[f64; 3]>,
     hi: Vec<[f64; 3]>,
+    /// Whether answers between key nodes are stored and read (scenes of at least
+    /// [`REMEMBER_MIN_OBSTACLES`]).
+    remembers: bool,
     /// Between key nodes: is the segment free (undirected key)?
     free: RwLock<HashMap<PairKey, bool, FastHash>>,
     /// From one key node to another: the first obstacle entered, `u32::MAX` when none
@@ -88,6 +95,7 @@ impl SearchCache {
         Self {
             lo,
             hi,
+            remembers: scene.len() >= REMEMBER_MIN_OBSTACLES,
             free: RwLock::default(),
             first_hit: RwLock::default(),
         }
@@ -152,6 +160,13 @@ impl SearchCache {
             }
         }
         best
+    }
+
+    /// Whether this scene stores answers between key nodes at all (else the search tests
+    /// every segment itself).
+    #[must_use]
+    pub(crate) fn remembers(&self) -> bool {
+        self.remembers
     }
 
     /// The stored answer for the segment between two key nodes, if any.
