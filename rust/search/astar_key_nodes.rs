@@ -58,6 +58,20 @@
 //!
 //! `nodes_expanded` counts nodes taken off the open list and expanded, the paper's "nodes
 //! searched" (Table II); `nodes_generated` counts children pushed.
+//!
+//! # What a scene keeps between queries
+//! The key-node search above is what produces every path; the scene's
+//! [`super::SearchCache`] (built on its first search, shared read-only by later ones and by
+//! other threads) only answers segment tests faster. It holds the inflated obstacles' bounds as
+//! flat arrays (one slab test per box before the exact clip, no tree walk, up to 64
+//! obstacles) and, on scenes of 9 or more obstacles, the answers already found between key
+//! nodes: which obstacle the move from one key node to another enters first (the step
+//! *Blocked* above) and whether the segment between two is free (the refinement). Key nodes
+//! are fixed points of the scene once the step is (Eq. 5's minimiser snapped to the edge's
+//! multiples of `KEY_NODE_SNAP · step`, or an edge's entry into another obstacle), so these
+//! answers hold for any query; segments with a query's start or goal are tested every time.
+//! The counters count the tests the search asks for, answered from the cache or not, so a
+//! query's result (path and counters) is the same on a new scene and on a warm one.
 
 use std::collections::{BinaryHeap, HashMap};
 
@@ -675,15 +689,25 @@ impl Search<'_> {
         limit: f64,
     ) -> Option<(f64, u32)> {
         let pv = self.nodes[v].pos;
-        // A heap, not a sort: the nearest few are usually all that is tried.
-        let mut candidates: BinaryHeap<std::cmp::Reverse<Candidate>> = finished
+        let mut candidates: Vec<Candidate> = finished
             .iter()
             .map(|&u| Candidate(g[u as usize] + (self.nodes[u as usize].pos - pv).norm(), u))
             .filter(|c| c.0 < limit)
-            .map(std::cmp::Reverse)
             .collect();
-        // The search's own parent of `v` (a tested move) is among the candidates.
-        while let Some(std::cmp::Reverse(Candidate(d, u))) = candidates.pop() {
+        // Nearest first: the nearest few (selected in linear time, then sorted) usually hold
+        // the answer; only when they are all blocked is the rest sorted too. The order is the
+        // same as one full sort (the ids break ties).
+        let few = NEAREST_FIRST.min(candidates.len());
+        if candidates.len() > few {
+            candidates.select_nth_unstable(few);
+        }
+        candidates[..few].sort_unstable();
+        for k in 0..candidates.len() {
+            if k == few {
+                candidates[few..].sort_unstable();
+            }
+            let Candidate(d, u) = candidates[k];
+            // The search's own parent of `v` (a tested move) is among the candidates.
             if self.sees(u, v as u32) {
                 return Some((d, u));
             }
@@ -749,6 +773,9 @@ impl Search<'_> {
         chain
     }
 }
+
+/// How many parent candidates are selected and sorted before the rest.
+const NEAREST_FIRST: usize = 8;
 
 /// A parent candidate in the visibility graph: distance through it, then its id.
 #[derive(Debug, Clone, Copy)]
