@@ -1,7 +1,7 @@
 """Median wall time per improved A* call from Python vs the core's own time (result.time_secs), same calls,
 and the grid A*'s core time on the same scenes.
 
-Run: python benches/search_overhead.py  (Table I and III scenes; the overhead column is the per-call
+Run: python benches/search_overhead.py [--cpu]  (Table I and III scenes; the overhead column is the per-call
 argument extraction, GIL release and result building, issue 12's <= 2 us target). To compare two builds
 side by side, run it once per build in the same session (e.g. with PYTHONPATH pointing at the other
 build's python/ directory); the "build" line says which package was imported.
@@ -10,6 +10,7 @@ search cache, rust/search/scene_cache.rs, is built during that query; the other 
 queries on a warm scene).
 """
 import statistics
+import sys
 import time
 
 import armplan as ap
@@ -17,6 +18,22 @@ from armplan.paper import point_problems
 
 P = point_problems()
 print(f"build: {ap.__file__}")
+
+if "--cpu" in sys.argv:
+    # CPU time per warm call (time.thread_time, which a preempted thread does not accrue): the
+    # steadier comparison on a loaded machine; min over 7 batches.
+    batch = {"env1": 400, "env2": 100, "env3": 15, "env4": 10, "case1": 300, "case2": 8, "case3": 8, "case4": 6}
+    for name in sorted(P):
+        p = P[name]
+        ap.search.improved_astar(p.scene, p.start, p.goal, step=p.step, goal_tolerance=p.goal_tolerance)
+        best = float("inf")
+        for _ in range(7):
+            t0 = time.thread_time()
+            for _ in range(batch[name]):
+                ap.search.improved_astar(p.scene, p.start, p.goal, step=p.step, goal_tolerance=p.goal_tolerance)
+            best = min(best, (time.thread_time() - t0) / batch[name])
+        print(f"{name:6} cpu per call {best * 1e6:9.1f} us")
+    sys.exit(0)
 print(
     f"{'scene':6} {'nodes':>5} {'checks':>7} {'length':>8} {'py med us':>10} {'core med us':>11} "
     f"{'overhead us':>11} {'first us':>9} {'grid nodes':>10} {'grid core med us':>16}"
