@@ -614,7 +614,7 @@ impl Search<'_> {
         // the goal bound every chain through them (with a margin for rounding, so the pass
         // is the same as over all nodes).
         let start = pos[START as usize];
-        let reachable: Vec<usize> = (0..n)
+        let mut reachable: Vec<usize> = (0..n)
             .filter(|&w| (pos[w] - start).norm() + h[w] < bound * (1.0 + 1e-9) + 1e-12)
             .collect();
         let mut open = BinaryHeap::new();
@@ -646,6 +646,11 @@ impl Search<'_> {
             // Only after the first path: a stopped budget then keeps the best path so far.
             if bound.is_finite() && finished.len() % 32 == 0 && self.stats.budget_stop().is_some() {
                 break;
+            }
+            // Finished nodes drop out of the loop below now and then (in order, so the
+            // relaxations and their ties are the same).
+            if finished.len() % 16 == 0 {
+                reachable.retain(|&w| !done[w]);
             }
             let (pv, gv) = (pos[v], g[v]);
             for &w in &reachable {
