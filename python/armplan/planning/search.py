@@ -10,7 +10,10 @@ Two searches with one result type:
   spacing ``step`` anchored at the start, exact segment tests on every move.
 
 Both run in the Rust core on the calling thread with the GIL released (Ctrl-C still stops
-them); the arguments are checked there, and the result and status types are defined there. Planning outcomes are statuses, never
+them); the arguments are checked there, and the result and status types are defined there.
+The first improved A* on a scene builds the scene's search cache (flat obstacle bounds and the
+segment answers between key nodes), which later searches on it, from any thread, reuse; a
+result is the same with or without it. Planning outcomes are statuses, never
 exceptions; only malformed arguments raise :class:`armplan.errors.InvalidInputError`.
 """
 
