@@ -58,11 +58,26 @@
 //!
 //! `nodes_expanded` counts nodes taken off the open list and expanded, the paper's "nodes
 //! searched" (Table II); `nodes_generated` counts children pushed.
+//!
+//! # What a scene keeps between queries
+//! The key-node search above is what produces every path; the scene's
+//! [`super::SearchCache`] (built on its first search, shared read-only by later ones and by
+//! other threads) only answers segment tests faster. It holds the inflated obstacles' bounds as
+//! flat arrays (one slab test per box before the exact clip, no tree walk, up to 64
+//! obstacles) and, on scenes of 9 or more obstacles, the answers already found between key
+//! nodes: which obstacle the move from one key node to another enters first (the step
+//! *Blocked* above) and whether the segment between two is free (the refinement). Key nodes
+//! are fixed points of the scene once the step is (Eq. 5's minimiser snapped to the edge's
+//! multiples of `KEY_NODE_SNAP · step`, or an edge's entry into another obstacle), so these
+//! answers hold for any query; segments with a query's start or goal are tested every time.
+//! The counters count the tests the search asks for, answered from the cache or not, so a
+//! query's result (path and counters) is the same on a new scene and on a warm one.
 
 use std::collections::{BinaryHeap, HashMap};
 
 use super::result::{check_inputs, SearchResult, SearchSettings, SearchStats, SearchStatus};
-use super::shortcut::shortcut_counting;
+use super::scene_cache::{directed_key, undirected_key, PairKey, SearchCache};
+use super::shortcut::shortcut_by;
 use super::util::{FastHash, OpenEntry};
 use crate::budget::Budget;
 use crate::error::CoreResult;
@@ -134,8 +149,12 @@ pub fn improved_astar(
     budget: &Budget,
 ) -> CoreResult<SearchResult> {
     check_inputs(start, goal, settings)?;
+    let cache = scene.search_cache();
     let mut search = Search {
         scene,
+        cache,
+        fresh_free: Vec::new(),
+        fresh_hit: Vec::new(),
         goal: *goal,
         settings,
         stats: SearchStats::start(budget),
@@ -146,23 +165,30 @@ pub fn improved_astar(
         prune_at: f64::INFINITY,
     };
     search.stats.checks += 2;
-    if scene.contains_point(start) {
+    if cache.obstacle_containing(scene, start).is_some() {
         return Ok(SearchResult::failure(
             SearchStatus::StartInCollision,
             &search.stats,
         ));
     }
-    if scene.contains_point(goal) {
+    if cache.obstacle_containing(scene, goal).is_some() {
         return Ok(SearchResult::failure(
             SearchStatus::GoalInCollision,
             &search.stats,
         ));
     }
-    search.run(start)
+    let result = search.run(start);
+    cache.remember(&search.fresh_free, &search.fresh_hit);
+    result
 }
 
 struct Search<'a> {
     scene: &'a Scene,
+    /// The scene's flat bounds and stored answers between key nodes (rust/search/scene_cache.rs).
+    cache: &'a SearchCache,
+    /// This query's new answers between key nodes, stored in `cache` when it ends.
+    fresh_free: Vec<(PairKey, bool)>,
+    fresh_hit: Vec<(PairKey, Option<usize>)>,
     goal: Point3,
     settings: &'a SearchSettings,
     stats: SearchStats<'a>,
@@ -206,7 +232,7 @@ fn quantise_coord(v: f64) -> i64 {
 }
 
 impl Search<'_> {
-    fn run(mut self, start: &Point3) -> CoreResult<SearchResult> {
+    fn run(&mut self, start: &Point3) -> CoreResult<SearchResult> {
         let h0 = (self.goal - start).norm();
         self.nodes.push(Node {
             pos: *start,
@@ -305,7 +331,7 @@ impl Search<'_> {
         let x = self.nodes[id as usize].pos;
         let g = self.nodes[id as usize].g;
         self.stats.checks += 1;
-        let Some(hit) = self.scene.first_segment_hit(&x, &self.goal) else {
+        let Some(hit) = self.cache.first_segment_hit(self.scene, &x, &self.goal) else {
             let g_goal = g + (self.goal - x).norm();
             self.offer_goal(id, g_goal);
             return;
@@ -342,11 +368,11 @@ impl Search<'_> {
                     continue;
                 }
                 self.stats.checks += 1;
-                let blocker = match self.scene.obstacle_containing(&q) {
+                let blocker = match self.cache.obstacle_containing(self.scene, &q) {
                     Some(b) => Some(b),
                     None => {
                         self.stats.checks += 1;
-                        self.scene.first_segment_hit(&x, &q).map(|hit| hit.obstacle)
+                        self.first_obstacle_on_move(id, &x, &q)
                     }
                 };
                 match blocker {
@@ -396,7 +422,9 @@ impl Search<'_> {
                 continue;
             }
             self.stats.checks += 2;
-            if self.scene.contains_point(&q) || self.scene.segment_collides(&x, &q) {
+            if self.cache.obstacle_containing(self.scene, &q).is_some()
+                || !self.move_is_free(id, &x, &q)
+            {
                 continue;
             }
             let (a, b_end) = if before { (ea, on_edge) } else { (on_edge, eb) };
@@ -407,6 +435,47 @@ impl Search<'_> {
             };
             self.offer(id, q, g + (q - x).norm(), Some(clipped));
         }
+    }
+
+    /// The first obstacle on the move from node `id` (at `x`) to the key node `q`; read from
+    /// and stored in the scene cache when `id` is a key node too.
+    fn first_obstacle_on_move(&mut self, id: u32, x: &Point3, q: &Point3) -> Option<usize> {
+        if self.nodes[id as usize].edge.is_none() || !self.cache.remembers() {
+            return self
+                .cache
+                .first_segment_hit(self.scene, x, q)
+                .map(|h| h.obstacle);
+        }
+        let key = directed_key(x, q);
+        if let Some(known) = self.cache.known_first_hit(&key) {
+            return known;
+        }
+        let hit = self
+            .cache
+            .first_segment_hit(self.scene, x, q)
+            .map(|h| h.obstacle);
+        self.fresh_hit.push((key, hit));
+        hit
+    }
+
+    /// Whether the move from node `id` (at `x`) to the key node `q` is free; read from and
+    /// stored in the scene cache when `id` is a key node too.
+    fn move_is_free(&mut self, id: u32, x: &Point3, q: &Point3) -> bool {
+        if self.nodes[id as usize].edge.is_none() || !self.cache.remembers() {
+            return !self.cache.segment_collides(self.scene, x, q);
+        }
+        self.key_nodes_see(x, q)
+    }
+
+    /// Whether the segment between two key nodes is free, from the scene cache if stored.
+    fn key_nodes_see(&mut self, p: &Point3, q: &Point3) -> bool {
+        let key = undirected_key(p, q);
+        if let Some(free) = self.cache.known_free(&key) {
+            return free;
+        }
+        let free = !self.cache.segment_collides(self.scene, p, q);
+        self.fresh_free.push((key, free));
+        free
     }
 
     /// True when every path through `q` is at least [`Search::prune_at`] long (the straight
@@ -488,7 +557,8 @@ impl Search<'_> {
         }
         let chain = self.relax(chain);
         let points: Vec<Point3> = chain.iter().map(|c| c.0).collect();
-        let (points, checks) = shortcut_counting(self.scene, &points);
+        let (scene, cache) = (self.scene, self.cache);
+        let (points, checks) = shortcut_by(&points, |a, b| cache.segment_collides(scene, a, b));
         self.stats.checks += checks;
         (points, dist)
     }
@@ -540,6 +610,13 @@ impl Search<'_> {
         // Contiguous copies for the all-nodes loop below.
         let pos: Vec<Point3> = self.nodes.iter().map(|v| v.pos).collect();
         let h: Vec<f64> = pos.iter().map(|p| (self.goal - p).norm()).collect();
+        // Nodes no chain below `bound` can reach: the straight distances from the start and to
+        // the goal bound every chain through them (with a margin for rounding, so the pass
+        // is the same as over all nodes).
+        let start = pos[START as usize];
+        let mut reachable: Vec<usize> = (0..n)
+            .filter(|&w| (pos[w] - start).norm() + h[w] < bound * (1.0 + 1e-9) + 1e-12)
+            .collect();
         let mut open = BinaryHeap::new();
         g[START as usize] = 0.0;
         open.push(OpenEntry::new(0.0, 0.0, 0, START));
@@ -570,12 +647,24 @@ impl Search<'_> {
             if bound.is_finite() && finished.len() % 32 == 0 && self.stats.budget_stop().is_some() {
                 break;
             }
-            let pv = pos[v];
-            for w in 0..n {
+            // Finished nodes drop out of the loop below now and then (in order, so the
+            // relaxations and their ties are the same).
+            if finished.len() % 16 == 0 {
+                reachable.retain(|&w| !done[w]);
+            }
+            let (pv, gv) = (pos[v], g[v]);
+            for &w in &reachable {
                 if done[w] {
                     continue;
                 }
-                let gw = g[v] + (pos[w] - pv).norm();
+                // `gw` must beat `g[w]` and keep `gw + h[w]` below the bound: first on the
+                // squared distance, without the square root (a margin keeps it conservative).
+                let cap = g[w].min(bound - h[w]) - gv;
+                let d2 = (pos[w] - pv).norm_squared();
+                if cap <= 0.0 || d2 > cap * cap * (1.0 + 1e-9) {
+                    continue;
+                }
+                let gw = gv + d2.sqrt();
                 if gw >= g[w] || gw + h[w] >= bound || self.known_blocked(v as u32, w as u32) {
                     continue;
                 }
@@ -605,16 +694,30 @@ impl Search<'_> {
         limit: f64,
     ) -> Option<(f64, u32)> {
         let pv = self.nodes[v].pos;
-        let mut candidates: Vec<(f64, u32)> = finished
+        let mut candidates: Vec<Candidate> = finished
             .iter()
-            .map(|&u| (g[u as usize] + (self.nodes[u as usize].pos - pv).norm(), u))
+            .map(|&u| Candidate(g[u as usize] + (self.nodes[u as usize].pos - pv).norm(), u))
             .filter(|c| c.0 < limit)
             .collect();
-        candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        // The search's own parent of `v` (a tested move) is among the candidates.
-        candidates
-            .into_iter()
-            .find(|&(_, u)| self.sees(u, v as u32))
+        // Nearest first: the nearest few (selected in linear time, then sorted) usually hold
+        // the answer; only when they are all blocked is the rest sorted too. The order is the
+        // same as one full sort (the ids break ties).
+        let few = NEAREST_FIRST.min(candidates.len());
+        if candidates.len() > few {
+            candidates.select_nth_unstable(few);
+        }
+        candidates[..few].sort_unstable();
+        for k in 0..candidates.len() {
+            if k == few {
+                candidates[few..].sort_unstable();
+            }
+            let Candidate(d, u) = candidates[k];
+            // The search's own parent of `v` (a tested move) is among the candidates.
+            if self.sees(u, v as u32) {
+                return Some((d, u));
+            }
+        }
+        None
     }
 
     /// True when the segment between nodes `a` and `b` was tested and found blocked.
@@ -630,9 +733,12 @@ impl Search<'_> {
             return free;
         }
         self.stats.checks += 1;
-        let free = !self
-            .scene
-            .segment_collides(&self.nodes[a as usize].pos, &self.nodes[b as usize].pos);
+        let (na, nb) = (self.nodes[a as usize], self.nodes[b as usize]);
+        let free = if na.edge.is_some() && nb.edge.is_some() && self.cache.remembers() {
+            self.key_nodes_see(&na.pos, &nb.pos)
+        } else {
+            !self.cache.segment_collides(self.scene, &na.pos, &nb.pos)
+        };
         self.visible.insert(key, free);
         free
     }
@@ -656,9 +762,9 @@ impl Search<'_> {
                     continue;
                 }
                 self.stats.checks += 3;
-                if self.scene.contains_point(&q)
-                    || self.scene.segment_collides(&prev, &q)
-                    || self.scene.segment_collides(&q, &next)
+                if self.cache.obstacle_containing(self.scene, &q).is_some()
+                    || self.cache.segment_collides(self.scene, &prev, &q)
+                    || self.cache.segment_collides(self.scene, &q, &next)
                 {
                     continue;
                 }
@@ -670,6 +776,30 @@ impl Search<'_> {
             }
         }
         chain
+    }
+}
+
+/// How many parent candidates are selected and sorted before the rest.
+const NEAREST_FIRST: usize = 8;
+
+/// A parent candidate in the visibility graph: distance through it, then its id.
+#[derive(Debug, Clone, Copy)]
+struct Candidate(f64, u32);
+
+impl PartialEq for Candidate {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == std::cmp::Ordering::Equal
+    }
+}
+impl Eq for Candidate {}
+impl PartialOrd for Candidate {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Candidate {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0).then(self.1.cmp(&other.1))
     }
 }
 
