@@ -24,7 +24,9 @@
 //!
 //! A motion (straight line in joint space) is checked by bisection:
 //! a sub-segment is *certified* free when the clearances at its two ends exceed what the
-//! capsules can move in between (the per-capsule bound of [`ArmWorld::motion_bound`]), and
+//! capsules can move in between (the per-capsule bound of [`ArmWorld::motion_bound`]; for a
+//! self pair what its two bodies can move relative to each other,
+//! [`Validator::pair_motion_bound`], which the joints below both leave out), and
 //! otherwise split until its joint step is ≤ `joint_step_rad` and its tool step ≤
 //! `tool_step_m`, where both ends must be valid. So every motion is checked at least as
 //! densely as uniform sampling at the stated resolution would check it, and exactly wherever
@@ -147,6 +149,9 @@ pub struct Validator<'a> {
     /// Measure the mesh distance wherever the hull refuses a pair, even where a cheap test
     /// shows the mesh refuses it too (for distances reported, not decisions).
     pub mesh_distances_exact: bool,
+    /// Per checked self pair, its body on the outer joint frame and the first joint that
+    /// moves the two apart ([`Self::pair_motion_bound`]).
+    pair_reach: Vec<(usize, usize)>,
 }
 
 /// Sphere bounds this far (m) beyond the clearance decide a pair without exact distances: far
@@ -165,7 +170,22 @@ impl<'a> Validator<'a> {
     /// A validator for `world` at `settings`.
     #[must_use]
     pub fn new(world: ArmWorld<'a>, settings: ValidationSettings) -> Self {
+        let links = world.robot.chain.links();
+        let frame = |c: usize| links[world.robot.capsules[c].link].frame;
+        let pair_reach = world
+            .self_pairs
+            .iter()
+            .map(|&(p, q)| {
+                let (kp, kq) = (frame(p), frame(q));
+                if kp <= kq {
+                    (q, kp)
+                } else {
+                    (p, kq)
+                }
+            })
+            .collect();
         Self {
+            pair_reach,
             world,
             settings,
             caps: Vec::new(),
@@ -401,7 +421,22 @@ impl<'a> Validator<'a> {
         self.state_fault(q).is_none()
     }
 
-    #[allow(clippy::needless_range_loop)]
+    /// Upper bound on how far the bodies of checked self pair `k` move relative to each
+    /// other along the straight motion `qa → qb`: the distance between two bodies is the same
+    /// in the frame of either, and in the frame of the inner one (joint frame `k0`) only the
+    /// joints from `k0` on move the outer one, by at most its reach about each
+    /// ([`ArmWorld::reach`]); the joints before `k0` carry both rigidly. Far below the sum
+    /// of their world motions for neighbouring links as the shoulder swings.
+    #[must_use]
+    #[inline]
+    pub fn pair_motion_bound(&self, k: usize, qa: &JointVector, qb: &JointVector) -> f64 {
+        let (outer, first_joint) = self.pair_reach[k];
+        let r = &self.world.reach[outer];
+        (first_joint..DOF)
+            .map(|i| (qb[i] - qa[i]).abs() * r[i])
+            .sum()
+    }
+
     fn certified(
         &self,
         qa: &JointVector,
@@ -409,27 +444,14 @@ impl<'a> Validator<'a> {
         a: &StateClearance,
         b: &StateClearance,
     ) -> bool {
-        let n = self.world.n_capsules();
-        let mut moves = [0.0f64; 32];
-        for (c, m) in moves.iter_mut().enumerate().take(n.min(32)) {
-            *m = self.world.motion_bound(c, qa, qb);
-        }
-        for c in 0..n {
-            let m = if c < 32 {
-                moves[c]
-            } else {
-                self.world.motion_bound(c, qa, qb)
-            };
+        for c in 0..self.world.n_capsules() {
+            let m = self.world.motion_bound(c, qa, qb);
             if a.obstacle_slack[c] + b.obstacle_slack[c] < m {
                 return false;
             }
         }
-        for (k, &(p, q)) in self.world.self_pairs.iter().enumerate() {
-            let m = if p < 32 && q < 32 {
-                moves[p] + moves[q]
-            } else {
-                self.world.motion_bound(p, qa, qb) + self.world.motion_bound(q, qa, qb)
-            };
+        for k in 0..self.world.self_pairs.len() {
+            let m = self.pair_motion_bound(k, qa, qb);
             if a.self_slack[k] + b.self_slack[k] < m {
                 return false;
             }
@@ -934,6 +956,70 @@ pub(crate) mod mesh_tests {
             }
         }
         assert!(valid > 0 && invalid > 0, "{valid} valid, {invalid} invalid");
+    }
+
+    /// The relative motion bound of every checked self pair of the UR5 + Robotiq holds: no
+    /// vertex of the outer body's hulls moves farther than it in the inner body's frame along
+    /// straight joint motions (sampled at 10 points); it never exceeds the sum of the two
+    /// bodies' world bounds, and is far below it for some pairs.
+    #[test]
+    fn pair_motion_bound_is_an_upper_bound() {
+        use rand::{Rng, SeedableRng};
+        let robot = ur5_robotiq();
+        let scene = Scene::new(Vec::new(), 0.0).unwrap();
+        let v = Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
+        let cm = robot.collision.as_ref().unwrap();
+        let verts: Vec<Vec<Point3>> = cm
+            .links()
+            .iter()
+            .map(|l| {
+                l.shapes
+                    .iter()
+                    .flat_map(|(link_from_shape, shape)| {
+                        let (pts, _) = shape.bounding_points();
+                        pts.into_iter().map(move |p| link_from_shape * p)
+                    })
+                    .collect()
+            })
+            .collect();
+        let lims = robot.chain.position_limits();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(34);
+        let (mut tightest, mut loosest_ratio) = (0.0f64, 1.0f64);
+        for _ in 0..60 {
+            let qa: JointVector =
+                std::array::from_fn(|i| rng.gen_range(lims[i].0.max(-3.2)..lims[i].1.min(3.2)));
+            let qb: JointVector = std::array::from_fn(|i| qa[i] + rng.gen_range(-0.4..0.4));
+            let pa = cm.link_poses(&robot.chain, &qa);
+            for s in 1..=10 {
+                let t = f64::from(s) / 10.0;
+                let q: JointVector = std::array::from_fn(|i| qa[i] + t * (qb[i] - qa[i]));
+                let pq = cm.link_poses(&robot.chain, &q);
+                for (k, &(p, o)) in v.world.self_pairs.iter().enumerate() {
+                    let bound = v.pair_motion_bound(k, &qa, &q);
+                    let sum = v.world.motion_bound(p, &qa, &q) + v.world.motion_bound(o, &qa, &q);
+                    assert!(bound <= sum + 1e-12, "pair {p}-{o}: {bound} > {sum}");
+                    let (outer, _) = v.pair_reach[k];
+                    let inner = if outer == o { p } else { o };
+                    let (rel_a, rel_q) = (
+                        pa[inner].inverse() * pa[outer],
+                        pq[inner].inverse() * pq[outer],
+                    );
+                    for x in &verts[outer] {
+                        let moved = (rel_q * x - rel_a * x).norm();
+                        assert!(moved <= bound + 1e-12, "pair {p}-{o}: {moved} > {bound}");
+                        tightest = tightest.max(moved / bound.max(1e-12));
+                    }
+                    if sum > 1e-6 {
+                        loosest_ratio = loosest_ratio.min(bound / sum);
+                    }
+                }
+            }
+        }
+        assert!(tightest > 0.5, "the bound is loose everywhere: {tightest}");
+        assert!(
+            loosest_ratio < 0.2,
+            "never much below the world bounds: {loosest_ratio}"
+        );
     }
 
     /// bookshelf_thin_003's end states (benches/realistic.py, copied into tests/data): at one
