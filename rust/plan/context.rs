@@ -71,6 +71,11 @@ pub(crate) struct Ctx<'a> {
     /// Smallest clearance over the motions validated as they were appended, in order, when
     /// every motion of the path was (`None` otherwise): the final check then knows the answer.
     pub validated_in_order_min_m: Option<f64>,
+    /// Smallest obstacle distance the fallback's validator measured over the paths it
+    /// returned ([`super::rrt_connect::RrtOutcome::min_clearance_m`]): their motions are
+    /// valid at the validator's resolution, so the final check takes this for the
+    /// `fallback_stretches` instead of checking them again.
+    pub fallback_min_m: f64,
     /// Why the working clearance is below the requested one (set by [`super::resolve`]).
     pub clearance_note: Option<String>,
 }
@@ -92,6 +97,7 @@ impl<'a> Ctx<'a> {
                 ..PlanReport::default()
             },
             validated_in_order_min_m: None,
+            fallback_min_m: f64::INFINITY,
             clearance_note: None,
         }
     }

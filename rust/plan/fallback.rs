@@ -45,6 +45,9 @@ pub(crate) fn connect(
     ctx.report.nodes_generated += out.nodes;
     ctx.report.fallback_samples += out.samples;
     ctx.report.fallback_states_checked += out.states_checked;
+    if out.path.is_some() {
+        ctx.fallback_min_m = ctx.fallback_min_m.min(out.min_clearance_m);
+    }
     out
 }
 

@@ -10,7 +10,8 @@
 //! screen, and only its remaining motions are checked at the validator's own resolution; a
 //! shortcut failing there falls back to the tree edges it spanned, and a tree edge failing is
 //! cut with the subtree behind it, the trees then growing on. Every motion of a returned path
-//! passed the validator's own check.
+//! passed the validator's own check, so the final check does not check it again
+//! ([`RrtOutcome::min_clearance_m`]).
 
 use crate::arm::state_screen::StateScreen;
 use crate::arm::Validator;
@@ -78,14 +79,19 @@ pub struct RrtOutcome {
     pub screen_undecided: usize,
     /// Why it gave up, when it did (samples, time or cancel).
     pub stop: Option<BudgetStop>,
+    /// Smallest obstacle distance (m) the validator measured over the motions of the returned
+    /// path past the start chain (their ends and the states its bisection measured:
+    /// [`crate::arm::PathReport::min_clearance_m`]); `+inf` without a path.
+    pub min_clearance_m: f64,
 }
 
-/// One tree: nodes, parents, whether the edge to the parent passed the fine check, and
-/// whether the node is still connected (cut subtrees stay in the arrays, dead).
+/// One tree: nodes, parents, whether the edge to the parent passed the fine check (with the
+/// smallest distance the validator measured on it), and whether the node is still connected
+/// (cut subtrees stay in the arrays, dead).
 struct Tree {
     q: Vec<JointVector>,
     parent: Vec<usize>,
-    edge_fine: Vec<bool>,
+    edge_fine: Vec<Option<f64>>,
     alive: Vec<bool>,
 }
 
@@ -97,7 +103,7 @@ impl Tree {
         Self {
             q: chain.to_vec(),
             parent: (0..n).map(|i| i.saturating_sub(1)).collect(),
-            edge_fine: vec![true; n],
+            edge_fine: vec![Some(f64::INFINITY); n],
             alive: vec![true; n],
         }
     }
@@ -184,9 +190,11 @@ impl<'v, 'a> Graded<'v, 'a> {
         self.screen.motion_free(self.fine, a, b)
     }
 
-    /// The motion at the validator's own resolution.
-    fn fine_motion(&mut self, a: &JointVector, b: &JointVector) -> bool {
-        self.fine.motion_valid(a, b)
+    /// The motion at the validator's own resolution: the smallest distance it measured on
+    /// it (ends included), `None` when refused.
+    fn fine_motion(&mut self, a: &JointVector, b: &JointVector) -> Option<f64> {
+        let r = self.fine.path(&[*a, *b]);
+        r.valid.then_some(r.min_clearance_m)
     }
 
     /// Adds the states the screen decided alone to the validator's count (the undecided
@@ -213,7 +221,7 @@ fn extend(t: &mut Tree, x: &JointVector, g: &mut Graded<'_, '_>, step: f64) -> E
     }
     t.q.push(qn);
     t.parent.push(n);
-    t.edge_fine.push(false);
+    t.edge_fine.push(None);
     t.alive.push(true);
     let id = t.q.len() - 1;
     if reached {
@@ -252,31 +260,40 @@ impl Junction {
         settings: &RrtSettings,
         rng: &mut SplitMix64,
         g: &mut Graded<'_, '_>,
-    ) -> Option<Vec<JointVector>> {
+    ) -> Option<(Vec<JointVector>, f64)> {
         let keep = shortcut_with((0..self.q.len()).collect(), settings, rng, |&a, &b| {
             g.coarse_motion(&self.q[a], &self.q[b])
         });
         let mut out = vec![self.q[0]];
+        let mut min_d = f64::INFINITY;
         for w in keep.windows(2) {
             let (i, j) = (w[0], w[1]);
-            if j > i + 1 && g.fine_motion(&self.q[i], &self.q[j]) {
-                out.push(self.q[j]);
-                continue;
+            if j > i + 1 {
+                if let Some(d) = g.fine_motion(&self.q[i], &self.q[j]) {
+                    min_d = min_d.min(d);
+                    out.push(self.q[j]);
+                    continue;
+                }
             }
             for m in i..j {
                 let (in_start, node) = self.edge[m];
                 let tree = if in_start { &mut *start } else { &mut *goal };
-                if !tree.edge_fine[node] {
-                    if !g.fine_motion(&self.q[m], &self.q[m + 1]) {
-                        tree.cut(node);
-                        return None;
+                let d = match tree.edge_fine[node] {
+                    Some(d) => d,
+                    None => {
+                        let Some(d) = g.fine_motion(&self.q[m], &self.q[m + 1]) else {
+                            tree.cut(node);
+                            return None;
+                        };
+                        tree.edge_fine[node] = Some(d);
+                        d
                     }
-                    tree.edge_fine[node] = true;
-                }
+                };
+                min_d = min_d.min(d);
                 out.push(self.q[m + 1]);
             }
         }
-        Some(out)
+        Some((out, min_d))
     }
 }
 
@@ -312,13 +329,17 @@ pub fn rrt_connect_from(
             states_screened: 0,
             screen_undecided: 0,
             stop: None,
+            min_clearance_m: f64::INFINITY,
         };
     };
     let last = start_chain[start_chain.len() - 1];
     let lim = v.world.robot.chain.position_limits();
     let mut g = Graded::new(v, settings);
     // The straight motion first (unless the caller just found it invalid).
-    if settings.try_straight && g.coarse_motion(&last, qb) && g.fine_motion(&last, qb) {
+    let straight = (settings.try_straight && g.coarse_motion(&last, qb))
+        .then(|| g.fine_motion(&last, qb))
+        .flatten();
+    if let Some(d) = straight {
         let mut path = start_chain.to_vec();
         path.push(*qb);
         g.settle();
@@ -330,6 +351,7 @@ pub fn rrt_connect_from(
             states_screened: g.screen.screened,
             screen_undecided: g.screen.undecided,
             stop: None,
+            min_clearance_m: d,
         };
     }
     // The box around the ends widens with the samples drawn (by `sample_margin_rad` every
@@ -348,10 +370,17 @@ pub fn rrt_connect_from(
     let mut tb = Tree::from_chain(&[*qb]);
     let mut a_is_start = true;
     let mut it = 0usize;
-    let outcome = |path, ta: &Tree, tb: &Tree, it, stop, g: &mut Graded<'_, '_>| {
+    let outcome = |found: Option<(Vec<JointVector>, f64)>,
+                   ta: &Tree,
+                   tb: &Tree,
+                   it,
+                   stop,
+                   g: &mut Graded<'_, '_>| {
+        let (path, min_clearance_m) = found.map_or((None, f64::INFINITY), |(p, d)| (Some(p), d));
         g.settle();
         RrtOutcome {
             path,
+            min_clearance_m,
             nodes: ta.q.len() + tb.q.len() - start_chain.len() - 1,
             samples: it,
             states_checked: g.fine.states_checked - states_before,
@@ -392,10 +421,10 @@ pub fn rrt_connect_from(
                             (&mut tb, &mut ta)
                         };
                         let joined = Junction::new(st, s_id, gt, g_id);
-                        let Some(path) = joined.confirm(st, gt, settings, &mut rng, &mut g) else {
+                        let Some(found) = joined.confirm(st, gt, settings, &mut rng, &mut g) else {
                             break; // an edge failed the fine check and was cut: grow on
                         };
-                        return outcome(Some(path), &ta, &tb, it, None, &mut g);
+                        return outcome(Some(found), &ta, &tb, it, None, &mut g);
                     }
                 }
             }
