@@ -11,7 +11,12 @@
 //! with its meshes, a pair the spheres cannot clear is then measured alone by the hull query
 //! the validator itself uses, at its cutoff (and by its mesh layer where the hull is nearer
 //! than the clearance): clear, or *blocked* (closer than the clearance, which the validator
-//! refuses too). Anything else is *undecided*, and the [`Validator`]'s
+//! refuses too). A self pair measured so is remembered with its state: at a later state whose
+//! joints moved the pair's bodies less, relative to each other
+//! ([`Validator::pair_motion_bound`]), than its measured distance exceeds the self clearance,
+//! it is clear without measuring again (the meshes lie inside the hulls the bound covers);
+//! the RRT's trees grow in small steps, and in a cage's folded ways round these mesh queries
+//! were most of the search. Anything else is *undecided*, and the [`Validator`]'s
 //! exact state check decides. The screen never says
 //! "free" where the validator would refuse (tests below), and it certifies no motion: the
 //! RRT grows its trees on it, then checks the joining path with the validator.
@@ -26,6 +31,10 @@ use crate::robot::PlacedSpheres;
 /// Added to every clearance the screen tests: what it calls free is this much beyond the
 /// clearance on the spheres, so round-off in the exact layers (GJK) never refuses it.
 pub const SCREEN_MARGIN_M: f64 = 1e-6;
+
+/// Measured states remembered per self pair: the trees' motions are screened in bisection
+/// order, so the state nearest the next one is seldom the last.
+const REMEMBERED_STATES: usize = 8;
 
 /// A rigid motion as a row-major rotation and a translation: what the sphere placement
 /// multiplies, without nalgebra's quaternion per point.
@@ -107,6 +116,17 @@ pub struct StateScreen<'a> {
     world_bounding: Vec<[f64; 3]>,
     /// The sphere layer's own placement, made only when a self pair needs its face bound.
     placed: PlacedSpheres,
+    /// Per entry of `self_pairs`, its outer body and the first joint that moves the two
+    /// apart ([`Validator::pair_motion_bound`]).
+    pair_reach: Vec<(usize, usize)>,
+    /// Per entry of `self_pairs`, the last [`REMEMBERED_STATES`] states where its hull (then
+    /// mesh) distance was measured, and that distance (m); filled in turn.
+    measured_pairs: Vec<[Option<(JointVector, f64)>; REMEMBERED_STATES]>,
+    measured_next: usize,
+    /// The joint state being judged, when the caller gave it (the memory needs it).
+    state: Option<JointVector>,
+    /// Self pairs found clear from an earlier measurement instead of measuring them.
+    pub pairs_reused: usize,
     /// States screened, and of those the ones the screen left to the validator.
     pub screened: usize,
     pub undecided: usize,
@@ -179,12 +199,13 @@ impl<'a> StateScreen<'a> {
                     .collect()
             })
             .collect();
-        let self_pairs: Vec<(usize, usize)> = world
-            .self_pairs
-            .iter()
-            .copied()
-            .filter(|&(a, b)| a < n && b < n)
+        let checked: Vec<usize> = (0..world.self_pairs.len())
+            .filter(|&k| world.self_pairs[k].0 < n && world.self_pairs[k].1 < n)
             .collect();
+        let self_pairs: Vec<(usize, usize)> =
+            checked.iter().map(|&k| world.self_pairs[k]).collect();
+        let pair_reach: Vec<(usize, usize)> = checked.iter().map(|&k| v.pair_reach()[k]).collect();
+        let measured_pairs = vec![[None; REMEMBERED_STATES]; self_pairs.len()];
         let empty = |b: usize| body_range[b].is_empty();
         let undecidable = n < world.n_capsules()
             || (0..n).any(|b| empty(b) && !body_obstacles[b].is_empty())
@@ -209,6 +230,11 @@ impl<'a> StateScreen<'a> {
             world: SphereSoa::default(),
             world_bounding: Vec::new(),
             placed: PlacedSpheres::default(),
+            pair_reach,
+            measured_pairs,
+            measured_next: 0,
+            state: None,
+            pairs_reused: 0,
             screened: 0,
             undecided: 0,
         }
@@ -342,7 +368,7 @@ impl<'a> StateScreen<'a> {
     fn self_pairs_clear(&mut self, world: &ArmWorld<'_>, f: &[Isometry3; DOF + 1]) -> Verdict {
         let sc = self.self_clearance_m;
         let mut placed = false;
-        for &(a, b) in &self.self_pairs {
+        for (k, &(a, b)) in self.self_pairs.iter().enumerate() {
             let (ca, cb) = (self.world_bounding[a], self.world_bounding[b]);
             let reach = self.local_bounding[a].1 + self.local_bounding[b].1 + sc;
             let d2: f64 = (0..3).map(|k| (ca[k] - cb[k]) * (ca[k] - cb[k])).sum();
@@ -366,13 +392,30 @@ impl<'a> StateScreen<'a> {
             let Some(cm) = &world.robot.collision else {
                 return Verdict::Undecided;
             };
+            let exact = self.exact_self_clearance_m;
+            if let Some(q) = &self.state {
+                let (outer, first_joint) = self.pair_reach[k];
+                let r = &world.reach[outer];
+                let clear_from = |(q0, d0): &(JointVector, f64)| {
+                    let moved: f64 = (first_joint..DOF)
+                        .map(|i| (q[i] - q0[i]).abs() * r[i])
+                        .sum();
+                    d0 - moved > exact + SCREEN_MARGIN_M
+                };
+                if self.measured_pairs[k].iter().flatten().any(clear_from) {
+                    self.pairs_reused += 1;
+                    continue;
+                }
+            }
             let poses = self
                 .link_poses
                 .get_or_insert_with(|| cm.link_poses_from_frames(f));
-            let exact = self.exact_self_clearance_m;
             let hull = cm.pair_distance(poses, a, b, exact + HULL_MARGIN_M);
             // The validator's mesh layer, as for obstacles.
             let d = cm.refined_pair_distance(poses, a, b, hull, exact, exact + HULL_MARGIN_M);
+            if let Some(q) = self.state {
+                self.measured_pairs[k][self.measured_next % REMEMBERED_STATES] = Some((q, d));
+            }
             match Self::by_distance(d, exact) {
                 Verdict::Free => continue,
                 other => return other,
@@ -386,7 +429,11 @@ impl<'a> StateScreen<'a> {
         let f = self.robot.chain.joint_frames(q);
         let tool = f[DOF] * self.robot.chain.joint6_from_flange();
         self.screened += 1;
-        match self.judge(&exact.world, &f) {
+        self.state = Some(*q);
+        let verdict = self.judge(&exact.world, &f);
+        self.state = None;
+        self.measured_next += 1;
+        match verdict {
             Verdict::Free => (true, tool),
             Verdict::Blocked => (false, tool),
             Verdict::Undecided => {
@@ -715,6 +762,48 @@ mod tests {
         }
         assert!(seen_overlap, "one end's hulls overlap");
         assert!(screen.motion_free(&mut v, &ends[0], &ends[0]));
+    }
+
+    /// Along random walks of 0.02-0.1 rad steps from bookshelf_thin_003's ends (where the
+    /// forearm and wrist_2 hulls overlap and only their meshes are apart), in an empty scene
+    /// and a shelf: the screen (its remembered self pairs included) says free exactly where the
+    /// validator accepts, and it does reuse measured pairs.
+    #[test]
+    fn remembered_self_pairs_keep_the_validators_verdict() {
+        let robot = ur5_robotiq();
+        let ends = crate::arm::validate::mesh_tests::BOOKSHELF_THIN_003_ENDS;
+        let empty = Scene::new(Vec::new(), 0.0).unwrap();
+        let (_, shelf) = realistic_scenes(&robot).swap_remove(0);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(43);
+        let lims = robot.chain.position_limits();
+        let (mut reused, mut valid, mut invalid) = (0, 0, 0);
+        for scene in [&empty, &shelf] {
+            let mut v = Validator::new(ArmWorld::new(&robot, scene), ValidationSettings::default());
+            let mut screen = StateScreen::new(&v, 0.1, 0.05);
+            for q0 in ends {
+                let mut q = q0;
+                for step in 0..300 {
+                    let len = [0.02, 0.05, 0.1][step % 3];
+                    q = std::array::from_fn(|i| {
+                        (q[i] + len * rng.gen_range(-1.0..1.0)).clamp(lims[i].0, lims[i].1)
+                    });
+                    let by_screen = screen.state_ok(&mut v, &q).0;
+                    let by_validator = v.state_fault(&q).is_none();
+                    assert_eq!(by_screen, by_validator, "{q:?}");
+                    valid += usize::from(by_validator);
+                    invalid += usize::from(!by_validator);
+                    if !by_validator {
+                        q = q0;
+                    }
+                }
+            }
+            reused += screen.pairs_reused;
+        }
+        eprintln!("{valid} valid, {invalid} invalid, {reused} pairs reused");
+        assert!(
+            valid > 300 && invalid > 0 && reused > 100,
+            "{valid} {invalid} {reused}"
+        );
     }
 
     /// The same on the AUBO-i10's capsules in the paper's two case scenes.

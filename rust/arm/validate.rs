@@ -437,6 +437,12 @@ impl<'a> Validator<'a> {
             .sum()
     }
 
+    /// Per checked self pair, its outer body and the first joint that moves the two apart
+    /// (what [`Self::pair_motion_bound`] sums over).
+    pub(crate) fn pair_reach(&self) -> &[(usize, usize)] {
+        &self.pair_reach
+    }
+
     fn certified(
         &self,
         qa: &JointVector,
