@@ -458,7 +458,7 @@ pub(crate) fn brute_capsule_distance(cap: &WorldCapsule, poly: &ConvexPolyhedron
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::math::{Rotation3, Vector3};
     use crate::robot::PlacedSpheres;
@@ -529,11 +529,29 @@ mod tests {
         }
     }
 
-    fn ur5_robotiq() -> RobotModel {
+    /// The packaged UR5 + Robotiq, read with its meshes.
+    pub(crate) fn ur5_robotiq() -> RobotModel {
         let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("python/armplan/robots/data/ur5_robotiq/ur5_robotiq.urdf");
         let loaded = crate::robot::load_urdf(&urdf, &crate::robot::UrdfOptions::default()).unwrap();
         RobotModel::from_description(loaded, None, None).unwrap()
+    }
+
+    /// Every collision link's shape vertices (hull bounding points) in the link's frame.
+    pub(crate) fn shape_vertices_in_link_frames(robot: &RobotModel) -> Vec<Vec<Point3>> {
+        let cm = robot.collision.as_ref().unwrap();
+        cm.links()
+            .iter()
+            .map(|l| {
+                l.shapes
+                    .iter()
+                    .flat_map(|(link_from_shape, shape)| {
+                        let (pts, _) = shape.bounding_points();
+                        pts.into_iter().map(move |p| link_from_shape * p)
+                    })
+                    .collect()
+            })
+            .collect()
     }
 
     /// Thin tilted boards (boxes, on the clamp kernel) and a tetrahedron (on the face
@@ -618,19 +636,7 @@ mod tests {
         let scene = Scene::new(vec![], 0.0).unwrap();
         let w = ArmWorld::new(&robot, &scene);
         let cm = robot.collision.as_ref().unwrap();
-        let verts: Vec<Vec<Point3>> = cm
-            .links()
-            .iter()
-            .map(|l| {
-                l.shapes
-                    .iter()
-                    .flat_map(|(link_from_shape, shape)| {
-                        let (pts, _) = shape.bounding_points();
-                        pts.into_iter().map(move |p| link_from_shape * p)
-                    })
-                    .collect()
-            })
-            .collect();
+        let verts = shape_vertices_in_link_frames(&robot);
         let lims = robot.chain.position_limits();
         let mut rng = ChaCha8Rng::seed_from_u64(32);
         let mut tightest: f64 = 0.0;

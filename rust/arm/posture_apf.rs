@@ -693,12 +693,7 @@ mod tests {
         }
     }
 
-    fn ur5_robotiq() -> RobotModel {
-        let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("python/armplan/robots/data/ur5_robotiq/ur5_robotiq.urdf");
-        let loaded = crate::robot::load_urdf(&urdf, &crate::robot::UrdfOptions::default()).unwrap();
-        RobotModel::from_description(loaded, None, None).unwrap()
-    }
+    use crate::arm::link_distance::tests::ur5_robotiq;
 
     /// A configuration of the UR5 + Robotiq with the wrist and gripper highest.
     const Q_MESH: JointVector = [0.0, -1.2, 1.0, -1.4, -1.57, 0.0];

@@ -595,12 +595,7 @@ mod tests {
     use crate::math::{Point3, Rotation3, Vector3};
     use rand::{Rng, SeedableRng};
 
-    fn ur5_robotiq() -> RobotModel {
-        let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("python/armplan/robots/data/ur5_robotiq/ur5_robotiq.urdf");
-        let loaded = crate::robot::load_urdf(&urdf, &crate::robot::UrdfOptions::default()).unwrap();
-        RobotModel::from_description(loaded, None, None).unwrap()
-    }
+    use crate::arm::link_distance::tests::ur5_robotiq;
 
     fn board(c: [f64; 3], s: [f64; 3], yaw: f64) -> ConvexPolyhedron {
         ConvexPolyhedron::from_box(

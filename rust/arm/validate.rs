@@ -684,10 +684,7 @@ mod tests {
     #[test]
     fn ur5_robotiq_states_accepted_with_spheres_are_free_on_the_hulls() {
         use rand::{Rng, SeedableRng};
-        let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("python/armplan/robots/data/ur5_robotiq/ur5_robotiq.urdf");
-        let loaded = crate::robot::load_urdf(&urdf, &crate::robot::UrdfOptions::default()).unwrap();
-        let robot = RobotModel::from_description(loaded, None, None).unwrap();
+        let robot = super::super::link_distance::tests::ur5_robotiq();
         let b = |c: [f64; 3], s: [f64; 3]| {
             ConvexPolyhedron::from_box(&Point3::from(c), &Vector3::from(s), &Rotation3::identity())
                 .unwrap()
@@ -823,20 +820,14 @@ mod tests {
 /// The hull layer on the UR5 + Robotiq read with its meshes.
 #[cfg(test)]
 pub(crate) mod mesh_tests {
+    use super::super::link_distance::tests::shape_vertices_in_link_frames;
+    pub(crate) use super::super::link_distance::tests::ur5_robotiq;
     use super::*;
     use crate::geometry::{ConvexPolyhedron, Scene};
     use crate::kinematics::RobotModel;
     use crate::math::{Point3, Rotation3, Vector3};
-    use crate::robot::{load_urdf, UrdfOptions};
 
     const Q: JointVector = [0.3, -1.2, 1.0, -1.4, -1.57, 0.2];
-
-    fn ur5_robotiq() -> RobotModel {
-        let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("python/armplan/robots/data/ur5_robotiq/ur5_robotiq.urdf");
-        let loaded = load_urdf(&urdf, &UrdfOptions::default()).unwrap();
-        RobotModel::from_description(loaded, None, None).unwrap()
-    }
 
     fn cube(center: Point3, side_m: f64) -> Scene {
         let b = ConvexPolyhedron::from_box(
@@ -975,19 +966,7 @@ pub(crate) mod mesh_tests {
         let scene = Scene::new(Vec::new(), 0.0).unwrap();
         let v = Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
         let cm = robot.collision.as_ref().unwrap();
-        let verts: Vec<Vec<Point3>> = cm
-            .links()
-            .iter()
-            .map(|l| {
-                l.shapes
-                    .iter()
-                    .flat_map(|(link_from_shape, shape)| {
-                        let (pts, _) = shape.bounding_points();
-                        pts.into_iter().map(move |p| link_from_shape * p)
-                    })
-                    .collect()
-            })
-            .collect();
+        let verts = shape_vertices_in_link_frames(&robot);
         let lims = robot.chain.position_limits();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(34);
         let (mut tightest, mut loosest_ratio) = (0.0f64, 1.0f64);
