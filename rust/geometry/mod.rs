@@ -31,5 +31,6 @@ pub use intersection_test_segment_polyhedron::{
 };
 pub use polyhedron::{ConvexPolyhedron, Plane};
 pub use primitives::{HALF_SPACE_CLIP_HALF_EXTENT_M, ROUND_FACETS, SPHERE_SUBDIVISIONS};
+pub(crate) use scene::SegmentSlab;
 pub use scene::{box_box_distance, Obstacle, Scene, SegmentHit};
 pub use scene_acm::SceneAcm;

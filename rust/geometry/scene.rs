@@ -201,17 +201,18 @@ impl Scene {
                 }
             }
         };
+        let slab = SegmentSlab::new(p0, p1);
         if self.obstacles.len() <= LINEAR_SCAN_MAX {
             for (i, o) in self.obstacles.iter().enumerate() {
                 let (lo, hi) = o.inflated.aabb();
-                if segment_meets_box(p0, p1, &lo, &hi) {
+                if slab.meets(&lo, &hi) {
                     consider(i);
                 }
             }
         } else {
             for i in self
                 .inflated_bvh
-                .leaves(|node: &BvhNode| segment_meets_box(p0, p1, &node.mins(), &node.maxs()))
+                .leaves(|node: &BvhNode| slab.meets(&node.mins(), &node.maxs()))
             {
                 consider(i as usize);
             }
@@ -222,15 +223,15 @@ impl Scene {
     /// True when the segment passes through the interior of some inflated obstacle (exact).
     #[must_use]
     pub fn segment_collides(&self, p0: &Point3, p1: &Point3) -> bool {
+        let slab = SegmentSlab::new(p0, p1);
         if self.obstacles.len() <= LINEAR_SCAN_MAX {
             return self.obstacles.iter().any(|o| {
                 let (lo, hi) = o.inflated.aabb();
-                segment_meets_box(p0, p1, &lo, &hi)
-                    && segment_polyhedron_interval(p0, p1, &o.inflated).is_some()
+                slab.meets(&lo, &hi) && segment_polyhedron_interval(p0, p1, &o.inflated).is_some()
             });
         }
         self.inflated_bvh
-            .leaves(|node: &BvhNode| segment_meets_box(p0, p1, &node.mins(), &node.maxs()))
+            .leaves(|node: &BvhNode| slab.meets(&node.mins(), &node.maxs()))
             .any(|i| {
                 segment_polyhedron_interval(p0, p1, &self.obstacles[i as usize].inflated).is_some()
             })
@@ -318,28 +319,50 @@ fn in_box(x: &Point3, lo: &Point3, hi: &Point3) -> bool {
     (0..3).all(|k| x[k] >= lo[k] && x[k] <= hi[k])
 }
 
-/// Slab test: does the closed segment meet the closed box?
-#[inline]
-fn segment_meets_box(p0: &Point3, p1: &Point3, lo: &Point3, hi: &Point3) -> bool {
-    let d = p1 - p0;
-    let (mut t0, mut t1) = (0.0_f64, 1.0_f64);
-    for k in 0..3 {
-        if d[k].abs() < 1e-300 {
-            if p0[k] < lo[k] || p0[k] > hi[k] {
-                return false;
-            }
-            continue;
-        }
-        let inv = 1.0 / d[k];
-        let (a, b) = ((lo[k] - p0[k]) * inv, (hi[k] - p0[k]) * inv);
-        let (a, b) = if a <= b { (a, b) } else { (b, a) };
-        t0 = t0.max(a);
-        t1 = t1.min(b);
-        if t0 > t1 {
-            return false;
+/// The segment `p0 p1` prepared for slab tests against many boxes: "does the closed segment
+/// meet the closed box", with the direction's reciprocals computed once.
+pub(crate) struct SegmentSlab {
+    p0: [f64; 3],
+    d: [f64; 3],
+    inv: [f64; 3],
+}
+
+impl SegmentSlab {
+    #[must_use]
+    pub(crate) fn new(p0: &Point3, p1: &Point3) -> Self {
+        let d = p1 - p0;
+        Self {
+            p0: [p0.x, p0.y, p0.z],
+            d: [d.x, d.y, d.z],
+            inv: [1.0 / d.x, 1.0 / d.y, 1.0 / d.z],
         }
     }
-    true
+
+    /// Does the closed segment meet the closed box `[lo, hi]`?
+    #[must_use]
+    #[inline]
+    pub(crate) fn meets<B: std::ops::Index<usize, Output = f64>>(&self, lo: &B, hi: &B) -> bool {
+        let (mut t0, mut t1) = (0.0_f64, 1.0_f64);
+        for k in 0..3 {
+            if self.d[k].abs() < 1e-300 {
+                if self.p0[k] < lo[k] || self.p0[k] > hi[k] {
+                    return false;
+                }
+                continue;
+            }
+            let (a, b) = (
+                (lo[k] - self.p0[k]) * self.inv[k],
+                (hi[k] - self.p0[k]) * self.inv[k],
+            );
+            let (a, b) = if a <= b { (a, b) } else { (b, a) };
+            t0 = t0.max(a);
+            t1 = t1.min(b);
+            if t0 > t1 {
+                return false;
+            }
+        }
+        true
+    }
 }
 
 /// Euclidean distance between two axis-aligned boxes (0 when they overlap).

@@ -81,6 +81,11 @@ pub(crate) struct Ctx<'a> {
 }
 
 impl<'a> Ctx<'a> {
+    /// `fault` in the problem's own names: the robot's links and joints, the scene's objects.
+    pub(crate) fn describe(&self, fault: &StateFault) -> String {
+        fault.describe_in(self.problem.robot, Some(self.problem.scene))
+    }
+
     pub(crate) fn new(
         problem: Problem<'a>,
         settings: &'a PlannerSettings,

@@ -38,10 +38,7 @@ pub(crate) fn finish(ctx: &mut Ctx<'_>, q_path: Vec<JointVector>) -> Staged<()> 
     };
     ctx.report.times.validation += secs_since(t);
     if !valid {
-        let why = fault.map_or_else(
-            || "empty path".to_string(),
-            |f| f.describe_in(ctx.problem.robot, Some(ctx.problem.scene)),
-        );
+        let why = fault.map_or_else(|| "empty path".to_string(), |f| ctx.describe(&f));
         let message = format!(
             "final validation failed at segment {}: {why}",
             bad.unwrap_or(0)

@@ -303,7 +303,7 @@ impl Follow {
             let fault = candidate.and_then(|q| ctx.validator.state_fault(q));
             let why = fault.map_or_else(
                 || "no IK solution near the previous configuration".to_string(),
-                |f| f.describe_in(ctx.problem.robot, Some(ctx.problem.scene)),
+                |f| ctx.describe(&f),
             );
             let message = format!(
                 "posture adjustment stuck at flange node {k} of {n_dense}: {why}; fallback off"

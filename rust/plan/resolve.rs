@@ -56,7 +56,7 @@ fn working_clearance(
         if let Some(f @ StateFault::Obstacle { distance_m, .. }) = near {
             if distance_m <= 0.0 {
                 let q = if who == "start" { qs } else { qg };
-                let why = f.describe_in(ctx.problem.robot, Some(ctx.problem.scene));
+                let why = ctx.describe(&f);
                 return Err(Stop::fault(status, format!("{who} {q:?}: {why}"), f));
             }
         }
@@ -84,7 +84,7 @@ fn working_clearance(
              distance, which is below it): the {who}'s {}",
             requested * 1e3,
             working * 1e3,
-            f.describe_in(ctx.problem.robot, Some(ctx.problem.scene))
+            ctx.describe(&f)
         ));
     }
     Ok(())
@@ -165,10 +165,7 @@ fn endpoint(
                     };
                     Err(Stop::fault(
                         status,
-                        format!(
-                            "{who} {q:?}: {}",
-                            f.describe_in(robot, Some(ctx.problem.scene))
-                        ),
+                        format!("{who} {q:?}: {}", ctx.describe(&f)),
                         f,
                     ))
                 }
@@ -183,10 +180,7 @@ fn endpoint(
             match first_valid(ctx, &sols) {
                 Ok(q) => Ok(q),
                 Err(last) => {
-                    let why = last.map_or_else(
-                        || "invalid".to_string(),
-                        |f| f.describe_in(robot, Some(ctx.problem.scene)),
-                    );
+                    let why = last.map_or_else(|| "invalid".to_string(), |f| ctx.describe(&f));
                     let message = format!(
                         "every one of the {} IK solutions of the {who} pose is invalid: {why}",
                         sols.len()

@@ -47,10 +47,10 @@ pub(crate) fn smooth(ctx: &mut Ctx<'_>) -> Staged<()> {
         }
     };
     if !out.report.valid {
-        let why = out.report.fault.map_or_else(
-            || "empty path".to_string(),
-            |f| f.describe_in(ctx.problem.robot, Some(ctx.problem.scene)),
-        );
+        let why = out
+            .report
+            .fault
+            .map_or_else(|| "empty path".to_string(), |f| ctx.describe(&f));
         let message = format!(
             "the smoothed trajectory failed validation at sample {}: {why}",
             out.report.first_bad_segment.unwrap_or(0)

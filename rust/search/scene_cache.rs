@@ -18,7 +18,7 @@ use std::fmt;
 use std::sync::{OnceLock, RwLock};
 
 use super::util::FastHash;
-use crate::geometry::{segment_polyhedron_interval, Scene, SegmentHit};
+use crate::geometry::{segment_polyhedron_interval, Scene, SegmentHit, SegmentSlab};
 use crate::math::Point3;
 
 /// Up to this many obstacles the segment tests scan the flat bounds; above, the scene's BVH.
@@ -124,7 +124,7 @@ impl SearchCache {
         if !self.flat(scene) {
             return scene.segment_collides(p0, p1);
         }
-        let slab = Slab::new(p0, p1);
+        let slab = SegmentSlab::new(p0, p1);
         (0..self.lo.len()).any(|i| {
             slab.meets(&self.lo[i], &self.hi[i])
                 && segment_polyhedron_interval(p0, p1, &scene.obstacles()[i].inflated).is_some()
@@ -142,7 +142,7 @@ impl SearchCache {
         if !self.flat(scene) {
             return scene.first_segment_hit(p0, p1);
         }
-        let slab = Slab::new(p0, p1);
+        let slab = SegmentSlab::new(p0, p1);
         let mut best: Option<SegmentHit> = None;
         for i in 0..self.lo.len() {
             if !slab.meets(&self.lo[i], &self.hi[i]) {
@@ -218,50 +218,6 @@ impl SearchCache {
             self.free.read().map_or(0, |m| m.len()),
             self.first_hit.read().map_or(0, |m| m.len()),
         )
-    }
-}
-
-/// The segment `p0 p1` prepared for slab tests against many boxes (the same arithmetic as the
-/// scene's own test, so it keeps every box the scene's test keeps).
-struct Slab {
-    p0: Point3,
-    d: [f64; 3],
-    inv: [f64; 3],
-}
-
-impl Slab {
-    fn new(p0: &Point3, p1: &Point3) -> Self {
-        let d = p1 - p0;
-        Self {
-            p0: *p0,
-            d: [d.x, d.y, d.z],
-            inv: [1.0 / d.x, 1.0 / d.y, 1.0 / d.z],
-        }
-    }
-
-    /// Does the closed segment meet the closed box?
-    #[inline]
-    fn meets(&self, lo: &[f64; 3], hi: &[f64; 3]) -> bool {
-        let (mut t0, mut t1) = (0.0_f64, 1.0_f64);
-        for k in 0..3 {
-            if self.d[k].abs() < 1e-300 {
-                if self.p0[k] < lo[k] || self.p0[k] > hi[k] {
-                    return false;
-                }
-                continue;
-            }
-            let (a, b) = (
-                (lo[k] - self.p0[k]) * self.inv[k],
-                (hi[k] - self.p0[k]) * self.inv[k],
-            );
-            let (a, b) = if a <= b { (a, b) } else { (b, a) };
-            t0 = t0.max(a);
-            t1 = t1.min(b);
-            if t0 > t1 {
-                return false;
-            }
-        }
-        true
     }
 }
 
