@@ -27,32 +27,53 @@ use super::plan::PyPlanReport;
 use super::settings::PyPlannerSettings;
 use crate::cancel::CancelFlag;
 use crate::error::CoreError;
+use crate::geometry::Scene;
+use crate::kinematics::RobotModel;
 use crate::plan::{plan as plan_core, Endpoint, PlanReport, PlannerKind, PlannerSettings, Problem};
 
-/// Plans query `i`: its own budget, stopped by `cancel`; a panic becomes that query's error.
-/// Returns the report with the plan's wall time (s).
+/// One query's start and goal, or why they were refused.
+type Ends = Result<(Endpoint, Endpoint), CoreError>;
+
+/// How one query ended, before it is handed to Python.
+enum Outcome {
+    /// The report and the plan's wall time (s).
+    Planned(Box<PlanReport>, f64),
+    /// An endpoint or the core refused the query.
+    Refused(CoreError),
+    /// The core panicked (a bug): the message.
+    Panicked(String),
+}
+
+/// Plans one query with its own budget, stopped by `cancel`; a panic becomes that query's
+/// outcome, never the batch's.
 fn plan_one(
-    problem: &Problem<'_>,
+    ends: &Ends,
+    robot: &RobotModel,
+    scene: &Scene,
     settings: &PlannerSettings,
     kind: PlannerKind,
     cancel: &CancelFlag,
-) -> Result<(PlanReport, f64), CoreErrOrPanic> {
+) -> Outcome {
+    let (start, goal) = match ends {
+        Ok(e) => *e,
+        Err(e) => return Outcome::Refused(e.clone()),
+    };
+    let problem = Problem {
+        robot,
+        scene,
+        start,
+        goal,
+    };
     let t = Instant::now();
     let run = || -> Result<PlanReport, CoreError> {
         let budget = settings.budget()?.with_cancel(cancel.clone());
-        plan_core(problem, settings, kind, &budget)
+        plan_core(&problem, settings, kind, &budget)
     };
     match catch_unwind(AssertUnwindSafe(run)) {
-        Ok(Ok(report)) => Ok((report, t.elapsed().as_secs_f64())),
-        Ok(Err(e)) => Err(CoreErrOrPanic::Core(e)),
-        Err(panic) => Err(CoreErrOrPanic::Panic(panic_message(&panic))),
+        Ok(Ok(report)) => Outcome::Planned(Box::new(report), t.elapsed().as_secs_f64()),
+        Ok(Err(e)) => Outcome::Refused(e),
+        Err(panic) => Outcome::Panicked(panic_message(&panic)),
     }
-}
-
-/// What a query that did not produce a report raised.
-enum CoreErrOrPanic {
-    Core(CoreError),
-    Panic(String),
 }
 
 fn panic_message(panic: &Box<dyn std::any::Any + Send>) -> String {
@@ -91,10 +112,11 @@ fn plan_batch<'py>(
     }
     let s = settings.0;
     s.budget().map_err(CoreErr)?; // a bad time limit is the caller's, not every query's
-    let ends: Vec<Result<(Endpoint, Endpoint), CoreErr>> = starts
+    let ends: Vec<Ends> = starts
         .iter()
         .zip(&goals)
         .map(|(a, b)| Ok((endpoint_from("start", a)?, endpoint_from("goal", b)?)))
+        .map(|e: Result<_, CoreErr>| e.map_err(|CoreErr(e)| e))
         .collect();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(workers)
@@ -102,37 +124,19 @@ fn plan_batch<'py>(
         .build()
         .map_err(|e| PyRuntimeError::new_err(format!("plan_batch: no thread pool: {e}")))?;
     let progress: Option<Py<PyAny>> = progress.map(Bound::unbind);
+    let (robot, scene) = (&robot.inner, &scene.inner);
     let cancel = CancelFlag::new();
     let finished = AtomicUsize::new(0);
     let mut raised: Option<PyErr> = None;
-    let mut errors: Vec<Option<PyErr>> = Vec::with_capacity(ends.len());
-    let mut jobs = Vec::with_capacity(ends.len());
-    for e in ends {
-        match e {
-            Ok((start, goal)) => {
-                jobs.push(Some(Problem {
-                    robot: &robot.inner,
-                    scene: &scene.inner,
-                    start,
-                    goal,
-                }));
-                errors.push(None);
-            }
-            Err(err) => {
-                jobs.push(None);
-                errors.push(Some(err.into()));
-            }
-        }
-    }
-    let outcomes: Vec<Option<Result<(PlanReport, f64), CoreErrOrPanic>>> = py.detach(|| {
+    let outcomes: Vec<Outcome> = py.detach(|| {
         std::thread::scope(|scope| {
             let (done_tx, done_rx) = mpsc::channel();
-            let (jobs, cancel, finished) = (&jobs, &cancel, &finished);
+            let (ends, cancel, finished) = (&ends, &cancel, &finished);
             scope.spawn(move || {
                 let out: Vec<_> = pool.install(|| {
-                    jobs.par_iter()
-                        .map(|job| {
-                            let r = job.as_ref().map(|p| plan_one(p, &s, kind, cancel));
+                    ends.par_iter()
+                        .map(|e| {
+                            let r = plan_one(e, robot, scene, &s, kind, cancel);
                             finished.fetch_add(1, Ordering::Relaxed);
                             r
                         })
@@ -169,31 +173,24 @@ fn plan_batch<'py>(
     if let Some(e) = raised {
         return Err(e);
     }
-    if outcomes.len() != errors.len() {
+    if outcomes.len() != ends.len() {
         return Err(PyRuntimeError::new_err(
             "plan_batch: the worker pool stopped early",
         ));
     }
     outcomes
         .into_iter()
-        .zip(errors)
-        .map(|(outcome, error)| {
-            Ok(match (outcome, error) {
-                (_, Some(e)) => e.into_value(py).into_any(),
-                (Some(Ok((report, secs))), None) => {
-                    Py::new(py, PyPlanReport::new(report, kind, secs))?.into_any()
+        .map(|outcome| {
+            Ok(match outcome {
+                Outcome::Planned(report, secs) => {
+                    Py::new(py, PyPlanReport::new(*report, kind, secs))?.into_any()
                 }
-                (Some(Err(CoreErrOrPanic::Core(e))), None) => {
-                    PyErr::from(CoreErr(e)).into_value(py).into_any()
-                }
-                (Some(Err(CoreErrOrPanic::Panic(m))), None) => PyRuntimeError::new_err(format!(
+                Outcome::Refused(e) => PyErr::from(CoreErr(e)).into_value(py).into_any(),
+                Outcome::Panicked(m) => PyRuntimeError::new_err(format!(
                     "internal error (a bug in armplan's core, please report it): {m}"
                 ))
                 .into_value(py)
                 .into_any(),
-                (None, None) => {
-                    return Err(PyRuntimeError::new_err("plan_batch: a query was lost"));
-                }
             })
         })
         .collect()
