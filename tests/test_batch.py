@@ -223,7 +223,8 @@ def test_core_batch_gives_every_plan_its_own_time_limit_and_reports_progress():
     assert [r.status for r in results] == [PlanStatus.TIME_LIMIT] * 4
     # A budget made once for the batch would leave the later plans no time at all.
     assert all(r.stats.total_time_secs >= 0.25 for r in results), [r.stats.total_time_secs for r in results]
-    assert seen and seen == sorted(seen) and seen[-1] <= 4
+    # Polled while the plans ran (~0.6 s on 2 workers), not only at the end.
+    assert seen == sorted(seen) and len(seen) >= 3 and seen[0] < 4, seen
 
 
 def test_core_batch_refuses_malformed_arguments_by_name():

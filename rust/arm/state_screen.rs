@@ -21,7 +21,7 @@
 //! "free" where the validator would refuse (tests below), and it certifies no motion: the
 //! RRT grows its trees on it, then checks the joining path with the validator.
 
-use super::validate::HULL_MARGIN_M;
+use super::validate::{relative_motion_bound, HULL_MARGIN_M};
 use super::{ArmWorld, Validator};
 use crate::geometry::{distance_bound_spheres_polyhedron, HalfSpaces, OrientedBox, SphereSoa};
 use crate::kinematics::{JointVector, RobotModel, DOF};
@@ -371,7 +371,7 @@ impl<'a> StateScreen<'a> {
         for (k, &(a, b)) in self.self_pairs.iter().enumerate() {
             let (ca, cb) = (self.world_bounding[a], self.world_bounding[b]);
             let reach = self.local_bounding[a].1 + self.local_bounding[b].1 + sc;
-            let d2: f64 = (0..3).map(|k| (ca[k] - cb[k]) * (ca[k] - cb[k])).sum();
+            let d2: f64 = (0..3).map(|i| (ca[i] - cb[i]) * (ca[i] - cb[i])).sum();
             if d2 > reach * reach {
                 continue;
             }
@@ -397,10 +397,7 @@ impl<'a> StateScreen<'a> {
                 let (outer, first_joint) = self.pair_reach[k];
                 let r = &world.reach[outer];
                 let clear_from = |(q0, d0): &(JointVector, f64)| {
-                    let moved: f64 = (first_joint..DOF)
-                        .map(|i| (q[i] - q0[i]).abs() * r[i])
-                        .sum();
-                    d0 - moved > exact + SCREEN_MARGIN_M
+                    d0 - relative_motion_bound(r, first_joint, q0, q) > exact + SCREEN_MARGIN_M
                 };
                 if self.measured_pairs[k].iter().flatten().any(clear_from) {
                     self.pairs_reused += 1;

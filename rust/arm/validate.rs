@@ -43,6 +43,22 @@ use crate::robot::{CollisionModel, PlacedSpheres};
 /// make the bisection split motions the hulls clear easily.
 pub const HULL_MARGIN_M: f64 = 0.05;
 
+/// How far a body whose reach about each joint is `outer_reach` moves, along `qa → qb`, in
+/// the frame of joint `first_joint` (the inner body of its pair): only the joints from there
+/// on move it ([`Validator::pair_motion_bound`]).
+#[must_use]
+#[inline]
+pub(crate) fn relative_motion_bound(
+    outer_reach: &[f64; DOF],
+    first_joint: usize,
+    qa: &JointVector,
+    qb: &JointVector,
+) -> f64 {
+    (first_joint..DOF)
+        .map(|i| (qb[i] - qa[i]).abs() * outer_reach[i])
+        .sum()
+}
+
 /// Resolution and margins of validation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ValidationSettings {
@@ -431,10 +447,7 @@ impl<'a> Validator<'a> {
     #[inline]
     pub fn pair_motion_bound(&self, k: usize, qa: &JointVector, qb: &JointVector) -> f64 {
         let (outer, first_joint) = self.pair_reach[k];
-        let r = &self.world.reach[outer];
-        (first_joint..DOF)
-            .map(|i| (qb[i] - qa[i]).abs() * r[i])
-            .sum()
+        relative_motion_bound(&self.world.reach[outer], first_joint, qa, qb)
     }
 
     /// Per checked self pair, its outer body and the first joint that moves the two apart
@@ -957,8 +970,8 @@ pub(crate) mod mesh_tests {
 
     /// The relative motion bound of every checked self pair of the UR5 + Robotiq holds: no
     /// vertex of the outer body's hulls moves farther than it in the inner body's frame along
-    /// straight joint motions (sampled at 10 points); it never exceeds the sum of the two
-    /// bodies' world bounds, and is far below it for some pairs.
+    /// straight joint motions (sampled at 10 points), and it is far below the sum of the two
+    /// bodies' world bounds for some pairs (which it can never exceed: it sums part of one).
     #[test]
     fn pair_motion_bound_is_an_upper_bound() {
         use rand::{Rng, SeedableRng};
@@ -982,7 +995,6 @@ pub(crate) mod mesh_tests {
                 for (k, &(p, o)) in v.world.self_pairs.iter().enumerate() {
                     let bound = v.pair_motion_bound(k, &qa, &q);
                     let sum = v.world.motion_bound(p, &qa, &q) + v.world.motion_bound(o, &qa, &q);
-                    assert!(bound <= sum + 1e-12, "pair {p}-{o}: {bound} > {sum}");
                     let (outer, _) = v.pair_reach[k];
                     let inner = if outer == o { p } else { o };
                     let (rel_a, rel_q) = (

@@ -159,7 +159,17 @@ fn status_member(py: Python<'_>, status: SearchStatus) -> PyResult<Py<PyAny>> {
             .map(|s| class.getattr(s.name()).map(Bound::unbind))
             .collect::<PyResult<Vec<_>>>()
     })?;
-    let k = STATUSES.iter().position(|s| *s == status).unwrap_or(0);
+    // Exhaustive: a status added to the core fails to compile here until it is listed.
+    let k = match status {
+        SearchStatus::Success => 0,
+        SearchStatus::StartInCollision => 1,
+        SearchStatus::GoalInCollision => 2,
+        SearchStatus::NoPath => 3,
+        SearchStatus::NodeLimit => 4,
+        SearchStatus::TimeLimit => 5,
+        SearchStatus::Cancelled => 6,
+    };
+    debug_assert!(STATUSES[k] == status);
     Ok(members[k].clone_ref(py))
 }
 

@@ -102,12 +102,11 @@ def plan(robot: Any, scene: Any, *, start: Any, goal: Any, settings: PlannerSett
     try:
         report = _core.plan(robot._core, scene._core, a, b, s, planner)
     except InvalidInputError:
-        # The core refused an endpoint (or a setting): the Python checks name an endpoint's
-        # problem as they always have; otherwise the core's message stands.
-        _endpoint("start", start)
-        _endpoint("goal", goal)
+        named = _endpoint_error(start, goal)
+        if named is not None:
+            raise named
         raise
-    return _result(robot, scene, s, report, time.perf_counter() - t0)
+    return _result(robot, scene, s, report, t0)
 
 
 def plan_batch(robot: Any, scene: Any, pairs: list[tuple[Any, Any]], *, settings: PlannerSettings | None = None,
@@ -133,17 +132,25 @@ def plan_batch(robot: Any, scene: Any, pairs: list[tuple[Any, Any]], *, settings
         if isinstance(e, Exception):
             out.append(e)
             continue
-        t0 = time.perf_counter()
         report = next(reports)
         if isinstance(report, InvalidInputError):
-            try:  # as in plan: the Python checks name an endpoint's problem
-                _endpoint("start", start)
-                _endpoint("goal", goal)
-            except InvalidInputError as exc:
-                report = exc
+            report = _endpoint_error(start, goal) or report
+        # The plan's time: its core wall time, then the wrapping below.
         out.append(report if isinstance(report, Exception)
-                   else _result(robot, scene, s, report, report.wall_secs + time.perf_counter() - t0))
+                   else _result(robot, scene, s, report, time.perf_counter() - report.wall_secs))
     return out
+
+
+def _endpoint_error(start: Any, goal: Any) -> InvalidInputError | None:
+    """Where the core refused an endpoint (or a setting), the Python checks' error naming the
+    endpoint, as :func:`plan` has always raised it; None when they find nothing (the core's
+    message stands)."""
+    try:
+        _endpoint("start", start)
+        _endpoint("goal", goal)
+    except InvalidInputError as exc:
+        return exc
+    return None
 
 
 def _settings(settings: PlannerSettings | None, planner: str) -> PlannerSettings:
@@ -174,7 +181,8 @@ def _passed_through(value: Any) -> FloatArray | None:
     return None
 
 
-def _result(robot: Any, scene: Any, s: PlannerSettings, report: Any, total_secs: float) -> PlanResult:
+def _result(robot: Any, scene: Any, s: PlannerSettings, report: Any, t0: float) -> PlanResult:
+    """The core's report as a PlanResult; `t0`: the plan's start (``time.perf_counter``)."""
     status = report.status
     times = dict(report.time_per_stage_secs)
     q_path = report.q_path
@@ -191,7 +199,7 @@ def _result(robot: Any, scene: Any, s: PlannerSettings, report: Any, total_secs:
                       validation_tool_step_m=s.validation.tool_step_m, clearance_m=report.clearance_m,
                       requested_clearance_m=s.validation.clearance_m,
                       tool_path_length_m=tool_len, joint_path_length_rad=joint_len, min_clearance_m=min_clearance,
-                      time_per_stage_secs=times, total_time_secs=total_secs,
+                      time_per_stage_secs=times, total_time_secs=time.perf_counter() - t0,
                       allowed_contacts=tuple(report.allowed_contacts),
                       smoothing_velocity_corners=report.smoothing_velocity_corners)
     return PlanResult(status=status, message=message, robot=robot, scene=scene, q_path=q_path, tool_points=tool_points,
