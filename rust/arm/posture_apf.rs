@@ -111,6 +111,25 @@ fn repulsive(x: f64, d0: f64, k_r: f64) -> (f64, f64) {
     (0.5 * k_r * e * e + slope * (x - xe), slope)
 }
 
+/// One link's term of Eq. 24 at a configuration: the witness point of its nearest obstacle
+/// pair, the direction that moves it away, and `dU/dx` there.
+#[derive(Debug, Clone, Copy)]
+struct Pull {
+    link: usize,
+    point: Point3,
+    outward: Vector3<f64>,
+    slope: f64,
+}
+
+/// The field at one configuration: `U` (Eq. 21-22) and what its gradient differentiates,
+/// measured once (a step's acceptance test measures the state the next gradient starts at).
+#[derive(Debug, Clone)]
+struct FieldAt {
+    u: f64,
+    pulls: Vec<Pull>,
+    frames: [Isometry3; DOF + 1],
+}
+
 /// The potential `U` (Eq. 21-22) at `q`: per link capsule, its nearest obstacle's slack over
 /// `clearance_m` within `d_0`; plus the self-collision pairs the validator checks, within
 /// `d0_self_m` (surface to surface).
@@ -121,36 +140,82 @@ pub fn clearance_potential(
     s: &ApfSettings,
     caps: &mut Vec<WorldCapsule>,
 ) -> f64 {
-    world.capsules_at(q, caps);
+    field_at(world, q, clearance_m, s, caps).u
+}
+
+/// [`clearance_potential`] with the obstacle pulls of Eq. 24 (`caps` left at `q`).
+fn field_at(
+    world: &ArmWorld<'_>,
+    q: &JointVector,
+    clearance_m: f64,
+    s: &ApfSettings,
+    caps: &mut Vec<WorldCapsule>,
+) -> FieldAt {
+    let frames = world.robot.chain.joint_frames(q);
+    caps.resize(
+        world.robot.capsules.len(),
+        (Point3::origin(), Point3::origin(), 0.0),
+    );
+    world.robot.capsules_world_from_frames(&frames, caps);
+    let mut field = FieldAt {
+        u: 0.0,
+        pulls: Vec::new(),
+        frames,
+    };
     let cutoff = clearance_m + s.d0_m;
     if let Some(cm) = hull_model(world, s) {
-        return hull_potential(world, cm, q, clearance_m, s, caps);
+        hull_field(world, cm, clearance_m, s, caps, &mut field);
+        return field;
     }
-    let mut u = 0.0;
     for (c, cap) in caps.iter().enumerate() {
+        // The nearest exact distance, and the last pair found within the running bound
+        // (its witnesses: the pull).
         let mut best = f64::INFINITY;
+        let mut nearest = None;
         for j in 0..world.scene.len() {
             if world.contact_allowed(c, j) {
                 continue;
             }
-            let (d, exact) = world.capsule_obstacle(c, cap, j, best.min(cutoff));
+            let bound = best.min(cutoff);
+            let (d, exact) = world.capsule_obstacle(c, cap, j, bound);
             if exact {
+                if d.distance <= bound {
+                    nearest = Some(d);
+                }
                 best = best.min(d.distance);
             }
         }
-        if best.is_finite() {
-            u += repulsive(best - clearance_m, s.d0_m, s.k_r).0;
+        if !best.is_finite() {
+            continue;
         }
+        let (u, slope) = repulsive(best - clearance_m, s.d0_m, s.k_r);
+        field.u += u;
+        let Some(d) = nearest else { continue };
+        let mut n = d.point_on_link - d.point_on_obstacle;
+        let len = n.norm();
+        if slope == 0.0 || len < 1e-12 {
+            continue;
+        }
+        n /= len;
+        if d.distance + cap.2 < 0.0 {
+            n = -n; // the capsule's axis is inside the obstacle: out is the other way
+        }
+        field.pulls.push(Pull {
+            link: world.robot.capsules[c].link,
+            point: d.point_on_link,
+            outward: n,
+            slope,
+        });
     }
     for &(a, b) in &world.apf_self_pairs {
-        u += repulsive(
+        field.u += repulsive(
             distance_capsule_capsule(&caps[a], &caps[b]),
             s.d0_self_m,
             s.k_r,
         )
         .0;
     }
-    u
+    field
 }
 
 /// The hulls the field measures: a robot read with meshes, unless `on_hulls` is off.
@@ -158,33 +223,41 @@ fn hull_model<'w>(world: &ArmWorld<'w>, s: &ApfSettings) -> Option<&'w Collision
     world.robot.collision.as_ref().filter(|_| s.on_hulls)
 }
 
-/// [`clearance_potential`] on the hulls: per link its nearest obstacle on its hulls
+/// [`field_at`] on the hulls: per link its nearest obstacle on its hulls
 /// ([`ArmWorld::nearest_obstacle_on_hulls`]); per self pair the hull distance where the
-/// bounding capsules (which contain the hulls) are within `d0_self_m`. `caps` are at `q`.
-fn hull_potential(
+/// bounding capsules (which contain the hulls) are within `d0_self_m`. `caps` are at the
+/// field's configuration.
+fn hull_field(
     world: &ArmWorld<'_>,
     cm: &CollisionModel,
-    q: &JointVector,
     clearance_m: f64,
     s: &ApfSettings,
     caps: &[WorldCapsule],
-) -> f64 {
-    let poses = cm.link_poses(&world.robot.chain, q);
+    field: &mut FieldAt,
+) {
+    let poses = cm.link_poses_from_frames(&field.frames);
     let cutoff = clearance_m + s.d0_m;
-    let mut u = 0.0;
     for (c, cap) in caps.iter().enumerate() {
         if let Some(p) = world.nearest_obstacle_on_hulls(cm, &poses, c, cap, cutoff) {
-            u += repulsive(p.gap.distance_m - clearance_m, s.d0_m, s.k_r).0;
+            let (u, slope) = repulsive(p.gap.distance_m - clearance_m, s.d0_m, s.k_r);
+            field.u += u;
+            if let (Some(n), true) = (outward(&p.gap), slope != 0.0) {
+                field.pulls.push(Pull {
+                    link: world.robot.capsules[c].link,
+                    point: p.gap.point_a,
+                    outward: n,
+                    slope,
+                });
+            }
         }
     }
     for &(a, b) in &world.apf_self_pairs {
         let bound = distance_capsule_capsule(&caps[a], &caps[b]);
         if bound < s.d0_self_m {
             let d = cm.pair_distance(&poses, a, b, s.d0_self_m);
-            u += repulsive(d, s.d0_self_m, s.k_r).0;
+            field.u += repulsive(d, s.d0_self_m, s.k_r).0;
         }
     }
-    u
 }
 
 /// The unit direction that moves the link's witness point away from the obstacle (the
@@ -205,68 +278,19 @@ fn outward(gap: &Gap) -> Option<Vector3<f64>> {
 }
 
 /// `∂U/∂θ` (world-frame small rotation of the tool, flange position held) by Eq. 24-26:
-/// `∂U/∂q = Σ_c dU/dx_c · n_cᵀ J_c*(q)` over each capsule's nearest obstacle point, mapped to
-/// the tool by `J_X^{-T}` (damped) and restricted to its orientation rows.
-fn jacobian_gradient(
-    world: &ArmWorld<'_>,
-    q: &JointVector,
-    clearance_m: f64,
-    s: &ApfSettings,
-    caps: &mut Vec<WorldCapsule>,
-) -> Vector3<f64> {
+/// `∂U/∂q = Σ_c dU/dx_c · n_cᵀ J_c*(q)` over each link's pull (its nearest obstacle point),
+/// mapped to the tool by `J_X^{-T}` (damped) and restricted to its orientation rows.
+fn jacobian_gradient(world: &ArmWorld<'_>, field: &FieldAt, s: &ApfSettings) -> Vector3<f64> {
     let chain = &world.robot.chain;
-    world.capsules_at(q, caps);
-    let f = chain.joint_frames(q);
-    let cutoff = clearance_m + s.d0_m;
+    let f = &field.frames;
     let mut grad_q = Vector6::zeros();
-    // Eq. 24's term of one link: dU/dx · nᵀ J*(q) at its witness point.
-    let mut push = |link: usize, point: &Point3, n: &Vector3<f64>, slope: f64| {
-        if let Ok(jp) = chain.point_jacobian_from_frames(&f, link, point) {
-            grad_q += (jp.transpose() * n) * slope;
-        }
-    };
-    if let Some(cm) = hull_model(world, s) {
-        let poses = cm.link_poses_from_frames(&f);
-        for (c, cap) in caps.iter().enumerate() {
-            let Some(p) = world.nearest_obstacle_on_hulls(cm, &poses, c, cap, cutoff) else {
-                continue;
-            };
-            let (_, slope) = repulsive(p.gap.distance_m - clearance_m, s.d0_m, s.k_r);
-            if let (Some(n), true) = (outward(&p.gap), slope != 0.0) {
-                push(world.robot.capsules[c].link, &p.gap.point_a, &n, slope);
-            }
-        }
-    } else {
-        for (c, cap) in caps.iter().enumerate() {
-            let mut best = None;
-            for j in 0..world.scene.len() {
-                if world.contact_allowed(c, j) {
-                    continue;
-                }
-                let bound = best.map_or(cutoff, |b: super::link_distance::LinkObstacleDistance| {
-                    b.distance.min(cutoff)
-                });
-                let (d, exact) = world.capsule_obstacle(c, cap, j, bound);
-                if exact && d.distance <= bound {
-                    best = Some(d);
-                }
-            }
-            let Some(d) = best else { continue };
-            let (_, slope) = repulsive(d.distance - clearance_m, s.d0_m, s.k_r);
-            let mut n = d.point_on_link - d.point_on_obstacle;
-            let len = n.norm();
-            if slope == 0.0 || len < 1e-12 {
-                continue;
-            }
-            n /= len;
-            if d.distance + cap.2 < 0.0 {
-                n = -n; // the capsule's axis is inside the obstacle: out is the other way
-            }
-            push(world.robot.capsules[c].link, &d.point_on_link, &n, slope);
+    for p in &field.pulls {
+        if let Ok(jp) = chain.point_jacobian_from_frames(f, p.link, &p.point) {
+            grad_q += (jp.transpose() * p.outward) * p.slope;
         }
     }
     let flange = f[DOF] * chain.joint6_from_flange();
-    let jx = chain.jacobian_from_frames(&f, &flange.translation.vector);
+    let jx = chain.jacobian_from_frames(f, &flange.translation.vector);
     let jtj = jx.transpose() * jx + Matrix6::identity() * (s.damping * s.damping);
     let fx = match jtj.cholesky() {
         Some(ch) => jx * ch.solve(&grad_q),
@@ -333,7 +357,7 @@ pub fn adjust_orientation_offset(
     let eval = |o: &Vector3<f64>,
                 relaxed: bool,
                 caps: &mut Vec<WorldCapsule>|
-     -> Option<(JointVector, f64)> {
+     -> Option<(JointVector, FieldAt)> {
         let o = clip(*o);
         let target = Isometry3::from_parts(
             (*position).into(),
@@ -358,19 +382,19 @@ pub fn adjust_orientation_offset(
             .filter(|(j, _)| *j <= s.node_jump_rad)
             .min_by(|a, b| a.0.total_cmp(&b.0))?
             .1;
-        let u = clearance_potential(world, &q, clearance_m, s, caps);
-        Some((q, u))
+        let field = field_at(world, &q, clearance_m, s, caps);
+        Some((q, field))
     };
     let mut o = clip(offset * s.offset_decay);
     let mut best = None;
     for r in [false, true] {
         relaxed = r;
         best = eval(&o, relaxed, caps);
-        if best.is_none_or(|(_, u)| u > 0.0) {
+        if best.as_ref().is_none_or(|(_, f)| f.u > 0.0) {
             let o2 = clip(*offset);
-            if let Some((q2, u2)) = eval(&o2, relaxed, caps) {
-                if best.is_none_or(|(_, u)| u2 < u) {
-                    best = Some((q2, u2));
+            if let Some((q2, f2)) = eval(&o2, relaxed, caps) {
+                if best.as_ref().is_none_or(|(_, f)| f2.u < f.u) {
+                    best = Some((q2, f2));
                     o = o2;
                 }
             }
@@ -379,10 +403,10 @@ pub fn adjust_orientation_offset(
             break;
         }
     }
-    let (mut q, mut u) = best?;
+    let (mut q, mut field) = best?;
     let mut steps = 0;
-    while u > 0.0 && steps < s.max_steps {
-        let g = jacobian_gradient(world, &q, clearance_m, s, caps);
+    while field.u > 0.0 && steps < s.max_steps {
+        let g = jacobian_gradient(world, &field, s);
         if !g.iter().all(|x| x.is_finite()) || g.amax() == 0.0 {
             break;
         }
@@ -394,11 +418,11 @@ pub fn adjust_orientation_offset(
             // Eq. 28: the orientation turned by (δα, δβ, δγ) about the world axes.
             let on = (UnitQuaternion::from_scaled_axis(d) * UnitQuaternion::from_scaled_axis(o))
                 .scaled_axis();
-            if let Some((q2, u2)) = eval(&on, relaxed, caps) {
-                if u2 < u {
+            if let Some((q2, f2)) = eval(&on, relaxed, caps) {
+                if f2.u < field.u {
                     o = on;
                     q = q2;
-                    u = u2;
+                    field = f2;
                     accepted = true;
                     break;
                 }
@@ -414,7 +438,7 @@ pub fn adjust_orientation_offset(
         q,
         offset: clip(o),
         steps,
-        potential: u,
+        potential: field.u,
     })
 }
 
