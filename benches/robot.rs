@@ -2,7 +2,8 @@
 //! full-state check against 20 boxes (contact only, and clearance within 10 cm as the APF
 //! asks), self-collision pairs alone, the description load, and the hull of a
 //! 10⁶-triangle mesh; and the planner's validator on one state (`Validator::clearance`,
-//! capsule bounds then hulls where they are near) at the default 15 mm clearance.
+//! capsule bounds then hulls where they are near) at the default 15 mm clearance; the
+//! covering spheres' build (a robot's first plan makes them).
 //! Run: cargo bench --bench robot -- --warm-up-time 1 --measurement-time 3
 
 use std::path::{Path, PathBuf};
@@ -12,7 +13,9 @@ use armplan::arm::{ArmWorld, ValidationSettings, Validator};
 use armplan::geometry::{ConvexPolyhedron, Scene};
 use armplan::kinematics::{JointVector, RobotModel};
 use armplan::math::{Point3, Rotation3, Vector3};
-use armplan::robot::{load_mesh, load_urdf, solid_hull, UrdfOptions};
+use armplan::robot::{
+    load_mesh, load_urdf, solid_hull, SphereCoverSettings, SphereModel, UrdfOptions,
+};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
 fn urdf() -> PathBuf {
@@ -126,6 +129,15 @@ fn bench(c: &mut Criterion) {
         })
     });
     let model = RobotModel::from_description(robot.clone(), None, None).unwrap();
+    // The covering spheres, made on a robot's first plan (its first-plan latency).
+    c.bench_function("ur5_robotiq/sphere_model", |b| {
+        b.iter(|| {
+            black_box(SphereModel::of_robot(
+                &model,
+                &SphereCoverSettings::default(),
+            ))
+        })
+    });
     let settings = ValidationSettings {
         clearance_m: 0.015,
         ..ValidationSettings::default()

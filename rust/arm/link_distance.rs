@@ -237,7 +237,7 @@ impl<'a> ArmWorld<'a> {
     /// The sphere layer for the self pair of bodies `a`, `b`: a lower bound of the distance
     /// between their geometries when it is at least `decide_m`, else `None`. Tried in turn:
     /// the bounding spheres, each body's spheres against the other's faces (in its frame;
-    /// one body's overshoot only; a coarse face set where a shape has many faces),
+    /// one body's overshoot only; a k-DOP for a shape of many faces),
     /// the two sphere sets against each other (only where a body has no faces: with both
     /// face bounds failing, the two-overshoot sphere bound hardly ever decides).
     #[must_use]
@@ -270,13 +270,7 @@ impl<'a> ArmWorld<'a> {
                 let c = Point3::new(spheres.x[k], spheres.y[k], spheres.z[k]);
                 scratch.push(&(to_from_world * c), spheres.r[k]);
             }
-            // Many-faced hulls only on their coarse set: where it cannot decide, the hull GJK
-            // (hill-climbing support) is cheaper than every sphere against every face.
-            let lb = faces_bound(
-                scratch,
-                self.spheres.coarse_faces(to).unwrap_or(faces),
-                decide_m,
-            );
+            let lb = faces_bound(scratch, faces, decide_m);
             best = best.max(lb);
             if best >= decide_m {
                 return Some(best);
@@ -677,15 +671,20 @@ pub(crate) mod tests {
         );
     }
 
-    /// The self-pair sphere layer (coarse face sets for the many-faced hulls) never
-    /// decides with a bound above the exact hull distance of the pair (parry GJK).
+    /// The self-pair sphere layer (k-DOP face sets for the many-faced hulls) never decides
+    /// with a bound above the exact hull distance of the pair (parry GJK).
     #[test]
     fn sphere_pair_bound_is_below_the_hull_distance() {
         let robot = ur5_robotiq();
         let scene = Scene::new(vec![], 0.0).unwrap();
         let w = ArmWorld::new(&robot, &scene);
+        // Bodies with a k-DOP (the force-torque sensor's hull has thousands of faces).
         let coarse: Vec<usize> = (0..w.n_capsules())
-            .filter(|&b| w.spheres.coarse_faces(b).is_some())
+            .filter(|&b| {
+                w.spheres
+                    .faces(b)
+                    .is_some_and(|fs| fs.iter().any(|h| h.len() == crate::robot::COARSE_PLANES))
+            })
             .collect();
         assert!(!coarse.is_empty());
         let cm = robot.collision.as_ref().unwrap();

@@ -45,9 +45,9 @@ pub use link_shape::{LinkShape, ShapeSpec};
 pub use mesh_file::{load_mesh, TriangleMesh};
 pub use signed_distance_convex_convex::{signed_distance, Gap, Posed};
 pub use sphere_cover::{
-    cover_capsule, cover_points, enclosing_ball, hull_planes, SphereCover, SphereCoverSettings,
+    cover_capsule, cover_points, enclosing_ball, PointHull, SphereCover, SphereCoverSettings,
 };
-pub use sphere_model::{BodyReach, PlacedSpheres, SphereModel};
+pub use sphere_model::{BodyReach, PlacedSpheres, SphereModel, COARSE_PLANES};
 pub use urdf_collision::{
     load_urdf, load_urdf_str, resolve_mesh_path, Decomposition, LoadedRobot, SrdfChoice,
     UrdfOptions,

@@ -90,41 +90,71 @@ pub fn cover_points(
     rounding: f64,
     settings: &SphereCoverSettings,
 ) -> Option<SphereCover> {
-    match points {
-        [] => None,
-        [p] => Some(SphereCover {
-            spheres: vec![SphereBound {
-                center: *p,
-                radius: padded(rounding),
-            }],
-            overshoot_m: 0.0,
-        }),
-        [a, b] => Some(cover_capsule(a, b, rounding, settings)),
-        _ => Some(match hull_of(points) {
-            Some(hull) => cover_polytope(&hull, points, rounding, settings),
-            None => {
-                let (center, r) = enclosing_ball(points);
-                SphereCover {
-                    spheres: vec![SphereBound {
-                        center,
-                        radius: padded(r + rounding),
-                    }],
-                    // Every ball point is within 2r of every point of the shape.
-                    overshoot_m: 2.0 * r,
-                }
-            }
-        }),
-    }
+    PointHull::new(points).cover(rounding, settings)
 }
 
-/// Face planes `n · x ≤ d` (unit normals) of the convex hull of `points`, when it spans a
-/// volume and contains every point; `None` otherwise (flat or collapsed sets).
-#[must_use]
-pub fn hull_planes(points: &[Point3]) -> Option<Vec<(Vector3, f64)>> {
-    if points.len() < 4 {
-        return None;
+/// A point set and its convex hull, made once for both its face planes and its cover (the
+/// hull is most of either's cost on a mesh's few hundred vertices).
+pub struct PointHull<'a> {
+    points: &'a [Point3],
+    /// The hull when the points span a volume and it contains them all.
+    hull: Option<ParryHull>,
+}
+
+impl<'a> PointHull<'a> {
+    /// The hull of `points` (none for fewer than 3, or flat or collapsed sets).
+    #[must_use]
+    pub fn new(points: &'a [Point3]) -> Self {
+        let hull = if points.len() < 3 {
+            None
+        } else {
+            hull_of(points)
+        };
+        Self { points, hull }
     }
-    hull_of(points).map(|h| face_planes(&h))
+
+    /// Face planes `n · x ≤ d` (unit normals) of the hull; `None` without one or for fewer
+    /// than 4 points.
+    #[must_use]
+    pub fn planes(&self) -> Option<Vec<(Vector3, f64)>> {
+        if self.points.len() < 4 {
+            return None;
+        }
+        self.hull.as_ref().map(face_planes)
+    }
+
+    /// Spheres covering the hull grown by `rounding` (m): a polytope cover when the points
+    /// span a volume, else one ball about all of them (which covers too). `None` for an
+    /// empty point list.
+    #[must_use]
+    pub fn cover(&self, rounding: f64, settings: &SphereCoverSettings) -> Option<SphereCover> {
+        let points = self.points;
+        match points {
+            [] => None,
+            [p] => Some(SphereCover {
+                spheres: vec![SphereBound {
+                    center: *p,
+                    radius: padded(rounding),
+                }],
+                overshoot_m: 0.0,
+            }),
+            [a, b] => Some(cover_capsule(a, b, rounding, settings)),
+            _ => Some(match &self.hull {
+                Some(hull) => cover_polytope(hull, points, rounding, settings),
+                None => {
+                    let (center, r) = enclosing_ball(points);
+                    SphereCover {
+                        spheres: vec![SphereBound {
+                            center,
+                            radius: padded(r + rounding),
+                        }],
+                        // Every ball point is within 2r of every point of the shape.
+                        overshoot_m: 2.0 * r,
+                    }
+                }
+            }),
+        }
+    }
 }
 
 /// The convex hull of `points` when it spans a volume and contains every point (parry

@@ -5,9 +5,7 @@
 //! plus one sphere around each body's spheres for the first cull.
 
 use super::bounds::SphereBound;
-use super::sphere_cover::{
-    cover_capsule, cover_points, enclosing_ball, hull_planes, SphereCoverSettings,
-};
+use super::sphere_cover::{cover_capsule, enclosing_ball, PointHull, SphereCoverSettings};
 use crate::geometry::{HalfSpaces, SphereSoa, SPHERE_LANES};
 use crate::kinematics::{RobotModel, DOF};
 use crate::math::{Isometry3, Point3};
@@ -24,19 +22,16 @@ pub struct SphereModel {
     bounding: Vec<SphereBound>,
     /// Per body, the largest overshoot of its spheres beyond its geometry (m).
     overshoot_m: Vec<f64>,
-    /// Per body, its convex shapes as half-spaces (chain-link frame) when every shape is a
-    /// polytope (meshes, boxes, cylinders' prisms), for sphere-vs-faces self bounds.
+    /// Per body, its convex shapes as half-spaces holding them (chain-link frame) when every
+    /// shape is a polytope (meshes, boxes, cylinders' prisms), for sphere-vs-faces self
+    /// bounds: a shape's own face planes, or for a shape of more than [`COARSE_PLANES`]
+    /// faces a k-DOP (where it cannot decide, the hull GJK is cheaper than the full faces).
     faces: Vec<Option<Vec<HalfSpaces>>>,
-    /// Per body with a shape of more than [`COARSE_PLANES`] faces, per shape at most that
-    /// many planes holding it (the shape's own when few, else a k-DOP): what the
-    /// sphere-vs-faces self bound uses for such bodies (where it cannot decide, the hull GJK
-    /// is cheaper than the full faces).
-    coarse_faces: Vec<Option<Vec<HalfSpaces>>>,
     /// Per body, how far it reaches from its joint frame, for motion bounds.
     reach: Vec<BodyReach>,
 }
 
-/// Most planes per shape in the coarse face sets. Mesh hulls carry up to thousands of faces
+/// Most planes per shape in the face sets. Mesh hulls carry up to thousands of faces
 /// (the UR5+Robotiq force-torque sensor 5205): every sphere against every face would cost
 /// more than the hull GJK it is meant to save. 128 spread directions leave at most ~0.2 rad
 /// between a normal and the nearest direction (1.6% of a round link's radius of slack).
@@ -55,17 +50,18 @@ fn spread_directions(n: usize) -> Vec<crate::math::Vector3> {
         .collect()
 }
 
-/// At most [`COARSE_PLANES`] half-spaces holding `pts`: `own` when it has no more, else the
-/// k-DOP on [`spread_directions`].
-fn coarse_half_spaces(own: &HalfSpaces, pts: &[Point3]) -> HalfSpaces {
-    if own.len() <= COARSE_PLANES {
-        return own.clone();
+/// At most [`COARSE_PLANES`] half-spaces holding `pts`: the hull's own face `planes` when
+/// it has no more, else the k-DOP on [`spread_directions`] (raising thousands of face planes
+/// over thousands of vertices was most of a robot's sphere build).
+fn face_set(planes: &[(crate::math::Vector3, f64)], pts: &[Point3]) -> HalfSpaces {
+    if planes.len() <= COARSE_PLANES {
+        return HalfSpaces::of_planes_containing(planes, pts);
     }
-    let planes: Vec<(crate::math::Vector3, f64)> = spread_directions(COARSE_PLANES)
+    let kdop: Vec<(crate::math::Vector3, f64)> = spread_directions(COARSE_PLANES)
         .into_iter()
         .map(|n| (n, f64::NEG_INFINITY))
         .collect();
-    HalfSpaces::of_planes_containing(&planes, pts)
+    HalfSpaces::of_planes_containing(&kdop, pts)
 }
 
 /// How far a body reaches in the joint frame it rides on (m): what a joint motion's bound
@@ -125,7 +121,6 @@ impl SphereModel {
             bounding: Vec::new(),
             overshoot_m: Vec::new(),
             faces: Vec::new(),
-            coarse_faces: Vec::new(),
             reach: Vec::new(),
         };
         let joints = robot.chain.joints();
@@ -133,7 +128,6 @@ impl SphereModel {
             let mut spheres = Vec::new();
             let mut overshoot: f64 = 0.0;
             let mut faces: Option<Vec<HalfSpaces>> = None;
-            let mut coarse: Vec<HalfSpaces> = Vec::new();
             let collision_link = robot.collision.as_ref().and_then(|cm| cm.links().get(b));
             // Frame-k coordinates of what the body moves (and their rounding), for its reach.
             let mut frame_points = Vec::new();
@@ -150,15 +144,12 @@ impl SphereModel {
                         frame_rounding = frame_rounding.max(rounding);
                         let w = chain_link_from_link * link_from_shape;
                         let pts: Vec<Point3> = pts.iter().map(|p| w * p).collect();
-                        match (rounding == 0.0, hull_planes(&pts), all_faces.as_mut()) {
-                            (true, Some(planes), Some(v)) => {
-                                let own = HalfSpaces::of_planes_containing(&planes, &pts);
-                                coarse.push(coarse_half_spaces(&own, &pts));
-                                v.push(own);
-                            }
+                        let hull = PointHull::new(&pts);
+                        match (rounding == 0.0, hull.planes(), all_faces.as_mut()) {
+                            (true, Some(planes), Some(v)) => v.push(face_set(&planes, &pts)),
                             _ => all_faces = None,
                         }
-                        if let Some(c) = cover_points(&pts, rounding, settings) {
+                        if let Some(c) = hull.cover(rounding, settings) {
                             overshoot = overshoot.max(c.overshoot_m);
                             spheres.extend(c.spheres);
                         }
@@ -198,10 +189,6 @@ impl SphereModel {
                 own_axis.as_ref(),
             ));
             model.push_body(spheres, overshoot);
-            let needs_coarse = faces
-                .as_ref()
-                .is_some_and(|f| f.iter().any(|h| h.len() > COARSE_PLANES));
-            model.coarse_faces.push(needs_coarse.then_some(coarse));
             model.faces.push(faces);
         }
         model
@@ -286,15 +273,8 @@ impl SphereModel {
         self.reach[b]
     }
 
-    /// Body `b`'s convex shapes as at most [`COARSE_PLANES`] half-spaces each (chain-link
-    /// frame), when all are polytopes and one has more faces than that.
-    #[must_use]
-    pub fn coarse_faces(&self, b: usize) -> Option<&[HalfSpaces]> {
-        self.coarse_faces.get(b)?.as_deref()
-    }
-
-    /// Body `b`'s convex shapes as half-spaces in its chain-link frame, when all are
-    /// polytopes.
+    /// Body `b`'s convex shapes as half-spaces holding them in its chain-link frame (at most
+    /// [`COARSE_PLANES`] each), when all are polytopes.
     #[must_use]
     pub fn faces(&self, b: usize) -> Option<&[HalfSpaces]> {
         self.faces.get(b)?.as_deref()
