@@ -166,8 +166,13 @@ fn hull_of(points: &[Point3]) -> Option<ParryHull> {
         .iter()
         .fold((points[0], points[0]), |(l, h), p| (l.inf(p), h.sup(p)));
     let tol = 1e-9 * (hi - lo).norm();
+    // The hull's vertices (copies of input points) are in it: only the other points are
+    // tested against every face (a mesh hull's thousands of vertices are nearly all kept).
+    let bits = |p: &Point3| p.coords.map(f64::to_bits);
+    let vertices: std::collections::HashSet<_> = hull.points().iter().map(bits).collect();
     let contains_all = points
         .iter()
+        .filter(|p| !vertices.contains(&bits(p)))
         .all(|p| planes.iter().all(|(n, d)| n.dot(&p.coords) <= d + tol));
     (contains_all && !planes.is_empty()).then_some(hull)
 }
