@@ -1,12 +1,15 @@
 """Throughput of ap.plan_many: 1000 Table VII queries with 1 and 2 workers (threads backend).
 
     python benches/plan_many.py [--n 1000] [--workers 1 2] [--planner arm|search|grid] [--processes] [--ray]
+                                [--rounds K]
 
 `--planner arm` (default) plans whole-arm motions with ap.plan on Table VII's seeded random
 start/goal poses (Case 1 and Case 2, radius 0.05 m, n/2 pairs each). `--planner search` / `grid` run the
 end-effector search alone (ap.search.improved_astar / grid_astar on Table I/III points jittered
 by a seeded ±1 unit) — the same batch machinery on a kernel that exists without the arm planner. The results
-of every worker count must be identical (checked). Prints one table row per worker count.
+of every worker count must be identical (checked). Prints one table row per worker count; with
+`--rounds K` the threads runs are repeated K times, alternating, and the median of each round's
+speed-up over its own one-worker run is printed (a shared host's CPU speed drifts between runs).
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ import argparse
 import functools
 import os
 import platform
+import statistics
 import time
 
 import numpy as np
@@ -65,6 +69,7 @@ def main() -> None:
     parser.add_argument("--planner", choices=["arm", "search", "grid"], default="arm")
     parser.add_argument("--ray", action="store_true", help="also run backend='ray' with the largest worker count")
     parser.add_argument("--processes", action="store_true", help="also run backend='processes' with each worker count > 1")
+    parser.add_argument("--rounds", type=int, default=1, help="repeat the threads runs, alternating; print median speed-ups")
     args = parser.parse_args()
     cpu = next((ln.split(":", 1)[1].strip() for ln in open("/proc/cpuinfo") if ln.startswith("model name")), "?")
     print(f"machine: {platform.machine()} {cpu}, nproc={os.cpu_count()}, python {platform.python_version()}, armplan {ap.__version__}")
@@ -77,9 +82,10 @@ def main() -> None:
     print(f"{'backend':9} {'workers':>7} {'seconds':>8} {'plans/s':>8} {'speed-up':>8} {'success':>8}")
     base = None
     reference = None
-    runs = [("threads", w) for w in args.workers]
+    runs = [("threads", w) for _ in range(args.rounds) for w in args.workers]
     runs += [("processes", w) for w in args.workers if w > 1 and args.processes]
     runs += [("ray", max(args.workers))] if args.ray else []
+    seconds: dict[int, list[float]] = {}
     for backend, w in runs:
         if backend == "ray":
             import ray
@@ -96,9 +102,19 @@ def main() -> None:
         if reference is None:
             reference = keys
         assert keys == reference, f"results differ with {backend} x{w}"
+        if backend == "threads":
+            seconds.setdefault(w, []).append(dt)
+            if w == args.workers[0]:
+                base = dt  # each round against its own first worker count
         base = base or dt
         ok = sum(bool(r) for r in results)
         print(f"{backend:9} {w:7d} {dt:8.2f} {total / dt:8.1f} {base / dt:7.2f}x {ok:4d}/{total}")
+    if args.rounds > 1:
+        first = seconds[args.workers[0]]
+        for w in args.workers[1:]:
+            ratios = sorted(a / b for a, b in zip(first, seconds[w]))
+            print(f"threads x{w} over x{args.workers[0]}, {len(ratios)} alternating rounds: median speed-up "
+                  f"{statistics.median(ratios):.2f}x (min {ratios[0]:.2f}, max {ratios[-1]:.2f})")
     print(f"results identical across worker counts: yes; load average after: {os.getloadavg()[0]:.2f}")
 
 
