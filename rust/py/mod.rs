@@ -9,6 +9,7 @@ mod interrupt;
 mod kinematics;
 mod plan;
 mod robot_description;
+mod rotations;
 mod search;
 mod settings;
 mod shapes;
@@ -30,5 +31,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     batch::register(m)?;
     validate::register(m)?;
     robot_description::register(m)?;
+    rotations::register(m)?;
     Ok(())
 }

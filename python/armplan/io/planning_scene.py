@@ -19,7 +19,6 @@ robot's base (`base_frame`, placed by `world_from_base`). Anything that cannot b
 from __future__ import annotations
 
 import math
-import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from os import PathLike
@@ -29,8 +28,8 @@ from typing import Annotated, Any, Literal, Optional, Union
 import numpy as np
 import yaml
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, model_validator
-from scipy.spatial.transform import Rotation
 
+from .. import _core
 from .._validate import as_pose
 from ..errors import ArmplanError, SceneError
 from ..model.scene import (AllowedCollisionMatrix, Box, Cone, ConvexPolyhedron, Cylinder, HalfSpace, Obstacle, Scene, Sphere,
@@ -505,7 +504,7 @@ def _octomap_has_data(octomap: Any) -> bool:
 def _matrix(position: tuple[float, float, float], quat_xyzw: tuple[float, float, float, float]) -> np.ndarray:
     t = np.eye(4)
     q = np.asarray(quat_xyzw, dtype=np.float64)
-    t[:3, :3] = Rotation.from_quat(q / np.linalg.norm(q)).as_matrix()
+    t[:3, :3] = _core.rotation_from_quat_xyzw(q)
     t[:3, 3] = position
     return t
 
@@ -658,9 +657,7 @@ def _obstacle(kind: str, data: Any, t: np.ndarray, name: str, path: str, source:
 
 
 def _rpy(rotation: np.ndarray) -> np.ndarray:
-    with warnings.catch_warnings():  # gimbal lock: scipy picks one of the equivalent angle sets
-        warnings.simplefilter("ignore", UserWarning)
-        return Rotation.from_matrix(rotation).as_euler("xyz")
+    return _core.rpy_from_rotation(np.ascontiguousarray(rotation, dtype=np.float64))
 
 
 def _attached(a: AttachedCollisionObjectMsg, where: str, source: str, mesh: MeshMode) -> AttachedObject:
@@ -751,7 +748,7 @@ def write_planning_scene(
 
 
 def _pose_doc(center: Any, rpy: Any = (0.0, 0.0, 0.0)) -> dict[str, list[float]]:
-    quat_xyzw = Rotation.from_euler("xyz", rpy).as_quat()
+    quat_xyzw = _core.quat_xyzw_from_rpy(np.asarray(rpy, dtype=np.float64))
     return {"position": [float(v) for v in center], "orientation": [float(v) for v in quat_xyzw]}
 
 
