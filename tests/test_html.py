@@ -112,3 +112,33 @@ def test_screenshot_is_not_blank(viewer):
     red = np.mean((img[:, :, 0] > 0.6) & (img[:, :, 1] < 0.55) & (img[:, :, 2] < 0.55))
     assert red > 0.002, red
     shutil.copy(shot, tmp / "keep.png")
+
+
+@pytest.fixture(scope="module")
+def mesh_viewer(tmp_path_factory):
+    import armplan as ap
+
+    tmp = tmp_path_factory.mktemp("html_mesh")
+    robot = ap.robots.ur5_robotiq()
+    scene = ap.Scene([ap.Box(center=[0.6, 0.0, 1.2], size=[0.1, 0.6, 0.3])])
+    result = ap.plan(robot, scene, start=np.array([0.0, -1.2, 1.0, -1.4, -1.57, 0.0]),
+                     goal=np.array([1.2, -1.0, 0.8, -1.2, -1.57, 0.3]))
+    assert result, result.message
+    return result, result.to_html(tmp / "ur5.html"), tmp
+
+
+def test_a_mesh_robot_is_drawn_as_its_collision_hulls(mesh_viewer):
+    from armplan.viz.html import _VERTEX_BUDGET
+
+    result, path, tmp = mesh_viewer
+    fig = figure_html(result)
+    arm = next(t for t in fig.data if t.name == "arm")
+    n_vertices = sum(len(v) for _, v, _ in result.robot.collision_meshes)
+    assert arm.type == "mesh3d" and len(arm.x) == n_vertices
+    # The frames move every vertex and keep within the file's vertex budget.
+    assert 2 <= len(fig.frames) <= _VERTEX_BUDGET // n_vertices
+    assert all(len(f.data[0].x) == n_vertices for f in fig.frames)
+    rep = report(path, tmp)
+    assert rep["errors"] == [] and rep["log_errors"] == [], rep
+    assert rep["plotted"] and rep["frames"] == len(fig.frames) and rep["webgl"] >= 1
+    assert path.stat().st_size < 15_000_000

@@ -72,3 +72,19 @@ def test_point_search_figure_for_table_scenes(tmp_path):
         assert img[:, :, :3].std() > 0.05
     with pytest.raises(ap.InvalidInputError, match="N, 3"):
         plot_search(probs["env1"].scene, np.zeros((3, 2)), tmp_path / "bad.png")
+
+
+def test_the_arm_is_drawn_as_its_collision_bodies():
+    """Each drawn pose outlines every collision body (the mesh robot's 18 hulls), not capsules."""
+    from matplotlib.patches import Polygon
+
+    robot = ap.robots.ur5_robotiq()
+    scene = ap.Scene([ap.Box(center=[0.6, 0.0, 1.2], size=[0.1, 0.6, 0.3])])
+    result = ap.plan(robot, scene, start=np.array([0.0, -1.2, 1.0, -1.4, -1.57, 0.0]),
+                     goal=np.array([1.2, -1.0, 0.8, -1.2, -1.57, 0.3]))
+    assert result, result.message
+    fig = figure_result(result, n_poses=3, motion=False)
+    n_bodies = len(robot.collision_meshes)
+    for ax in fig.axes:
+        outlines = [p for p in ax.patches if isinstance(p, Polygon) and p.get_zorder() == 2]
+        assert len(outlines) == 3 * n_bodies

@@ -281,3 +281,49 @@ def test_self_collision_of_a_mesh_robot_agrees_with_an_independent_mesh_checker(
             agree_free += bool(ours)
     assert not ap.planning.planner.validate_q_path(robot, empty, qs[-1][None], clearance_m=0.0)[0]
     assert free > 50 and agree_free >= 0.6 * free, (agree_free, free)
+
+
+def test_collision_meshes_are_what_the_independent_checker_places_and_contain_its_meshes(robot: ap.Robot) -> None:
+    """What the PNG and HTML views draw (``collision_meshes`` at ``collision_poses``) sits where the
+    oracle (its own URDF FK and STL reader, no armplan code) puts each link, and each drawn hull
+    contains the link's collision meshes as the oracle reads them."""
+    from scipy.spatial import ConvexHull
+
+    from oracle.checker import MeshChecker, robot_dir
+
+    oracle = MeshChecker(robot_dir() / "ur5_robotiq.urdf", robot_dir() / "ur5_robotiq.srdf")
+    meshes = robot.collision_meshes
+    assert [n for n, _, _ in meshes] == robot.collision_link_names
+    rng = np.random.default_rng(5)
+    for q in [Q, *rng.uniform(-3.0, 3.0, (2, 6))]:
+        poses = robot.collision_poses(q)
+        links = oracle.model.link_poses(q[None, :])
+        for (name, verts, tris), pose in zip(meshes, poses):
+            np.testing.assert_allclose(pose, links[name][0], atol=1e-9, err_msg=name)
+            assert tris.min() >= 0 and tris.max() < len(verts)
+        world = {n: v @ t[:3, :3].T + t[:3, 3] for (n, v, _), t in zip(meshes, poses)}
+        for g in oracle.model.geometries:
+            if g.kind != "mesh":
+                continue
+            place = links[g.link][0] @ g.link_from_geometry
+            pts = g.vertices @ place[:3, :3].T + place[:3, 3]
+            pts = pts[ConvexHull(pts).vertices]  # the mesh is inside our hull iff its hull's vertices are
+            hull = ConvexHull(world[g.link])
+            outside = (pts @ hull.equations[:, :3].T + hull.equations[:, 3]).max()
+            assert outside < 1e-6, (g.link, outside)
+
+
+def test_capsule_robots_draw_their_capsules() -> None:
+    robot = ap.robots.aubo_i10()
+    meshes = robot.collision_meshes
+    assert len(meshes) == len(robot.link_capsules(np.zeros(6)))
+    q = np.array([0.3, -0.5, 1.0, 0.2, -0.7, 0.4])
+    caps = robot.link_capsules(q)
+    radii = np.asarray(robot.capsule_radii)
+    for (_, verts, _), pose, (p0, p1), r in zip(meshes, robot.collision_poses(q), caps, radii):
+        world = verts @ pose[:3, :3].T + pose[:3, 3]
+        # Every drawn vertex is on the capsule's surface: its distance to the axis is the radius.
+        d = p1 - p0
+        s = np.clip(((world - p0) @ d) / max(d @ d, 1e-300), 0.0, 1.0)
+        dist = np.linalg.norm(world - (p0 + s[:, None] * d), axis=1)
+        np.testing.assert_allclose(dist, r, atol=1e-9)

@@ -378,6 +378,60 @@ impl RobotModel {
         }
     }
 
+    /// What validation judges, for drawing: per collision body its name and a surface mesh
+    /// (vertices in the body's frame, triangles) — a mesh robot's collision links with their
+    /// shapes' hulls and primitives, a capsule robot's capsules. Poses:
+    /// [`RobotModel::collision_body_poses`].
+    #[must_use]
+    pub fn collision_body_meshes(&self) -> Vec<(String, Vec<Point3>, Vec<[u32; 3]>)> {
+        let links = self.chain.links();
+        if let Some(cm) = &self.collision {
+            return cm
+                .links()
+                .iter()
+                .map(|l| {
+                    let (mut verts, mut tris) = (Vec::new(), Vec::new());
+                    for (link_from_shape, shape) in &l.shapes {
+                        let (v, t) = shape.surface_mesh();
+                        let base = verts.len() as u32;
+                        verts.extend(v.iter().map(|p| link_from_shape * p));
+                        tris.extend(t.iter().map(|f| f.map(|i| i + base)));
+                    }
+                    (l.name.clone(), verts, tris)
+                })
+                .collect();
+        }
+        self.capsules
+            .iter()
+            .map(|c| {
+                let (v, t) =
+                    parry3d_f64::shape::Capsule::new(c.p0, c.p1, c.radius).to_trimesh(16, 6);
+                let name = links
+                    .get(c.link)
+                    .map_or_else(String::new, |l| l.name.clone());
+                (name, v, t)
+            })
+            .collect()
+    }
+
+    /// `world_from_body` of each body of [`RobotModel::collision_body_meshes`] at `q`.
+    #[must_use]
+    pub fn collision_body_poses(&self, q: &JointVector) -> Vec<Isometry3> {
+        if let Some(cm) = &self.collision {
+            return cm.link_poses(&self.chain, q);
+        }
+        let f = self.chain.joint_frames(q);
+        let links = self.chain.links();
+        self.capsules
+            .iter()
+            .map(|c| {
+                links
+                    .get(c.link)
+                    .map_or_else(Isometry3::identity, |l| f[l.frame] * l.frame_from_link)
+            })
+            .collect()
+    }
+
     /// Spheres covering every collision body (the capsules, or the collision links' shapes of
     /// a robot read with its meshes) at the default overshoot, made on the first call. Made
     /// from the bodies as they are then: edit `capsules` or `collision` before checking.

@@ -3,12 +3,13 @@
 
 use std::path::PathBuf;
 
-use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 
 use super::errors::{invalid, PyCoreResult};
 use super::geometry::PyScene;
-use super::kinematics::{limits_from, pose_from, q_from, PyRobot};
+use super::kinematics::{limits_from, pose_from, poses_to, q_from, PyRobot};
 use crate::kinematics::RobotModel;
 use crate::robot::{
     load_urdf, Decomposition, LinkShape, Other, PairClearance, ShapeSpec, SrdfChoice, UrdfOptions,
@@ -153,6 +154,34 @@ pub(crate) fn robot_collision_pairs(robot: &PyRobot) -> Vec<(String, String)> {
     out
 }
 
+/// One body's surface for drawing: name, vertices `(V, 3)` in its frame, triangles `(T, 3)`.
+type BodyMesh<'py> = (String, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<u32>>);
+
+/// Per collision body (what validation judges): its [`BodyMesh`].
+#[pyfunction]
+pub(crate) fn robot_collision_meshes<'py>(py: Python<'py>, robot: &PyRobot) -> Vec<BodyMesh<'py>> {
+    let meshes = py.detach(|| robot.inner.collision_body_meshes());
+    meshes
+        .into_iter()
+        .map(|(name, v, t)| {
+            let verts = Array2::from_shape_fn((v.len(), 3), |(i, k)| v[i][k]).into_pyarray(py);
+            let tris = Array2::from_shape_fn((t.len(), 3), |(i, k)| t[i][k]).into_pyarray(py);
+            (name, verts, tris)
+        })
+        .collect()
+}
+
+/// `(B, 4, 4)` `world_from_body` of the bodies of `robot_collision_meshes` at q `(6,)`.
+#[pyfunction]
+pub(crate) fn robot_collision_poses<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    q: PyReadonlyArray1<'py, f64>,
+) -> PyCoreResult<Bound<'py, PyArray3<f64>>> {
+    let q = q_from("q", &q)?;
+    Ok(poses_to(py, &robot.inner.collision_body_poses(&q)))
+}
+
 /// `(link1, link2, reason)` pairs never checked (the allowed-collision matrix).
 #[pyfunction]
 pub(crate) fn robot_allowed_collision_pairs(robot: &PyRobot) -> Vec<(String, String, String)> {
@@ -267,6 +296,8 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(robot_has_collision_model, m)?)?;
     m.add_function(wrap_pyfunction!(robot_collision_link_names, m)?)?;
     m.add_function(wrap_pyfunction!(robot_collision_pairs, m)?)?;
+    m.add_function(wrap_pyfunction!(robot_collision_meshes, m)?)?;
+    m.add_function(wrap_pyfunction!(robot_collision_poses, m)?)?;
     m.add_function(wrap_pyfunction!(robot_allowed_collision_pairs, m)?)?;
     m.add_function(wrap_pyfunction!(robot_acm_source, m)?)?;
     m.add_function(wrap_pyfunction!(robot_state_clearance, m)?)?;

@@ -195,6 +195,26 @@ impl LinkShape {
         }
     }
 
+    /// A triangle mesh of the shape's surface in the shape frame, for drawing (round shapes
+    /// as parry discretises them, a hull as its facets).
+    #[must_use]
+    pub fn surface_mesh(&self) -> (Vec<Point3>, Vec<[u32; 3]>) {
+        match &self.parry {
+            Parry::Box(s) => s.to_trimesh(),
+            Parry::Sphere(s) => s.to_trimesh(12, 8),
+            Parry::Cylinder(s) => {
+                let (v, t) = s.to_trimesh(24);
+                let w = self.shape_from_parry();
+                (v.iter().map(|p| w * p).collect(), t)
+            }
+            Parry::Capsule(s) => s.to_trimesh(16, 6),
+            Parry::Hull(_) => {
+                parry3d_f64::shape::ConvexPolyhedron::from_convex_hull(&self.vertices)
+                    .map_or_else(|| (Vec::new(), Vec::new()), |h| h.to_trimesh())
+            }
+        }
+    }
+
     /// Points whose convex hull, grown by [`Self::rounding`], contains the shape (shape
     /// frame). Used to fit conservative bounds.
     #[must_use]

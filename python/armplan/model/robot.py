@@ -97,12 +97,13 @@ class Robot:
     Immutable and safe to share between threads.
     """
 
-    __slots__ = ("_core", "_name", "_capsules")
+    __slots__ = ("_core", "_name", "_capsules", "_meshes")
 
     def __init__(self, core: _core.Robot, *, name: str = "", capsules: Sequence[Capsule] = ()) -> None:
         self._core = core
         self._name = name
         self._capsules = tuple(capsules)
+        self._meshes: list[tuple[str, FloatArray, np.ndarray]] | None = None
 
     # --- construction -------------------------------------------------------------------
 
@@ -545,6 +546,20 @@ class Robot:
     def link_frames(self, q: Any) -> FloatArray:
         """``(L, 4, 4)`` poses ``world_from_link`` of every chain link (``link_names``) at q ``(6,)``."""
         return self._core.link_frames(_arr("q", q, (6,)))
+
+    @property
+    def collision_meshes(self) -> list[tuple[str, FloatArray, np.ndarray]]:
+        """What validation judges, as surface meshes for drawing: per collision body ``(name,
+        vertices (V, 3) in the body's frame (m), triangles (T, 3) of vertex indices)`` — the mesh
+        model's links (their shapes' hulls and primitives) or, for capsule robots, the capsules.
+        Made once per robot; poses from :meth:`collision_poses`."""
+        if self._meshes is None:
+            self._meshes = [(n, v, t.astype(np.int64)) for n, v, t in _core.robot_collision_meshes(self._core)]
+        return self._meshes
+
+    def collision_poses(self, q: Any) -> FloatArray:
+        """``(B, 4, 4)`` ``world_from_body`` of the bodies of :attr:`collision_meshes` at q ``(6,)``."""
+        return _core.robot_collision_poses(self._core, _arr("q", q, (6,)))
 
     def link_capsules(self, q: Any) -> FloatArray:
         """Capsule end points in the world frame.

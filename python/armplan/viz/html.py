@@ -1,8 +1,9 @@
 """An interactive, self-contained HTML view of a plan (plotly; works offline).
 
 One file with plotly.js inlined (``include_plotlyjs=True``, about 4.5 MB): the obstacles as
-meshes, the raw tool nodes and the smoothed tool path, and the arm (its link capsules as thick
-segments) animated along the trajectory with a slider and a play button.
+meshes, the raw tool nodes and the smoothed tool path, and the arm as its collision geometry (what
+validation judges: a mesh robot's hulls, a capsule robot's capsules; a robot without them as the
+polyline of its capsule axes) animated along the trajectory with a slider and a play button.
 """
 
 from __future__ import annotations
@@ -49,6 +50,28 @@ def _arm_xyz(capsules: np.ndarray) -> tuple[list[float], list[float], list[float
     return chain[:, 0].tolist(), chain[:, 1].tolist(), chain[:, 2].tolist()
 
 
+#: Arm vertices over all frames: a robot of many (the UR5 + Robotiq's hulls: 7 160) gets fewer
+#: frames (34), so the file stays under ~10 MB.
+_VERTEX_BUDGET = 250_000
+
+
+class _ArmMesh:
+    """A robot's collision bodies as one triangle mesh, placed at a configuration."""
+
+    def __init__(self, robot: Any) -> None:
+        self.robot = robot
+        meshes = robot.collision_meshes
+        self.local = [v for _, v, _ in meshes]
+        offsets = np.cumsum([0] + [len(v) for v in self.local])
+        self.triangles = np.concatenate([t + o for (_, _, t), o in zip(meshes, offsets)]) if meshes else np.zeros((0, 3), int)
+        self.n_vertices = int(offsets[-1])
+
+    def at(self, q: np.ndarray) -> np.ndarray:
+        poses = self.robot.collision_poses(q)
+        # float32 (well below 0.1 mm here) halves what the frames write.
+        return np.concatenate([v @ t[:3, :3].T + t[:3, 3] for v, t in zip(self.local, poses)]).astype(np.float32)
+
+
 def figure_html(result: Any, *, n_frames: int = 60, title: Optional[str] = None) -> Any:
     """The :class:`plotly.graph_objects.Figure` of :func:`write_html`."""
     import plotly.graph_objects as go
@@ -69,35 +92,54 @@ def figure_html(result: Any, *, n_frames: int = 60, title: Optional[str] = None)
         traces.append(go.Scatter3d(x=nodes[:, 0], y=nodes[:, 1], z=nodes[:, 2], mode="lines+markers",
                                    line=dict(color="#d9822b", width=2, dash="dash"), marker=dict(size=3),
                                    name="raw tool nodes"))
+    arm = _ArmMesh(robot) if getattr(robot, "collision_meshes", None) is not None else None
+    if arm is not None and arm.n_vertices:
+        n_frames = min(n_frames, max(2, _VERTEX_BUDGET // arm.n_vertices))
     idx = np.unique(np.linspace(0, len(q) - 1, min(n_frames, len(q))).round().astype(int)) if len(q) else np.zeros(0, int)
     caps = [np.asarray(robot.link_capsules(q[i])) for i in idx]
     tools = [np.asarray(robot.fk(q[i]))[:3, 3] for i in idx]
-    for label, c, colour in (("start pose", caps[0] if caps else None, "#2b7bba"), ("goal pose", caps[-1] if caps else None, "#2e9e44")):
-        if c is not None:
-            x, y, z = _arm_xyz(c)
-            traces.append(go.Scatter3d(x=x, y=y, z=z, mode="lines", line=dict(color=colour, width=4), opacity=0.35,
-                                       name=label, hoverinfo="skip"))
+    bodies = [arm.at(q[i]) for i in idx] if arm is not None else []
+    tri = arm.triangles if arm is not None else None
+
+    def arm_trace(n: int, **style: Any) -> Any:
+        if tri is not None:
+            v = bodies[n]
+            return go.Mesh3d(x=v[:, 0], y=v[:, 1], z=v[:, 2], i=tri[:, 0], j=tri[:, 1], k=tri[:, 2], flatshading=True,
+                             hoverinfo="skip", **style)
+        x, y, z = _arm_xyz(caps[n])
+        return go.Scatter3d(x=x, y=y, z=z, **style)
+
+    for label, n, colour in (("start pose", 0, "#2b7bba"), ("goal pose", len(caps) - 1, "#2e9e44")):
+        if caps:
+            style = (dict(color=colour, opacity=0.25) if tri is not None
+                     else dict(mode="lines", line=dict(color=colour, width=4), opacity=0.35, hoverinfo="skip"))
+            traces.append(arm_trace(n, name=label, showlegend=True, **style))
     arm_index = len(traces)
     if caps:
-        x, y, z = _arm_xyz(caps[0])
-        traces.append(go.Scatter3d(x=x, y=y, z=z, mode="lines+markers", line=dict(color="#444444", width=12),
-                                   marker=dict(size=4, color="#222222"), name="arm"))
+        style = (dict(color="#7a8794", opacity=1.0) if tri is not None
+                 else dict(mode="lines+markers", line=dict(color="#444444", width=12), marker=dict(size=4, color="#222222")))
+        traces.append(arm_trace(0, name="arm", showlegend=True, **style))
         traces.append(go.Scatter3d(x=[tools[0][0]], y=[tools[0][1]], z=[tools[0][2]], mode="markers",
                                    marker=dict(size=6, color="#f0b400", symbol="diamond"), name="tool"))
     s = np.asarray(result.trajectory_s)
     frames = []
     steps = []
-    for n, (i, c, t) in enumerate(zip(idx, caps, tools)):
-        x, y, z = _arm_xyz(c)
+    for n, (i, t) in enumerate(zip(idx, tools)):
         name = f"{n}"
+        if tri is not None:  # only the vertices move; the triangles stay the first trace's
+            v = bodies[n]
+            moved = go.Mesh3d(x=v[:, 0], y=v[:, 1], z=v[:, 2])
+        else:
+            x, y, z = _arm_xyz(caps[n])
+            moved = go.Scatter3d(x=x, y=y, z=z)
         frames.append(go.Frame(name=name, traces=[arm_index, arm_index + 1], data=[
-            go.Scatter3d(x=x, y=y, z=z), go.Scatter3d(x=[t[0]], y=[t[1]], z=[t[2]])]))
+            moved, go.Scatter3d(x=[t[0]], y=[t[1]], z=[t[2]])]))
         label = f"{s[i]:.2f}" if len(s) == len(q) else str(int(i))
         steps.append(dict(method="animate", label=label,
                           args=[[name], dict(mode="immediate", frame=dict(duration=0, redraw=True), transition=dict(duration=0))]))
 
     pts = [np.asarray(scene.obstacle_mesh(i)[0]) for i in range(len(scene))] if scene is not None else []
-    pts += [c.reshape(-1, 3) for c in caps] + [p for p in (tool_traj, nodes) if len(p)]
+    pts += [c.reshape(-1, 3) for c in caps] + bodies + [p for p in (tool_traj, nodes) if len(p)]
     allp = np.concatenate(pts) if pts else np.zeros((1, 3))
     lo, hi = allp.min(0), allp.max(0)
     half = float(np.max(hi - lo)) * 0.55 or 1.0

@@ -1,8 +1,8 @@
 """Figures of plans in the paper's style (matplotlib, Agg; no pyplot state, thread-safe).
 
 * :func:`plot_result` — one PNG: front and side views of the obstacles, the raw tool nodes and
-  the smoothed tool path, the arm drawn as its link capsules at several poses (the paper's
-  Figs. 21-22); below them the joint angles, tool position and tool orientation over time
+  the smoothed tool path, the arm drawn as its collision geometry (what validation judges: a
+  mesh robot's hulls, a capsule robot's capsules) at several poses (the paper's Figs. 21-22); below them the joint angles, tool position and tool orientation over time
   (Figs. 26-28).
 * :func:`plot_search` — a point search of Tables I/III: obstacles, start, goal and one or more
   paths (Figs. 9-20).
@@ -93,6 +93,30 @@ def _draw_arm(ax: Any, capsules: np.ndarray, radii: np.ndarray, colour: Any, alp
     ax.plot(*joints.T, color="k", alpha=0.35 * alpha, linewidth=0.8)
 
 
+def _bodies_at(robot: Any, q: np.ndarray) -> Optional[list[np.ndarray]]:
+    """World vertices of each collision body at q, or None for a robot without them."""
+    meshes = getattr(robot, "collision_meshes", None)
+    if meshes is None:
+        return None
+    poses = robot.collision_poses(q)
+    return [v @ t[:3, :3].T + t[:3, 3] for (_, v, _), t in zip(meshes, poses)]
+
+
+def _draw_bodies_2d(ax: Any, bodies: list[np.ndarray], h: int, v: int, colour: Any, alpha: float) -> None:
+    """Each body's outline in the view plane (the 2D hull of its projected vertices)."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    for verts in bodies:
+        pts = verts[:, [h, v]]
+        if len(pts) < 3:
+            continue
+        try:
+            loop = pts[ConvexHull(pts).vertices]
+        except QhullError:  # a body seen edge-on
+            continue
+        ax.fill(loop[:, 0], loop[:, 1], facecolor=colour, edgecolor="k", linewidth=0.4, alpha=alpha, zorder=2)
+
+
 def _fk_along(robot: Any, q: np.ndarray) -> np.ndarray:
     return np.asarray([robot.fk(qi) for qi in q])
 
@@ -126,7 +150,8 @@ def figure_result(
     Parameters
     ----------
     result
-        A :class:`~armplan.PlanResult` (its robot needs ``fk`` and ``link_capsules``).
+        A :class:`~armplan.PlanResult` (its robot needs ``fk`` and ``link_capsules``; with
+        ``collision_meshes`` and ``collision_poses`` the arm is drawn as those bodies).
     views
         Names from :data:`VIEWS` ("front": x-z, "side": y-z, "top": x-y), one orthographic panel each.
     n_poses
@@ -167,9 +192,12 @@ def figure_result(
 
     all_pts = _scene_points(scene)
     caps_at = []
+    bodies_at = []
     for i in _pose_indices(len(q_draw), n_poses):
         caps_at.append(np.asarray(robot.link_capsules(q_draw[i])))
+        bodies_at.append(_bodies_at(robot, q_draw[i]))
     all_pts += [c.reshape(-1, 3) for c in caps_at]
+    all_pts += [v for b in bodies_at if b is not None for v in b]
     tool_traj = np.asarray(result.tool_trajectory)
     tool_nodes = np.asarray(result.tool_points)
     all_pts += [p for p in (tool_traj, tool_nodes) if len(p)]
@@ -191,12 +219,15 @@ def figure_result(
         if scene is not None:
             _draw_obstacles_2d(ax, scene, h, w_)
         n = len(caps_at)
-        for j, caps in enumerate(caps_at):
+        for j, (caps, bodies) in enumerate(zip(caps_at, bodies_at)):
             colour = "#2b7bba" if j == 0 else ("#2e9e44" if j == n - 1 else "0.5")
             alpha = 0.8 if j in (0, n - 1) else 0.3
-            for (p0, p1), r in zip(caps, radii):
-                ax.plot([p0[h], p1[h]], [p0[w_], p1[w_]], color=colour, alpha=alpha, linewidth=max(1.0, 2 * r * pts_per_m),
-                        solid_capstyle="round", zorder=2)
+            if bodies is not None:
+                _draw_bodies_2d(ax, bodies, h, w_, colour, 0.75 * alpha)
+            else:
+                for (p0, p1), r in zip(caps, radii):
+                    ax.plot([p0[h], p1[h]], [p0[w_], p1[w_]], color=colour, alpha=alpha,
+                            linewidth=max(1.0, 2 * r * pts_per_m), solid_capstyle="round", zorder=2)
             ax.plot(caps[:, :, h].ravel(), caps[:, :, w_].ravel(), color="k", alpha=0.3, linewidth=0.7, zorder=2)
         if len(tool_traj):
             ax.plot(tool_traj[:, h], tool_traj[:, w_], color=_PATH, linewidth=2.0, label="smoothed tool path", zorder=4)
