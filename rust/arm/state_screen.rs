@@ -350,10 +350,13 @@ impl<'a> StateScreen<'a> {
                     .get_or_insert_with(|| cm.link_poses_from_frames(f));
                 let exact = self.exact_clearance_m;
                 let raw = &world.scene.obstacles()[j].raw;
-                let hull = cm.link_obstacle_distance(poses, b, raw, exact + HULL_MARGIN_M);
+                // Yes/no at the clearance: the hull's GJK and the mesh layer stop once they
+                // prove `cap` (what `by_distance` calls free) instead of measuring on.
+                let cap = exact + 2.0 * SCREEN_MARGIN_M;
+                let hull = cm.link_obstacle_distance(poses, b, raw, cap);
                 // The validator's mesh layer: a hull nearer than the clearance is not yet a
                 // refusal where the closed mesh is farther.
-                let d = cm.refined_obstacle_distance(poses, b, raw, hull, exact, true);
+                let d = cm.obstacle_distance_within(poses, b, raw, hull, exact, cap);
                 match Self::by_distance(d, exact) {
                     Verdict::Free => continue,
                     other => return other,
@@ -421,6 +424,11 @@ impl<'a> StateScreen<'a> {
         Verdict::Free
     }
 
+    /// The flange pose at `q` (what the motion's tool step is measured on).
+    fn tool_pose(&self, q: &JointVector) -> Isometry3 {
+        self.robot.chain.joint_frames(q)[DOF] * self.robot.chain.joint6_from_flange()
+    }
+
     /// `q` (within the limits) is free: the screen, else the validator's state check.
     fn state_ok(&mut self, exact: &mut Validator<'_>, q: &JointVector) -> (bool, Isometry3) {
         let f = self.robot.chain.joint_frames(q);
@@ -451,14 +459,28 @@ impl<'a> StateScreen<'a> {
         qa: &JointVector,
         qb: &JointVector,
     ) -> bool {
+        self.motion_free_from(exact, qa, qb, false)
+    }
+
+    /// [`Self::motion_free`] from `qa`, a state already found free (a tree node: the RRT
+    /// asks every motion from one), and so not judged again; likewise `qb` when `qb_free`.
+    /// A tree's extension re-screened its known node every time (a sixth of its states).
+    pub fn motion_free_from(
+        &mut self,
+        exact: &mut Validator<'_>,
+        qa: &JointVector,
+        qb: &JointVector,
+        qb_free: bool,
+    ) -> bool {
         if exact.limit_fault(qa).is_some() || exact.limit_fault(qb).is_some() {
             return false;
         }
-        let (ok_a, tool_a) = self.state_ok(exact, qa);
-        if !ok_a {
-            return false;
-        }
-        let (ok_b, tool_b) = self.state_ok(exact, qb);
+        let tool_a = self.tool_pose(qa);
+        let (ok_b, tool_b) = if qb_free {
+            (true, self.tool_pose(qb))
+        } else {
+            self.state_ok(exact, qb)
+        };
         if !ok_b {
             return false;
         }

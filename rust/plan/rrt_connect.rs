@@ -185,9 +185,10 @@ impl<'v, 'a> Graded<'v, 'a> {
         }
     }
 
-    /// The motion on the screen (its undecided states by the validator's state check).
-    fn coarse_motion(&mut self, a: &JointVector, b: &JointVector) -> bool {
-        self.screen.motion_free(self.fine, a, b)
+    /// The motion on the screen (its undecided states by the validator's state check) from
+    /// `a`, a tree node (free: not judged again), to `b`, also one when `b_free`.
+    fn coarse_motion(&mut self, a: &JointVector, b: &JointVector, b_free: bool) -> bool {
+        self.screen.motion_free_from(self.fine, a, b, b_free)
     }
 
     /// The motion at the validator's own resolution: the smallest distance it measured on
@@ -216,7 +217,7 @@ enum Extend {
 fn extend(t: &mut Tree, x: &JointVector, g: &mut Graded<'_, '_>, step: f64) -> Extend {
     let n = t.nearest(x);
     let (qn, reached) = steer(&t.q[n], x, step);
-    if qn == t.q[n] || g.fine.limit_fault(&qn).is_some() || !g.coarse_motion(&t.q[n], &qn) {
+    if qn == t.q[n] || g.fine.limit_fault(&qn).is_some() || !g.coarse_motion(&t.q[n], &qn, false) {
         return Extend::Trapped;
     }
     t.q.push(qn);
@@ -262,7 +263,7 @@ impl Junction {
         g: &mut Graded<'_, '_>,
     ) -> Option<(Vec<JointVector>, f64)> {
         let keep = shortcut_with((0..self.q.len()).collect(), settings, rng, |&a, &b| {
-            g.coarse_motion(&self.q[a], &self.q[b])
+            g.coarse_motion(&self.q[a], &self.q[b], true)
         });
         let mut out = vec![self.q[0]];
         let mut min_d = f64::INFINITY;
@@ -336,7 +337,7 @@ pub fn rrt_connect_from(
     let lim = v.world.robot.chain.position_limits();
     let mut g = Graded::new(v, settings);
     // The straight motion first (unless the caller just found it invalid).
-    let straight = (settings.try_straight && g.coarse_motion(&last, qb))
+    let straight = (settings.try_straight && g.coarse_motion(&last, qb, true))
         .then(|| g.fine_motion(&last, qb))
         .flatten();
     if let Some(d) = straight {

@@ -11,11 +11,13 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 use parry3d_f64::partitioning::BvhNode;
-use parry3d_f64::shape::{Shape, TriMesh};
+use parry3d_f64::query::ClosestPoints;
+use parry3d_f64::shape::{Shape, TriMesh, Triangle};
 use serde::{Deserialize, Serialize};
 
 use super::mesh_file::TriangleMesh;
-use crate::math::{Isometry3, Point3};
+use crate::geometry::ConvexPolyhedron;
+use crate::math::{Isometry3, Point3, Vector3};
 
 /// GJK stops within its tolerance of the true distance: subtracted so a surface distance is
 /// never above the true one.
@@ -192,6 +194,87 @@ impl LinkMesh {
             MeshGap::Touching
         } else {
             MeshGap::Apart(d - GJK_TOLERANCE_M)
+        }
+    }
+
+    /// [`Self::gap_to_convex`] asked only whether the mesh at `world_from_mesh` keeps `cap_m`
+    /// from the convex obstacle `obs` (world frame): `Apart(cap_m)` when no triangle comes
+    /// within it (nor holds the obstacle), else the nearest triangle's distance (a lower
+    /// bound, as there), except that the search stops at the first triangle nearer than
+    /// `stop_below_m` and gives its distance: then only "nearer than that". The screen's question is yes/no
+    /// at the clearance, and a full distance visited every triangle nearer than the nearest;
+    /// here the obstacle's face planes cull BVH nodes and triangles beyond `cap_m`, and each
+    /// GJK left stops once it proves `cap_m` (measured in benches: the screen's dearest query).
+    #[must_use]
+    pub fn gap_to_convex_within(
+        &self,
+        world_from_mesh: &Isometry3,
+        obs: &ConvexPolyhedron,
+        cap_m: f64,
+        stop_below_m: f64,
+    ) -> MeshGap {
+        let Some(vertex) = obs.vertices().first() else {
+            return MeshGap::Apart(cap_m);
+        };
+        // The face planes in the mesh frame: a point of the mesh farther than `cap_m` in front
+        // of one of them is farther than `cap_m` from the obstacle.
+        let planes: Vec<(Vector3, Vector3, f64)> = obs
+            .planes()
+            .iter()
+            .map(|p| {
+                let n = world_from_mesh.rotation.inverse_transform_vector(&p.normal);
+                let offset = p.offset - p.normal.dot(&world_from_mesh.translation.vector);
+                (n, n.abs(), offset + cap_m)
+            })
+            .collect();
+        let node_far = |node: &BvhNode| {
+            let (c, h) = (node.center().coords, (node.maxs() - node.mins()) * 0.5);
+            planes
+                .iter()
+                .any(|(n, n_abs, beyond)| n.dot(&c) - n_abs.dot(&h) > *beyond)
+        };
+        let tm = &self.0.trimesh;
+        let mut best = f64::INFINITY;
+        for i in tm.bvh().leaves(|node| !node_far(node)) {
+            let t = tm.triangle(i);
+            let tri_far = planes.iter().any(|(n, _, beyond)| {
+                [t.a, t.b, t.c]
+                    .iter()
+                    .all(|v| n.dot(&v.coords) > *beyond)
+            });
+            if tri_far {
+                continue;
+            }
+            let world = Triangle::new(
+                world_from_mesh * t.a,
+                world_from_mesh * t.b,
+                world_from_mesh * t.c,
+            );
+            let id = Isometry3::identity();
+            match parry3d_f64::query::closest_points(&id, &world, &id, obs.parry_shape(), cap_m) {
+                Ok(ClosestPoints::Disjoint) => {}
+                Ok(ClosestPoints::WithinMargin(a, b)) => {
+                    let d = (a - b).norm();
+                    if d <= GJK_TOLERANCE_M {
+                        return MeshGap::Touching;
+                    }
+                    best = best.min(d);
+                    if best < stop_below_m {
+                        break;
+                    }
+                }
+                Ok(ClosestPoints::Intersecting) => return MeshGap::Touching,
+                // Not expected for two support maps; the full query then decides.
+                Err(_) => return self.gap_to_convex(world_from_mesh, obs.parry_shape(), &id, vertex),
+            }
+        }
+        let local = world_from_mesh.inverse_transform_point(vertex);
+        if self.maybe_contains(&local) && self.contains_local_point(&local) {
+            MeshGap::Touching
+        } else if best.is_finite() {
+            MeshGap::Apart(best - GJK_TOLERANCE_M)
+        } else {
+            MeshGap::Apart(cap_m)
         }
     }
 

@@ -179,6 +179,62 @@ impl CollisionModel {
         best.max(hull_distance_m)
     }
 
+    /// [`Self::refined_obstacle_distance`] (with its shortcut) for a caller that only asks
+    /// whether link `li` keeps `needed_m` from `obs`: where the hull distance is below it,
+    /// the meshes are asked that alone ([`LinkMesh::gap_to_convex_within`] up to `cap_m`,
+    /// `cap_m >= needed_m`). The value is `>= cap_m` when the link keeps `cap_m`, `< needed_m`
+    /// only when it is nearer than `needed_m`, else the distance itself (a lower bound).
+    ///
+    /// [`LinkMesh::gap_to_convex_within`]: super::LinkMesh::gap_to_convex_within
+    #[must_use]
+    pub fn obstacle_distance_within(
+        &self,
+        poses: &[Isometry3],
+        li: usize,
+        obs: &ConvexPolyhedron,
+        hull_distance_m: f64,
+        needed_m: f64,
+        cap_m: f64,
+    ) -> f64 {
+        let link = &self.links()[li];
+        if hull_distance_m >= needed_m || link.meshes.is_empty() {
+            return hull_distance_m;
+        }
+        let (lo, hi) = obs.aabb();
+        let obstacle = Posed {
+            world_from_shape: Isometry3::identity(),
+            shape: obs.parry_shape(),
+            ball: (nalgebra::center(&lo, &hi), (hi - lo).norm() / 2.0),
+        };
+        if mesh_certainly_nearer(link, &poses[li], &obstacle, obs, needed_m) {
+            return hull_distance_m;
+        }
+        let mut best = f64::INFINITY;
+        for part in parts(link) {
+            let d = match part {
+                Part::Mesh(m) => match m.mesh.gap_to_convex_within(
+                    &(poses[li] * m.link_from_mesh),
+                    obs,
+                    cap_m,
+                    needed_m,
+                ) {
+                    MeshGap::Touching => return hull_distance_m.min(0.0),
+                    MeshGap::Apart(d) => d,
+                },
+                Part::Shape(s) => {
+                    let (link_from_shape, shape) = &link.shapes[s];
+                    let posed = Posed::link_shape(&(poses[li] * link_from_shape), shape);
+                    convex_distance(&posed, &obstacle, cap_m)
+                }
+            };
+            best = best.min(d);
+            if best < needed_m {
+                break;
+            }
+        }
+        best.max(hull_distance_m)
+    }
+
     /// The best lower bound of the signed distance between links `i` and `j` at `poses`,
     /// given `hull_distance_m` ([`Self::pair_distance`]): mesh against mesh where both parts
     /// have one (`min(hull, 0)` when they touch; measured up to `max_distance_m`, a value
