@@ -459,7 +459,9 @@ impl<'a> StateScreen<'a> {
         qa: &JointVector,
         qb: &JointVector,
     ) -> bool {
-        self.motion_free_from(exact, qa, qb, false)
+        exact.limit_fault(qa).is_none()
+            && self.state_ok(exact, qa).0
+            && self.motion_free_from(exact, qa, qb, false)
     }
 
     /// [`Self::motion_free`] from `qa`, a state already found free (a tree node: the RRT

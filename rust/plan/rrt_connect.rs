@@ -93,6 +93,8 @@ struct Tree {
     parent: Vec<usize>,
     edge_fine: Vec<Option<f64>>,
     alive: Vec<bool>,
+    /// Nodes still connected.
+    live: usize,
 }
 
 impl Tree {
@@ -105,6 +107,7 @@ impl Tree {
             parent: (0..n).map(|i| i.saturating_sub(1)).collect(),
             edge_fine: vec![Some(f64::INFINITY); n],
             alive: vec![true; n],
+            live: n,
         }
     }
 
@@ -136,10 +139,14 @@ impl Tree {
 
     /// Cuts node `i` and everything below it (children always come after their parent).
     fn cut(&mut self, i: usize) {
+        if self.alive[i] {
+            self.live -= 1;
+        }
         self.alive[i] = false;
         for j in i + 1..self.q.len() {
             if self.alive[j] && !self.alive[self.parent[j]] {
                 self.alive[j] = false;
+                self.live -= 1;
             }
         }
     }
@@ -224,6 +231,7 @@ fn extend(t: &mut Tree, x: &JointVector, g: &mut Graded<'_, '_>, step: f64) -> E
     t.parent.push(n);
     t.edge_fine.push(None);
     t.alive.push(true);
+    t.live += 1;
     let id = t.q.len() - 1;
     if reached {
         Extend::Reached(id)
@@ -435,8 +443,14 @@ pub fn rrt_connect_from(
             // Refuse rather than loop on nothing.
             break BudgetStop::NodeLimit;
         }
-        std::mem::swap(&mut ta, &mut tb);
-        a_is_start = !a_is_start;
+        // Balanced growth (as VAMP's and OMPL's RRT-Connect): the next sample extends the
+        // smaller tree. An end in a narrow pocket (a cage's bars around the arm) keeps a tree
+        // of a few nodes that alternation gave only half the samples while the other tree
+        // filled the free space: cage100 solved 96 -> 98 of 100 (benches: fallback_profile).
+        if ta.live > tb.live {
+            std::mem::swap(&mut ta, &mut tb);
+            a_is_start = !a_is_start;
+        }
     };
     outcome(None, &ta, &tb, it, Some(stop), &mut g)
 }

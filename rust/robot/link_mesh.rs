@@ -237,11 +237,9 @@ impl LinkMesh {
         let mut best = f64::INFINITY;
         for i in tm.bvh().leaves(|node| !node_far(node)) {
             let t = tm.triangle(i);
-            let tri_far = planes.iter().any(|(n, _, beyond)| {
-                [t.a, t.b, t.c]
-                    .iter()
-                    .all(|v| n.dot(&v.coords) > *beyond)
-            });
+            let tri_far = planes
+                .iter()
+                .any(|(n, _, beyond)| [t.a, t.b, t.c].iter().all(|v| n.dot(&v.coords) > *beyond));
             if tri_far {
                 continue;
             }
@@ -265,7 +263,9 @@ impl LinkMesh {
                 }
                 Ok(ClosestPoints::Intersecting) => return MeshGap::Touching,
                 // Not expected for two support maps; the full query then decides.
-                Err(_) => return self.gap_to_convex(world_from_mesh, obs.parry_shape(), &id, vertex),
+                Err(_) => {
+                    return self.gap_to_convex(world_from_mesh, obs.parry_shape(), &id, vertex)
+                }
             }
         }
         let local = world_from_mesh.inverse_transform_point(vertex);
@@ -437,6 +437,67 @@ mod tests {
             vertices,
             triangles,
         }
+    }
+
+    /// The yes/no query against the full one, on random boards around a box mesh (outside,
+    /// crossing, holding it, inside it) and caps: `Apart(>= cap)` only where the full
+    /// distance is at least the cap, a distance below the stop only where the full one is
+    /// below it too, otherwise the same distance, and touching where the full query touches.
+    #[test]
+    fn the_query_within_a_cap_agrees_with_the_full_distance() {
+        use rand::{Rng, SeedableRng};
+        let mesh = LinkMesh::closed(&box_mesh([0.1, 0.05, 0.2])).unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let (mut far, mut near, mut between, mut touching) = (0, 0, 0, 0);
+        for _ in 0..3000 {
+            let size = Vector3::new(
+                rng.gen_range(0.01..0.6),
+                rng.gen_range(0.01..0.6),
+                rng.gen_range(0.005..0.05),
+            );
+            let rot = crate::math::Rotation3::from_euler_angles(
+                rng.gen_range(-3.0..3.0),
+                rng.gen_range(-3.0..3.0),
+                rng.gen_range(-3.0..3.0),
+            );
+            let c = Point3::new(
+                rng.gen_range(-0.3..0.3),
+                rng.gen_range(-0.3..0.3),
+                rng.gen_range(-0.4..0.4),
+            );
+            let obs = ConvexPolyhedron::from_box(&c, &size, &rot).unwrap();
+            let pose = Isometry3::new(
+                Vector3::new(rng.gen_range(-0.05..0.05), 0.0, 0.0),
+                Vector3::new(0.0, rng.gen_range(-1.0..1.0), 0.0),
+            );
+            let cap = rng.gen_range(0.0..0.05);
+            let stop = cap * rng.gen_range(0.0..1.0);
+            let id = Isometry3::identity();
+            let full = mesh.gap_to_convex(&pose, obs.parry_shape(), &id, &obs.vertices()[0]);
+            let within = mesh.gap_to_convex_within(&pose, &obs, cap, stop);
+            match (within, full) {
+                (MeshGap::Touching, MeshGap::Touching) => touching += 1,
+                (MeshGap::Apart(d), MeshGap::Touching) => {
+                    assert!(d < stop, "full touches, within {d} (stop {stop})");
+                    near += 1;
+                }
+                (MeshGap::Touching, MeshGap::Apart(f)) => panic!("within touches, full {f}"),
+                (MeshGap::Apart(d), MeshGap::Apart(f)) => {
+                    if d >= cap {
+                        assert!(f >= cap - 1e-8, "within >= cap {cap}, full {f}");
+                        far += 1;
+                    } else if d < stop {
+                        assert!(f < stop + 1e-8, "within {d} < stop {stop}, full {f}");
+                        near += 1;
+                    } else {
+                        assert!((d - f).abs() < 1e-6, "within {d}, full {f}");
+                        between += 1;
+                    }
+                }
+            }
+        }
+        eprintln!("far {far} near {near} between {between} touching {touching}");
+        assert!(far > 100 && near > 10 && between > 0 && touching > 100);
     }
 
     #[test]
