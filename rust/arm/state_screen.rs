@@ -9,9 +9,10 @@
 //! spheres overlap (a mesh robot's bodies a link apart, whose spheres overshoot their hulls)
 //! gets one more try, the sphere layer's own spheres-against-faces bound. For a robot read
 //! with its meshes, a pair the spheres cannot clear is then measured alone by the hull query
-//! the validator itself uses, at its cutoff (and by its mesh layer where the hull is nearer
-//! than the clearance): clear, or *blocked* (closer than the clearance, which the validator
-//! refuses too). A self pair measured so is remembered with its state: at a later state whose
+//! the validator itself uses (and by its mesh layer where the hull is nearer than the
+//! clearance; an obstacle pair as a yes/no at the clearance, the queries stopping once they
+//! prove it): clear, or *blocked* (closer than the clearance, which the validator refuses
+//! too). A self pair measured so is remembered with its state: at a later state whose
 //! joints moved the pair's bodies less, relative to each other
 //! ([`Validator::pair_motion_bound`]), than its measured distance exceeds the self clearance,
 //! it is clear without measuring again (the meshes lie inside the hulls the bound covers);
