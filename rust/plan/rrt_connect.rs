@@ -93,6 +93,8 @@ struct Tree {
     parent: Vec<usize>,
     edge_fine: Vec<Option<f64>>,
     alive: Vec<bool>,
+    /// Nodes still connected.
+    live: usize,
 }
 
 impl Tree {
@@ -105,6 +107,7 @@ impl Tree {
             parent: (0..n).map(|i| i.saturating_sub(1)).collect(),
             edge_fine: vec![Some(f64::INFINITY); n],
             alive: vec![true; n],
+            live: n,
         }
     }
 
@@ -136,10 +139,14 @@ impl Tree {
 
     /// Cuts node `i` and everything below it (children always come after their parent).
     fn cut(&mut self, i: usize) {
+        if self.alive[i] {
+            self.live -= 1;
+        }
         self.alive[i] = false;
         for j in i + 1..self.q.len() {
             if self.alive[j] && !self.alive[self.parent[j]] {
                 self.alive[j] = false;
+                self.live -= 1;
             }
         }
     }
@@ -185,9 +192,10 @@ impl<'v, 'a> Graded<'v, 'a> {
         }
     }
 
-    /// The motion on the screen (its undecided states by the validator's state check).
-    fn coarse_motion(&mut self, a: &JointVector, b: &JointVector) -> bool {
-        self.screen.motion_free(self.fine, a, b)
+    /// The motion on the screen (its undecided states by the validator's state check) from
+    /// `a`, a tree node (free: not judged again), to `b`, also one when `b_free`.
+    fn coarse_motion(&mut self, a: &JointVector, b: &JointVector, b_free: bool) -> bool {
+        self.screen.motion_free_from(self.fine, a, b, b_free)
     }
 
     /// The motion at the validator's own resolution: the smallest distance it measured on
@@ -216,13 +224,14 @@ enum Extend {
 fn extend(t: &mut Tree, x: &JointVector, g: &mut Graded<'_, '_>, step: f64) -> Extend {
     let n = t.nearest(x);
     let (qn, reached) = steer(&t.q[n], x, step);
-    if qn == t.q[n] || g.fine.limit_fault(&qn).is_some() || !g.coarse_motion(&t.q[n], &qn) {
+    if qn == t.q[n] || g.fine.limit_fault(&qn).is_some() || !g.coarse_motion(&t.q[n], &qn, false) {
         return Extend::Trapped;
     }
     t.q.push(qn);
     t.parent.push(n);
     t.edge_fine.push(None);
     t.alive.push(true);
+    t.live += 1;
     let id = t.q.len() - 1;
     if reached {
         Extend::Reached(id)
@@ -262,7 +271,7 @@ impl Junction {
         g: &mut Graded<'_, '_>,
     ) -> Option<(Vec<JointVector>, f64)> {
         let keep = shortcut_with((0..self.q.len()).collect(), settings, rng, |&a, &b| {
-            g.coarse_motion(&self.q[a], &self.q[b])
+            g.coarse_motion(&self.q[a], &self.q[b], true)
         });
         let mut out = vec![self.q[0]];
         let mut min_d = f64::INFINITY;
@@ -336,7 +345,7 @@ pub fn rrt_connect_from(
     let lim = v.world.robot.chain.position_limits();
     let mut g = Graded::new(v, settings);
     // The straight motion first (unless the caller just found it invalid).
-    let straight = (settings.try_straight && g.coarse_motion(&last, qb))
+    let straight = (settings.try_straight && g.coarse_motion(&last, qb, true))
         .then(|| g.fine_motion(&last, qb))
         .flatten();
     if let Some(d) = straight {
@@ -434,8 +443,14 @@ pub fn rrt_connect_from(
             // Refuse rather than loop on nothing.
             break BudgetStop::NodeLimit;
         }
-        std::mem::swap(&mut ta, &mut tb);
-        a_is_start = !a_is_start;
+        // Balanced growth (as VAMP's and OMPL's RRT-Connect): the next sample extends the
+        // smaller tree. An end in a narrow pocket (a cage's bars around the arm) keeps a tree
+        // of a few nodes that alternation gave only half the samples while the other tree
+        // filled the free space: cage100 solved 96 -> 98 of 100 (benches: fallback_profile).
+        if ta.live > tb.live {
+            std::mem::swap(&mut ta, &mut tb);
+            a_is_start = !a_is_start;
+        }
     };
     outcome(None, &ta, &tb, it, Some(stop), &mut g)
 }
