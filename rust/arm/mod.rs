@@ -9,4 +9,4 @@ pub mod validate;
 
 pub use allowed_contacts::{body_name, AllowedContacts};
 pub use link_distance::{ArmWorld, LinkObstacleDistance};
-pub use validate::{PathReport, StateFault, ValidationSettings, Validator};
+pub use validate::{ClearanceMargins, PathReport, StateFault, ValidationSettings, Validator};

@@ -168,6 +168,20 @@ pub struct Validator<'a> {
     /// Per checked self pair, its body on the outer joint frame and the first joint that
     /// moves the two apart ([`Self::pair_motion_bound`]).
     pair_reach: Vec<(usize, usize)>,
+    /// Clearance added per capsule and per self pair while [`Self::path_with_margins`] runs
+    /// (empty otherwise).
+    margins: ClearanceMargins,
+}
+
+/// Clearance (m) added on top of the settings' per capsule (obstacles) and per checked self
+/// pair: what a curve that leaves its validated chords by a bounded deviation needs, each
+/// body only as much as that deviation can move it (`plan::spline_smoothing`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ClearanceMargins {
+    /// Per capsule (collision link), added to `clearance_m`.
+    pub obstacle_m: Vec<f64>,
+    /// Per checked self pair (`ArmWorld::self_pairs`), added to `self_clearance_m`.
+    pub self_m: Vec<f64>,
 }
 
 /// Sphere bounds this far (m) beyond the clearance decide a pair without exact distances: far
@@ -211,6 +225,7 @@ impl<'a> Validator<'a> {
             sphere_decides_beyond_m: SPHERE_DECIDES_BEYOND_M,
             placed: PlacedSpheres::default(),
             mesh_distances_exact: false,
+            margins: ClearanceMargins::default(),
         }
     }
 
@@ -256,7 +271,7 @@ impl<'a> Validator<'a> {
                 link: links(ci),
                 capsule: ci,
                 obstacle: c.nearest_obstacle[ci],
-                distance_m: c.obstacle_slack[ci] + self.settings.clearance_m,
+                distance_m: c.obstacle_slack[ci] + self.obstacle_clearance(ci),
             });
         }
         let k = c.self_slack.iter().position(|&s| s < 0.0)?;
@@ -265,8 +280,21 @@ impl<'a> Validator<'a> {
             link_a: links(a),
             link_b: links(b),
             capsules: (a, b),
-            distance_m: c.self_slack[k] + self.settings.self_clearance_m,
+            distance_m: c.self_slack[k] + self.self_clearance(k),
         })
+    }
+
+    /// The obstacle clearance capsule `ci` must keep: the settings', plus its margin while
+    /// [`Self::path_with_margins`] runs.
+    #[inline]
+    fn obstacle_clearance(&self, ci: usize) -> f64 {
+        self.settings.clearance_m + self.margins.obstacle_m.get(ci).copied().unwrap_or(0.0)
+    }
+
+    /// The clearance checked self pair `k` must keep (as [`Self::obstacle_clearance`]).
+    #[inline]
+    fn self_clearance(&self, k: usize) -> f64 {
+        self.settings.self_clearance_m + self.margins.self_m.get(k).copied().unwrap_or(0.0)
     }
 
     /// Clearances at `q` (no limit check): per capsule its obstacle slack, per checked pair
@@ -292,8 +320,6 @@ impl<'a> Validator<'a> {
         // World poses of a mesh robot's collision links, computed once per state and only
         // when some pair reaches the hull layer.
         let mut link_poses: Option<Vec<Isometry3>> = None;
-        let c = self.settings.clearance_m;
-        let sc = self.settings.self_clearance_m;
         let decide = self.sphere_decides_beyond_m.min(self.lookahead);
         if decide.is_finite() {
             self.world
@@ -308,11 +334,12 @@ impl<'a> Validator<'a> {
         let mut obstacle_slack = vec![f64::INFINITY; n];
         let mut nearest_obstacle = vec![0; n];
         for ci in 0..n {
+            let c = self.obstacle_clearance(ci);
             for j in 0..self.world.scene.len() {
                 if self.world.contact_allowed(ci, j) {
                     continue;
                 }
-                let d = self.obstacle_distance(ci, j, &f, &mut link_poses, c + decide);
+                let d = self.obstacle_distance(ci, j, &f, &mut link_poses, c, c + decide);
                 if d - c < obstacle_slack[ci] {
                     obstacle_slack[ci] = d - c;
                     nearest_obstacle[ci] = j;
@@ -321,7 +348,10 @@ impl<'a> Validator<'a> {
             }
         }
         let self_slack = (0..self.world.self_pairs.len())
-            .map(|k| self.self_distance(k, &f, &mut link_poses, sc + self_decide) - sc)
+            .map(|k| {
+                let sc = self.self_clearance(k);
+                self.self_distance(k, &f, &mut link_poses, sc, sc + self_decide) - sc
+            })
             .collect();
         StateClearance {
             obstacle_slack,
@@ -333,10 +363,10 @@ impl<'a> Validator<'a> {
     }
 
     /// Capsule layer: distance from capsule `ci` (world pose in the buffer) to obstacle `j`,
-    /// exact below the clearance + lookahead, a lower bound above it. For a mesh robot a
+    /// exact below its clearance `c` + lookahead, a lower bound above it. For a mesh robot a
     /// lower bound of its hulls' distance.
-    fn capsule_obstacle_distance(&self, ci: usize, j: usize) -> f64 {
-        let cutoff = self.settings.clearance_m + self.lookahead;
+    fn capsule_obstacle_distance(&self, ci: usize, j: usize, c: f64) -> f64 {
+        let cutoff = c + self.lookahead;
         self.world
             .capsule_obstacle(ci, &self.caps[ci], j, cutoff)
             .0
@@ -344,27 +374,29 @@ impl<'a> Validator<'a> {
     }
 
     /// Hull layer: distance from a mesh robot's collision link `ci` to obstacle `j`, exact
-    /// below the clearance + hull margin, never above the true distance.
+    /// below its clearance `c` + hull margin, never above the true distance.
     fn hull_obstacle_distance(
         &self,
         cm: &CollisionModel,
         poses: &[Isometry3],
         ci: usize,
         j: usize,
+        c: f64,
     ) -> f64 {
-        let cutoff = self.settings.clearance_m + self.hull_margin;
+        let cutoff = c + self.hull_margin;
         cm.link_obstacle_distance(poses, ci, &self.world.scene.obstacles()[j].raw, cutoff)
     }
 
-    /// Link `ci` to obstacle `j`: the spheres where their bound reaches `sphere_decide_m`
-    /// (infinite: sphere layer off), the capsule bound, then the hulls of a mesh robot where
-    /// the capsule's slack is below the hull margin.
+    /// Link `ci` to obstacle `j`, which it must keep `c` from: the spheres where their bound
+    /// reaches `sphere_decide_m` (infinite: sphere layer off), the capsule bound, then the
+    /// hulls of a mesh robot where the capsule's slack is below the hull margin.
     fn obstacle_distance(
         &self,
         ci: usize,
         j: usize,
         f: &[Isometry3; DOF + 1],
         link_poses: &mut Option<Vec<Isometry3>>,
+        c: f64,
         sphere_decide_m: f64,
     ) -> f64 {
         if sphere_decide_m.is_finite() {
@@ -375,33 +407,32 @@ impl<'a> Validator<'a> {
                 return lb;
             }
         }
-        let bound = self.capsule_obstacle_distance(ci, j);
+        let bound = self.capsule_obstacle_distance(ci, j, c);
         match &self.world.robot.collision {
-            Some(cm) if bound - self.settings.clearance_m < self.hull_margin => {
+            Some(cm) if bound - c < self.hull_margin => {
                 let poses = link_poses.get_or_insert_with(|| cm.link_poses_from_frames(f));
                 // Both are lower bounds of the hull distance: keep the better one.
-                let hull = self.hull_obstacle_distance(cm, poses, ci, j).max(bound);
+                let hull = self.hull_obstacle_distance(cm, poses, ci, j, c).max(bound);
                 // Mesh layer: only where the hulls would refuse the pair.
                 let obs = &self.world.scene.obstacles()[j].raw;
-                let c = self.settings.clearance_m;
                 cm.refined_obstacle_distance(poses, ci, obs, hull, c, !self.mesh_distances_exact)
             }
             _ => bound,
         }
     }
 
-    /// Self pair `k` of the checked pairs: the capsule distance, then for a mesh robot whose
-    /// capsules overlap within the self clearance, the spheres where their bound reaches
-    /// `sphere_decide_m`, else the hulls (capsule k = collision link k).
+    /// Self pair `k` of the checked pairs, which must keep `sc` apart: the capsule distance,
+    /// then for a mesh robot whose capsules overlap within `sc`, the spheres where their
+    /// bound reaches `sphere_decide_m`, else the hulls (capsule k = collision link k).
     fn self_distance(
         &mut self,
         k: usize,
         f: &[Isometry3; DOF + 1],
         link_poses: &mut Option<Vec<Isometry3>>,
+        sc: f64,
         sphere_decide_m: f64,
     ) -> f64 {
         let (a, b) = self.world.self_pairs[k];
-        let sc = self.settings.self_clearance_m;
         let bound = crate::geometry::distance_capsule_capsule(&self.caps[a], &self.caps[b]);
         match &self.world.robot.collision {
             // Bounding capsules of neighbouring links overlap by design: they decide nothing.
@@ -577,6 +608,18 @@ impl<'a> Validator<'a> {
         }
     }
 
+    /// [`Self::path`] with each capsule's obstacle clearance and each self pair's clearance
+    /// raised by its entry of `margins` (a missing entry adds nothing).
+    pub fn path_with_margins(
+        &mut self,
+        path: &[JointVector],
+        margins: ClearanceMargins,
+    ) -> (PathReport, ClearanceMargins) {
+        self.margins = margins;
+        let report = self.path(path);
+        (report, std::mem::take(&mut self.margins))
+    }
+
     /// True when the straight motion `qa → qb` is valid, ends included.
     pub fn motion_valid(&mut self, qa: &JointVector, qb: &JointVector) -> bool {
         self.path(&[*qa, *qb]).valid
@@ -621,6 +664,66 @@ mod tests {
         0.8417604092900781,
         0.0,
     ];
+
+    /// A margin raises one capsule's (or one self pair's) clearance only: the state fails
+    /// when the margin passes that body's slack, naming it and its distance, and passes with
+    /// the same margin on another body; after the call the margins are gone.
+    #[test]
+    fn margins_raise_one_bodys_clearance() {
+        let robot = RobotModel::aubo_i10();
+        let scene = case1();
+        // Exact distances: a slack is then the distance itself, not a bound of it.
+        let mut v =
+            Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default()).exact();
+        let c = v.clearance(&START);
+        let n = v.world.n_capsules();
+        let near = (0..n)
+            .min_by(|&a, &b| c.obstacle_slack[a].total_cmp(&c.obstacle_slack[b]))
+            .unwrap();
+        let slack = c.obstacle_slack[near];
+        assert!(slack > 0.0 && slack < 1.0, "{slack}");
+        let far = (0..n)
+            .find(|&k| c.obstacle_slack[k] > slack + 0.01)
+            .unwrap();
+        let on = |k: usize| ClearanceMargins {
+            obstacle_m: (0..n)
+                .map(|i| if i == k { slack + 1e-4 } else { 0.0 })
+                .collect(),
+            self_m: Vec::new(),
+        };
+        let (r, _) = v.path_with_margins(&[START], on(near));
+        assert!(!r.valid);
+        match r.fault {
+            Some(StateFault::Obstacle {
+                capsule,
+                distance_m,
+                ..
+            }) => {
+                assert_eq!(capsule, near);
+                assert!(
+                    (distance_m - slack).abs() < 1e-12,
+                    "{distance_m} vs {slack}"
+                );
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!(v.path_with_margins(&[START], on(far)).0.valid);
+        assert!(v.path(&[START]).valid);
+        let k = (0..c.self_slack.len())
+            .min_by(|&a, &b| c.self_slack[a].total_cmp(&c.self_slack[b]))
+            .unwrap();
+        let self_on = ClearanceMargins {
+            obstacle_m: Vec::new(),
+            self_m: (0..c.self_slack.len())
+                .map(|i| if i == k { c.self_slack[k] + 1e-4 } else { 0.0 })
+                .collect(),
+        };
+        let (r, _) = v.path_with_margins(&[START], self_on);
+        assert!(
+            matches!(r.fault, Some(StateFault::SelfCollision { capsules, .. })
+            if capsules == v.world.self_pairs[k])
+        );
+    }
 
     /// The straight joint segment of case 1 collides (the scene file says so); the
     /// validator agrees with uniform dense sampling on it.
@@ -890,7 +993,7 @@ pub(crate) mod mesh_tests {
         let mut v = Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
         let c = v.clearance(&Q);
         // The capsule layer alone would refuse this state.
-        assert!(v.capsule_obstacle_distance(li, 0) < 0.0);
+        assert!(v.capsule_obstacle_distance(li, 0, v.settings.clearance_m) < 0.0);
         assert!(v.state_fault(&Q).is_none(), "{:?}", v.state_fault(&Q));
         // The hull distance is what the slack says, and what the other hull query says.
         assert!((c.obstacle_slack[li] - hull_d).abs() < 1e-12);

@@ -12,8 +12,13 @@
 //! # What is guaranteed
 //!
 //! The returned curve is a chain of *stretches*: spline stretches (a C² interpolating cubic
-//! spline through the knots, C¹ where it meets a linear stretch) and linear stretches (the
-//! input polyline itself, used only on spans whose repair failed). Where two straight spans
+//! spline through the knots, C¹ where it meets a linear stretch or a frozen part) and linear
+//! stretches (the
+//! input polyline itself, used only on spans whose repair failed). When a spline stretch
+//! fails, the spans of it that validated before the failure, up to the one before the failing
+//! span's neighbour, are *frozen*: kept as the pieces that were validated, while the rest of
+//! the stretch is repaired and fitted anew, clamped to their end slope; so a repair
+//! re-validates the curve from near where it failed, not the whole stretch. Where two straight spans
 //! meet at an angle (a *velocity corner*: the robot would have to stop), the corner is
 //! rounded by a parabolic blend ([`ParabolicBlend`]: tangent to both spans, so the curve is C¹
 //! there) from a point `s` before the corner to one `s` after it, `s` the largest of
@@ -29,11 +34,14 @@
 //!   chord_tolerance_rad` on joint `j` (the interpolation-error bound `max|q''_j|·δ²/8` of a
 //!   C² function on a sub-interval of length `δ`; `q''` of a cubic is linear, so its maximum is
 //!   at the piece's ends);
-//! - the samples are validated with the clearance raised by `margin_m = max over capsules c of
-//!   Σ_j dev_j · reach_cj` ([`ArmWorld::motion_bound`](crate::arm::ArmWorld::motion_bound)), and
-//!   the self clearance by twice that: no capsule of the continuous curve is farther than
-//!   `margin_m` from the same capsule on the validated chord, so the *continuous spline* keeps
-//!   `clearance_m` (and the self clearance) wherever its chords do. A blend's `q''` is
+//! - the samples are validated with each capsule's clearance raised by its own margin
+//!   `Σ_j dev_j · reach_cj` ([`ArmWorld::motion_bound`](crate::arm::ArmWorld::motion_bound)),
+//!   and each checked self pair's by what the deviation can move its two bodies relative to
+//!   each other ([`Validator::pair_motion_bound`]: the joints from the inner body's frame on,
+//!   at the outer body's reach) ([`Validator::path_with_margins`]): no capsule of the
+//!   continuous curve is farther than its margin from the same capsule on the validated
+//!   chord, nor a pair's bodies nearer by more than the pair's, so the *continuous spline*
+//!   keeps `clearance_m` (and the self clearance) wherever its chords do. A blend's `q''` is
 //!   constant, so its bound `|q''_j|·δ²/8` is exact; its samples are validated the same way,
 //!   on their own (the blend from its first sample to its last).
 //!
@@ -46,7 +54,7 @@
 
 use super::corner_blend::{is_corner, ParabolicBlend};
 use super::farthest_shortcut::{farthest_screened_shortcut, farthest_visible_shortcut};
-use crate::arm::{PathReport, Validator};
+use crate::arm::{ClearanceMargins, PathReport, Validator};
 use crate::budget::{Budget, BudgetStop};
 use crate::error::{check_positive, CoreError, CoreResult};
 use crate::kinematics::{check_joint_vector, JointVector, DOF};
@@ -216,6 +224,12 @@ pub fn smooth_path_within(
     let report = 'rounds: loop {
         let mut combined = Combined::default();
         for run in curve.runs() {
+            if run.frozen {
+                for f in curve.frozen[run.first..run.last].iter().flatten() {
+                    combined.add_clearance(f.min_clearance_m);
+                }
+                continue;
+            }
             if let Some(v) = &curve.validated[run.first] {
                 combined.add(&v.report);
                 continue;
@@ -238,6 +252,17 @@ pub fn smooth_path_within(
                 curve.sample_run(&run, settings).span_of(k, &run)
             });
             repaired_spans += 1;
+            // What validated before the failure stays: the repair below touches spans
+            // `span - 1 ..= span + 1` only, and the next round validates from there on.
+            let run = if margin.is_finite() && span >= run.first + 2 {
+                curve.freeze(&run, span - 1, dev, margin, r.min_clearance_m);
+                Run {
+                    first: span - 1,
+                    ..run
+                }
+            } else {
+                run
+            };
             // A repair builds on the chords it touches: each must be a valid motion first.
             let touched = if rounds >= settings.max_rounds {
                 run.first..run.last
@@ -285,7 +310,8 @@ pub fn smooth_path_within(
         .validated
         .iter()
         .flatten()
-        .map(|v| (v.dev, v.margin_m));
+        .map(|v| (v.dev, v.margin_m))
+        .chain(curve.frozen.iter().flatten().map(|f| (f.dev, f.margin_m)));
     for (dev, margin) in bounds.chain(blends.iter().flatten().map(|b| (b.dev, b.margin_m))) {
         for j in 0..DOF {
             max_dev[j] = max_dev[j].max(dev[j]);
@@ -434,7 +460,7 @@ impl Piece {
         std::array::from_fn(|j| self.y[j] + t * (self.b[j] + t * (self.c[j] + t * self.d[j])))
     }
 
-    #[cfg(test)]
+    /// `q'(t)`.
     pub(crate) fn d1(&self, t: f64) -> JointVector {
         std::array::from_fn(|j| self.b[j] + t * (2.0 * self.c[j] + 3.0 * t * self.d[j]))
     }
@@ -555,6 +581,8 @@ struct Run {
     first: usize,
     last: usize,
     linear: bool,
+    /// Spline spans whose pieces are fixed: validated already ([`Curve::freeze`]).
+    frozen: bool,
 }
 
 /// What a validated run keeps: its report and the bounds it was validated with.
@@ -580,7 +608,22 @@ struct Curve {
     chord_valid: Vec<bool>,
     /// Per knot: its index in the input path (`None` for a knot added by a split).
     source: Vec<Option<usize>>,
+    /// Per span: its cubic piece once validated as part of a run that failed further on
+    /// ([`Curve::freeze`]); later repairs leave it as it is.
+    frozen: Vec<Option<Frozen>>,
     parameter: SplineParameter,
+}
+
+/// A validated spline span kept as it is: its piece and what its validation measured.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Frozen {
+    piece: Piece,
+    /// The deviation bound and largest margin of the run it was validated in.
+    dev: JointVector,
+    margin_m: f64,
+    /// The smallest distance that validation measured (up to where the run failed: a lower
+    /// bound of the span's own).
+    min_clearance_m: f64,
 }
 
 /// A run's samples (its first knot included), the per-joint chord deviation bound, the span of
@@ -614,6 +657,7 @@ impl Curve {
             validated: vec![None; spans.max(1)],
             chord_valid: kept.windows(2).map(|w| w[1] == w[0] + 1).collect(),
             source: kept.iter().map(|&k| Some(k)).collect(),
+            frozen: vec![None; spans],
             knots: kept.iter().map(|&k| input[k]).collect(),
             parameter,
         };
@@ -637,11 +681,15 @@ impl Curve {
         let mut out = Vec::new();
         let mut first = 0;
         for i in 1..=self.spans() {
-            if i == self.spans() || self.linear[i] != self.linear[first] {
+            if i == self.spans()
+                || self.linear[i] != self.linear[first]
+                || self.frozen[i].is_some() != self.frozen[first].is_some()
+            {
                 out.push(Run {
                     first,
                     last: i,
                     linear: self.linear[first],
+                    frozen: self.frozen[first].is_some(),
                 });
                 first = i;
             }
@@ -652,6 +700,7 @@ impl Curve {
                 first: 0,
                 last: 0,
                 linear: true,
+                frozen: false,
             });
         }
         out
@@ -689,6 +738,7 @@ impl Curve {
         self.validated.insert(i + 1, None);
         self.chord_valid.insert(i + 1, self.chord_valid[i]);
         self.source.insert(i + 1, None);
+        self.frozen.insert(i + 1, None);
         self.h[i] = self.span_h(i);
         let h1 = self.span_h(i + 1);
         self.h.insert(i + 1, h1);
@@ -745,6 +795,8 @@ impl Curve {
                 .splice(at.clone(), std::iter::repeat_n(false, between));
             self.validated
                 .splice(at.clone(), std::iter::repeat_n(None, between));
+            self.frozen
+                .splice(at.clone(), std::iter::repeat_n(None, between));
             self.chord_valid[i] = true;
             self.chord_valid
                 .splice(at.clone(), std::iter::repeat_n(true, between));
@@ -765,10 +817,35 @@ impl Curve {
         self.linear[i] = true;
         for k in [i.wrapping_sub(1), i + 1] {
             if k < self.spans() {
+                // A frozen piece keeps its own slope: it must give way to meet the line.
+                self.frozen[k] = None;
                 self.invalidate_run_of(k);
             }
         }
         self.invalidate_run_of(i);
+    }
+
+    /// Keeps spans `run.first..upto` of spline run `run` as they are: their samples were
+    /// validated (the run failed later on), and a repair further on no longer moves them;
+    /// the rest of the run is fitted anew, clamped to their end slope (C¹ there).
+    fn freeze(
+        &mut self,
+        run: &Run,
+        upto: usize,
+        dev: JointVector,
+        margin_m: f64,
+        min_clearance_m: f64,
+    ) {
+        let pieces = self.pieces(run);
+        for i in run.first..upto {
+            self.frozen[i] = Some(Frozen {
+                piece: pieces[i - run.first],
+                dev,
+                margin_m,
+                min_clearance_m,
+            });
+            self.validated[i] = None;
+        }
     }
 
     /// The slope (per unit parameter) of linear span `i`.
@@ -780,10 +857,23 @@ impl Curve {
     /// The cubic pieces of a spline run (clamped to a linear neighbour's slope, natural at a
     /// path end).
     fn pieces(&self, run: &Run) -> Vec<Piece> {
+        if run.frozen {
+            return self.frozen[run.first..run.last]
+                .iter()
+                .flatten()
+                .map(|f| f.piece)
+                .collect();
+        }
         let y = &self.knots[run.first..=run.last];
         let h = &self.h[run.first..run.last];
-        let start = (run.first > 0).then(|| self.linear_slope(run.first - 1));
-        let end = (run.last < self.spans()).then(|| self.linear_slope(run.last));
+        let start = (run.first > 0).then(|| match &self.frozen[run.first - 1] {
+            Some(f) => f.piece.d1(f.piece.h),
+            None => self.linear_slope(run.first - 1),
+        });
+        let end = (run.last < self.spans()).then(|| match &self.frozen[run.last] {
+            Some(f) => f.piece.d1(0.0),
+            None => self.linear_slope(run.last),
+        });
         let m = spline_second_derivatives(y, h, start, end);
         (0..h.len())
             .map(|i| Piece::new(&y[i], &y[i + 1], h[i], m[i], m[i + 1]))
@@ -977,11 +1067,12 @@ fn validate_run(
     validator: &mut Validator<'_>,
 ) -> (PathReport, JointVector, f64) {
     let rs = curve.sample_run(run, settings);
-    let margin_m = if run.linear {
-        0.0
+    let margins = if run.linear {
+        ClearanceMargins::default()
     } else {
-        deviation_margin(&rs.dev, validator)
+        deviation_margins(&rs.dev, validator)
     };
+    let margin_m = largest(&margins);
     if !margin_m.is_finite() {
         // A piece too curved to sample at the tolerance: fail it so it is repaired.
         let report = PathReport {
@@ -993,31 +1084,35 @@ fn validate_run(
         };
         return (report, rs.dev, margin_m);
     }
-    let report = validate_raised(&rs.points, margin_m, validator);
+    let (report, _) = validator.path_with_margins(&rs.points, margins);
     (report, rs.dev, margin_m)
 }
 
-/// The largest clearance margin a chord deviation of `dev` per joint needs (module doc).
-fn deviation_margin(dev: &JointVector, validator: &Validator<'_>) -> f64 {
+/// The clearance margins a chord deviation of `dev` per joint needs (module doc): per capsule
+/// how far it can move it, per self pair how far it can move the two bodies relative to each
+/// other.
+fn deviation_margins(dev: &JointVector, validator: &Validator<'_>) -> ClearanceMargins {
     let zero = [0.0; DOF];
-    (0..validator.world.n_capsules())
-        .map(|c| validator.world.motion_bound(c, &zero, dev))
-        .fold(0.0, f64::max)
+    ClearanceMargins {
+        obstacle_m: (0..validator.world.n_capsules())
+            .map(|c| validator.world.motion_bound(c, &zero, dev))
+            .collect(),
+        self_m: (0..validator.world.self_pairs.len())
+            .map(|k| validator.pair_motion_bound(k, &zero, dev))
+            .collect(),
+    }
 }
 
-/// Validates `points` with the clearance raised by `margin_m` and the self clearance by twice
-/// that.
-fn validate_raised(
-    points: &[JointVector],
-    margin_m: f64,
-    validator: &mut Validator<'_>,
-) -> PathReport {
-    let base = validator.settings;
-    validator.settings.clearance_m = base.clearance_m + margin_m;
-    validator.settings.self_clearance_m = base.self_clearance_m + 2.0 * margin_m;
-    let report = validator.path(points);
-    validator.settings = base;
-    report
+/// The largest margin of any capsule or pair (infinite for an unbounded deviation).
+fn largest(margins: &ClearanceMargins) -> f64 {
+    margins
+        .obstacle_m
+        .iter()
+        .chain(&margins.self_m)
+        .fold(
+            0.0,
+            |m, &x| if x.is_nan() { f64::INFINITY } else { m.max(x) },
+        )
 }
 
 /// A corner blend that validated, with its sample count and the bounds it was validated with.
@@ -1055,11 +1150,12 @@ fn blend_corners(
             let Some(blend) = tried else { break };
             let (n, dev) =
                 blend.subdivision(settings.sample_step_rad, settings.chord_tolerance_rad);
-            let margin_m = deviation_margin(&dev, validator);
+            let margins = deviation_margins(&dev, validator);
+            let margin_m = largest(&margins);
             if !margin_m.is_finite() {
                 continue;
             }
-            let report = validate_raised(&blend.samples(n), margin_m, validator);
+            let (report, _) = validator.path_with_margins(&blend.samples(n), margins);
             if report.valid {
                 blends[k] = Some(BlendedCorner {
                     blend,
@@ -1085,13 +1181,14 @@ struct Combined {
 
 impl Combined {
     fn add(&mut self, r: &PathReport) {
-        if r.min_clearance_m.is_finite() {
-            self.min_clearance_m = Some(
-                self.min_clearance_m
-                    .map_or(r.min_clearance_m, |m| m.min(r.min_clearance_m)),
-            );
-        }
+        self.add_clearance(r.min_clearance_m);
         self.states_checked += r.states_checked;
+    }
+
+    fn add_clearance(&mut self, m: f64) {
+        if m.is_finite() {
+            self.min_clearance_m = Some(self.min_clearance_m.map_or(m, |x| x.min(m)));
+        }
     }
 
     fn finish(self) -> PathReport {
@@ -1229,6 +1326,45 @@ mod tests {
             assert!((end.d1(end.h)[j] - slope[j]).abs() < 1e-9);
             assert!((after[0].d1(0.0)[j] - slope[j]).abs() < 1e-9);
         }
+    }
+
+    /// Freezing the front of a run keeps its samples bit for bit through a repair behind it
+    /// (a split, then a span made linear next to the frozen part), and the refitted rest meets
+    /// it with its slope (C¹).
+    #[test]
+    fn frozen_spans_keep_their_samples_and_meet_the_rest_with_their_slope() {
+        let settings = SmoothingSettings::default();
+        let mut curve = curve_through(&random_knots(5, 10), SplineParameter::Centripetal);
+        let run = curve.runs()[0];
+        let before = curve.sample_run(&run, &settings);
+        curve.freeze(&run, 4, before.dev, 0.001, 0.1);
+        let runs = curve.runs();
+        assert_eq!(runs.len(), 2);
+        assert!(runs[0].frozen && !runs[1].frozen);
+        assert_eq!((runs[0].last, runs[1].first), (4, 4));
+        let frozen_points = |c: &Curve| c.sample_run(&c.runs()[0], &settings).points;
+        let kept = frozen_points(&curve);
+        assert_eq!(kept[..], before.points[..kept.len()]);
+        let meets_with_slope = |c: &Curve| {
+            let runs = c.runs();
+            let end = *c.pieces(&runs[0]).last().unwrap();
+            let start = c.pieces(&runs[1])[0];
+            (0..DOF).all(|j| (end.d1(end.h)[j] - start.d1(0.0)[j]).abs() < 1e-9)
+        };
+        assert!(meets_with_slope(&curve));
+        // The rest changes (a split), the frozen part does not.
+        curve.split(5);
+        assert_eq!(frozen_points(&curve), kept);
+        assert!(meets_with_slope(&curve));
+        assert_ne!(curve.pieces(&curve.runs()[1])[0], curve.pieces(&run)[4]);
+        // A line next to it: the frozen span beside it gives way (refitted to meet the line).
+        curve.make_linear(4);
+        assert!(curve.frozen[3].is_none() && curve.frozen[2].is_some());
+        let runs = curve.runs();
+        assert_eq!(runs.len(), 4);
+        let last = *curve.pieces(&runs[1]).last().unwrap();
+        let slope = curve.linear_slope(4);
+        assert!((0..DOF).all(|j| (last.d1(last.h)[j] - slope[j]).abs() < 1e-9));
     }
 
     /// Steps and chord deviations of the samples, measured by evaluating the spline densely
