@@ -128,6 +128,35 @@ fn bench(c: &mut Criterion) {
             black_box(m.self_clearances(&poses, 0.0))
         })
     });
+    // The folded forearm–wrist_2 pair (bookshelf_thin_003's first end and 64 states within
+    // 0.05 rad of it): hulls overlap, meshes 3-15 mm apart, so every state asks the
+    // mesh–mesh query (what the validator's fine checks spend most on there).
+    let name = |n: &str| m.links().iter().position(|l| l.name == n).unwrap();
+    let (fa, w2) = (name("forearm_link"), name("wrist_2_link"));
+    let folded: JointVector = [
+        -0.7960120708788905,
+        -1.9444613423379855,
+        -1.8739586702062716,
+        0.6768273589544646,
+        1.1236817622334296,
+        -1.5707963267948968,
+    ];
+    let mut jitter = lcg(13);
+    let near_folded: Vec<_> = (0..64)
+        .map(|_| {
+            let q: JointVector = std::array::from_fn(|i| folded[i] + 0.1 * (jitter() - 0.5));
+            let poses = m.link_poses(chain, &q);
+            let hull = m.pair_distance(&poses, fa, w2, 0.05);
+            (poses, hull)
+        })
+        .collect();
+    c.bench_function("ur5_robotiq/mesh_pair_forearm_wrist2_folded", |b| {
+        b.iter(|| {
+            k = (k + 1) & 63;
+            let (poses, hull) = &near_folded[k];
+            black_box(m.mesh_pair_distance(poses, fa, w2, *hull, 0.05))
+        })
+    });
     let model = RobotModel::from_description(robot.clone(), None, None).unwrap();
     // The covering spheres, made on a robot's first plan (its first-plan latency).
     c.bench_function("ur5_robotiq/sphere_model", |b| {

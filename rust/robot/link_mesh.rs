@@ -281,10 +281,91 @@ impl LinkMesh {
     /// This mesh at `world_from_a` against `other` at `world_from_b`, up to `cap_m`: both
     /// BVHs descended together, pruning node pairs farther apart than the nearest triangle
     /// pair found so far (parry's composite dispatch nests one tree query per triangle: 6.6 ms
-    /// for the UR5 forearm against wrist_2, against ~0.1 ms here); touching when two triangles
-    /// meet or a vertex of either is inside the other. Beyond `cap_m`: `Apart(cap_m)`.
+    /// for the UR5 forearm against wrist_2); touching when two triangles meet or a vertex of
+    /// either is inside the other. Beyond `cap_m`: `Apart(cap_m)`.
+    ///
+    /// The bound prunes as the descent goes (not after listing every leaf pair within a
+    /// threshold, as before): the minimum is the same, since a node pair holding the nearest
+    /// triangles is never farther apart than they are.
     #[must_use]
     pub fn gap_to_mesh(
+        &self,
+        world_from_a: &Isometry3,
+        other: &LinkMesh,
+        world_from_b: &Isometry3,
+        cap_m: f64,
+    ) -> MeshGap {
+        let a_from_b = world_from_a.inv_mul(world_from_b);
+        let rot = a_from_b.rotation.to_rotation_matrix().matrix().abs();
+        let (ta, tb) = (&self.0.trimesh, &other.0.trimesh);
+        let cap_m = cap_m.max(0.0);
+        let gap = |na: &BvhNode, nb: &BvhNode| {
+            box_gap(
+                &na.center(),
+                &((na.maxs() - na.mins()) * 0.5),
+                &a_from_b,
+                &rot,
+                nb,
+            )
+        };
+        // Growing thresholds: a pass at `t` sees every triangle pair nearer than `t`, so once
+        // one is found the minimum is exact; a small first threshold keeps the descent narrow
+        // before any triangle distance is known.
+        let best = std::cell::Cell::new(f64::INFINITY);
+        for t in [0.004, 0.016, cap_m] {
+            let t = t.min(cap_m);
+            let near = |na: &BvhNode, nb: &BvhNode| gap(na, nb) <= t.min(best.get());
+            for (i, j) in ta.bvh().leaf_pairs(tb.bvh(), near) {
+                let (Some(na), Some(nb)) = (ta.bvh().leaf_node(i), tb.bvh().leaf_node(j)) else {
+                    continue;
+                };
+                // Pairs queued before the bound shrank: checked again here.
+                if gap(na, nb) > t.min(best.get()) {
+                    continue;
+                }
+                let d = parry3d_f64::query::distance(
+                    &Isometry3::identity(),
+                    &ta.triangle(i),
+                    &a_from_b,
+                    &tb.triangle(j),
+                )
+                .unwrap_or(0.0);
+                if d <= GJK_TOLERANCE_M {
+                    return MeshGap::Touching;
+                }
+                best.set(best.get().min(d));
+            }
+            if best.get() <= t || t >= cap_m {
+                break;
+            }
+        }
+        self.touching_or_apart(&a_from_b, other, best.get().min(cap_m))
+    }
+
+    /// The end of [`Self::gap_to_mesh`]: touching when a vertex of either mesh is inside the
+    /// other (a solid wholly inside the other has no surface pair within any cap), else
+    /// apart by `best` less GJK's tolerance.
+    fn touching_or_apart(&self, a_from_b: &Isometry3, other: &LinkMesh, best: f64) -> MeshGap {
+        let b_in_a = a_from_b * other.first_vertex();
+        let a_in_b = a_from_b.inverse_transform_point(&self.first_vertex());
+        if self.maybe_contains(&b_in_a) && self.contains_local_point(&b_in_a)
+            || other.maybe_contains(&a_in_b) && other.contains_local_point(&a_in_b)
+        {
+            MeshGap::Touching
+        } else {
+            MeshGap::Apart(best - GJK_TOLERANCE_M)
+        }
+    }
+
+    /// The former [`Self::gap_to_mesh`] (every leaf pair within a threshold listed, sorted,
+    /// then measured nearest first): the reference the descent must agree with.
+    /// This mesh at `world_from_a` against `other` at `world_from_b`, up to `cap_m`: both
+    /// BVHs descended together, pruning node pairs farther apart than the nearest triangle
+    /// pair found so far (parry's composite dispatch nests one tree query per triangle: 6.6 ms
+    /// for the UR5 forearm against wrist_2, against ~0.1 ms here); touching when two triangles
+    /// meet or a vertex of either is inside the other. Beyond `cap_m`: `Apart(cap_m)`.
+    #[cfg(test)]
+    fn gap_to_mesh_listing(
         &self,
         world_from_a: &Isometry3,
         other: &LinkMesh,
@@ -498,6 +579,64 @@ mod tests {
         }
         eprintln!("far {far} near {near} between {between} touching {touching}");
         assert!(far > 100 && near > 10 && between > 0 && touching > 100);
+    }
+
+    /// The pruning descent against the former listing query on the UR5 + Robotiq's own
+    /// meshes (forearm against wrist_2 and against the gripper's closed meshes) at random
+    /// relative poses and caps: the same answer, bit for bit, far, near, touching (surfaces
+    /// crossing) and nested alike.
+    #[test]
+    fn the_pruning_descent_agrees_with_the_listing_query() {
+        use rand::{Rng, SeedableRng};
+        let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("python/armplan/robots/data/ur5_robotiq/ur5_robotiq.urdf");
+        let robot = crate::robot::load_urdf(&urdf, &crate::robot::UrdfOptions::default()).unwrap();
+        let links = robot.collision.links();
+        let mesh_of = |name: &str| {
+            let l = links.iter().find(|l| l.name == name).unwrap();
+            l.meshes[0].mesh.clone()
+        };
+        let forearm = mesh_of("forearm_link");
+        let others: Vec<LinkMesh> = links
+            .iter()
+            .filter(|l| l.name != "forearm_link")
+            .flat_map(|l| l.meshes.iter().map(|m| m.mesh.clone()))
+            .collect();
+        assert!(others.len() >= 3, "{} other closed meshes", others.len());
+        let (lo, hi) = {
+            let a = forearm.0.trimesh.local_aabb();
+            (a.mins, a.maxs)
+        };
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+        let (mut far, mut near, mut touching) = (0, 0, 0);
+        for n in 0..2000 {
+            let other = if n % 2 == 0 {
+                &others[0]
+            } else {
+                &others[rng.gen_range(0..others.len())]
+            };
+            let at = Vector3::from_fn(|i, _| rng.gen_range(lo[i] - 0.1..hi[i] + 0.1));
+            let world_from_b =
+                Isometry3::new(at, Vector3::from_fn(|_, _| rng.gen_range(-3.0..3.0)));
+            let world_from_a = Isometry3::identity();
+            let cap = [0.0, 0.01, 0.065, 1.0][rng.gen_range(0..4)];
+            let new = forearm.gap_to_mesh(&world_from_a, other, &world_from_b, cap);
+            let old = forearm.gap_to_mesh_listing(&world_from_a, other, &world_from_b, cap);
+            match (new, old) {
+                (MeshGap::Touching, MeshGap::Touching) => touching += 1,
+                (MeshGap::Apart(d), MeshGap::Apart(e)) => {
+                    assert_eq!(d.to_bits(), e.to_bits(), "pair {n}: {d} vs {e}");
+                    if d >= cap - 2.0 * GJK_TOLERANCE_M {
+                        far += 1;
+                    } else {
+                        near += 1;
+                    }
+                }
+                _ => panic!("pair {n}: {new:?} vs {old:?}"),
+            }
+        }
+        eprintln!("far {far} near {near} touching {touching}");
+        assert!(far > 100 && near > 100 && touching > 100);
     }
 
     #[test]
