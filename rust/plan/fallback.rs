@@ -18,7 +18,7 @@ use crate::kinematics::JointVector;
 pub const LOCAL_REPAIR_SAMPLES: usize = 200;
 
 /// RRT-Connect from the valid path `chain` (its first state the start) to `qb` with at most
-/// `max_samples`; `stream` picks the seed's sub-stream (one per call site), counting its nodes,
+/// `max_samples` samples and the budget's node limit; `stream` picks the seed's sub-stream (one per call site), counting its nodes,
 /// samples, states and time in the report.
 pub(crate) fn connect(
     ctx: &mut Ctx<'_>,
@@ -37,10 +37,10 @@ pub(crate) fn connect(
             .seed
             .wrapping_mul(0x100_0000_01B3)
             .wrapping_add(stream),
+        max_samples,
         ..RrtSettings::default()
     };
-    let budget = ctx.budget.with_max_nodes(max_samples);
-    let out = rrt_connect_from(&mut ctx.validator, chain, qb, &settings, &budget);
+    let out = rrt_connect_from(&mut ctx.validator, chain, qb, &settings, ctx.budget);
     ctx.report.times.fallback += secs_since(t);
     ctx.report.nodes_generated += out.nodes;
     ctx.report.fallback_samples += out.samples;
@@ -52,16 +52,16 @@ pub(crate) fn connect(
 }
 
 /// The motion from the valid path `chain` (from the start) to the goal `qg` by RRT-Connect
-/// with the budget's whole node limit, recording where it leaves `chain` as a fallback
-/// stretch. Running out of samples is `NodeLimit`, of time `TimeLimit`.
+/// with the budget's whole node limit (tree nodes; samples are bounded by the time alone),
+/// recording where it leaves `chain` as a fallback stretch. Running out of nodes is
+/// `NodeLimit`, of time `TimeLimit`.
 pub(crate) fn rest_of_motion(
     ctx: &mut Ctx<'_>,
     chain: &[JointVector],
     qg: &JointVector,
     what_failed: &str,
 ) -> Staged<Vec<JointVector>> {
-    let samples = ctx.budget.max_nodes();
-    let out = connect(ctx, chain, qg, u64::MAX, samples, true);
+    let out = connect(ctx, chain, qg, u64::MAX, usize::MAX, true);
     let Some(path) = out.path else {
         let status = out.stop.map_or(PlanStatus::NoPath, budget_status);
         return Err(Stop::new(status, what_failed));

@@ -23,7 +23,11 @@ use crate::rng::SplitMix64;
 /// `sample_margin_rad` on every side.
 const WIDEN_EVERY_SAMPLES: usize = 300;
 
-/// Settings of one RRT-Connect call (its sample limit is the budget's node limit).
+/// Settings of one RRT-Connect call. The budget's node limit counts tree nodes (memory: a
+/// node holds its state, parent, edge verdict, liveness and domain radius, ~90 B, ~180 B with
+/// the vectors' spare capacity, so the default 100 000 is under 20 MB), not samples: a sample
+/// whose extension is trapped or falls outside its nearest node's domain adds nothing, and a
+/// search with time left goes on drawing them.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RrtSettings {
     /// Largest joint step of one extension (rad, max over joints). The defaults of this and of
@@ -44,6 +48,17 @@ pub struct RrtSettings {
     pub try_straight: bool,
     /// Shortcut attempts after a path is found.
     pub shortcut_attempts: usize,
+    /// Samples drawn at most (a local repair's bound; `usize::MAX` for the budget alone).
+    pub max_samples: usize,
+    /// Dynamic-domain sampling (Yershova et al. 2005, with the adaptive radius of Jaillet et
+    /// al. 2005, as VAMP's RRT-Connect): a node whose extension is trapped gets a sampling
+    /// radius (rad, Euclidean in joint space) of `domain_radius_rad`, shrunk by the factor
+    /// `1 - domain_alpha` on each later trap (not below `domain_min_radius_rad`) and grown by
+    /// `1 + domain_alpha` on each success; a sample farther than its nearest node's radius is
+    /// dropped before any state is checked. So the samples that reach a node in a narrow
+    /// pocket are the ones near it, the ones that can find the way out; `None` for plain
+    /// RRT-Connect.
+    pub domain: Option<DynamicDomain>,
     /// Seed.
     pub seed: u64,
 }
@@ -58,8 +73,45 @@ impl Default for RrtSettings {
             coarse_tool_step_m: 0.05,
             try_straight: true,
             shortcut_attempts: 40,
+            max_samples: usize::MAX,
+            domain: Some(DynamicDomain::default()),
             seed: 0,
         }
+    }
+}
+
+/// The dynamic domain's radius rule ([`RrtSettings::domain`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DynamicDomain {
+    pub domain_radius_rad: f64,
+    pub domain_alpha: f64,
+    pub domain_min_radius_rad: f64,
+}
+
+impl Default for DynamicDomain {
+    /// VAMP's defaults (its `RRTCSettings`).
+    fn default() -> Self {
+        Self {
+            domain_radius_rad: 4.0,
+            domain_alpha: 1e-4,
+            domain_min_radius_rad: 1.0,
+        }
+    }
+}
+
+impl DynamicDomain {
+    /// The radius after an extension from a node of radius `r` was trapped.
+    fn trapped(&self, r: f64) -> f64 {
+        if r.is_finite() {
+            (r * (1.0 - self.domain_alpha)).max(self.domain_min_radius_rad)
+        } else {
+            self.domain_radius_rad
+        }
+    }
+
+    /// The radius after an extension from a node of radius `r` advanced.
+    fn advanced(&self, r: f64) -> f64 {
+        r * (1.0 + self.domain_alpha)
     }
 }
 
@@ -93,6 +145,8 @@ struct Tree {
     parent: Vec<usize>,
     edge_fine: Vec<Option<f64>>,
     alive: Vec<bool>,
+    /// Dynamic-domain sampling radius (rad; `inf` until an extension from it is trapped).
+    radius: Vec<f64>,
     /// Nodes still connected.
     live: usize,
 }
@@ -107,6 +161,7 @@ impl Tree {
             parent: (0..n).map(|i| i.saturating_sub(1)).collect(),
             edge_fine: vec![Some(f64::INFINITY); n],
             alive: vec![true; n],
+            radius: vec![f64::INFINITY; n],
             live: n,
         }
     }
@@ -223,6 +278,17 @@ enum Extend {
 /// One extension of `t` towards `x`, its motion checked on the screen.
 fn extend(t: &mut Tree, x: &JointVector, g: &mut Graded<'_, '_>, step: f64) -> Extend {
     let n = t.nearest(x);
+    extend_from(t, n, x, g, step)
+}
+
+/// One extension of node `n` of `t` towards `x`.
+fn extend_from(
+    t: &mut Tree,
+    n: usize,
+    x: &JointVector,
+    g: &mut Graded<'_, '_>,
+    step: f64,
+) -> Extend {
     let (qn, reached) = steer(&t.q[n], x, step);
     if qn == t.q[n] || g.fine.limit_fault(&qn).is_some() || !g.coarse_motion(&t.q[n], &qn, false) {
         return Extend::Trapped;
@@ -231,6 +297,7 @@ fn extend(t: &mut Tree, x: &JointVector, g: &mut Graded<'_, '_>, step: f64) -> E
     t.parent.push(n);
     t.edge_fine.push(None);
     t.alive.push(true);
+    t.radius.push(f64::INFINITY);
     t.live += 1;
     let id = t.q.len() - 1;
     if reached {
@@ -379,6 +446,7 @@ pub fn rrt_connect_from(
     let mut tb = Tree::from_chain(&[*qb]);
     let mut a_is_start = true;
     let mut it = 0usize;
+    let nodes_added = |ta: &Tree, tb: &Tree| ta.q.len() + tb.q.len() - start_chain.len() - 1;
     let outcome = |found: Option<(Vec<JointVector>, f64)>,
                    ta: &Tree,
                    tb: &Tree,
@@ -390,7 +458,7 @@ pub fn rrt_connect_from(
         RrtOutcome {
             path,
             min_clearance_m,
-            nodes: ta.q.len() + tb.q.len() - start_chain.len() - 1,
+            nodes: nodes_added(ta, tb),
             samples: it,
             states_checked: g.fine.states_checked - states_before,
             states_screened: g.screen.screened,
@@ -399,8 +467,11 @@ pub fn rrt_connect_from(
         }
     };
     let stop = loop {
-        if let Some(stop) = budget.exhausted(it) {
+        if let Some(stop) = budget.exhausted(nodes_added(&ta, &tb)) {
             break stop;
+        }
+        if it >= settings.max_samples {
+            break BudgetStop::NodeLimit;
         }
         it += 1;
         let global = rng.next_f64() < settings.global_sample_fraction;
@@ -413,9 +484,21 @@ pub fn rrt_connect_from(
             };
             lo + (hi - lo) * rng.next_f64()
         });
-        if let Extend::Advanced(new) | Extend::Reached(new) =
-            extend(&mut ta, &x, &mut g, settings.step_rad)
-        {
+        let near = ta.nearest(&x);
+        if settings.domain.is_some() {
+            let d2: f64 = (0..DOF).map(|k| (ta.q[near][k] - x[k]).powi(2)).sum();
+            if d2 > ta.radius[near] * ta.radius[near] {
+                continue; // outside the nearest node's domain: no state checked
+            }
+        }
+        let grown = extend_from(&mut ta, near, &x, &mut g, settings.step_rad);
+        if let Some(dd) = &settings.domain {
+            ta.radius[near] = match grown {
+                Extend::Trapped => dd.trapped(ta.radius[near]),
+                _ => dd.advanced(ta.radius[near]),
+            };
+        }
+        if let Extend::Advanced(new) | Extend::Reached(new) = grown {
             let target = ta.q[new];
             // Connect: extend tb towards the new node until reached or trapped.
             loop {
@@ -545,11 +628,11 @@ mod tests {
     }
 
     #[test]
-    fn stops_at_the_sample_limit() {
+    fn stops_at_the_node_and_sample_limits() {
         let scene = case1();
         let robot = RobotModel::aubo_i10();
         let mut v = Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
-        // Short steps: two samples cannot get round the wall.
+        // Short steps: a few nodes cannot get round the wall.
         let s = RrtSettings {
             step_rad: 0.05,
             ..RrtSettings::default()
@@ -558,7 +641,67 @@ mod tests {
         let r = rrt_connect(&mut v, &QA, &QB, &s, &budget);
         assert_eq!(r.path, None);
         assert_eq!(r.stop, Some(BudgetStop::NodeLimit));
-        assert_eq!(r.samples, 2);
+        assert!(r.nodes >= 2, "{r:?}");
+        let capped = RrtSettings {
+            max_samples: 2,
+            ..s
+        };
+        let r = rrt_connect(&mut v, &QA, &QB, &capped, &Budget::unlimited());
+        assert_eq!(
+            (r.path, r.stop, r.samples),
+            (None, Some(BudgetStop::NodeLimit), 2)
+        );
+    }
+
+    #[test]
+    fn the_domain_radius_is_set_on_a_trap_shrinks_and_grows() {
+        let dd = DynamicDomain {
+            domain_radius_rad: 4.0,
+            domain_alpha: 0.5,
+            domain_min_radius_rad: 1.5,
+        };
+        assert_eq!(dd.trapped(f64::INFINITY), 4.0);
+        assert_eq!(dd.trapped(4.0), 2.0);
+        assert_eq!(dd.trapped(2.0), 1.5);
+        assert_eq!(dd.advanced(2.0), 3.0);
+        assert_eq!(dd.advanced(f64::INFINITY), f64::INFINITY);
+    }
+
+    #[test]
+    fn samples_outside_a_vanishing_domain_check_nothing() {
+        // A domain of 1e-9 rad: once every node's extension has been trapped once, no sample
+        // lands in any domain, so more samples check no state and add no node; without the
+        // domain they go on checking.
+        let robot = RobotModel::aubo_i10();
+        let scene = case1();
+        let mut v = Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
+        let tiny = DynamicDomain {
+            domain_radius_rad: 1e-9,
+            domain_alpha: 0.0,
+            domain_min_radius_rad: 1e-9,
+        };
+        let s = |domain, max_samples| RrtSettings {
+            domain,
+            max_samples,
+            try_straight: false,
+            ..RrtSettings::default()
+        };
+        let budget = Budget::unlimited();
+        let run = |v: &mut Validator<'_>, st: RrtSettings| rrt_connect(v, &QA, &QB, &st, &budget);
+        let dd_a = run(&mut v, s(Some(tiny), 2000));
+        let dd_b = run(&mut v, s(Some(tiny), 4000));
+        assert_eq!(dd_a.path, None, "{dd_a:?}");
+        assert_eq!(
+            (dd_a.states_checked, dd_a.nodes),
+            (dd_b.states_checked, dd_b.nodes)
+        );
+        assert_eq!(dd_b.samples, 4000);
+        let plain_a = run(&mut v, s(None, 20));
+        let plain_b = run(&mut v, s(None, 40));
+        assert!(
+            plain_b.path.is_some() || plain_b.states_checked > plain_a.states_checked,
+            "{plain_a:?} {plain_b:?}"
+        );
     }
 
     #[test]

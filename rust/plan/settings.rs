@@ -214,7 +214,10 @@ impl JiaStage {
 pub struct PlannerSettings {
     /// Wall-clock budget of the whole call, s (> 0; `inf` for none).
     pub time_limit_secs: f64,
-    /// Node limit of each search (the fallback's share is smaller); ≥ 1.
+    /// Node limit of each search, ≥ 1: a memory bound. For the flange searches and Jia's A*
+    /// their nodes; for RRT-Connect (the fallback, the "rrt_connect" planner) the nodes of its
+    /// trees, not its samples (~180 B a node: the default is under 20 MB), so a search with
+    /// time left is not stopped by samples that were trapped or dropped.
     pub max_nodes: usize,
     pub search: SearchStage,
     pub posture: PostureStage,
