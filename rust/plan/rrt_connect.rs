@@ -48,6 +48,10 @@ pub struct RrtSettings {
     pub try_straight: bool,
     /// Shortcut attempts after a path is found.
     pub shortcut_attempts: usize,
+    /// A trapped extension is tried once more with this shorter step (rad): from a narrow
+    /// pocket (an arm between a cage's bars) a full step towards almost any sample crosses
+    /// a bar, a short one can still creep out; `None` for no retry.
+    pub retry_step_rad: Option<f64>,
     /// Samples drawn at most (a local repair's bound; `usize::MAX` for the budget alone).
     pub max_samples: usize,
     /// Dynamic-domain sampling (Yershova et al. 2005, with the adaptive radius of Jaillet et
@@ -74,6 +78,7 @@ impl Default for RrtSettings {
             try_straight: true,
             shortcut_attempts: 40,
             max_samples: usize::MAX,
+            retry_step_rad: Some(0.125),
             domain: Some(DynamicDomain::default()),
             seed: 0,
         }
@@ -491,7 +496,10 @@ pub fn rrt_connect_from(
                 continue; // outside the nearest node's domain: no state checked
             }
         }
-        let grown = extend_from(&mut ta, near, &x, &mut g, settings.step_rad);
+        let mut grown = extend_from(&mut ta, near, &x, &mut g, settings.step_rad);
+        if let (Extend::Trapped, Some(short)) = (&grown, settings.retry_step_rad) {
+            grown = extend_from(&mut ta, near, &x, &mut g, short);
+        }
         if let Some(dd) = &settings.domain {
             ta.radius[near] = match grown {
                 Extend::Trapped => dd.trapped(ta.radius[near]),
@@ -684,6 +692,7 @@ mod tests {
             domain,
             max_samples,
             try_straight: false,
+            retry_step_rad: None,
             ..RrtSettings::default()
         };
         let budget = Budget::unlimited();
