@@ -49,7 +49,10 @@ def test_shared_robot_kinematics_and_plans():
     qs = rng.uniform(-2, 2, (64, 6))
     poses = robot.fk(qs)
     queries = random_queries(robot, 6, seed=21)
-    settings = ap.PlannerSettings(time_limit_secs=30.0)  # no wall-clock outcome under load
+    # No wall-clock outcome under load: the one infeasible query must end at its node limit, well
+    # inside the time limit even three times slower (the fallback's limit counts tree nodes, and at
+    # the default 100 000 its linear nearest-neighbour scans take ~27 s here).
+    settings = ap.PlannerSettings(time_limit_secs=30.0, max_nodes=10_000)
 
     def kin(i):
         sl = slice(8 * i, 8 * i + 8)
