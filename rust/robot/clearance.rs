@@ -188,11 +188,7 @@ impl CollisionModel {
         max_distance_m: f64,
     ) -> (f64, Option<Gap>) {
         let (lo, hi) = obs.aabb();
-        let obstacle = Posed {
-            world_from_shape: Isometry3::identity(),
-            shape: obs.parry_shape(),
-            ball: (nalgebra::center(&lo, &hi), (hi - lo).norm() / 2.0),
-        };
+        let obstacle = Posed::obstacle(obs);
         let mut best = f64::INFINITY;
         let mut nearest: Option<Gap> = None;
         for (link_from_shape, shape) in &self.links()[li].shapes {

@@ -28,6 +28,39 @@ fn parts(link: &CollisionLink) -> Vec<Part<'_>> {
         .collect()
 }
 
+/// The smallest distance from `link` (at `world_from_link`) to `obstacle` over its parts:
+/// each closed mesh by `mesh_gap` (given the mesh's world pose), each shape no mesh stands
+/// for by GJK up to `shape_cap_m`; stops once below `stop_below_m`. `None` when a mesh
+/// touches the obstacle.
+fn nearest_part(
+    link: &CollisionLink,
+    world_from_link: &Isometry3,
+    obstacle: &Posed<'_>,
+    mesh_gap: impl Fn(&super::LinkMesh, &Isometry3) -> MeshGap,
+    shape_cap_m: f64,
+    stop_below_m: f64,
+) -> Option<f64> {
+    let mut best = f64::INFINITY;
+    for part in parts(link) {
+        let d = match part {
+            Part::Mesh(m) => match mesh_gap(&m.mesh, &(world_from_link * m.link_from_mesh)) {
+                MeshGap::Touching => return None,
+                MeshGap::Apart(d) => d,
+            },
+            Part::Shape(s) => {
+                let (link_from_shape, shape) = &link.shapes[s];
+                let posed = Posed::link_shape(&(world_from_link * link_from_shape), shape);
+                convex_distance(&posed, obstacle, shape_cap_m)
+            }
+        };
+        best = best.min(d);
+        if best < stop_below_m {
+            break;
+        }
+    }
+    Some(best)
+}
+
 fn shape_indices<'a>(p: &'a Part<'_>) -> &'a [usize] {
     match p {
         Part::Mesh(m) => &m.shapes,
@@ -142,12 +175,7 @@ impl CollisionModel {
         if link.meshes.is_empty() {
             return hull_distance_m;
         }
-        let (lo, hi) = obs.aabb();
-        let obstacle = Posed {
-            world_from_shape: Isometry3::identity(),
-            shape: obs.parry_shape(),
-            ball: (nalgebra::center(&lo, &hi), (hi - lo).norm() / 2.0),
-        };
+        let obstacle = Posed::obstacle(obs);
         let Some(vertex) = obs.vertices().first() else {
             return hull_distance_m;
         };
@@ -156,30 +184,20 @@ impl CollisionModel {
                 return hull_distance_m;
             }
         }
-        let mut best = f64::INFINITY;
-        for part in parts(link) {
-            let d = match part {
-                Part::Mesh(m) => match m.mesh.gap_to_convex(
-                    &(poses[li] * m.link_from_mesh),
-                    obs.parry_shape(),
-                    &Isometry3::identity(),
-                    vertex,
-                ) {
-                    MeshGap::Touching => return hull_distance_m.min(0.0),
-                    MeshGap::Apart(d) => d,
-                },
-                Part::Shape(s) => {
-                    let (link_from_shape, shape) = &link.shapes[s];
-                    let posed = Posed::link_shape(&(poses[li] * link_from_shape), shape);
-                    convex_distance(&posed, &obstacle, f64::INFINITY)
-                }
-            };
-            best = best.min(d);
-        }
-        best.max(hull_distance_m)
+        let best = nearest_part(
+            link,
+            &poses[li],
+            &obstacle,
+            |mesh, pose| {
+                mesh.gap_to_convex(pose, obs.parry_shape(), &Isometry3::identity(), vertex)
+            },
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        best.map_or(hull_distance_m.min(0.0), |d| d.max(hull_distance_m))
     }
 
-    /// [`Self::refined_obstacle_distance`] (with its shortcut) for a caller that only asks
+    /// [`Self::mesh_obstacle_distance`] (with its shortcut) for a caller that only asks
     /// whether link `li` keeps `needed_m` from `obs`: where the hull distance is below it,
     /// the meshes are asked that alone ([`LinkMesh::gap_to_convex_within`] up to `cap_m`,
     /// `cap_m >= needed_m`). The value is `>= cap_m` when the link keeps `cap_m`, `< needed_m`
@@ -200,39 +218,19 @@ impl CollisionModel {
         if hull_distance_m >= needed_m || link.meshes.is_empty() {
             return hull_distance_m;
         }
-        let (lo, hi) = obs.aabb();
-        let obstacle = Posed {
-            world_from_shape: Isometry3::identity(),
-            shape: obs.parry_shape(),
-            ball: (nalgebra::center(&lo, &hi), (hi - lo).norm() / 2.0),
-        };
+        let obstacle = Posed::obstacle(obs);
         if mesh_certainly_nearer(link, &poses[li], &obstacle, obs, needed_m) {
             return hull_distance_m;
         }
-        let mut best = f64::INFINITY;
-        for part in parts(link) {
-            let d = match part {
-                Part::Mesh(m) => match m.mesh.gap_to_convex_within(
-                    &(poses[li] * m.link_from_mesh),
-                    obs,
-                    cap_m,
-                    needed_m,
-                ) {
-                    MeshGap::Touching => return hull_distance_m.min(0.0),
-                    MeshGap::Apart(d) => d,
-                },
-                Part::Shape(s) => {
-                    let (link_from_shape, shape) = &link.shapes[s];
-                    let posed = Posed::link_shape(&(poses[li] * link_from_shape), shape);
-                    convex_distance(&posed, &obstacle, cap_m)
-                }
-            };
-            best = best.min(d);
-            if best < needed_m {
-                break;
-            }
-        }
-        best.max(hull_distance_m)
+        let best = nearest_part(
+            link,
+            &poses[li],
+            &obstacle,
+            |mesh, pose| mesh.gap_to_convex_within(pose, obs, cap_m, needed_m),
+            cap_m,
+            needed_m,
+        );
+        best.map_or(hull_distance_m.min(0.0), |d| d.max(hull_distance_m))
     }
 
     /// The best lower bound of the signed distance between links `i` and `j` at `poses`,

@@ -22,6 +22,17 @@ pub struct Posed<'a> {
 }
 
 impl<'a> Posed<'a> {
+    /// A scene obstacle (world frame) with the ball of its bounding box.
+    #[must_use]
+    pub fn obstacle(obs: &'a crate::geometry::ConvexPolyhedron) -> Self {
+        let (lo, hi) = obs.aabb();
+        Self {
+            world_from_shape: Isometry3::identity(),
+            shape: obs.parry_shape(),
+            ball: (nalgebra::center(&lo, &hi), (hi - lo).norm() / 2.0),
+        }
+    }
+
     /// A link shape at `world_from_shape` (the URDF shape frame).
     #[must_use]
     pub fn link_shape(world_from_shape: &Isometry3, s: &'a LinkShape) -> Self {
