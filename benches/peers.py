@@ -67,6 +67,12 @@ def load_ompl() -> tuple[Any, str]:
 
 
 def load_vamp() -> tuple[Any, str]:
+    # A VAMP built for another CPU (its wheel is compiled with -march=native) dies of SIGILL on import,
+    # which no except clause catches: try it in a child process first.
+    probe = subprocess.run([sys.executable, "-c", "import vamp"], capture_output=True, check=False)
+    if probe.returncode != 0:
+        why = f"signal {-probe.returncode}" if probe.returncode < 0 else probe.stderr.decode(errors="replace").strip()[-200:]
+        return None, f"not importable here ({why}); {VAMP_BUILD_NOTE}"
     try:
         import vamp  # type: ignore[import-not-found]
     except Exception as exc:

@@ -34,8 +34,10 @@ distance over those motions, mm; exact up to the stated clearance + 5 mm and bel
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
 import functools
 import json
+import multiprocessing
 import os
 import platform
 import re
@@ -156,6 +158,21 @@ class Cell:
     lowered: int = 0  # armplan successes whose stated clearance is below the requested one (an end nearer)
     below_requested: int = 0  # ... and that come nearer an obstacle than the requested clearance somewhere
 
+    def absorb(self, other: Cell) -> None:
+        """Adds another process's runs of the same family and planner."""
+        self.runs += other.runs
+        self.violations += other.violations
+        self.violation_notes += other.violation_notes
+        self.joint_lengths += other.joint_lengths
+        self.tool_lengths += other.tool_lengths
+        self.statuses.update(other.statuses)
+        self.timed_checked += other.timed_checked
+        self.timed_violations += other.timed_violations
+        if other.timed_min_m < self.timed_min_m:
+            self.timed_min_m, self.timed_min_exact = other.timed_min_m, other.timed_min_exact
+        self.lowered += other.lowered
+        self.below_requested += other.below_requested
+
 
 def run_armplan(robot: Any, scene: ap.Scene, problem: rs.Problem, settings: Any = None,
                 timed_dt_s: float = 0.001) -> Outcome:
@@ -212,6 +229,99 @@ class VampRunner:
             own += float(simple.nanoseconds) * 1e-9
             q = np.asarray(simple.path.numpy(), dtype=float).reshape(-1, 6)
         return Outcome(ok, time.perf_counter() - t0, q, own_time_s=own, status="SOLVED" if ok else "FAILED")
+
+
+@dataclass
+class Shard:
+    """What one process measured: its cells, one line per problem and planner, and its times."""
+
+    cells: dict[tuple[str, str], Cell] = field(default_factory=lambda: defaultdict(Cell))
+    lines: list[dict[str, Any]] = field(default_factory=list)
+    t_gen: float = 0.0
+    t_check: float = 0.0
+
+    @staticmethod
+    def merged(parts: list[Shard], order: list[tuple[str, int]]) -> Shard:
+        """The shards as one, cells in the order of the single-process run (family, then planner)."""
+        out = Shard()
+        rank = {(family, i): k for k, (family, i) in enumerate(order)}
+        for part in parts:
+            out.t_gen += part.t_gen
+            out.t_check += part.t_check
+            out.lines += part.lines
+        out.lines.sort(key=lambda line: (rank[(line["family"], line["index"])], line["planner"]))
+        labels = list(dict.fromkeys(key[1] for part in parts for key in part.cells))
+        for family in dict.fromkeys(f for f, _ in order):
+            for label in labels:
+                for part in parts:
+                    if (family, label) in part.cells:
+                        out.cells[(family, label)].absorb(part.cells[(family, label)])
+        return out
+
+
+def problem_planners(args: argparse.Namespace, robot: Any, peers: Any, ompl: Any, vamp: Any,
+                     problem: rs.Problem, scene: ap.Scene) -> list[tuple[str, Any]]:
+    """The runs of one problem: armplan (and OMPL) at each clearance, then VAMP."""
+    ompl_timeout = min(args.ompl_timeout, 2.0) if args.quick else args.ompl_timeout
+    todo: list[tuple[str, Any]] = []
+    for clearance in [float(c) for c in args.clearances.split(",")]:
+        tag = f" c={clearance * 1e3:g}mm"
+        settings = ap.PlannerSettings(clearance_m=clearance)
+        todo.append(("armplan" + tag, functools.partial(run_armplan, robot, scene, problem, settings, args.timed_dt)))
+        if ompl is None:
+            continue
+        checker = peers.CoreChecker(robot, scene, clearance)
+        prob = peers.ArmProblem(problem.name, "ur5", scene, problem.start_q, np.eye(4), problem.goal_q, clearance)
+        oj = peers.OmplJoint(ompl, robot, checker, prob, np.asarray(robot.joint_limits, float), 0.005)
+
+        def ompl_run(oj: Any = oj, checker: Any = checker) -> Outcome:
+            # OMPL would spend its whole timeout on an invalid end: say so instead
+            for end, q in (("START", problem.start_q), ("GOAL", problem.goal_q)):
+                if not checker.state_valid(q):
+                    return Outcome(False, 0.0, np.zeros((0, 6)), status=f"{end}_INVALID")
+            r = oj.run(ompl_timeout)
+            return Outcome(r.ok, r.time_s, r.q_path if r.q_path is not None else np.zeros((0, 6)),
+                           status="SOLVED" if r.ok else "FAILED")
+
+        todo.append(("OMPL RRTConnect" + tag, ompl_run))
+    if vamp is not None:
+        todo.append(("VAMP rrtc", VampRunner(vamp, problem).run))
+    return todo
+
+
+def run_shard(args: argparse.Namespace, work: list[tuple[str, int]], announce: bool = False) -> Shard:
+    """Generates, writes, plans and checks the problems `work` (family, index) in this process."""
+    sys.path.insert(0, str(HERE))
+    import peers  # benches/peers.py: OMPL wiring and armplan's core checker as OMPL's callbacks
+
+    ompl = None if args.no_ompl else peers.load_ompl()[0]
+    vamp = None if args.no_vamp else peers.load_vamp()[0]
+    robot = armplan_robot(args.robot)
+    if announce:
+        print(f"# OMPL: {'RRTConnect + simplifySolution, armplan core validator callbacks' if ompl else 'not run'}")
+        print(f"# VAMP: {'ur5 rrtc + simplify' if vamp else 'not run (not importable or --no-vamp)'}")
+        print(f"# armplan robot: {args.robot} ({robot.name}, {len(robot.collision_pairs)} self-collision pairs)")
+    shard = Shard()
+    t_start = time.perf_counter()
+    for k, (family, i) in enumerate(work):
+        tg = time.perf_counter()
+        problem = rs.generate(family, i, args.seed)
+        scene_path, _ = rs.write_problem(problem, args.out / family)
+        shard.t_gen += time.perf_counter() - tg
+        scene = armplan_scene(scene_path, robot)
+        for label, fn in problem_planners(args, robot, peers, ompl, vamp, problem, scene):
+            out = fn()
+            tc = time.perf_counter()
+            cell = shard.cells[(family, label)]
+            violations = cell.violations
+            record(cell, out, problem, args.resolution, label)
+            shard.t_check += time.perf_counter() - tc
+            shard.lines.append({"family": family, "index": i, "problem": problem.name, "planner": label,
+                                "status": out.status, "ok": out.ok, "time_ms": round(out.time_s * 1e3, 3),
+                                "violation": cell.violations > violations})
+        if k + 1 == len(work) or work[k + 1][0] != family:
+            print(f"#   {family}: done ({time.perf_counter() - t_start:.0f} s)", file=sys.stderr, flush=True)
+    return shard
 
 
 def tool_path_length(q_path: np.ndarray) -> float:
@@ -302,70 +412,34 @@ def main(argv: list[str] | None = None) -> int:
     ap_.add_argument("--robot", choices=ROBOTS, default="mesh", help="armplan's robot model (default mesh)")
     ap_.add_argument("--no-ompl", action="store_true")
     ap_.add_argument("--no-vamp", action="store_true")
+    ap_.add_argument("--jobs", type=int, default=1,
+                     help="processes to plan in (default 1: every planner's times side by side on one core; with"
+                          " more, success and checks are the same and times are per process, under contention)")
     args = ap_.parse_args(argv)
     n = 5 if args.quick else args.n
-    ompl_timeout = min(args.ompl_timeout, 2.0) if args.quick else args.ompl_timeout
     families = [f for f in args.families.split(",") if f]
     unknown = [f for f in families if f not in rs.FAMILIES]
     if unknown:
         ap_.error(f"unknown families {unknown}; known: {', '.join(rs.FAMILIES)}")
 
-    sys.path.insert(0, str(HERE))
-    import peers  # benches/peers.py: OMPL wiring and armplan's core checker as OMPL's callbacks
-
-    ompl = None if args.no_ompl else peers.load_ompl()[0]
-    vamp = None if args.no_vamp else peers.load_vamp()[0]
     print(f"# machine: {machine()}")
     print(f"# command: python benches/realistic.py {' '.join(argv if argv is not None else sys.argv[1:])}")
     print(f"# {n} problems per family, seed {args.seed}, problems in {args.out}; independent check at {args.resolution:g} rad")
-    print(f"# OMPL: {'RRTConnect + simplifySolution, armplan core validator callbacks, timeout %g s' % ompl_timeout if ompl else 'not run'}")
-    print(f"# VAMP: {'ur5 rrtc + simplify' if vamp else 'not run (not importable or --no-vamp)'}")
-    robot = armplan_robot(args.robot)
-    print(f"# armplan robot: {args.robot} ({robot.name}, {len(robot.collision_pairs)} self-collision pairs)")
-    clearances = [float(c) for c in args.clearances.split(",")]
-    cells: dict[tuple[str, str], Cell] = defaultdict(Cell)
-    t_start = time.perf_counter()
-    t_gen = 0.0
-    t_check = 0.0
-    for family in families:
-        for i in range(n):
-            tg = time.perf_counter()
-            problem = rs.generate(family, i, args.seed)
-            scene_path, _ = rs.write_problem(problem, args.out / family)
-            t_gen += time.perf_counter() - tg
-            scene = armplan_scene(scene_path, robot)
-            todo: list[tuple[str, Any]] = []
-            for clearance in clearances:
-                tag = f" c={clearance * 1e3:g}mm"
-                settings = ap.PlannerSettings(clearance_m=clearance)
-                todo.append(("armplan" + tag, functools.partial(run_armplan, robot, scene, problem, settings,
-                                                                args.timed_dt)))
-                if ompl is None:
-                    continue
-                checker = peers.CoreChecker(robot, scene, clearance)
-                prob = peers.ArmProblem(problem.name, "ur5", scene, problem.start_q, np.eye(4), problem.goal_q, clearance)
-                oj = peers.OmplJoint(ompl, robot, checker, prob, np.asarray(robot.joint_limits, float), 0.005)
-
-                def ompl_run(oj: Any = oj, checker: Any = checker) -> Outcome:
-                    # OMPL would spend its whole timeout on an invalid end: say so instead
-                    for end, q in (("START", problem.start_q), ("GOAL", problem.goal_q)):
-                        if not checker.state_valid(q):
-                            return Outcome(False, 0.0, np.zeros((0, 6)), status=f"{end}_INVALID")
-                    r = oj.run(ompl_timeout)
-                    return Outcome(r.ok, r.time_s, r.q_path if r.q_path is not None else np.zeros((0, 6)),
-                                   status="SOLVED" if r.ok else "FAILED")
-
-                todo.append(("OMPL RRTConnect" + tag, ompl_run))
-            if vamp is not None:
-                vr = VampRunner(vamp, problem)
-                todo.append(("VAMP rrtc", vr.run))
-            for label, fn in todo:
-                out = fn()
-                tc = time.perf_counter()
-                record(cells[(family, label)], out, problem, args.resolution, label)
-                t_check += time.perf_counter() - tc
-        print(f"#   {family}: done ({time.perf_counter() - t_start:.0f} s)", file=sys.stderr, flush=True)
-
+    t_all = time.perf_counter()
+    args.n = n
+    work = [(family, i) for family in families for i in range(n)]
+    jobs = max(1, min(args.jobs, len(work)))
+    if jobs == 1:
+        shard = run_shard(args, work, True)
+    else:
+        # Interleaved shards (problem k to process k mod jobs) balance the families' costs. Each process
+        # builds its own robot and peers; "spawn", since the core's thread pool does not survive a fork.
+        shards = [work[k::jobs] for k in range(jobs)]
+        with concurrent.futures.ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+            parts = list(pool.map(run_shard, [args] * jobs, shards, [k == 0 for k in range(jobs)]))
+        shard = Shard.merged(parts, order=work)
+    cells, t_gen, t_check = shard.cells, shard.t_gen, shard.t_check
+    (args.out / "results.jsonl").write_text("".join(json.dumps(line) + "\n" for line in shard.lines), encoding="utf-8")
     print()
     print("Times are medians / p95 over the solved problems (ms, wall from Python); VAMP's own timer beside it.")
     print()
@@ -400,7 +474,7 @@ def main(argv: list[str] | None = None) -> int:
         for note in notes[:30]:
             print(f"#   {note}")
     print()
-    print(f"# total {time.perf_counter() - t_start:.0f} s (generation {t_gen:.0f} s, independent checks {t_check:.0f} s)")
+    print(f"# total {time.perf_counter() - t_all:.0f} s (generation {t_gen:.0f} s, independent checks {t_check:.0f} s)")
     summary = {f"{f}/{m}": {"success": sum(r.ok for r in c.runs), "n": len(c.runs), "violations": c.violations,
                             "timed_checked": c.timed_checked, "timed_violations": c.timed_violations,
                             "timed_min_clearance_m": c.timed_min_m if np.isfinite(c.timed_min_m) else None,
