@@ -13,6 +13,7 @@ mod finish;
 mod flange_path;
 mod follow;
 pub mod jia_astar;
+pub mod nearest;
 mod planners;
 mod problem;
 mod report;

@@ -17,6 +17,7 @@ use crate::arm::state_screen::StateScreen;
 use crate::arm::Validator;
 use crate::budget::{Budget, BudgetStop};
 use crate::kinematics::{JointVector, DOF};
+use crate::plan::nearest::KdTree;
 use crate::rng::SplitMix64;
 
 /// Samples after which the sampling box around the ends grows by another
@@ -154,6 +155,8 @@ struct Tree {
     radius: Vec<f64>,
     /// Nodes still connected.
     live: usize,
+    /// The nodes' states indexed for [`Tree::nearest`].
+    index: KdTree,
 }
 
 impl Tree {
@@ -161,6 +164,10 @@ impl Tree {
     /// every motion of `chain` must already be valid at the fine resolution.
     fn from_chain(chain: &[JointVector]) -> Self {
         let n = chain.len();
+        let mut index = KdTree::new();
+        for i in 0..n {
+            index.insert(chain, i);
+        }
         Self {
             q: chain.to_vec(),
             parent: (0..n).map(|i| i.saturating_sub(1)).collect(),
@@ -168,23 +175,26 @@ impl Tree {
             alive: vec![true; n],
             radius: vec![f64::INFINITY; n],
             live: n,
+            index,
         }
     }
 
+    /// Adds `q` as a child of `parent` (its edge not yet fine-checked): its index.
+    fn push(&mut self, q: JointVector, parent: usize) -> usize {
+        self.q.push(q);
+        self.parent.push(parent);
+        self.edge_fine.push(None);
+        self.alive.push(true);
+        self.radius.push(f64::INFINITY);
+        self.live += 1;
+        let id = self.q.len() - 1;
+        self.index.insert(&self.q, id);
+        id
+    }
+
+    /// The nearest live node to `x` (lowest index on ties).
     fn nearest(&self, x: &JointVector) -> usize {
-        let mut best = 0;
-        let mut bd = f64::INFINITY;
-        for (i, q) in self.q.iter().enumerate() {
-            if !self.alive[i] {
-                continue;
-            }
-            let d: f64 = (0..DOF).map(|k| (q[k] - x[k]) * (q[k] - x[k])).sum();
-            if d < bd {
-                bd = d;
-                best = i;
-            }
-        }
-        best
+        self.index.nearest(&self.q, &self.alive, x)
     }
 
     /// Node indices from `i` up to the root.
@@ -298,13 +308,7 @@ fn extend_from(
     if qn == t.q[n] || g.fine.limit_fault(&qn).is_some() || !g.coarse_motion(&t.q[n], &qn, false) {
         return Extend::Trapped;
     }
-    t.q.push(qn);
-    t.parent.push(n);
-    t.edge_fine.push(None);
-    t.alive.push(true);
-    t.radius.push(f64::INFINITY);
-    t.live += 1;
-    let id = t.q.len() - 1;
+    let id = t.push(qn, n);
     if reached {
         Extend::Reached(id)
     } else {
