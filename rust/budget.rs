@@ -24,6 +24,17 @@ pub enum BudgetStop {
     Cancelled,
 }
 
+impl fmt::Display for BudgetStop {
+    /// What ran out, as a plan's message says it.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            BudgetStop::NodeLimit => "node limit reached",
+            BudgetStop::TimeLimit => "time limit reached",
+            BudgetStop::Cancelled => "cancelled",
+        })
+    }
+}
+
 /// Longest time limit accepted as finite (s): ~11.6 days. `Instant + Duration` overflows
 /// (a panic) for huge durations, so anything longer means "no deadline".
 pub const MAX_FINITE_TIME_LIMIT_SECS: f64 = 1e6;

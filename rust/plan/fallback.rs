@@ -63,8 +63,14 @@ pub(crate) fn rest_of_motion(
 ) -> Staged<Vec<JointVector>> {
     let out = connect(ctx, chain, qg, u64::MAX, usize::MAX, true);
     let Some(path) = out.path else {
-        let status = out.stop.map_or(PlanStatus::NoPath, budget_status);
-        return Err(Stop::new(status, what_failed));
+        let Some(stop) = out.stop else {
+            return Err(Stop::new(PlanStatus::NoPath, what_failed));
+        };
+        let why = format!(
+            "{what_failed} ({stop} after {} tree nodes, {} samples)",
+            out.nodes, out.samples
+        );
+        return Err(Stop::new(budget_status(stop), why));
     };
     let kept = path.iter().zip(chain).take_while(|(a, b)| a == b).count();
     ctx.report

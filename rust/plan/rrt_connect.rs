@@ -26,9 +26,9 @@ const WIDEN_EVERY_SAMPLES: usize = 300;
 
 /// Settings of one RRT-Connect call. The budget's node limit counts tree nodes (memory: a
 /// node holds its state, parent, edge verdict, liveness and domain radius, ~90 B, ~180 B with
-/// the vectors' spare capacity, so the default 100 000 is under 20 MB), not samples: a sample
-/// whose extension is trapped or falls outside its nearest node's domain adds nothing, and a
-/// search with time left goes on drawing them.
+/// the vectors' spare capacity, ~200 B with its share of the k-d tree, so the default 50 000
+/// is ~10 MB), not samples: a sample whose extension is trapped or falls outside its nearest
+/// node's domain adds nothing, and a search with time left goes on drawing them.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RrtSettings {
     /// Largest joint step of one extension (rad, max over joints). The defaults of this and of

@@ -216,8 +216,11 @@ pub struct PlannerSettings {
     pub time_limit_secs: f64,
     /// Node limit of each search, ≥ 1: a memory bound. For the flange searches and Jia's A*
     /// their nodes; for RRT-Connect (the fallback, the "rrt_connect" planner) the nodes of its
-    /// trees, not its samples (~180 B a node: the default is under 20 MB), so a search with
-    /// time left is not stopped by samples that were trapped or dropped.
+    /// trees, not its samples (~200 B a node with its k-d tree share: the default is ~10 MB),
+    /// so a search with time left is not stopped by samples that were trapped or dropped.
+    /// The default 50 000 is where an infeasible fallback whose trees grow (test_threads'
+    /// AUBO query) ends NODE_LIMIT inside the default 10 s with room for load: 4.5 s at a
+    /// load of ~6 on 2 cores (30 000: 1.9 s, 100 000: 11 s, over the time limit).
     pub max_nodes: usize,
     pub search: SearchStage,
     pub posture: PostureStage,
@@ -231,7 +234,7 @@ impl Default for PlannerSettings {
     fn default() -> Self {
         Self {
             time_limit_secs: 10.0,
-            max_nodes: 100_000,
+            max_nodes: 50_000,
             search: SearchStage::default(),
             posture: PostureStage::default(),
             fallback: FallbackStage::default(),
