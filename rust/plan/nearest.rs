@@ -2,9 +2,11 @@
 //! incremental inserts, whose answers are the linear scan's bit for bit.
 //!
 //! Every sample of RRT-Connect asks for the nearest live node; a linear scan makes a search of
-//! `n` nodes cost `O(n²)` (100 000 nodes took ~27 s on an infeasible AUBO query), so the node limit could not
-//! be reached inside any sensible time limit. Here a query visits the buckets whose cells can
-//! hold a nearer node, `O(log n)` on RRT trees.
+//! `n` nodes cost `O(n²)` (100 000 nodes took ~27 s on an infeasible AUBO query), so the node
+//! limit could not be reached inside any sensible time limit. Here a query visits only the
+//! buckets whose boxes can hold a nearer node: in six dimensions, with samples often far from
+//! the tree, that is still many (benches/nearest.rs: 14 µs at 10 000 nodes, 48 µs at 100 000,
+//! against the scan's 67 and 780 µs).
 //!
 //! Same answers as [`scan`], not just as good ones (the planner is deterministic bit for bit):
 //! distances are computed by one formula ([`dist2`]), a cell is pruned only when its lower
