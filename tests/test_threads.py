@@ -50,8 +50,8 @@ def test_shared_robot_kinematics_and_plans():
     poses = robot.fk(qs)
     queries = random_queries(robot, 6, seed=21)
     # No wall-clock outcome under load: the one infeasible query must end at its node limit, well
-    # inside the time limit even three times slower (the fallback's limit counts tree nodes, and at
-    # the default 100 000 its linear nearest-neighbour scans take ~27 s here).
+    # inside the time limit even three times slower (the fallback's limit counts tree nodes; 10 000
+    # of them take ~1 s here, the default 50 000 several).
     settings = ap.PlannerSettings(time_limit_secs=30.0, max_nodes=10_000)
 
     def kin(i):
