@@ -68,14 +68,11 @@ pub(crate) struct Ctx<'a> {
     pub budget: &'a Budget,
     pub validator: Validator<'a>,
     pub report: PlanReport,
-    /// Smallest clearance over the motions validated as they were appended, in order, when
-    /// every motion of the path was (`None` otherwise): the final check then knows the answer.
-    pub validated_in_order_min_m: Option<f64>,
-    /// Smallest obstacle distance the fallback's validator measured over the paths it
-    /// returned ([`super::rrt_connect::RrtOutcome::min_clearance_m`]): their motions are
-    /// valid at the validator's resolution, so the final check takes this for the
-    /// `fallback_stretches` instead of checking them again.
-    pub fallback_min_m: f64,
+    /// Per motion of the path the motion stage builds (`q_path[i] → q_path[i + 1]`): a lower
+    /// bound of the smallest obstacle distance the validator measured on it when a stage
+    /// already validated it with the validator's own check (`Validator::path`, at this
+    /// plan's settings), `None` when none did. The final check validates only the `None`s.
+    pub validated_motions: Vec<Option<f64>>,
     /// Why the working clearance is below the requested one (set by [`super::resolve`]).
     pub clearance_note: Option<String>,
 }
@@ -101,8 +98,7 @@ impl<'a> Ctx<'a> {
                 clearance_m: settings.validation.clearance_m,
                 ..PlanReport::default()
             },
-            validated_in_order_min_m: None,
-            fallback_min_m: f64::INFINITY,
+            validated_motions: Vec::new(),
             clearance_note: None,
         }
     }

@@ -45,10 +45,17 @@ pub(crate) fn connect(
     ctx.report.nodes_generated += out.nodes;
     ctx.report.fallback_samples += out.samples;
     ctx.report.fallback_states_checked += out.states_checked;
-    if out.path.is_some() {
-        ctx.fallback_min_m = ctx.fallback_min_m.min(out.min_clearance_m);
-    }
     out
+}
+
+/// Records the motions of `path[from..]` as validated with the smallest distance the
+/// RRT's validator measured on them (every motion of a returned path passed its check):
+/// the final check does not check them again.
+fn record_validated(ctx: &mut Ctx<'_>, from: usize, path: &[JointVector], min_m: f64) {
+    ctx.validated_motions.truncate(from);
+    ctx.validated_motions.resize(from, None);
+    ctx.validated_motions
+        .resize(path.len().saturating_sub(1), Some(min_m));
 }
 
 /// The motion from the valid path `chain` (from the start) to the goal `qg` by RRT-Connect
@@ -73,9 +80,9 @@ pub(crate) fn rest_of_motion(
         return Err(Stop::new(budget_status(stop), why));
     };
     let kept = path.iter().zip(chain).take_while(|(a, b)| a == b).count();
-    ctx.report
-        .fallback_stretches
-        .push((kept.saturating_sub(1), path.len() - 1));
+    let from = kept.saturating_sub(1);
+    ctx.report.fallback_stretches.push((from, path.len() - 1));
+    record_validated(ctx, from, &path, out.min_clearance_m);
     Ok(path)
 }
 
@@ -89,14 +96,21 @@ pub(crate) fn whole_motion(
     rest_of_motion(ctx, &[*qs], qg, what_failed)
 }
 
-/// A local repair from `qa` to `qb`, whose straight motion was just found invalid, within
+/// A local repair from `qa`, the last state of the path so far (`ctx.validated_motions`
+/// covers its motions), to `qb`, whose straight motion was just found invalid, within
 /// [`LOCAL_REPAIR_SAMPLES`]; `None` when it found no path (the budget's time running out
-/// included: the caller's next stage reads the clock).
+/// included: the caller's next stage reads the clock). Its motions are recorded as validated
+/// after the path so far.
 pub(crate) fn local_repair(
     ctx: &mut Ctx<'_>,
     qa: &JointVector,
     qb: &JointVector,
     stream: u64,
 ) -> Option<Vec<JointVector>> {
-    connect(ctx, &[*qa], qb, stream, LOCAL_REPAIR_SAMPLES, false).path
+    let out = connect(ctx, &[*qa], qb, stream, LOCAL_REPAIR_SAMPLES, false);
+    let path = out.path?;
+    let motions = path.len().saturating_sub(1);
+    ctx.validated_motions
+        .extend(std::iter::repeat_n(Some(out.min_clearance_m), motions));
+    Some(path)
 }

@@ -33,6 +33,7 @@ pub(crate) fn follow(
     let p_goal: Point3 = ctx.problem.robot.chain.fk(qg).translation.vector.into();
     let dense = densify(ctx, points, &p_goal)?;
     let mut f = Follow::new(ctx, qs, qg, dense);
+    ctx.validated_motions.clear();
     let mut k = 0;
     while k + 1 < f.dense.len() {
         k += 1;
@@ -60,9 +61,9 @@ pub(crate) fn follow(
         let done = match (candidate, state_ok, motion_ok) {
             (Some(q), true, true) => {
                 f.q_path.push(q);
+                ctx.validated_motions.push(Some(seg_min));
                 f.last_good = q;
                 f.stuck_nodes = 0;
-                f.checked_min = f.checked_min.min(seg_min);
                 None
             }
             (Some(q), true, false) => f.repair(ctx, &q, k, is_last)?,
@@ -71,9 +72,6 @@ pub(crate) fn follow(
         if let Some(path) = done {
             return Ok(path);
         }
-    }
-    if ctx.report.fallback_stretches.is_empty() {
-        ctx.validated_in_order_min_m = Some(f.checked_min);
     }
     Ok(f.q_path)
 }
@@ -139,8 +137,6 @@ struct Follow {
     /// Nodes inserted where a step fails (re-interpolation), bounded in number and size.
     inserts_left: usize,
     min_seg: f64,
-    /// Smallest clearance over the motions validated as they were appended.
-    checked_min: f64,
 }
 
 impl Follow {
@@ -179,7 +175,6 @@ impl Follow {
             stuck_nodes: 0,
             qg: *qg,
             min_seg: p.ik_step_m / 32.0,
-            checked_min: f64::INFINITY,
         }
     }
 
