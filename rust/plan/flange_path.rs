@@ -8,7 +8,7 @@ use super::status::PlanStatus;
 use crate::error::CoreResult;
 use crate::geometry::{ConvexPolyhedron, Scene};
 use crate::math::Point3;
-use crate::search::{improved_astar, SearchResult, SearchSettings, SearchStatus};
+use crate::search::{key_node_astar, SearchResult, SearchSettings, SearchStatus};
 
 /// Extra margin (m) the flange path keeps beyond flange radius + clearance when it can.
 pub const SEARCH_MARGIN_M: f64 = 0.003;
@@ -57,6 +57,11 @@ pub(crate) fn flange_path(
 /// First with a small extra margin, so the flange is not at exactly zero slack along the
 /// path (room for the smoothed trajectory); without it when that search fails (a start or
 /// goal within the margin).
+///
+/// The key-node search, not [`crate::search::improved_astar`]'s site graph: these scenes are
+/// built per plan and searched once, and a site graph's first query costs more than the
+/// key-node search (it finds the links of every site it expands; case 4 of Table III took
+/// 5-10 ms against 2 ms).
 fn search_with_margin(
     ctx: &Ctx<'_>,
     p_start: &Point3,
@@ -83,11 +88,11 @@ fn search_with_margin(
         goal_tolerance: ctx.settings.search.goal_tolerance_m,
     };
     let with_margin = Scene::new(raw.clone(), inflation + SEARCH_MARGIN_M)?;
-    let first = improved_astar(&with_margin, p_start, p_goal, &settings, ctx.budget)?;
+    let first = key_node_astar(&with_margin, p_start, p_goal, &settings, ctx.budget)?;
     if first.status == SearchStatus::Success {
         return Ok(first);
     }
-    improved_astar(
+    key_node_astar(
         &Scene::new(raw, inflation)?,
         p_start,
         p_goal,

@@ -150,6 +150,36 @@ pub fn improved_astar(
 ) -> CoreResult<SearchResult> {
     check_inputs(start, goal, settings)?;
     let cache = scene.search_cache();
+    let Some(graph) = cache.site_graph(scene) else {
+        return key_node_astar(scene, start, goal, settings, budget);
+    };
+    let mut stats = SearchStats::start(budget);
+    stats.checks += 2;
+    if cache.obstacle_containing(scene, start).is_some() {
+        return Ok(SearchResult::failure(
+            SearchStatus::StartInCollision,
+            &stats,
+        ));
+    }
+    if cache.obstacle_containing(scene, goal).is_some() {
+        return Ok(SearchResult::failure(SearchStatus::GoalInCollision, &stats));
+    }
+    Ok(super::astar_sites::search(
+        scene, cache, graph, start, goal, &mut stats,
+    ))
+}
+
+/// The key-node search itself (the module doc), without the scene's site graph: what a scene
+/// searched once wants (the planner's, built per plan), and scenes too large for the graph.
+pub fn key_node_astar(
+    scene: &Scene,
+    start: &Point3,
+    goal: &Point3,
+    settings: &SearchSettings,
+    budget: &Budget,
+) -> CoreResult<SearchResult> {
+    check_inputs(start, goal, settings)?;
+    let cache = scene.search_cache();
     let mut search = Search {
         scene,
         cache,
@@ -837,7 +867,7 @@ fn key_nodes(
 /// The point `q` of segment `ab` minimising `‖x − q‖ + ‖q − y‖`: unfold `y` about the line
 /// into `x`'s plane, on the other side, and cross the line straight; clamp (convexity).
 #[must_use]
-fn closest_on_edge(a: &Point3, b: &Point3, x: &Point3, y: &Point3) -> Point3 {
+pub(super) fn closest_on_edge(a: &Point3, b: &Point3, x: &Point3, y: &Point3) -> Point3 {
     let e = b - a;
     let len = e.norm();
     if len <= f64::MIN_POSITIVE {
@@ -880,7 +910,7 @@ fn snap_on_edge(a: &Point3, b: &Point3, q: &Point3, h: f64) -> Point3 {
 /// rounded away and the key node would stay on the surface (found by the 1e12 entry of
 /// `tests/test_bad_input.py`: every key node "in collision", NO_PATH after one expansion).
 #[must_use]
-fn push_out(poly: &ConvexPolyhedron, q: &Point3) -> Point3 {
+pub(super) fn push_out(poly: &ConvexPolyhedron, q: &Point3) -> Point3 {
     let scale = 1.0 + q.coords.amax();
     let mut n = Vector3::zeros();
     let mut best = (f64::NEG_INFINITY, Vector3::zeros());

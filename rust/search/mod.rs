@@ -5,9 +5,11 @@
 
 mod astar_grid;
 mod astar_key_nodes;
+mod astar_sites;
 mod result;
 mod scene_cache;
 mod shortcut;
+mod site_graph;
 mod util;
 
 #[cfg(test)]
@@ -21,7 +23,7 @@ mod tests_reliability;
 
 pub use astar_grid::grid_astar;
 pub use astar_key_nodes::{
-    improved_astar, DEDUPE_TOL, HEURISTIC_WEIGHT, KEY_NODE_PUSH, KEY_NODE_SNAP,
+    improved_astar, key_node_astar, DEDUPE_TOL, HEURISTIC_WEIGHT, KEY_NODE_PUSH, KEY_NODE_SNAP,
     MAX_OBSTACLES_PER_EXPANSION,
 };
 pub use result::{SearchResult, SearchSettings, SearchStatus};

@@ -17,6 +17,7 @@ use std::collections::HashMap;
 use std::fmt;
 use std::sync::{OnceLock, RwLock};
 
+use super::site_graph::SiteGraph;
 use super::util::FastHash;
 use crate::geometry::{segment_polyhedron_interval, Scene, SegmentHit, SegmentSlab};
 use crate::math::Point3;
@@ -67,6 +68,9 @@ pub struct SearchCache {
     /// From one key node to another: the first obstacle entered, `u32::MAX` when none
     /// (directed key).
     first_hit: RwLock<HashMap<PairKey, u32, FastHash>>,
+    /// The scene's site graph (rust/search/site_graph.rs), built on the first query that
+    /// wants it; `None` inside for scenes too large for one.
+    sites: OnceLock<Option<SiteGraph>>,
 }
 
 impl fmt::Debug for SearchCache {
@@ -98,6 +102,7 @@ impl SearchCache {
             remembers: scene.len() >= REMEMBER_MIN_OBSTACLES,
             free: RwLock::default(),
             first_hit: RwLock::default(),
+            sites: OnceLock::new(),
         }
     }
 
@@ -160,6 +165,13 @@ impl SearchCache {
             }
         }
         best
+    }
+
+    /// The scene's site graph, built now if no query has before; `None` for scenes too large.
+    pub(crate) fn site_graph(&self, scene: &Scene) -> Option<&SiteGraph> {
+        self.sites
+            .get_or_init(|| SiteGraph::build(scene, self))
+            .as_ref()
     }
 
     /// Whether this scene stores answers between key nodes at all (else the search tests

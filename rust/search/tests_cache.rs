@@ -40,9 +40,19 @@ fn same(a: &SearchResult, b: &SearchResult, what: &str) {
     assert_eq!(a.length.to_bits(), b.length.to_bits(), "{what}");
 }
 
+/// The improved A* (over the scene's site graph on these scenes).
 fn run(scene: &Scene, s: &Point3, g: &Point3) -> SearchResult {
     improved_astar(scene, s, g, &SearchSettings::default(), &budget()).unwrap()
 }
+
+/// The key-node search, which stores segment answers in the cache.
+fn run_key_nodes(scene: &Scene, s: &Point3, g: &Point3) -> SearchResult {
+    key_node_astar(scene, s, g, &SearchSettings::default(), &budget()).unwrap()
+}
+
+/// Both, as (name, search).
+const SEARCHES: [(&str, fn(&Scene, &Point3, &Point3) -> SearchResult); 2] =
+    [("sites", run), ("key nodes", run_key_nodes)];
 
 /// A scene with the same obstacles and an empty cache.
 fn fresh(scene: &Scene) -> Scene {
@@ -54,15 +64,18 @@ fn fresh(scene: &Scene) -> Scene {
 fn first_and_cached_queries_agree() {
     let mut stored_somewhere = false;
     for (name, scene, s, g) in cases() {
-        let first = run(&scene, &s, &g);
-        let entries = scene.search_cache().entries();
-        stored_somewhere |= entries.0 + entries.1 > 0;
-        let cached = run(&scene, &s, &g);
-        same(&first, &cached, &name);
-        // A clone starts with an empty cache and still agrees.
-        same(&first, &run(&scene.clone(), &s, &g), &name);
-        // Nothing is stored twice: a repeated query finds all it needs.
-        assert_eq!(scene.search_cache().entries(), entries, "{name}");
+        for (search, run) in SEARCHES {
+            let what = format!("{name} ({search})");
+            let first = run(&scene, &s, &g);
+            let entries = scene.search_cache().entries();
+            stored_somewhere |= entries.0 + entries.1 > 0;
+            let cached = run(&scene, &s, &g);
+            same(&first, &cached, &what);
+            // A clone starts with an empty cache and still agrees.
+            same(&first, &run(&scene.clone(), &s, &g), &what);
+            // Nothing is stored twice: a repeated query finds all it needs.
+            assert_eq!(scene.search_cache().entries(), entries, "{what}");
+        }
     }
     assert!(stored_somewhere, "the cache was never used");
 }
@@ -71,7 +84,9 @@ fn first_and_cached_queries_agree() {
 #[test]
 fn a_cache_warmed_by_other_queries_gives_the_same_result() {
     let mut rng = ChaCha8Rng::seed_from_u64(5);
-    for (name, scene, s, g) in cases().into_iter().step_by(3) {
+    for ((name, scene, s, g), (_, run)) in
+        cases().into_iter().step_by(3).zip(SEARCHES.iter().cycle())
+    {
         let cold = run(&fresh(&scene), &s, &g);
         for _ in 0..4 {
             let jitter = Vector3::new(
