@@ -6,8 +6,9 @@
 //! 2. A* from the start over the sites (`g + h`, Euclidean `h`, so the first chain to the goal
 //!    is the shortest over the sites). The start and the goal are linked to the sites lazily,
 //!    in A* order: every site tangent to the start is on the open list with its straight
-//!    distance, untested, and its segment is tested when it comes off; a site expanded offers
-//!    the goal the same way. So a query tests the segments of the sites it reaches, not of all.
+//!    distance, untested, and its segment is tested when it comes off; a site expanded tests
+//!    its segment to the goal (which then costs the least on the list). So a query tests the
+//!    segments of the sites it reaches, not of all.
 //! 3. The chain is pulled taut as Eq. 5 and Fig. 4 do with key nodes: every bend slides along
 //!    its edge part to the point minimising the length through its two neighbours (the exact
 //!    1-D minimum, accepted when both new segments are free and the path gets shorter), moving
@@ -33,17 +34,6 @@ use crate::math::Point3;
 /// Sweeps of the bends' slide.
 const SLIDE_SWEEPS: usize = 32;
 
-/// What an open-list entry stands for (its id is `kind · n + site`).
-#[derive(Clone, Copy, PartialEq)]
-enum Kind {
-    /// The site, reached over tested links.
-    Site,
-    /// The site reached straight from the start, untested.
-    FromStart,
-    /// The goal reached straight from the (expanded) site, untested.
-    ToGoal,
-}
-
 /// The search of one query over `graph` (see the module doc). The start and goal are outside
 /// every obstacle (the caller checked).
 pub(crate) fn search(
@@ -65,24 +55,12 @@ pub(crate) fn search(
     let mut g = vec![f64::INFINITY; n];
     let mut parent = vec![NO_SITE; n];
     let mut closed = vec![false; n];
-    let id = |kind: Kind, v: usize| -> u32 {
-        let k = match kind {
-            Kind::Site => 0,
-            Kind::FromStart => 1,
-            Kind::ToGoal => 2,
-        };
-        (k * n + v) as u32
-    };
+    // Ids below `n` are sites reached over links, `n + v` site `v` straight from the start.
     let mut entries: Vec<OpenEntry> = Vec::with_capacity(n);
     for (v, s) in sites.iter().enumerate() {
         if s.tangent_to(start) {
             let gs = (s.pos - start).norm();
-            entries.push(OpenEntry::new(
-                gs + h[v],
-                h[v],
-                v as u64,
-                id(Kind::FromStart, v),
-            ));
+            entries.push(OpenEntry::new(gs + h[v], h[v], v as u64, (n + v) as u32));
         }
     }
     stats.generated += entries.len();
@@ -90,39 +68,22 @@ pub(crate) fn search(
     let mut open = BinaryHeap::from(entries);
     let mut last = NO_SITE;
     while let Some(e) = open.pop() {
-        let (kind, v) = match e.id as usize / n {
-            0 => (Kind::Site, e.id as usize % n),
-            1 => (Kind::FromStart, e.id as usize % n),
-            _ => (Kind::ToGoal, e.id as usize % n),
-        };
-        match kind {
-            Kind::ToGoal => {
-                stats.checks += 1;
-                if !cache.segment_collides(scene, &sites[v].pos, goal) {
-                    last = v as u32;
-                    break;
-                }
+        let v = e.id as usize % n;
+        if closed[v] {
+            continue;
+        }
+        if e.id as usize >= n {
+            stats.checks += 1;
+            if cache.segment_collides(scene, start, &sites[v].pos) {
                 continue;
             }
-            Kind::FromStart => {
-                if closed[v] {
-                    continue;
-                }
-                stats.checks += 1;
-                if cache.segment_collides(scene, start, &sites[v].pos) {
-                    continue;
-                }
-                let gs = (sites[v].pos - start).norm();
-                if gs < g[v] {
-                    g[v] = gs;
-                    parent[v] = NO_SITE;
-                }
+            let gs = (sites[v].pos - start).norm();
+            if gs < g[v] {
+                g[v] = gs;
+                parent[v] = NO_SITE;
             }
-            Kind::Site => {
-                if closed[v] || e.f > g[v] + h[v] {
-                    continue;
-                }
-            }
+        } else if e.f > g[v] + h[v] {
+            continue; // stale
         }
         // Expand `v`: its `g` is final (it has the smallest `g + h` on the list).
         if let Some(status) = stats.limit_reached() {
@@ -130,8 +91,16 @@ pub(crate) fn search(
         }
         closed[v] = true;
         stats.expanded += 1;
-        let links = graph.links(scene, cache, v as u32);
-        for link in links {
+        // The goal straight from `v` costs `g + h` of `v`, the least on the list: when that
+        // segment is free no chain is shorter.
+        if sites[v].tangent_to(goal) {
+            stats.checks += 1;
+            if !cache.segment_collides(scene, &sites[v].pos, goal) {
+                last = v as u32;
+                break;
+            }
+        }
+        for link in graph.links(scene, cache, v as u32) {
             let w = link.to as usize;
             let gw = g[v] + link.len;
             if closed[w] || gw >= g[w] {
@@ -139,12 +108,7 @@ pub(crate) fn search(
             }
             g[w] = gw;
             parent[w] = v as u32;
-            open.push(OpenEntry::new(gw + h[w], h[w], seq, id(Kind::Site, w)));
-            seq += 1;
-            stats.generated += 1;
-        }
-        if sites[v].tangent_to(goal) {
-            open.push(OpenEntry::new(g[v] + h[v], 0.0, seq, id(Kind::ToGoal, v)));
+            open.push(OpenEntry::new(gw + h[w], h[w], seq, w as u32));
             seq += 1;
             stats.generated += 1;
         }

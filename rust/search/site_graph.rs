@@ -111,6 +111,16 @@ impl SiteGraph {
         if scene.len() > MAX_OBSTACLES || scene.is_empty() {
             return None;
         }
+        // At least this many sites unless other obstacles hide some (hulls of meshes have
+        // hundreds of edges): no graph, without clipping every edge first.
+        let at_most: usize = scene
+            .obstacles()
+            .iter()
+            .map(|o| o.inflated.vertices().len() + INNER_SITES * o.inflated.edges().len())
+            .sum();
+        if at_most > 2 * MAX_SITES {
+            return None;
+        }
         let mut b = Builder {
             scene,
             cache,
