@@ -6,8 +6,8 @@ argument extraction, GIL release and result building, issue 12's <= 2 us target)
 side by side, run it once per build in the same session (e.g. with PYTHONPATH pointing at the other
 build's python/ directory); the "build" line says which package was imported.
 "first us" = median wall time of the first query on a new scene with the same obstacles (the scene's
-search cache, rust/search/scene_cache.rs, is built during that query; the other columns are later
-queries on a warm scene).
+search cache and site graph, rust/search/scene_cache.rs and site_graph.rs, are built during that
+query; the other columns are later queries on a warm scene).
 """
 import statistics
 import sys

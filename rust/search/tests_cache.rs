@@ -50,9 +50,11 @@ fn run_key_nodes(scene: &Scene, s: &Point3, g: &Point3) -> SearchResult {
     key_node_astar(scene, s, g, &SearchSettings::default(), &budget()).unwrap()
 }
 
+/// A search of a scene from a start to a goal.
+type Run = fn(&Scene, &Point3, &Point3) -> SearchResult;
+
 /// Both, as (name, search).
-const SEARCHES: [(&str, fn(&Scene, &Point3, &Point3) -> SearchResult); 2] =
-    [("sites", run), ("key nodes", run_key_nodes)];
+const SEARCHES: [(&str, Run); 2] = [("sites", run), ("key nodes", run_key_nodes)];
 
 /// A scene with the same obstacles and an empty cache.
 fn fresh(scene: &Scene) -> Scene {

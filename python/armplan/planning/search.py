@@ -2,18 +2,22 @@
 
 Two searches with one result type:
 
-* :func:`improved_astar` — the paper's improved A*: straight steps toward the goal (Eq. 4);
-  where a step would enter an obstacle, key nodes on the edges of its front faces (Eq. 5);
-  then the local path optimisation of Fig. 4 (farthest-visible shortcut) and a relaxation of
-  each key node along its edge.
+* :func:`improved_astar` — the paper's improved A*, its key nodes on the obstacles' edges
+  worked out once per scene: the *sites* (vertices, points where an edge enters another
+  obstacle, points along each edge's free parts) and the free segments between them on the
+  obstacles' silhouettes; a query runs A* over them from the start to the goal, slides each
+  bend along its edge to Eq. 5's minimiser and shortcuts (Fig. 4). Scenes of more than 48
+  obstacles use the key-node search itself (straight steps, Eq. 4; key nodes on the front
+  faces' edges, Eq. 5).
 * :func:`grid_astar` — the paper's "traditional A*" baseline: a 26-connected lattice with
   spacing ``step`` anchored at the start, exact segment tests on every move.
 
 Both run in the Rust core on the calling thread with the GIL released (Ctrl-C still stops
 them); the arguments are checked there, and the result and status types are defined there.
-The first improved A* on a scene builds the scene's search cache (flat obstacle bounds and the
-segment answers between key nodes), which later searches on it, from any thread, reuse; a
-result is the same with or without it. Planning outcomes are statuses, never
+The first improved A* on a scene builds the scene's search cache (flat obstacle bounds, the
+sites, and the links of each site the first time a query reaches it), which later searches on
+it, from any thread, reuse: the first query on a scene costs more (milliseconds on Table III),
+later ones tens of microseconds. A result is the same on a new and on a warm scene. Planning outcomes are statuses, never
 exceptions; only malformed arguments raise :class:`armplan.errors.InvalidInputError`.
 """
 
@@ -63,8 +67,9 @@ def improved_astar(
     start, goal
         ``(3,)`` points in the scene's frame and unit.
     step
-        Straight-line step ``d`` of Eq. 4 (> 0, scene unit); key nodes are also snapped to
-        multiples of ``step / 4`` along their edge.
+        Straight-line step ``d`` of Eq. 4 (> 0, scene unit) of the key-node search (scenes
+        of more than 48 obstacles), whose key nodes are also snapped to multiples of
+        ``step / 4`` along their edge; the site graph does not use it.
     goal_tolerance
         Kept for symmetry with :func:`grid_astar`; the improved A* connects to the goal
         exactly as soon as it sees it (> 0).
