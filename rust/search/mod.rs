@@ -1,7 +1,10 @@
 //! End-effector searches among inflated convex obstacles (paper §2): the traditional
 //! 26-connected grid A* (the baseline of Tables II and V), the improved A* that jumps to key
 //! nodes on the edges of an obstacle's front faces (Eq. 4-5), and the line-of-sight shortcut
-//! (the local path optimisation of Fig. 4) they share.
+//! (the local path optimisation of Fig. 4) they share. The improved A* runs over the scene's
+//! site graph (the key nodes' possible places, worked out once per scene: site_graph.rs,
+//! astar_sites.rs) on scenes of up to 48 obstacles, and as the key-node search itself
+//! (astar_key_nodes.rs, [`key_node_astar`]) on larger ones and for scenes searched once.
 
 mod astar_grid;
 mod astar_key_nodes;

@@ -227,6 +227,7 @@ fn empty_scene_and_start_at_goal() {
 fn random_three_box_scenes_near_shortest() {
     let mut checked = 0;
     let mut over = Vec::new();
+    let mut worst = (0, 0.0_f64);
     for seed in 0..200u64 {
         let scene = random_boxes(3, 8.0, seed);
         let (s, g) = (Point3::new(-2.0, 4.0, 4.0), Point3::new(10.0, 4.0, 4.0));
@@ -240,6 +241,9 @@ fn random_three_box_scenes_near_shortest() {
         assert_free_path(&scene, &imp.points, &s, &g);
         let reference = visibility_reference(&scene, &s, &g, 24);
         let ratio = imp.length / reference;
+        if ratio > worst.1 {
+            worst = (seed, ratio);
+        }
         if ratio > NEAR_SHORTEST {
             over.push((seed, ratio));
         }
@@ -248,7 +252,7 @@ fn random_three_box_scenes_near_shortest() {
         }
         checked += 1;
     }
-    eprintln!("{checked} blocked scenes; over 1%: {over:?}");
+    eprintln!("{checked} blocked scenes; worst (seed, ratio) {worst:?}; over 1%: {over:?}");
     assert!(checked >= 80, "only {checked} blocked scenes");
     assert!(over.is_empty(), "over 1%: {over:?}");
 }

@@ -211,3 +211,17 @@ fn paths_clear_the_boxes_by_dense_sampling() {
         }
     }
 }
+
+/// Scenes of up to 48 obstacles have a site graph; larger ones none, and there the improved
+/// A* is the key-node search, result for result.
+#[test]
+fn large_scenes_use_the_key_node_search() {
+    let small = random_boxes(20, 15.0, 3);
+    assert!(small.search_cache().site_graph(&small).is_some());
+    let (s, g) = (Point3::new(-5.0, -5.0, -5.0), Point3::new(36.0, 36.0, 36.0));
+    let large = random_boxes(60, 30.0, 3);
+    assert!(large.search_cache().site_graph(&large).is_none());
+    let (a, b) = (run(&large, &s, &g), run_key_nodes(&fresh(&large), &s, &g));
+    assert!(a.is_success(), "{:?}", a.status);
+    same(&a, &b, "60 boxes");
+}
