@@ -15,6 +15,7 @@ use parry3d_f64::query::ClosestPoints;
 use parry3d_f64::shape::{Shape, TriMesh, Triangle};
 use serde::{Deserialize, Serialize};
 
+use super::mesh_bvh::{MeshBvh, Nearest};
 use super::mesh_file::TriangleMesh;
 use crate::geometry::ConvexPolyhedron;
 use crate::math::{Isometry3, Point3, Vector3};
@@ -41,6 +42,8 @@ pub struct LinkMesh(Arc<Inner>);
 struct Inner {
     spec: MeshSpec,
     trimesh: TriMesh,
+    /// The mesh–mesh query's own tree ([`MeshBvh`]); parry's serves the obstacle queries.
+    bvh: MeshBvh,
 }
 
 impl std::fmt::Debug for LinkMesh {
@@ -135,7 +138,9 @@ impl LinkMesh {
             triangles.clone(),
         )
         .ok()?;
+        let bvh = MeshBvh::new(&vertices, &triangles);
         Some(LinkMesh(Arc::new(Inner {
+            bvh,
             spec: MeshSpec {
                 vertices,
                 triangles,
@@ -279,14 +284,10 @@ impl LinkMesh {
     }
 
     /// This mesh at `world_from_a` against `other` at `world_from_b`, up to `cap_m`: both
-    /// BVHs descended together, pruning node pairs farther apart than the nearest triangle
-    /// pair found so far (parry's composite dispatch nests one tree query per triangle: 6.6 ms
-    /// for the UR5 forearm against wrist_2); touching when two triangles meet or a vertex of
-    /// either is inside the other. Beyond `cap_m`: `Apart(cap_m)`.
-    ///
-    /// The bound prunes as the descent goes (not after listing every leaf pair within a
-    /// threshold, as before): the minimum is the same, since a node pair holding the nearest
-    /// triangles is never farther apart than they are.
+    /// trees descended together nearest first, pruning node pairs farther apart than the
+    /// nearest triangle pair found so far ([`MeshBvh::nearest`], closed-form triangle
+    /// distances); touching when two triangles meet or a vertex of either is inside the
+    /// other. Beyond `cap_m`: `Apart(cap_m)`.
     #[must_use]
     pub fn gap_to_mesh(
         &self,
@@ -296,50 +297,14 @@ impl LinkMesh {
         cap_m: f64,
     ) -> MeshGap {
         let a_from_b = world_from_a.inv_mul(world_from_b);
-        let rot = a_from_b.rotation.to_rotation_matrix().matrix().abs();
-        let (ta, tb) = (&self.0.trimesh, &other.0.trimesh);
-        let cap_m = cap_m.max(0.0);
-        let gap = |na: &BvhNode, nb: &BvhNode| {
-            box_gap(
-                &na.center(),
-                &((na.maxs() - na.mins()) * 0.5),
-                &a_from_b,
-                &rot,
-                nb,
-            )
-        };
-        // Growing thresholds: a pass at `t` sees every triangle pair nearer than `t`, so once
-        // one is found the minimum is exact; a small first threshold keeps the descent narrow
-        // before any triangle distance is known.
-        let best = std::cell::Cell::new(f64::INFINITY);
-        for t in [0.004, 0.016, cap_m] {
-            let t = t.min(cap_m);
-            let near = |na: &BvhNode, nb: &BvhNode| gap(na, nb) <= t.min(best.get());
-            for (i, j) in ta.bvh().leaf_pairs(tb.bvh(), near) {
-                let (Some(na), Some(nb)) = (ta.bvh().leaf_node(i), tb.bvh().leaf_node(j)) else {
-                    continue;
-                };
-                // Pairs queued before the bound shrank: checked again here.
-                if gap(na, nb) > t.min(best.get()) {
-                    continue;
-                }
-                let d = parry3d_f64::query::distance(
-                    &Isometry3::identity(),
-                    &ta.triangle(i),
-                    &a_from_b,
-                    &tb.triangle(j),
-                )
-                .unwrap_or(0.0);
-                if d <= GJK_TOLERANCE_M {
-                    return MeshGap::Touching;
-                }
-                best.set(best.get().min(d));
-            }
-            if best.get() <= t || t >= cap_m {
-                break;
-            }
+        match self
+            .0
+            .bvh
+            .nearest(&other.0.bvh, &a_from_b, cap_m.max(0.0), GJK_TOLERANCE_M)
+        {
+            Nearest::Touching => MeshGap::Touching,
+            Nearest::Apart(best) => self.touching_or_apart(&a_from_b, other, best),
         }
-        self.touching_or_apart(&a_from_b, other, best.get().min(cap_m))
     }
 
     /// The end of [`Self::gap_to_mesh`]: touching when a vertex of either mesh is inside the
@@ -461,6 +426,7 @@ impl LinkMesh {
 /// Distance between the box (centre `ca`, half-extents `ha`, frame A) and BVH node `nb` of
 /// frame B, through the box of `nb` turned into frame A (`rot_abs` = |rotation of a_from_b|):
 /// a lower bound of the distance between anything inside them.
+#[cfg(test)]
 fn box_gap(
     ca: &Point3,
     ha: &nalgebra::Vector3<f64>,
@@ -581,10 +547,10 @@ mod tests {
         assert!(far > 100 && near > 10 && between > 0 && touching > 100);
     }
 
-    /// The pruning descent against the former listing query on the UR5 + Robotiq's own
-    /// meshes (forearm against wrist_2 and against the gripper's closed meshes) at random
-    /// relative poses and caps: the same answer, bit for bit, far, near, touching (surfaces
-    /// crossing) and nested alike.
+    /// The nearest-first descent against the former listing query (parry's BVH and GJK) on
+    /// the UR5 + Robotiq's own meshes (forearm against wrist_2 and against the gripper's
+    /// closed meshes) at random relative poses and caps: the same answer (distances within
+    /// 1e-8 m), far, near, touching (surfaces crossing) and nested alike.
     #[test]
     fn the_pruning_descent_agrees_with_the_listing_query() {
         use rand::{Rng, SeedableRng};
@@ -625,7 +591,8 @@ mod tests {
             match (new, old) {
                 (MeshGap::Touching, MeshGap::Touching) => touching += 1,
                 (MeshGap::Apart(d), MeshGap::Apart(e)) => {
-                    assert_eq!(d.to_bits(), e.to_bits(), "pair {n}: {d} vs {e}");
+                    // Closed-form triangle distances against GJK's.
+                    assert!((d - e).abs() < 1e-8, "pair {n}: {d} vs {e}");
                     if d >= cap - 2.0 * GJK_TOLERANCE_M {
                         far += 1;
                     } else {

@@ -23,12 +23,14 @@ mod collision_model;
 mod convex_hull;
 mod link_mesh;
 mod link_shape;
+mod mesh_bvh;
 mod mesh_distance;
 mod mesh_file;
 mod signed_distance_convex_convex;
 mod sphere_cover;
 mod sphere_model;
 mod support_map_hull;
+mod triangle_distance;
 mod urdf_collision;
 mod urdf_tree;
 

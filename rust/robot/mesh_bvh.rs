@@ -1,0 +1,238 @@
+//! A bounding-volume tree over a closed mesh's triangles for the mesh–mesh query: boxes in
+//! the mesh frame with a sphere about each box's centre, one triangle per leaf, the
+//! triangles stored by value in leaf order.
+//!
+//! The query descends two trees together *nearest first* (of a node pair's two child pairs
+//! the nearer is searched first, so a near triangle pair is found early and the nearest
+//! distance so far prunes the rest), in passes at growing thresholds. Each node pair is
+//! bounded by the larger of two lower bounds (B's box turned into A's frame against A's box,
+//! and the two spheres); each leaf pair is measured by the closed-form triangle distance.
+//! parry's `leaf_pairs` visits pairs in tree order and measured triangles with GJK: a folded
+//! UR5 forearm against its wrist_2 cost 1.18 ms a query that way, 0.32 ms here (criterion,
+//! this machine).
+
+use super::triangle_distance::{triangle_distance, P3};
+use crate::math::Isometry3;
+
+/// Growing thresholds (m; the last is the cap): a pass at `t` sees every triangle pair nearer
+/// than `t`, so once one is found the minimum is exact; a small first threshold keeps the
+/// descent narrow before any triangle distance is known.
+const STAGES_M: [f64; 3] = [0.004, 0.016, f64::INFINITY];
+
+/// A node: an axis-aligned box (centre, half-extents) and the radius of a sphere about its
+/// centre holding its triangles. A leaf holds triangles `first..first + count`, an inner
+/// node (`count == 0`) has its children at `first` and `first + 1`.
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    center: P3,
+    half: P3,
+    radius: f64,
+    first: u32,
+    count: u32,
+}
+
+/// How two meshes' surfaces stand, up to a cap.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Nearest {
+    /// Two triangles within `touch_m` of each other.
+    Touching,
+    /// No triangle pair nearer than this (m): the nearest pair's distance, or the cap.
+    Apart(f64),
+}
+
+/// The tree of one mesh (see the module doc).
+#[derive(Debug, Clone)]
+pub(crate) struct MeshBvh {
+    nodes: Vec<Node>,
+    triangles: Vec<[P3; 3]>,
+}
+
+impl MeshBvh {
+    /// The tree of the triangles `triangles` (indices into `vertices`, all valid): median
+    /// splits on the longest axis of the triangles' centroids.
+    #[must_use]
+    pub(crate) fn new(vertices: &[[f64; 3]], triangles: &[[u32; 3]]) -> Self {
+        let tris: Vec<[P3; 3]> = triangles
+            .iter()
+            .map(|t| t.map(|i| vertices[i as usize]))
+            .collect();
+        let centroid =
+            |t: &[P3; 3]| -> P3 { std::array::from_fn(|k| (t[0][k] + t[1][k] + t[2][k]) / 3.0) };
+        let mut order: Vec<(P3, usize)> = tris
+            .iter()
+            .enumerate()
+            .map(|(i, t)| (centroid(t), i))
+            .collect();
+        let mut nodes = vec![leaf_node(&tris, &order, 0)];
+        if !order.is_empty() {
+            split(&tris, &mut order, 0, &mut nodes, 0);
+        }
+        let triangles = order.iter().map(|&(_, i)| tris[i]).collect();
+        Self { nodes, triangles }
+    }
+
+    /// The nearest triangle pair of `self` and `other` (whose frame is `a_from_b` in this
+    /// one's) below `cap_m` (≥ 0): `Touching` when two triangles come within `touch_m`,
+    /// else `Apart(min(nearest distance, cap_m))`.
+    #[must_use]
+    pub(crate) fn nearest(
+        &self,
+        other: &MeshBvh,
+        a_from_b: &Isometry3,
+        cap_m: f64,
+        touch_m: f64,
+    ) -> Nearest {
+        if self.triangles.is_empty() || other.triangles.is_empty() {
+            return Nearest::Apart(cap_m);
+        }
+        let m = a_from_b.rotation.to_rotation_matrix();
+        let m = m.matrix();
+        let rot: [[f64; 3]; 3] = std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]));
+        let tr = a_from_b.translation.vector;
+        let tr = [tr.x, tr.y, tr.z];
+        let to_a = |p: &P3| -> P3 { std::array::from_fn(|r| dot(&rot[r], p) + tr[r]) };
+        let gap = |na: &Node, nb: &Node| -> f64 {
+            let cb = to_a(&nb.center);
+            let d = sub(&na.center, &cb);
+            let mut boxed = 0.0;
+            for r in 0..3 {
+                let hb = rot[r][0].abs() * nb.half[0]
+                    + rot[r][1].abs() * nb.half[1]
+                    + rot[r][2].abs() * nb.half[2];
+                let g = d[r].abs() - na.half[r] - hb;
+                if g > 0.0 {
+                    boxed += g * g;
+                }
+            }
+            let balls = dot(&d, &d).sqrt() - na.radius - nb.radius;
+            boxed.sqrt().max(balls)
+        };
+        let mut best = cap_m;
+        let mut stack: Vec<(u32, u32, f64)> = Vec::with_capacity(64);
+        for stage in STAGES_M {
+            let limit = stage.min(cap_m);
+            let mut bound = limit.min(best);
+            stack.clear();
+            stack.push((0, 0, gap(&self.nodes[0], &other.nodes[0])));
+            while let Some((i, j, g)) = stack.pop() {
+                // Pairs queued before the bound shrank are pruned here.
+                if g > bound {
+                    continue;
+                }
+                let (na, nb) = (&self.nodes[i as usize], &other.nodes[j as usize]);
+                if na.count > 0 && nb.count > 0 {
+                    // Leaf pair: one triangle each, the node bounds being theirs.
+                    let t = other.triangles[nb.first as usize].map(|p| to_a(&p));
+                    let d = triangle_distance(&self.triangles[na.first as usize], &t);
+                    if d <= touch_m {
+                        return Nearest::Touching;
+                    }
+                    best = best.min(d);
+                    bound = limit.min(best);
+                    continue;
+                }
+                // Split the inner node with the larger sphere (the only inner one, if one is a leaf).
+                let split_a = nb.count > 0 || (na.count == 0 && na.radius >= nb.radius);
+                let (c1, c2) = if split_a {
+                    ((na.first, j), (na.first + 1, j))
+                } else {
+                    ((i, nb.first), (i, nb.first + 1))
+                };
+                let g1 = gap(&self.nodes[c1.0 as usize], &other.nodes[c1.1 as usize]);
+                let g2 = gap(&self.nodes[c2.0 as usize], &other.nodes[c2.1 as usize]);
+                // The nearer pair goes on top: searched first.
+                let ((n1, h1), (n2, h2)) = if g1 <= g2 {
+                    ((c1, g1), (c2, g2))
+                } else {
+                    ((c2, g2), (c1, g1))
+                };
+                if h2 <= bound {
+                    stack.push((n2.0, n2.1, h2));
+                }
+                if h1 <= bound {
+                    stack.push((n1.0, n1.1, h1));
+                }
+            }
+            if best <= limit || limit >= cap_m {
+                break;
+            }
+        }
+        Nearest::Apart(best)
+    }
+}
+
+/// Splits node `at`, which holds the triangles of `order` (its range of the leaf order from
+/// `start`), until each leaf holds one triangle.
+fn split(
+    tris: &[[P3; 3]],
+    order: &mut [(P3, usize)],
+    start: usize,
+    nodes: &mut Vec<Node>,
+    at: usize,
+) {
+    if order.len() <= 1 {
+        return;
+    }
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for (c, _) in order.iter() {
+        for k in 0..3 {
+            lo[k] = lo[k].min(c[k]);
+            hi[k] = hi[k].max(c[k]);
+        }
+    }
+    let axis = (0..3)
+        .max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b])))
+        .unwrap_or(0);
+    let mid = order.len() / 2;
+    order.select_nth_unstable_by(mid, |x, y| {
+        x.0[axis].total_cmp(&y.0[axis]).then(x.1.cmp(&y.1))
+    });
+    let first = nodes.len();
+    let (left, right) = order.split_at_mut(mid);
+    nodes.push(leaf_node(tris, left, start));
+    nodes.push(leaf_node(tris, right, start + mid));
+    nodes[at].first = u32::try_from(first).unwrap_or(u32::MAX);
+    nodes[at].count = 0;
+    split(tris, left, start, nodes, first);
+    split(tris, right, start + mid, nodes, first + 1);
+}
+
+/// The node bounding the triangles of `order` as a leaf starting at triangle `start`.
+fn leaf_node(tris: &[[P3; 3]], order: &[(P3, usize)], start: usize) -> Node {
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for &(_, i) in order {
+        for p in &tris[i] {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+    }
+    if order.is_empty() {
+        (lo, hi) = ([0.0; 3], [0.0; 3]);
+    }
+    let center: P3 = std::array::from_fn(|k| 0.5 * (lo[k] + hi[k]));
+    let half: P3 = std::array::from_fn(|k| 0.5 * (hi[k] - lo[k]));
+    let radius = order
+        .iter()
+        .flat_map(|&(_, i)| tris[i].iter())
+        .map(|p| dot(&sub(p, &center), &sub(p, &center)).sqrt())
+        .fold(0.0, f64::max);
+    Node {
+        center,
+        half,
+        radius,
+        first: u32::try_from(start).unwrap_or(u32::MAX),
+        count: u32::try_from(order.len()).unwrap_or(u32::MAX),
+    }
+}
+
+#[inline(always)]
+fn sub(a: &P3, b: &P3) -> P3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+#[inline(always)]
+fn dot(a: &P3, b: &P3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
