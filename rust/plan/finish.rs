@@ -83,8 +83,8 @@ mod tests {
     use super::*;
     use crate::budget::Budget;
     use crate::kinematics::RobotModel;
-    use crate::plan::tests::{case_q, case_scene};
-    use crate::plan::{Endpoint, PlannerSettings, Problem};
+    use crate::plan::tests::{case_problem, case_q, case_scene};
+    use crate::plan::PlannerSettings;
 
     /// The final check trusts what the stages recorded and checks the rest: the straight
     /// motion from case 1's start to its goal crosses a box; recorded as validated it is
@@ -95,12 +95,7 @@ mod tests {
         let robot = RobotModel::aubo_i10();
         let scene = case_scene(1);
         let (qs, qg) = case_q(1);
-        let problem = Problem {
-            robot: &robot,
-            scene: &scene,
-            start: Endpoint::Joints(qs),
-            goal: Endpoint::Joints(qg),
-        };
+        let problem = case_problem(&robot, &scene, 1);
         let settings = PlannerSettings::default();
         let budget = Budget::unlimited();
         let verdict = |path: &[JointVector], recorded: Vec<Option<f64>>| {

@@ -68,16 +68,25 @@ pub(crate) mod tests {
     pub(crate) fn planned_case(case: u8, settings: &PlannerSettings) -> (Scene, Vec<JointVector>) {
         let robot = RobotModel::aubo_i10();
         let scene = case_scene(case);
-        let (qs, qg) = case_q(case);
-        let problem = Problem {
-            robot: &robot,
-            scene: &scene,
-            start: Endpoint::Joints(qs),
-            goal: Endpoint::Joints(qg),
-        };
+        let problem = case_problem(&robot, &scene, case);
         let out = plan(&problem, settings, PlannerKind::Apf, &Budget::unlimited()).unwrap();
         assert_eq!(out.status, PlanStatus::Success, "{}", out.message);
         (scene, out.q_path)
+    }
+
+    /// Case `case`'s joint start and goal ([`case_q`]) for `robot` among `scene`.
+    pub(crate) fn case_problem<'a>(
+        robot: &'a RobotModel,
+        scene: &'a Scene,
+        case: u8,
+    ) -> Problem<'a> {
+        let (qs, qg) = case_q(case);
+        Problem {
+            robot,
+            scene,
+            start: Endpoint::Joints(qs),
+            goal: Endpoint::Joints(qg),
+        }
     }
 
     pub(crate) fn case_q(case: u8) -> (JointVector, JointVector) {
@@ -379,14 +388,8 @@ pub(crate) mod tests {
         // the budget, so the first read is the one between the stages.
         let robot = RobotModel::aubo_i10();
         let scene = Scene::new(vec![], 0.0).unwrap();
-        let (qs, qg) = case_q(1);
         let s = PlannerSettings::default();
-        let problem = Problem {
-            robot: &robot,
-            scene: &scene,
-            start: Endpoint::Joints(qs),
-            goal: Endpoint::Joints(qg),
-        };
+        let problem = case_problem(&robot, &scene, 1);
         let free = plan(&problem, &s, PlannerKind::RrtConnect, &Budget::unlimited()).unwrap();
         assert_eq!(free.status, PlanStatus::Success, "{}", free.message);
         let spent = Budget::unlimited().with_poll(std::time::Duration::ZERO, || true);

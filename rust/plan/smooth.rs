@@ -94,8 +94,8 @@ mod tests {
     use crate::arm::{ArmWorld, Validator};
     use crate::budget::Budget;
     use crate::kinematics::RobotModel;
-    use crate::plan::tests::{case_q, planned_case};
-    use crate::plan::{Endpoint, PlannerSettings, Problem};
+    use crate::plan::tests::{case_problem, planned_case};
+    use crate::plan::PlannerSettings;
 
     #[test]
     fn a_deadline_passing_while_smoothing_keeps_the_validated_polyline() {
@@ -103,13 +103,7 @@ mod tests {
         let (scene, q_path) = planned_case(1, &s);
         assert!(q_path.len() >= 3, "a path with corners: {}", q_path.len());
         let robot = RobotModel::aubo_i10();
-        let (qs, qg) = case_q(1);
-        let problem = Problem {
-            robot: &robot,
-            scene: &scene,
-            start: Endpoint::Joints(qs),
-            goal: Endpoint::Joints(qg),
-        };
+        let problem = case_problem(&robot, &scene, 1);
         // Its deadline has passed by the time smoothing first reads it.
         let spent = Budget::new(1e-9, 100).unwrap();
         let mut ctx = Ctx::new(problem, &s, &spent);
