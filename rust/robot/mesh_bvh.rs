@@ -8,10 +8,10 @@
 //! bounded by the larger of two lower bounds (B's box turned into A's frame against A's box,
 //! and the two spheres); each leaf pair is measured by the closed-form triangle distance.
 //! parry's `leaf_pairs` visits pairs in tree order and measured triangles with GJK: a folded
-//! UR5 forearm against its wrist_2 cost 1.18 ms a query that way, 0.32 ms here (criterion,
-//! this machine).
+//! UR5 forearm against its wrist_2 cost 1.18 ms a query that way, 0.20 ms here (criterion
+//! `ur5_robotiq/mesh_pair_forearm_wrist2_folded`, AMD EPYC host).
 
-use super::triangle_distance::{triangle_distance, P3};
+use super::triangle_distance::{dot, sub, triangle_distance, P3};
 use crate::math::Isometry3;
 
 /// Growing thresholds (m; the last is the cap): a pass at `t` sees every triangle pair nearer
@@ -225,14 +225,4 @@ fn leaf_node(tris: &[[P3; 3]], order: &[(P3, usize)], start: usize) -> Node {
         first: u32::try_from(start).unwrap_or(u32::MAX),
         count: u32::try_from(order.len()).unwrap_or(u32::MAX),
     }
-}
-
-#[inline(always)]
-fn sub(a: &P3, b: &P3) -> P3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-#[inline(always)]
-fn dot(a: &P3, b: &P3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }

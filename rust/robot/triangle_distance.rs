@@ -11,7 +11,7 @@
 pub(crate) type P3 = [f64; 3];
 
 #[inline(always)]
-fn sub(a: &P3, b: &P3) -> P3 {
+pub(crate) fn sub(a: &P3, b: &P3) -> P3 {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
@@ -21,7 +21,7 @@ fn add_scaled(a: &P3, v: &P3, s: f64) -> P3 {
 }
 
 #[inline(always)]
-fn dot(a: &P3, b: &P3) -> f64 {
+pub(crate) fn dot(a: &P3, b: &P3) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
