@@ -5,7 +5,8 @@ table_under_pick — of shelves, cage bars, box walls and tables at randomised p
 of MotionBenchMaker's scenes: shelves 0.6-0.9 m wide, 0.2-0.4 m deep, 0.26-0.36 m cubbies; tables
 0.75-1.05 m high). Start and goal come from IK of grasp-like TCP poses (the gripper into a cubby,
 into the cage or the box, onto or under a table) and are kept only when the robot's meshes are free
-at zero clearance under the independent checker (tests/oracle). Problems are plain data: a MoveIt
+at zero clearance under the independent checker (tests/oracle) and no shoulder-lift value between
+them is blocked for every shoulder pan (:func:`blocking_lift`: such a problem has no solution). Problems are plain data: a MoveIt
 PlanningScene mapping (YAML lists form) plus start/goal joint vectors, written by :func:`write_problem`.
 
 The robot stands on a 0.9144 m pedestal (the URDF's offset joint): world = the URDF root
@@ -18,6 +19,8 @@ benches/realistic.py).
 
 from __future__ import annotations
 
+import copy
+import functools
 import json
 import sys
 from dataclasses import dataclass
@@ -343,6 +346,40 @@ def free_ik(robot: Any, world_from_tcp: np.ndarray, scene: dict[str, Any], q_nea
     return None
 
 
+#: shoulder-lift slices tested between start and goal, this far apart (rad), and shoulder-pan samples per slice
+LIFT_SLICE_STEP_RAD = 0.1
+PAN_SAMPLES = 360
+
+
+@functools.lru_cache(maxsize=1)
+def _lift_pan_checker() -> Any:
+    """The independent checker reduced to the bodies that only shoulder pan and lift move."""
+    checker = copy.copy(default_checker())
+    checker.bodies = [b for b in checker.bodies if b.on_link in ("shoulder_link", "upper_arm_link")]
+    checker.self_pairs = []  # shoulder and upper arm are adjacent: the SRDF disables their pair
+    return checker
+
+
+def blocking_lift(start_q: np.ndarray, goal_q: np.ndarray, scene: dict[str, Any]) -> float | None:
+    """A shoulder-lift value strictly between start's and goal's at which the shoulder and the upper arm
+    touch the scene for every sampled shoulder pan in its limits, or None.
+
+    Those two bodies move with pan and lift alone, and the lift joint cannot wrap (limits ±π), so every
+    joint path from start to goal crosses that value in contact: the problem has no solution. (The
+    pedestal column does this: with the upper arm pointing down, every pan puts it into the column,
+    so a start with the arm folded back over the pedestal, lift ≈ 2.9 rad, is cut off from a goal in
+    front.) Pan is sampled at 1°, so a free pan window narrower than that would be missed.
+    """
+    checker = _lift_pan_checker()
+    pan_lo, pan_hi = checker.joint_limits[0]
+    pans = np.concatenate([[start_q[0], goal_q[0]], np.linspace(pan_lo, pan_hi, PAN_SAMPLES)])
+    lo, hi = sorted((float(start_q[1]), float(goal_q[1])))
+    for lift in np.arange(lo + LIFT_SLICE_STEP_RAD, hi, LIFT_SLICE_STEP_RAD):
+        if not any(checker.check_state([pan, lift, 0.0, 0.0, 0.0, 0.0], scene).ok for pan in pans):
+            return float(lift)
+    return None
+
+
 def generate(family: str, index: int, seed: int, max_tries: int = 200) -> Problem:
     """Problem ``index`` of ``family``: deterministic in (family, index, seed)."""
     robot = _ik_robot()
@@ -362,7 +399,8 @@ def generate(family: str, index: int, seed: int, max_tries: int = 200) -> Proble
             continue
         for pose_g in goals:
             goal_q = free_ik(robot, pose_g, scene, start_q)
-            if goal_q is not None and np.max(np.abs(goal_q - start_q)) > 0.2:
+            if (goal_q is not None and np.max(np.abs(goal_q - start_q)) > 0.2
+                    and blocking_lift(start_q, goal_q, scene) is None):
                 return Problem(name, family, seed, objects, start_q, goal_q, pose_s, pose_g)
     raise RuntimeError(f"{family} #{index}: no free start/goal after {max_tries} scenes")
 

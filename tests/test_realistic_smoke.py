@@ -48,6 +48,26 @@ def test_every_start_and_goal_is_free_for_the_meshes(problems):
             assert rep.ok, f"{p.name}: {rep.first_collision}"
 
 
+#: bookshelf_tall #45 of seed 0 before the generator tested for a blocked lift slice: the arm folded back
+#: over the pedestal at the start, reaching into a shelf in front at the goal
+FOLDED_BACK_Q = np.array([0.469, 2.91, -0.911, 1.143, 1.24, -1.571])
+IN_FRONT_Q = np.array([0.534, -2.678, -1.402, 0.938, 1.175, -1.571])
+
+
+def test_a_start_cut_off_by_the_pedestal_is_found_and_every_pan_there_touches():
+    scene = rs.moveit_scene("pedestal_only", [rs.pedestal()], np.zeros(6))
+    lift = rs.blocking_lift(FOLDED_BACK_Q, IN_FRONT_Q, scene)
+    assert lift is not None and IN_FRONT_Q[1] < lift < FOLDED_BACK_Q[1]
+    # the whole robot (not only the two bodies the test looks at) touches there, whatever the other joints
+    rng = np.random.default_rng(3)
+    checker = default_checker()
+    for pan in np.linspace(-np.pi, np.pi, 24):
+        q = np.concatenate([[pan, lift], rng.uniform(-np.pi, np.pi, 4)])
+        assert not checker.check_state(q, scene).ok, q
+    # the way down the front is open, and so is a problem that stays in front
+    assert rs.blocking_lift(IN_FRONT_Q, np.array([0.0, -0.5, 1.0, -1.5, -1.5, 0.0]), scene) is None
+
+
 def test_files_are_moveit_planning_scenes_with_start_and_goal(problems):
     for p, scene_path, json_path in problems:
         doc = yaml.safe_load(scene_path.read_text())
