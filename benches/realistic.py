@@ -185,6 +185,7 @@ def run_armplan(robot: Any, scene: ap.Scene, problem: rs.Problem, settings: Any 
     if ok:
         traj = np.asarray(res.trajectory, float).reshape(-1, 6)
         q = traj if len(traj) else np.asarray(res.q_path, float).reshape(-1, 6)
+    if ok and timed_dt_s > 0:
         try:  # not in the plan time: what a controller would be handed (result.timed, with limits)
             acc = robot.acceleration_limits
             timed = ap.planning.timing.time_parameterize(
@@ -405,7 +406,8 @@ def main(argv: list[str] | None = None) -> int:
     ap_.add_argument("--out", type=Path, default=Path("/tmp/armplan_realistic"), help="where problems are written")
     ap_.add_argument("--resolution", type=float, default=0.001, help="independent check resolution (rad)")
     ap_.add_argument("--timed-dt", type=float, default=0.001,
-                     help="controller period (s) at which armplan's successes are timed and re-checked")
+                     help="controller period (s) at which armplan's successes are timed and re-checked"
+                     " (0: not timed; the timing and its re-check cost more than the plan and its check)")
     ap_.add_argument("--ompl-timeout", type=float, default=10.0, help="seconds per OMPL solve")
     ap_.add_argument("--clearances", default=f"{ap.PlannerSettings().clearance_m:g},0",
                      help="clearance_m values for armplan and OMPL's checker (default: armplan's default, and 0)")
@@ -443,8 +445,11 @@ def main(argv: list[str] | None = None) -> int:
     print()
     print("Times are medians / p95 over the solved problems (ms, wall from Python); VAMP's own timer beside it.")
     print()
-    print(f"timed: armplan's successes timed at {args.timed_dt * 1e3:g} ms and the executed motion re-checked at"
-          f" {args.resolution:g} rad (checked / violations incl. timing refusals / smallest obstacle distance mm).")
+    if args.timed_dt > 0:
+        print(f"timed: armplan's successes timed at {args.timed_dt * 1e3:g} ms and the executed motion re-checked at"
+              f" {args.resolution:g} rad (checked / violations incl. timing refusals / smallest obstacle distance mm).")
+    else:
+        print("timed: not run (--timed-dt 0)")
     print("violations: contact (every planner), and for armplan also any robot body nearer an obstacle than the"
           " clearance its result states; 'lowered': armplan successes whose stated clearance is below the requested"
           " one because an end state is nearer (of them, how many come below the requested clearance anywhere).")

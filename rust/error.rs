@@ -29,6 +29,9 @@ pub enum CoreError {
         element: String,
         reason: String,
     },
+    /// A time law could not be handed out within the limits (see `plan::time_law`).
+    #[error("timing: {reason}")]
+    Timing { reason: String },
 }
 
 /// Result alias for the core.

@@ -127,23 +127,41 @@ def test_the_timed_motion_check_gives_the_exact_checks_verdict():
     assert refused[0][1] == refused[1][1]
 
 
-def test_the_reported_deviation_is_the_true_maximum_of_a_cubic_spline():
-    from scipy.interpolate import CubicSpline
-
-    from armplan.planning.timing import _max_chord_deviation
-
+def test_the_reported_deviation_bounds_the_samples_distance_from_the_polyline():
     rng = np.random.default_rng(3)
     path = np.cumsum(rng.normal(0, 0.2, (12, 6)), axis=0)
+    t = time_parameterize(path, 0.001, velocity_limits=np.ones(6), acceleration_limits=np.full(6, 4.0))
+    # each sample against the polyline at the nearest parameter: no farther than the deviation
     s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))]
+    dense = np.linspace(0.0, s[-1], 400_001)
+    chord = np.stack([np.interp(dense, s, path[:, j]) for j in range(6)], axis=1)
+    worst = 0.0
+    for q in t.q[::7]:
+        worst = max(worst, float(np.min(np.max(np.abs(chord - q), axis=1))))
+    assert 0.0 < t.path_deviation_rad and worst <= t.path_deviation_rad + 1e-6, (worst, t.path_deviation_rad)
 
-    class Spline:  # what the toppra interpolator exposes
-        cspl = CubicSpline(s, path, bc_type="not-a-knot")
 
-    exact = _max_chord_deviation(Spline, s, path)
-    u = np.linspace(0, s[-1], 200_001)
-    chord = np.stack([np.interp(u, s, path[:, j]) for j in range(6)], axis=1)
-    sampled = float(np.max(np.abs(Spline.cspl(u) - chord)))
-    assert sampled <= exact + 1e-12 and exact <= sampled * (1 + 1e-4), (exact, sampled)
+def test_durations_match_the_toppra_package_on_random_paths():
+    """The independent check: the toppra package (Pham & Pham's own implementation) on the same spline
+    kind and limits gives the same time-optimal duration to within its grid's discretisation."""
+    import toppra
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+    from scipy.interpolate import CubicSpline
+
+    rng = np.random.default_rng(5)
+    for _ in range(4):
+        path = np.cumsum(rng.normal(0, 0.3, (8, 6)), axis=0)
+        vmax, amax = rng.uniform(0.5, 3, 6), rng.uniform(2, 30, 6)
+        ours = time_parameterize(path, 0.002, velocity_limits=vmax, acceleration_limits=amax, margin=0.0)
+        s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))]
+        spline = toppra.SplineInterpolator(s, path, bc_type="natural")
+        assert isinstance(spline.cspl, CubicSpline)
+        grid = np.unique(np.r_[np.linspace(0.0, s[-1], 2000), s])
+        theirs = algo.TOPPRA([constraint.JointVelocityConstraint(np.stack([-vmax, vmax], 1)),
+                              constraint.JointAccelerationConstraint(np.stack([-amax, amax], 1))],
+                             spline, gridpoints=grid, parametrizer="ParametrizeConstAccel").compute_trajectory(0.0, 0.0)
+        assert abs(ours.duration - float(theirs.duration)) <= 0.03 * float(theirs.duration), (ours.duration, theirs.duration)
 
 
 def test_a_timed_motion_that_fails_validation_is_refined_then_refused(monkeypatch):

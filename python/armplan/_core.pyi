@@ -435,6 +435,14 @@ def validate_q_path(
     exact_clearance: bool = False,
 ) -> tuple[bool, int | None, float, int, Fault | None]: ...
 
+def time_optimal(
+    path: NDArray[np.float64],
+    dt: float,
+    velocity_limits: NDArray[np.float64],
+    acceleration_limits: NDArray[np.float64],
+    margin: float,
+    max_rescalings: int,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], float]: ...
 def _cancel_all() -> None: ...
 def _reset_cancel_all() -> None: ...
 

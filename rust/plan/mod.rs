@@ -23,6 +23,7 @@ pub mod settings;
 mod smooth;
 pub mod spline_smoothing;
 mod status;
+pub mod time_law;
 
 pub use flange_path::SEARCH_MARGIN_M;
 pub use planners::{plan, PlannerKind, PLANNERS};

@@ -444,7 +444,13 @@ pub(crate) struct Piece {
 
 impl Piece {
     /// The cubic through `y0`, `y1` with end second derivatives `m0`, `m1`.
-    fn new(y0: &JointVector, y1: &JointVector, h: f64, m0: JointVector, m1: JointVector) -> Self {
+    pub(crate) fn new(
+        y0: &JointVector,
+        y1: &JointVector,
+        h: f64,
+        m0: JointVector,
+        m1: JointVector,
+    ) -> Self {
         Self {
             h,
             y: *y0,
@@ -463,6 +469,41 @@ impl Piece {
     /// `q'(t)`.
     pub(crate) fn d1(&self, t: f64) -> JointVector {
         std::array::from_fn(|j| self.b[j] + t * (2.0 * self.c[j] + 3.0 * t * self.d[j]))
+    }
+
+    /// `q''(t)`.
+    pub(crate) fn d2(&self, t: f64) -> JointVector {
+        std::array::from_fn(|j| 2.0 * self.c[j] + 6.0 * t * self.d[j])
+    }
+
+    /// `max_j max_t |q_j(t) − chord_j(t)|`: how far the piece leaves the straight line between
+    /// its ends. The difference is a cubic vanishing at both ends, so its extremes are where
+    /// its derivative (a quadratic) vanishes, found in closed form.
+    pub(crate) fn chord_deviation(&self) -> f64 {
+        let mut worst = 0.0_f64;
+        for j in 0..DOF {
+            let end = self.eval(self.h)[j];
+            let b = self.b[j] - (end - self.y[j]) / self.h;
+            let diff = |t: f64| (t * (b + t * (self.c[j] + t * self.d[j]))).abs();
+            // roots of b + 2c t + 3d t² = 0
+            let (qa, qb, qc) = (3.0 * self.d[j], 2.0 * self.c[j], b);
+            let mut roots = [f64::NAN; 2];
+            if qa.abs() > 1e-300 {
+                let disc = qb * qb - 4.0 * qa * qc;
+                if disc >= 0.0 {
+                    let r = disc.sqrt();
+                    roots = [(-qb - r) / (2.0 * qa), (-qb + r) / (2.0 * qa)];
+                }
+            } else if qb.abs() > 1e-300 {
+                roots[0] = -qc / qb;
+            }
+            for t in roots {
+                if t > 0.0 && t < self.h {
+                    worst = worst.max(diff(t));
+                }
+            }
+        }
+        worst
     }
 
     /// `max |q'_j|` over the piece (q' is a quadratic: ends and vertex).

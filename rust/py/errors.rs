@@ -37,6 +37,7 @@ impl From<CoreErr> for PyErr {
             CoreError::InvalidInput { .. } => "InvalidInputError",
             CoreError::DegenerateGeometry { .. } => "GeometryError",
             CoreError::RobotModel { .. } | CoreError::RobotFile { .. } => "RobotModelError",
+            CoreError::Timing { .. } => "TimingError",
         };
         armplan_error(class, e.to_string())
     }

@@ -13,6 +13,7 @@ mod rotations;
 mod search;
 mod settings;
 mod shapes;
+mod timing;
 mod validate;
 
 use pyo3::prelude::*;
@@ -30,6 +31,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     plan::register(m)?;
     batch::register(m)?;
     validate::register(m)?;
+    timing::register(m)?;
     robot_description::register(m)?;
     rotations::register(m)?;
     Ok(())

@@ -2,11 +2,11 @@
 validated as it will be executed.
 
 The geometric path is the plan's dense, validated trajectory (``PlanResult.trajectory``,
-(M, 6) radians). We hand it to **TOPP-RA** (Pham & Pham 2018, the ``toppra`` package: the
-time-optimal parameterisation used by MoveIt's ``TimeOptimalTrajectoryGeneration`` peers and
-Drake), which finds the fastest traversal s(t) of a C² cubic spline through the samples
-(parameterised by joint-space arc length; path speed zero at both ends: the arm starts and stops at rest)
-with |q̇ⱼ| ≤ v_maxⱼ and |q̈ⱼ| ≤ a_maxⱼ.
+(M, 6) radians). The core times it by **TOPP-RA** (Pham & Pham 2018, time-optimal path
+parameterisation by reachability analysis; rust/plan/time_law.rs), the fastest traversal s(t) of a
+C² cubic spline through the samples (parameterised by joint-space chord length; path speed zero at
+both ends: the arm starts and stops at rest) with |q̇ⱼ| ≤ v_maxⱼ and |q̈ⱼ| ≤ a_maxⱼ. (The ``toppra``
+package did this before; it stays as the independent check of the tests.)
 
 What is handed out is checked, not hoped:
 
@@ -31,7 +31,6 @@ A bare (M, 6) path has no scene: it is timed within the limits, and its geometry
 
 from __future__ import annotations
 
-import logging
 from dataclasses import dataclass
 from typing import Any
 
@@ -183,15 +182,9 @@ def time_parameterize(
 
     knots = path
     for refinements in range(MAX_REFINEMENTS + 1):
-        s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(knots, axis=0), axis=1))]
-        times, q, qd, qdd, spline = _toppra(knots, s, dt, vmax, amax, margin)
-        q[0], q[-1] = path[0], path[-1]
-        if check is None:
-            bad = None
-        else:
-            bad = check(q)
+        times, q, qd, qdd, deviation = _time_optimal(knots, dt, vmax, amax, margin)
+        bad = None if check is None else check(q)
         if bad is None:
-            deviation = _max_chord_deviation(spline, s, knots)
             return TimedTrajectory(times, q, qd, qdd, vmax, amax, deviation, "toppra", check is not None, refinements)
         # The spline strayed from the validated polyline: add the midpoints of the validated
         # segments (they lie on them), so it hugs the polyline more tightly, and retime.
@@ -223,81 +216,10 @@ def _motion_check(result: Any, clearance_m: float | None) -> Any:
     return check
 
 
-def _toppra(path: FloatArray, s: FloatArray, dt: float, vmax: FloatArray, amax: FloatArray,
-            margin: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, Any]:
-    """TOPP-RA through `path` at parameter `s`, sampled every `dt`, within the limits."""
-    import toppra as ta
-    import toppra.algorithm as algo
-    import toppra.constraint as constraint
+def _time_optimal(path: FloatArray, dt: float, vmax: FloatArray, amax: FloatArray,
+                  margin: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, float]:
+    """The core's TOPP-RA through `path` (rust/plan/time_law.rs): times, q, q̇, q̈, deviation."""
+    from .. import _core
 
-    logging.getLogger("toppra").setLevel(logging.WARNING)
-    spline = ta.SplineInterpolator(s, path, bc_type="not-a-knot")
-    shrink = 1.0 - margin
-    vlim = np.stack([-vmax * shrink, vmax * shrink], axis=1)
-    alim = np.stack([-amax * shrink, amax * shrink], axis=1)
-    n_grid = int(min(max(100, 2 * len(path)), 2000))
-    # The samples' own parameters too: a short, tight stretch (a corner blend of the smoothing)
-    # between uniform grid points is otherwise unseen by TOPP-RA, and the limits it breaks
-    # there are then met by slowing the whole motion down.
-    grid = np.unique(np.r_[np.linspace(0.0, s[-1], n_grid), s])
-    instance = algo.TOPPRA(
-        [constraint.JointVelocityConstraint(vlim), constraint.JointAccelerationConstraint(alim)],
-        spline,
-        gridpoints=grid,
-        parametrizer="ParametrizeConstAccel",
-    )
-    traj = instance.compute_trajectory(0.0, 0.0)
-    if traj is None:  # pragma: no cover - only for infeasible constraints, which ours never are
-        raise TimingError("toppra found no feasible time parameterisation of the path")
-    duration = float(traj.duration)
-
-    def sample(k: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        total = duration * k
-        times = np.arange(0.0, total, dt)
-        if total - times[-1] > 1e-9 * max(1.0, total):
-            times = np.r_[times, total]
-        tau = np.minimum(times / k, duration)
-        qd = np.asarray(traj(tau, 1), dtype=np.float64) / k
-        qdd = np.asarray(traj(tau, 2), dtype=np.float64) / k**2
-        return times, tau, qd, qdd
-
-    # Common time scaling t -> k t so that every returned sample is within the limits, started
-    # from a grid ten times finer than the output.
-    fine = np.linspace(0.0, duration, max(2, int(np.ceil(10 * duration / dt)) + 1))
-    k = max(1.0, float(np.max(np.abs(traj(fine, 1)) / vmax)), float(np.sqrt(np.max(np.abs(traj(fine, 2)) / amax))))
-    over = float("inf")
-    for _ in range(MAX_RESCALINGS):
-        times, tau, qd, qdd = sample(k)
-        over = max(float(np.max(np.abs(qd) / vmax)), float(np.sqrt(np.max(np.abs(qdd) / amax))))
-        if over <= 1.0:
-            q = np.asarray(traj(tau), dtype=np.float64)
-            # At rest at both ends (TOPP-RA's boundary condition; the float residue is ~1e-16).
-            qd[0] = qd[-1] = 0.0
-            return times, q, qd, qdd, spline
-        k *= over * (1 + 1e-6)
-    raise TimingError(f"time scaling did not bring the samples within the limits in {MAX_RESCALINGS} rounds "
-                      f"(last excess factor {over:.6g})")
-
-
-def _max_chord_deviation(spline: Any, s: FloatArray, path: FloatArray) -> float:
-    """Exact max over the spline of |spline(u) − polyline(u)| per joint (rad).
-
-    On each knot interval the difference is a cubic vanishing at both ends; its extremes are
-    at the roots of its derivative (a quadratic), evaluated in closed form."""
-    pp = spline.cspl  # scipy CubicSpline: c[k, i, j], k = 0 is the cubic coefficient
-    c = np.asarray(pp.c, dtype=np.float64)
-    h = np.diff(s)
-    slope = np.diff(path, axis=0) / h[:, None]
-    # difference on interval i in local x ∈ [0, h_i]: a x³ + b x² + (c1 − slope) x (+ 0)
-    a, b, c1 = c[0], c[1], c[2] - slope
-    worst = 0.0
-    disc = b * b - 3.0 * a * c1
-    for sign in (-1.0, 1.0):
-        with np.errstate(divide="ignore", invalid="ignore"):
-            x = np.where(np.abs(a) > 1e-300, (-b + sign * np.sqrt(np.maximum(disc, 0.0))) / (3.0 * a),
-                         np.where(np.abs(b) > 1e-300, -c1 / (2.0 * b), 0.0))
-        inside = (disc >= 0) & (x > 0) & (x < h[:, None])
-        val = np.abs(((a * x + b) * x + c1) * x)
-        if np.any(inside):
-            worst = max(worst, float(np.max(val[inside])))
-    return worst
+    return _core.time_optimal(np.ascontiguousarray(path), float(dt), np.ascontiguousarray(vmax),
+                              np.ascontiguousarray(amax), float(margin), MAX_RESCALINGS)
