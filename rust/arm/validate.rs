@@ -28,9 +28,13 @@
 //! self pair what its two bodies can move relative to each other,
 //! [`Validator::pair_motion_bound`], which the joints below both leave out), and
 //! otherwise split until its joint step is ≤ `joint_step_rad` and its tool step ≤
-//! `tool_step_m`, where both ends must be valid. So every motion is checked at least as
-//! densely as uniform sampling at the stated resolution would check it, and exactly wherever
-//! the bound certifies it.
+//! `tool_step_m`, where both ends must be valid. Certification is per pair (a capsule against
+//! every obstacle, a self pair): a pair certified on a segment is free on all of it, so the
+//! midpoints inside it do not measure that pair again (conservative advancement, pair by
+//! pair; most midpoints split a segment for one or two near pairs, and a mesh pair certified
+//! higher up was ~a third of the fallback's time). So every motion is checked, pair by pair,
+//! at least as densely as uniform sampling at the stated resolution would check it, and
+//! exactly wherever the bound certifies it.
 
 use super::link_distance::ArmWorld;
 use crate::kinematics::{JointVector, WorldCapsule, DOF};
@@ -171,6 +175,33 @@ pub struct Validator<'a> {
     /// Clearance added per capsule and per self pair while [`Self::path_with_margins`] runs
     /// (empty otherwise).
     margins: ClearanceMargins,
+    /// A motion's bisection measures at a midpoint only the pairs not yet certified on the
+    /// segment it splits (off for [`Self::exact`], whose smallest distance is measured on
+    /// every pair at every state).
+    settle_certified: bool,
+}
+
+/// Per capsule (against every obstacle) and per checked self pair, whether the motion bound
+/// certified it free on a segment of the motion being checked.
+#[derive(Debug, Clone)]
+struct Certified {
+    obstacle: Vec<bool>,
+    self_pairs: Vec<bool>,
+}
+
+/// Slacks a midpoint takes without measuring, from the pairs certified on the segment it
+/// splits: `(slack, nearest obstacle)` per capsule, the slack per self pair, `None` where
+/// the pair is measured.
+struct Settled {
+    obstacle: Vec<Option<(f64, usize)>>,
+    self_pairs: Vec<Option<f64>>,
+}
+
+impl Certified {
+    fn clear(&mut self) {
+        self.obstacle.fill(false);
+        self.self_pairs.fill(false);
+    }
 }
 
 /// Clearance (m) added on top of the settings' per capsule (obstacles) and per checked self
@@ -226,6 +257,7 @@ impl<'a> Validator<'a> {
             placed: PlacedSpheres::default(),
             mesh_distances_exact: false,
             margins: ClearanceMargins::default(),
+            settle_certified: true,
         }
     }
 
@@ -237,6 +269,7 @@ impl<'a> Validator<'a> {
         self.lookahead = f64::INFINITY;
         self.hull_margin = f64::INFINITY;
         self.sphere_decides_beyond_m = f64::INFINITY;
+        self.settle_certified = false;
         self
     }
 
@@ -300,6 +333,13 @@ impl<'a> Validator<'a> {
     /// Clearances at `q` (no limit check): per capsule its obstacle slack, per checked pair
     /// its self slack, each from the cheapest layer that decides it.
     pub fn clearance(&mut self, q: &JointVector) -> StateClearance {
+        self.clearance_except(q, None)
+    }
+
+    /// [`Self::clearance`] but for the capsules and pairs `settled` holds, whose slacks are
+    /// taken from it unmeasured (and left out of the smallest distance): a motion's bisection
+    /// knows them free all along the segment this state splits.
+    fn clearance_except(&mut self, q: &JointVector, settled: Option<&Settled>) -> StateClearance {
         self.states_checked += 1;
         let f = self.world.robot.chain.joint_frames(q);
         self.caps.resize(
@@ -334,6 +374,11 @@ impl<'a> Validator<'a> {
         let mut obstacle_slack = vec![f64::INFINITY; n];
         let mut nearest_obstacle = vec![0; n];
         for ci in 0..n {
+            if let Some((slack, j)) = settled.and_then(|s| s.obstacle[ci]) {
+                obstacle_slack[ci] = slack;
+                nearest_obstacle[ci] = j;
+                continue;
+            }
             let c = self.obstacle_clearance(ci);
             for j in 0..self.world.scene.len() {
                 if self.world.contact_allowed(ci, j) {
@@ -349,6 +394,9 @@ impl<'a> Validator<'a> {
         }
         let self_slack = (0..self.world.self_pairs.len())
             .map(|k| {
+                if let Some(slack) = settled.and_then(|s| s.self_pairs[k]) {
+                    return slack;
+                }
                 let sc = self.self_clearance(k);
                 self.self_distance(k, &f, &mut link_poses, sc, sc + self_decide) - sc
             })
@@ -487,26 +535,70 @@ impl<'a> Validator<'a> {
         &self.pair_reach
     }
 
-    fn certified(
+    /// Marks in `certified` the capsules and self pairs the motion bound certifies free along
+    /// `qa → qb` (ends' clearances `a`, `b`); true when that is all of them. A pair certified
+    /// on a segment is free on every part of it, so the pairs already marked (on an enclosing
+    /// segment) are not tested again.
+    fn certify(
         &self,
         qa: &JointVector,
         qb: &JointVector,
         a: &StateClearance,
         b: &StateClearance,
+        certified: &mut Certified,
     ) -> bool {
-        for c in 0..self.world.n_capsules() {
-            let m = self.world.motion_bound(c, qa, qb);
-            if a.obstacle_slack[c] + b.obstacle_slack[c] < m {
-                return false;
+        let mut all = true;
+        for (c, done) in certified.obstacle.iter_mut().enumerate() {
+            if !*done {
+                let m = self.world.motion_bound(c, qa, qb);
+                *done = a.obstacle_slack[c] + b.obstacle_slack[c] >= m;
+                all &= *done;
             }
         }
-        for k in 0..self.world.self_pairs.len() {
-            let m = self.pair_motion_bound(k, qa, qb);
-            if a.self_slack[k] + b.self_slack[k] < m {
-                return false;
+        for (k, done) in certified.self_pairs.iter_mut().enumerate() {
+            if !*done {
+                let m = self.pair_motion_bound(k, qa, qb);
+                *done = a.self_slack[k] + b.self_slack[k] >= m;
+                all &= *done;
             }
         }
-        true
+        all
+    }
+
+    /// The slacks the midpoint of `qa → qb` (ends' clearances `a`, `b`) takes unmeasured for
+    /// the pairs `certified` marks: a pair's slack anywhere on the segment is at least an
+    /// end's slack less its motion bound from that end, half the segment's at the midpoint,
+    /// and at least 0 (certified: `a + b ≥ bound`). Only the marks certify the halves.
+    fn settled(
+        &self,
+        qa: &JointVector,
+        qb: &JointVector,
+        a: &StateClearance,
+        b: &StateClearance,
+        certified: &Certified,
+    ) -> Settled {
+        let lower = |x: f64, y: f64, bound: f64| (x.max(y) - 0.5 * bound).max(0.0);
+        let obstacle = (certified.obstacle.iter().enumerate())
+            .map(|(c, &done)| {
+                done.then(|| {
+                    let m = self.world.motion_bound(c, qa, qb);
+                    let slack = lower(a.obstacle_slack[c], b.obstacle_slack[c], m);
+                    (slack, a.nearest_obstacle[c])
+                })
+            })
+            .collect();
+        let self_pairs = (certified.self_pairs.iter().enumerate())
+            .map(|(k, &done)| {
+                done.then(|| {
+                    let m = self.pair_motion_bound(k, qa, qb);
+                    lower(a.self_slack[k], b.self_slack[k], m)
+                })
+            })
+            .collect();
+        Settled {
+            obstacle,
+            self_pairs,
+        }
     }
 
     /// Validates the straight joint motion `qa → qb` (ends assumed within limits, which makes
@@ -520,11 +612,21 @@ impl<'a> Validator<'a> {
         cb: StateClearance,
         min_d: &mut f64,
     ) -> Result<(), StateFault> {
-        // Explicit stack of (qa, qb, ca, cb); depth is bounded by the resolution.
-        let mut stack: Vec<(JointVector, JointVector, StateClearance, StateClearance)> =
-            vec![(*qa, *qb, ca, cb)];
+        // Explicit stack of (qa, qb, ca, cb, the pairs certified on an enclosing segment);
+        // depth is bounded by the resolution.
+        let none = Certified {
+            obstacle: vec![false; self.world.n_capsules()],
+            self_pairs: vec![false; self.world.self_pairs.len()],
+        };
+        let mut stack: Vec<(
+            JointVector,
+            JointVector,
+            StateClearance,
+            StateClearance,
+            Certified,
+        )> = vec![(*qa, *qb, ca, cb, none)];
         let mut guard = 0usize;
-        while let Some((a, b, sa, sb)) = stack.pop() {
+        while let Some((a, b, sa, sb, mut certified)) = stack.pop() {
             guard += 1;
             if guard > 2_000_000 {
                 // Unreachable at any sane resolution; refuse rather than certify.
@@ -536,7 +638,7 @@ impl<'a> Validator<'a> {
                     distance_m: c.min_distance,
                 }));
             }
-            if self.certified(&a, &b, &sa, &sb) {
+            if self.certify(&a, &b, &sa, &sb, &mut certified) {
                 continue;
             }
             let max_dq = (0..DOF).map(|i| (b[i] - a[i]).abs()).fold(0.0, f64::max);
@@ -546,13 +648,19 @@ impl<'a> Validator<'a> {
                 continue;
             }
             let m: JointVector = std::array::from_fn(|i| 0.5 * (a[i] + b[i]));
-            let sm = self.clearance(&m);
+            let sm = if self.settle_certified {
+                let settled = self.settled(&a, &b, &sa, &sb, &certified);
+                self.clearance_except(&m, Some(&settled))
+            } else {
+                certified.clear();
+                self.clearance(&m)
+            };
             *min_d = min_d.min(sm.min_distance);
             if let Some(f) = self.collision_fault(&sm) {
                 return Err(f);
             }
-            stack.push((m, b, sm.clone(), sb));
-            stack.push((a, m, sa, sm));
+            stack.push((m, b, sm.clone(), sb, certified.clone()));
+            stack.push((a, m, sa, sm, certified));
         }
         Ok(())
     }
@@ -797,10 +905,8 @@ mod tests {
     /// Every state of the UR5 + Robotiq the validator accepts with its sphere layer is free
     /// on the exact hulls (checked by the collision model's own GJK queries), or where they
     /// touch, on the meshes (its mesh queries).
-    #[test]
-    fn ur5_robotiq_states_accepted_with_spheres_are_free_on_the_hulls() {
-        use rand::{Rng, SeedableRng};
-        let robot = super::super::link_distance::tests::ur5_robotiq();
+    /// Four shelf boards, a post and a table about a UR5 + Robotiq.
+    fn shelf_scene() -> Scene {
         let b = |c: [f64; 3], s: [f64; 3]| {
             ConvexPolyhedron::from_box(&Point3::from(c), &Vector3::from(s), &Rotation3::identity())
                 .unwrap()
@@ -811,7 +917,57 @@ mod tests {
             .collect();
         boxes.push(b([0.4, 0.75, 1.1], [0.02, 0.3, 1.0]));
         boxes.push(b([0.75, -0.1, 0.37], [0.6, 0.9, 0.74]));
-        let scene = Scene::new(boxes, 0.0).unwrap();
+        Scene::new(boxes, 0.0).unwrap()
+    }
+
+    #[test]
+    fn pairs_certified_on_a_segment_are_not_measured_inside_it_and_change_no_verdict() {
+        // The same motions checked with every pair measured at every midpoint: the same
+        // verdicts and faults, never more states.
+        use rand::{Rng, SeedableRng};
+        let robot = super::super::link_distance::tests::ur5_robotiq();
+        let scene = shelf_scene();
+        let settings = ValidationSettings {
+            clearance_m: 0.015,
+            ..ValidationSettings::default()
+        };
+        let mut settling = Validator::new(ArmWorld::new(&robot, &scene), settings);
+        let mut measuring = Validator::new(ArmWorld::new(&robot, &scene), settings);
+        measuring.settle_certified = false;
+        let lims = robot.chain.position_limits();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let (mut valid, mut invalid, mut fewer) = (0, 0, 0);
+        while valid < 10 || invalid < 10 {
+            let qa: JointVector =
+                std::array::from_fn(|i| rng.gen_range(lims[i].0.max(-3.2)..lims[i].1.min(3.2)));
+            let qb: JointVector = std::array::from_fn(|i| qa[i] + rng.gen_range(-1.5..1.5));
+            if !(settling.state_valid(&qa) && settling.state_valid(&qb)) {
+                continue;
+            }
+            let (a, b) = (settling.path(&[qa, qb]), measuring.path(&[qa, qb]));
+            assert_eq!(
+                (a.valid, a.first_bad_segment, a.fault),
+                (b.valid, b.first_bad_segment, b.fault),
+                "{qa:?} -> {qb:?}"
+            );
+            // A midpoint's measured slack may be below what certification proves there (a
+            // lower bound), so measuring every pair can split where settling does not.
+            assert!(a.states_checked <= b.states_checked, "{a:?} {b:?}");
+            fewer += usize::from(a.states_checked < b.states_checked);
+            if a.valid {
+                valid += 1;
+            } else {
+                invalid += 1;
+            }
+        }
+        assert!(fewer > 0, "settling saved no state");
+    }
+
+    #[test]
+    fn ur5_robotiq_states_accepted_with_spheres_are_free_on_the_hulls() {
+        use rand::{Rng, SeedableRng};
+        let robot = super::super::link_distance::tests::ur5_robotiq();
+        let scene = shelf_scene();
         let mut v = Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
         let cm = robot.collision.as_ref().unwrap();
         let lims = robot.chain.position_limits();
