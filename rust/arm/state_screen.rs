@@ -33,6 +33,14 @@ use crate::robot::PlacedSpheres;
 /// clearance on the spheres, so round-off in the exact layers (GJK) never refuses it.
 pub const SCREEN_MARGIN_M: f64 = 1e-6;
 
+/// A self pair's mesh query stops at this distance (m) beyond the self clearance: the screen
+/// asks yes or no, and the distance it remembers pays off little farther out (a tree's step
+/// moves a folded wrist more than that). The validator measures up to [`HULL_MARGIN_M`],
+/// which its certificates need; the screen doing the same was a third of the fallback's
+/// time. Realistic benchmark (rq4, 24 fallbacks, alternating runs): fallback sum 644 ms at
+/// 5 cm, 597 at 1 cm, 454 at 2 mm, 451 at 0.5 mm, 506 at 0.1 mm; the same paths.
+const SELF_MESH_CAP_M: f64 = 0.002;
+
 /// Measured states remembered per self pair: the trees' motions are screened in bisection
 /// order, so the state nearest the next one is seldom the last.
 const REMEMBERED_STATES: usize = 8;
@@ -412,8 +420,9 @@ impl<'a> StateScreen<'a> {
                 .link_poses
                 .get_or_insert_with(|| cm.link_poses_from_frames(f));
             let hull = cm.pair_distance(poses, a, b, exact + HULL_MARGIN_M);
-            // The validator's mesh layer, as for obstacles.
-            let d = cm.refined_pair_distance(poses, a, b, hull, exact, exact + HULL_MARGIN_M);
+            // The validator's mesh layer, as for obstacles, up to the screen's own cap.
+            let cap = exact + SELF_MESH_CAP_M;
+            let d = cm.refined_pair_distance(poses, a, b, hull, exact, cap);
             if let Some(q) = self.state {
                 self.measured_pairs[k][self.measured_next % REMEMBERED_STATES] = Some((q, d));
             }
