@@ -27,7 +27,7 @@ use super::{ArmWorld, Validator};
 use crate::geometry::{distance_bound_spheres_polyhedron, HalfSpaces, OrientedBox, SphereSoa};
 use crate::kinematics::{JointVector, RobotModel, DOF};
 use crate::math::Isometry3;
-use crate::robot::PlacedSpheres;
+use crate::robot::{PairWitnesses, PlacedSpheres};
 
 /// Added to every clearance the screen tests: what it calls free is this much beyond the
 /// clearance on the spheres, so round-off in the exact layers (GJK) never refuses it.
@@ -132,6 +132,8 @@ pub struct StateScreen<'a> {
     /// mesh) distance was measured, and that distance (m); filled in turn.
     measured_pairs: Vec<[Option<(JointVector, f64)>; REMEMBERED_STATES]>,
     measured_next: usize,
+    /// Per entry of `self_pairs`, its meshes' nearest triangles at the last query.
+    pair_witnesses: Vec<PairWitnesses>,
     /// The joint state being judged, when the caller gave it (the memory needs it).
     state: Option<JointVector>,
     /// Self pairs found clear from an earlier measurement instead of measuring them.
@@ -215,6 +217,7 @@ impl<'a> StateScreen<'a> {
             checked.iter().map(|&k| world.self_pairs[k]).collect();
         let pair_reach: Vec<(usize, usize)> = checked.iter().map(|&k| v.pair_reach()[k]).collect();
         let measured_pairs = vec![[None; REMEMBERED_STATES]; self_pairs.len()];
+        let pair_witnesses = vec![PairWitnesses::default(); self_pairs.len()];
         let empty = |b: usize| body_range[b].is_empty();
         let undecidable = n < world.n_capsules()
             || (0..n).any(|b| empty(b) && !body_obstacles[b].is_empty())
@@ -242,6 +245,7 @@ impl<'a> StateScreen<'a> {
             pair_reach,
             measured_pairs,
             measured_next: 0,
+            pair_witnesses,
             state: None,
             pairs_reused: 0,
             screened: 0,
@@ -422,7 +426,8 @@ impl<'a> StateScreen<'a> {
             let hull = cm.pair_distance(poses, a, b, exact + HULL_MARGIN_M);
             // The validator's mesh layer, as for obstacles, up to the screen's own cap.
             let cap = exact + SELF_MESH_CAP_M;
-            let d = cm.refined_pair_distance(poses, a, b, hull, exact, cap);
+            let witnesses = &mut self.pair_witnesses[k];
+            let d = cm.refined_pair_distance(poses, (a, b), hull, exact, cap, witnesses);
             if let Some(q) = self.state {
                 self.measured_pairs[k][self.measured_next % REMEMBERED_STATES] = Some((q, d));
             }

@@ -39,7 +39,7 @@
 use super::link_distance::ArmWorld;
 use crate::kinematics::{JointVector, WorldCapsule, DOF};
 use crate::math::Isometry3;
-use crate::robot::{CollisionModel, PlacedSpheres};
+use crate::robot::{CollisionModel, PairWitnesses, PlacedSpheres};
 
 /// Capsule slack (m) below which a mesh robot's link–obstacle and link–link pairs are
 /// measured on the hulls. Beyond the contact decision it gives the motion bound room: a
@@ -179,6 +179,9 @@ pub struct Validator<'a> {
     /// segment it splits (off for [`Self::exact`], whose smallest distance is measured on
     /// every pair at every state).
     settle_certified: bool,
+    /// Per checked self pair, its meshes' nearest triangles at the last query (the next
+    /// state asked is usually near).
+    pair_witnesses: Vec<PairWitnesses>,
 }
 
 /// Per capsule (against every obstacle) and per checked self pair, whether the motion bound
@@ -245,6 +248,7 @@ impl<'a> Validator<'a> {
                 }
             })
             .collect();
+        let n_pairs = world.self_pairs.len();
         Self {
             pair_reach,
             world,
@@ -258,6 +262,7 @@ impl<'a> Validator<'a> {
             mesh_distances_exact: false,
             margins: ClearanceMargins::default(),
             settle_certified: true,
+            pair_witnesses: vec![PairWitnesses::default(); n_pairs],
         }
     }
 
@@ -482,7 +487,8 @@ impl<'a> Validator<'a> {
     ) -> f64 {
         let (a, b) = self.world.self_pairs[k];
         let bound = crate::geometry::distance_capsule_capsule(&self.caps[a], &self.caps[b]);
-        match &self.world.robot.collision {
+        let robot = self.world.robot;
+        match &robot.collision {
             // Bounding capsules of neighbouring links overlap by design: they decide nothing.
             Some(cm) if bound < sc => {
                 if sphere_decide_m.is_finite() {
@@ -496,7 +502,8 @@ impl<'a> Validator<'a> {
                 let poses = link_poses.get_or_insert_with(|| cm.link_poses_from_frames(f));
                 let hull = cm.pair_distance(poses, a, b, sc + HULL_MARGIN_M);
                 // Mesh layer: only where the hulls would refuse the pair.
-                cm.refined_pair_distance(poses, a, b, hull, sc, sc + HULL_MARGIN_M)
+                let witnesses = &mut self.pair_witnesses[k];
+                cm.refined_pair_distance(poses, (a, b), hull, sc, sc + HULL_MARGIN_M, witnesses)
             }
             _ => bound,
         }

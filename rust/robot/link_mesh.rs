@@ -15,7 +15,7 @@ use parry3d_f64::query::ClosestPoints;
 use parry3d_f64::shape::{Shape, TriMesh, Triangle};
 use serde::{Deserialize, Serialize};
 
-use super::mesh_bvh::{MeshBvh, Nearest};
+use super::mesh_bvh::{MeshBvh, Nearest, Witness};
 use super::mesh_file::TriangleMesh;
 use crate::geometry::ConvexPolyhedron;
 use crate::math::{Isometry3, Point3, Vector3};
@@ -296,12 +296,29 @@ impl LinkMesh {
         world_from_b: &Isometry3,
         cap_m: f64,
     ) -> MeshGap {
+        self.gap_to_mesh_from(world_from_a, other, world_from_b, cap_m, &mut None)
+    }
+
+    /// [`Self::gap_to_mesh`] starting from the triangle pair `witness` (the nearest at an
+    /// earlier query of the same two meshes), which it leaves holding this one's: the same
+    /// result, found sooner where the meshes moved little.
+    #[must_use]
+    pub(crate) fn gap_to_mesh_from(
+        &self,
+        world_from_a: &Isometry3,
+        other: &LinkMesh,
+        world_from_b: &Isometry3,
+        cap_m: f64,
+        witness: &mut Witness,
+    ) -> MeshGap {
         let a_from_b = world_from_a.inv_mul(world_from_b);
-        match self
-            .0
-            .bvh
-            .nearest(&other.0.bvh, &a_from_b, cap_m.max(0.0), GJK_TOLERANCE_M)
-        {
+        match self.0.bvh.nearest(
+            &other.0.bvh,
+            &a_from_b,
+            cap_m.max(0.0),
+            GJK_TOLERANCE_M,
+            witness,
+        ) {
             Nearest::Touching => MeshGap::Touching,
             Nearest::Apart(best) => self.touching_or_apart(&a_from_b, other, best),
         }
@@ -550,7 +567,8 @@ mod tests {
     /// The nearest-first descent against the former listing query (parry's BVH and GJK) on
     /// the UR5 + Robotiq's own meshes (forearm against wrist_2 and against the gripper's
     /// closed meshes) at random relative poses and caps: the same answer (distances within
-    /// 1e-8 m), far, near, touching (surfaces crossing) and nested alike.
+    /// 1e-8 m), far, near, touching (surfaces crossing) and nested alike; started from a
+    /// witness (any, or the nearest pair at a nearby pose), exactly the cold answer.
     #[test]
     fn the_pruning_descent_agrees_with_the_listing_query() {
         use rand::{Rng, SeedableRng};
@@ -575,6 +593,7 @@ mod tests {
         };
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
         let (mut far, mut near, mut touching) = (0, 0, 0);
+        let (mut witness, mut witnessed): (Witness, usize) = (None, 0);
         for n in 0..2000 {
             let other = if n % 2 == 0 {
                 &others[0]
@@ -588,6 +607,20 @@ mod tests {
             let cap = [0.0, 0.01, 0.065, 1.0][rng.gen_range(0..4)];
             let new = forearm.gap_to_mesh(&world_from_a, other, &world_from_b, cap);
             let old = forearm.gap_to_mesh_listing(&world_from_a, other, &world_from_b, cap);
+            // Started from the last query's witness (another pose, often another mesh), then
+            // from this one's at a nearby pose: the cold answer exactly.
+            let warm =
+                forearm.gap_to_mesh_from(&world_from_a, other, &world_from_b, cap, &mut witness);
+            assert_eq!(warm, new, "pair {n}: warm");
+            let nudged = world_from_b
+                * Isometry3::new(
+                    Vector3::new(0.002, -0.001, 0.0),
+                    Vector3::new(0.0, 0.01, 0.0),
+                );
+            let cold = forearm.gap_to_mesh(&world_from_a, other, &nudged, cap);
+            let warm = forearm.gap_to_mesh_from(&world_from_a, other, &nudged, cap, &mut witness);
+            assert_eq!(warm, cold, "pair {n}: nudged");
+            witnessed += usize::from(witness.is_some());
             match (new, old) {
                 (MeshGap::Touching, MeshGap::Touching) => touching += 1,
                 (MeshGap::Apart(d), MeshGap::Apart(e)) => {
@@ -602,8 +635,8 @@ mod tests {
                 _ => panic!("pair {n}: {new:?} vs {old:?}"),
             }
         }
-        eprintln!("far {far} near {near} touching {touching}");
-        assert!(far > 100 && near > 100 && touching > 100);
+        eprintln!("far {far} near {near} touching {touching} witnessed {witnessed}");
+        assert!(far > 100 && near > 100 && touching > 100 && witnessed > 1000);
     }
 
     #[test]

@@ -31,6 +31,12 @@ struct Node {
     count: u32,
 }
 
+/// The triangle pair (indices in each tree's leaf order) nearest at the last query of two
+/// meshes: measured first at the next query, its distance bounds the descent from the start
+/// (the nearest pair moves little between the nearby states a motion check or a tree step
+/// asks about) and skips the passes below it. The result does not depend on it.
+pub(crate) type Witness = Option<(u32, u32)>;
+
 /// How two meshes' surfaces stand, up to a cap.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum Nearest {
@@ -73,7 +79,8 @@ impl MeshBvh {
 
     /// The nearest triangle pair of `self` and `other` (whose frame is `a_from_b` in this
     /// one's) below `cap_m` (≥ 0): `Touching` when two triangles come within `touch_m`,
-    /// else `Apart(min(nearest distance, cap_m))`.
+    /// else `Apart(min(nearest distance, cap_m))`. `witness` is measured first and left
+    /// holding the nearest pair found ([`Witness`]).
     #[must_use]
     pub(crate) fn nearest(
         &self,
@@ -81,6 +88,7 @@ impl MeshBvh {
         a_from_b: &Isometry3,
         cap_m: f64,
         touch_m: f64,
+        witness: &mut Witness,
     ) -> Nearest {
         if self.triangles.is_empty() || other.triangles.is_empty() {
             return Nearest::Apart(cap_m);
@@ -108,9 +116,27 @@ impl MeshBvh {
             boxed.sqrt().max(balls)
         };
         let mut best = cap_m;
+        let pair = |i: u32, j: u32| {
+            let t = other.triangles[j as usize].map(|p| to_a(&p));
+            triangle_distance(&self.triangles[i as usize], &t)
+        };
+        if let Some((i, j)) = *witness {
+            if (i as usize) < self.triangles.len() && (j as usize) < other.triangles.len() {
+                let d = pair(i, j);
+                if d <= touch_m {
+                    return Nearest::Touching;
+                }
+                best = best.min(d);
+            }
+        }
+        let known = best < cap_m;
         let mut stack: Vec<(u32, u32, f64)> = Vec::with_capacity(64);
         for stage in STAGES_M {
             let limit = stage.min(cap_m);
+            if known && limit < best {
+                // A pass below a known pair's distance finds nothing the next one does not.
+                continue;
+            }
             let mut bound = limit.min(best);
             stack.clear();
             stack.push((0, 0, gap(&self.nodes[0], &other.nodes[0])));
@@ -122,12 +148,15 @@ impl MeshBvh {
                 let (na, nb) = (&self.nodes[i as usize], &other.nodes[j as usize]);
                 if na.count > 0 && nb.count > 0 {
                     // Leaf pair: one triangle each, the node bounds being theirs.
-                    let t = other.triangles[nb.first as usize].map(|p| to_a(&p));
-                    let d = triangle_distance(&self.triangles[na.first as usize], &t);
+                    let d = pair(na.first, nb.first);
                     if d <= touch_m {
+                        *witness = Some((na.first, nb.first));
                         return Nearest::Touching;
                     }
-                    best = best.min(d);
+                    if d < best {
+                        best = d;
+                        *witness = Some((na.first, nb.first));
+                    }
                     bound = limit.min(best);
                     continue;
                 }

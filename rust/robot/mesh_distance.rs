@@ -8,6 +8,7 @@
 
 use super::collision_model::{CollisionLink, CollisionModel};
 use super::link_mesh::MeshGap;
+use super::mesh_bvh::Witness;
 use super::signed_distance_convex_convex::{signed_distance, Posed};
 use crate::geometry::ConvexPolyhedron;
 use crate::math::Isometry3;
@@ -137,20 +138,22 @@ impl CollisionModel {
 
     /// [`Self::refined_obstacle_distance`] for the self pair `(i, j)`:
     /// [`Self::mesh_pair_distance`] only where the hull distance is below `needed_m`.
+    /// `witnesses` carries the pair's nearest triangles from query to query
+    /// ([`Self::mesh_pair_distance_from`]).
     #[must_use]
     pub fn refined_pair_distance(
         &self,
         poses: &[Isometry3],
-        i: usize,
-        j: usize,
+        (i, j): (usize, usize),
         hull_distance_m: f64,
         needed_m: f64,
         max_distance_m: f64,
+        witnesses: &mut PairWitnesses,
     ) -> f64 {
         if hull_distance_m >= needed_m {
             return hull_distance_m;
         }
-        self.mesh_pair_distance(poses, i, j, hull_distance_m, max_distance_m)
+        self.mesh_pair_distance_from(poses, i, j, hull_distance_m, max_distance_m, witnesses)
     }
 
     /// The best lower bound of the signed distance between link `li` at `poses` and the
@@ -247,19 +250,37 @@ impl CollisionModel {
         hull_distance_m: f64,
         max_distance_m: f64,
     ) -> f64 {
+        let mut cold = PairWitnesses::default();
+        self.mesh_pair_distance_from(poses, i, j, hull_distance_m, max_distance_m, &mut cold)
+    }
+
+    /// [`Self::mesh_pair_distance`] with each mesh–mesh query started from the triangle pair
+    /// nearest at the last query of the same links (`witnesses`, updated): the same value.
+    #[must_use]
+    pub fn mesh_pair_distance_from(
+        &self,
+        poses: &[Isometry3],
+        i: usize,
+        j: usize,
+        hull_distance_m: f64,
+        max_distance_m: f64,
+        witnesses: &mut PairWitnesses,
+    ) -> f64 {
         let (a, b) = (&self.links()[i], &self.links()[j]);
         if a.meshes.is_empty() && b.meshes.is_empty() {
             return hull_distance_m;
         }
         let mut best = f64::INFINITY;
+        let mut slot = 0;
         for pa in parts(a) {
             for pb in parts(b) {
                 let d = match (&pa, &pb) {
-                    (Part::Mesh(ma), Part::Mesh(mb)) => match ma.mesh.gap_to_mesh(
+                    (Part::Mesh(ma), Part::Mesh(mb)) => match ma.mesh.gap_to_mesh_from(
                         &(poses[i] * ma.link_from_mesh),
                         &mb.mesh,
                         &(poses[j] * mb.link_from_mesh),
                         max_distance_m,
+                        witnesses.slot(slot),
                     ) {
                         MeshGap::Touching => return hull_distance_m.min(0.0),
                         MeshGap::Apart(d) => d,
@@ -279,8 +300,24 @@ impl CollisionModel {
                     }
                 };
                 best = best.min(d);
+                slot += 1;
             }
         }
         best.max(hull_distance_m)
+    }
+}
+
+/// Per mesh–mesh part pair of two links (in the order [`CollisionModel::mesh_pair_distance`]
+/// visits them), the nearest triangle pair of its last query: what a caller asking about the
+/// same two links again keeps between queries. The distances do not depend on it.
+#[derive(Debug, Clone, Default)]
+pub struct PairWitnesses(Vec<Witness>);
+
+impl PairWitnesses {
+    fn slot(&mut self, k: usize) -> &mut Witness {
+        if self.0.len() <= k {
+            self.0.resize(k + 1, None);
+        }
+        &mut self.0[k]
     }
 }

@@ -44,6 +44,7 @@ pub use collision_model::{AcmSource, AllowedPair, CollisionLink, CollisionModel,
 pub use convex_hull::solid_hull;
 pub use link_mesh::{LinkMesh, MeshGap, MeshSpec};
 pub use link_shape::{LinkShape, ShapeSpec};
+pub use mesh_distance::PairWitnesses;
 pub use mesh_file::{load_mesh, TriangleMesh};
 pub use signed_distance_convex_convex::{signed_distance, Gap, Posed};
 pub use sphere_cover::{
