@@ -27,11 +27,19 @@ use super::{ArmWorld, Validator};
 use crate::geometry::{distance_bound_spheres_polyhedron, HalfSpaces, OrientedBox, SphereSoa};
 use crate::kinematics::{JointVector, RobotModel, DOF};
 use crate::math::Isometry3;
-use crate::robot::PlacedSpheres;
+use crate::robot::{PairWitnesses, PlacedSpheres};
 
 /// Added to every clearance the screen tests: what it calls free is this much beyond the
 /// clearance on the spheres, so round-off in the exact layers (GJK) never refuses it.
 pub const SCREEN_MARGIN_M: f64 = 1e-6;
+
+/// A self pair's mesh query stops at this distance (m) beyond the self clearance: the screen
+/// asks yes or no, and the distance it remembers pays off little farther out (a tree's step
+/// moves a folded wrist more than that). The validator measures up to [`HULL_MARGIN_M`],
+/// which its certificates need; the screen doing the same was a third of the fallback's
+/// time. Realistic benchmark (rq4, 24 fallbacks, alternating runs): fallback sum 644 ms at
+/// 5 cm, 597 at 1 cm, 454 at 2 mm, 451 at 0.5 mm, 506 at 0.1 mm; the same paths.
+const SELF_MESH_CAP_M: f64 = 0.002;
 
 /// Measured states remembered per self pair: the trees' motions are screened in bisection
 /// order, so the state nearest the next one is seldom the last.
@@ -124,6 +132,8 @@ pub struct StateScreen<'a> {
     /// mesh) distance was measured, and that distance (m); filled in turn.
     measured_pairs: Vec<[Option<(JointVector, f64)>; REMEMBERED_STATES]>,
     measured_next: usize,
+    /// Per entry of `self_pairs`, its meshes' nearest triangles at the last query.
+    pair_witnesses: Vec<PairWitnesses>,
     /// The joint state being judged, when the caller gave it (the memory needs it).
     state: Option<JointVector>,
     /// Self pairs found clear from an earlier measurement instead of measuring them.
@@ -207,6 +217,7 @@ impl<'a> StateScreen<'a> {
             checked.iter().map(|&k| world.self_pairs[k]).collect();
         let pair_reach: Vec<(usize, usize)> = checked.iter().map(|&k| v.pair_reach()[k]).collect();
         let measured_pairs = vec![[None; REMEMBERED_STATES]; self_pairs.len()];
+        let pair_witnesses = vec![PairWitnesses::default(); self_pairs.len()];
         let empty = |b: usize| body_range[b].is_empty();
         let undecidable = n < world.n_capsules()
             || (0..n).any(|b| empty(b) && !body_obstacles[b].is_empty())
@@ -234,6 +245,7 @@ impl<'a> StateScreen<'a> {
             pair_reach,
             measured_pairs,
             measured_next: 0,
+            pair_witnesses,
             state: None,
             pairs_reused: 0,
             screened: 0,
@@ -412,8 +424,10 @@ impl<'a> StateScreen<'a> {
                 .link_poses
                 .get_or_insert_with(|| cm.link_poses_from_frames(f));
             let hull = cm.pair_distance(poses, a, b, exact + HULL_MARGIN_M);
-            // The validator's mesh layer, as for obstacles.
-            let d = cm.refined_pair_distance(poses, a, b, hull, exact, exact + HULL_MARGIN_M);
+            // The validator's mesh layer, as for obstacles, up to the screen's own cap.
+            let cap = exact + SELF_MESH_CAP_M;
+            let witnesses = &mut self.pair_witnesses[k];
+            let d = cm.refined_pair_distance(poses, (a, b), hull, exact, cap, witnesses);
             if let Some(q) = self.state {
                 self.measured_pairs[k][self.measured_next % REMEMBERED_STATES] = Some((q, d));
             }
