@@ -64,8 +64,9 @@ pub struct PlanReport {
     /// Of those, the ones the fallback evaluated.
     pub fallback_states_checked: usize,
     pub times: StageTimes,
-    /// Smallest link–obstacle distance over the validated path, m (`nan` when not validated):
-    /// the clearance achieved.
+    /// Smallest link–obstacle distance over the states validation measured, m (`nan` when not
+    /// validated): the clearance achieved there; between them the motion is certified to keep
+    /// `clearance_m`.
     pub min_clearance_m: f64,
     /// The working clearance every stage kept and validation judged, m: the requested one, or
     /// half the end states' least obstacle distance when that is below the requested one.

@@ -45,7 +45,8 @@ class PlanStats:
     min_clearance_m : float
         The clearance achieved: smallest signed distance (m) between any link (its hulls for a
         robot read with its meshes, its capsule for the built-ins) and any raw obstacle over the
-        validated trajectory (``inf`` without obstacles, ``nan`` when not validated).
+        states the final validation measured (``inf`` without obstacles, ``nan`` when not
+        validated). Between them the motion is certified to keep ``clearance_m``, not this.
     posture_adjustments : int
         APF orientation steps applied (Eq. 27-31).
     fallback_stretches : tuple of (int, int)
