@@ -20,6 +20,8 @@
 //! tests that find a site's links belong to the scene (made once, by whichever query first
 //! expands the site), so the counts, like the path, are the same on a new and a warm scene.
 
+use std::cell::RefCell;
+use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
 use super::astar_key_nodes::{closest_on_edge, push_out};
@@ -27,12 +29,97 @@ use super::result::{SearchResult, SearchStats, SearchStatus};
 use super::scene_cache::SearchCache;
 use super::shortcut::shortcut_by;
 use super::site_graph::{SiteGraph, NO_SITE};
-use super::util::OpenEntry;
 use crate::geometry::Scene;
 use crate::math::Point3;
 
 /// Sweeps of the bends' slide.
 const SLIDE_SWEEPS: usize = 32;
+/// A bend moves only when the path gets shorter by more than this fraction of its two
+/// segments (smaller gains are far below the search's 1% and cost sweeps).
+const SLIDE_MIN_GAIN: f64 = 1e-9;
+
+/// An open-list entry in 16 bytes, popped smallest `f` first, ties to the smaller `h` (the
+/// deeper site), then to the smaller id: `f` and `h` are non-negative, so their bits order as
+/// they do; the low 32 bits of `h`'s (a relative 1e-6 of it) make way for the id. The order is
+/// total, so the search is deterministic.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+struct Entry {
+    f: u64,
+    tie: u64,
+}
+
+impl Entry {
+    fn new(f: f64, h: f64, id: u32) -> Reverse<Self> {
+        Reverse(Self {
+            f: f.to_bits(),
+            tie: (h.to_bits() & !u64::from(u32::MAX)) | u64::from(id),
+        })
+    }
+
+    fn f(&self) -> f64 {
+        f64::from_bits(self.f)
+    }
+
+    fn id(&self) -> u32 {
+        self.tie as u32
+    }
+}
+
+/// What a query knows of a site; valid only when `stamp` is the query's.
+#[derive(Debug, Clone, Copy, Default)]
+struct SiteState {
+    stamp: u32,
+    closed: bool,
+    parent: u32,
+    g: f64,
+    h: f64,
+}
+
+/// The per-thread working memory of the search, kept between queries so that a query costs
+/// the sites it touches, not the graph's size: a site's state counts only when stamped with
+/// the query's number (no clearing), and the open list keeps its allocation.
+#[derive(Default)]
+struct Scratch {
+    stamp: u32,
+    sites: Vec<SiteState>,
+    open: BinaryHeap<Reverse<Entry>>,
+}
+
+impl Scratch {
+    /// Ready for a query over `n` sites.
+    fn begin(&mut self, n: usize) {
+        if self.sites.len() < n {
+            self.sites.resize(n, SiteState::default());
+        }
+        self.stamp = self.stamp.wrapping_add(1);
+        if self.stamp == 0 {
+            // Wrapped: old stamps could pass for new ones.
+            self.sites.fill(SiteState::default());
+            self.stamp = 1;
+        }
+        self.open.clear();
+    }
+
+    /// The state of site `v` in this query, reset on first touch (`h` its distance to `goal`).
+    #[inline]
+    fn site(&mut self, v: usize, pos: &Point3, goal: &Point3) -> &mut SiteState {
+        let s = &mut self.sites[v];
+        if s.stamp != self.stamp {
+            *s = SiteState {
+                stamp: self.stamp,
+                closed: false,
+                parent: NO_SITE,
+                g: f64::INFINITY,
+                h: (goal - pos).norm(),
+            };
+        }
+        s
+    }
+}
+
+thread_local! {
+    static SCRATCH: RefCell<Scratch> = RefCell::default();
+}
 
 /// The search of one query over `graph` (see the module doc). The start and goal are outside
 /// every obstacle (the caller checked).
@@ -49,47 +136,81 @@ pub(crate) fn search(
     if !cache.segment_collides(scene, start, goal) {
         return SearchResult::success(vec![*start, *goal], stats);
     }
+    let chain = SCRATCH.with(|s| match s.try_borrow_mut() {
+        Ok(mut scratch) => find_chain(scene, cache, graph, start, goal, stats, &mut scratch),
+        Err(_) => find_chain(
+            scene,
+            cache,
+            graph,
+            start,
+            goal,
+            stats,
+            &mut Scratch::default(),
+        ),
+    });
+    match chain {
+        Ok(chain) => {
+            let points = taut(scene, cache, graph, start, goal, &chain, stats);
+            SearchResult::success(points, stats)
+        }
+        Err(status) => SearchResult::failure(status, stats),
+    }
+}
+
+/// Step 2 of the module doc: the sites of the shortest chain from `start` to `goal`.
+fn find_chain(
+    scene: &Scene,
+    cache: &SearchCache,
+    graph: &SiteGraph,
+    start: &Point3,
+    goal: &Point3,
+    stats: &mut SearchStats<'_>,
+    scratch: &mut Scratch,
+) -> Result<Vec<u32>, SearchStatus> {
     let sites = &graph.sites;
     let n = sites.len();
-    let h: Vec<f64> = sites.iter().map(|s| (goal - s.pos).norm()).collect();
-    let mut g = vec![f64::INFINITY; n];
-    let mut parent = vec![NO_SITE; n];
-    let mut closed = vec![false; n];
+    scratch.begin(n);
     // Ids below `n` are sites reached over links, `n + v` site `v` straight from the start.
-    let mut entries: Vec<OpenEntry> = Vec::with_capacity(n);
+    let mut entries = std::mem::take(&mut scratch.open).into_vec();
     for (v, s) in sites.iter().enumerate() {
         if s.tangent_to(start) {
-            let gs = (s.pos - start).norm();
-            entries.push(OpenEntry::new(gs + h[v], h[v], v as u64, (n + v) as u32));
+            let h = scratch.site(v, &s.pos, goal).h;
+            entries.push(Entry::new((s.pos - start).norm() + h, h, (n + v) as u32));
         }
     }
     stats.generated += entries.len();
-    let mut seq = n as u64;
-    let mut open = BinaryHeap::from(entries);
+    scratch.open = BinaryHeap::from(entries);
     let mut last = NO_SITE;
-    while let Some(e) = open.pop() {
-        let v = e.id as usize % n;
-        if closed[v] {
+    while let Some(Reverse(e)) = scratch.open.pop() {
+        let id = e.id() as usize;
+        let v = id % n;
+        let sv = scratch.sites[v];
+        if sv.closed {
             continue;
         }
-        if e.id as usize >= n {
+        let (mut g, mut parent) = (sv.g, sv.parent);
+        if id >= n {
             stats.checks += 1;
             if cache.segment_collides(scene, start, &sites[v].pos) {
                 continue;
             }
             let gs = (sites[v].pos - start).norm();
-            if gs < g[v] {
-                g[v] = gs;
-                parent[v] = NO_SITE;
+            if gs < g {
+                (g, parent) = (gs, NO_SITE);
             }
-        } else if e.f > g[v] + h[v] {
+        } else if e.f() > g + sv.h {
             continue; // stale
         }
         // Expand `v`: its `g` is final (it has the smallest `g + h` on the list).
         if let Some(status) = stats.limit_reached() {
-            return SearchResult::failure(status, stats);
+            return Err(status);
         }
-        closed[v] = true;
+        scratch.sites[v] = SiteState {
+            closed: true,
+            g,
+            parent,
+            ..sv
+        };
         stats.expanded += 1;
         // The goal straight from `v` costs `g + h` of `v`, the least on the list: when that
         // segment is free no chain is shorter.
@@ -102,36 +223,54 @@ pub(crate) fn search(
         }
         for link in graph.links(scene, cache, v as u32) {
             let w = link.to as usize;
-            let gw = g[v] + link.len;
-            if closed[w] || gw >= g[w] {
+            let gw = g + link.len;
+            let sw = scratch.site(w, &sites[w].pos, goal);
+            if sw.closed || gw >= sw.g {
                 continue;
             }
-            g[w] = gw;
-            parent[w] = v as u32;
-            open.push(OpenEntry::new(gw + h[w], h[w], seq, w as u32));
-            seq += 1;
+            sw.g = gw;
+            sw.parent = v as u32;
+            let h = sw.h;
+            scratch.open.push(Entry::new(gw + h, h, w as u32));
             stats.generated += 1;
         }
     }
     if last == NO_SITE {
-        return SearchResult::failure(SearchStatus::NoPath, stats);
+        return Err(SearchStatus::NoPath);
     }
     let mut chain = Vec::new();
     let mut k = last;
     while k != NO_SITE {
         chain.push(k);
-        k = parent[k as usize];
+        k = scratch.sites[k as usize].parent;
     }
     chain.reverse();
-    let points = taut(scene, cache, graph, start, goal, &chain, stats);
-    SearchResult::success(points, stats)
+    Ok(chain)
 }
 
 /// A bend of the path: where it is and the edge parts it may slide on.
-#[derive(Clone)]
+#[derive(Clone, Copy)]
 struct Bend {
     pos: Point3,
-    parts: Vec<u32>,
+    on: On,
+}
+
+/// The edge parts a bend may slide on.
+#[derive(Clone, Copy)]
+enum On {
+    /// Those of a site (all the edges of a vertex).
+    Site(u32),
+    /// One part.
+    Part(u32),
+}
+
+impl Bend {
+    fn parts<'g>(&'g self, graph: &'g SiteGraph) -> &'g [u32] {
+        match &self.on {
+            On::Site(s) => &graph.sites[*s as usize].parts,
+            On::Part(p) => std::slice::from_ref(p),
+        }
+    }
 }
 
 /// The path start → sites of `chain` → goal, pulled taut (see the module doc, step 3).
@@ -153,7 +292,7 @@ fn taut(
         .iter()
         .map(|&s| Bend {
             pos: graph.sites[s as usize].pos,
-            parts: graph.sites[s as usize].parts.clone(),
+            on: On::Site(s),
         })
         .collect();
     let mut free = |a: &Point3, b: Option<&Point3>| {
@@ -163,14 +302,16 @@ fn taut(
             Some(b) => !cache.segment_collides(scene, a, b),
         }
     };
-    let mut slid = slide(scene, graph, start, goal, bends.clone(), &mut |_, _| true);
+    let mut slid = bends.clone();
+    slide(scene, graph, start, goal, &mut slid, &mut |_, _| true);
     let blocked = slid.iter().any(|b| !free(&b.pos, None))
         || std::iter::once(start)
             .chain(slid.iter().map(|b| &b.pos))
             .zip(slid.iter().map(|b| &b.pos).chain(std::iter::once(goal)))
             .any(|(a, b)| !free(a, Some(b)));
     if blocked {
-        slid = slide(scene, graph, start, goal, bends, &mut |q, ends| {
+        slid = bends;
+        slide(scene, graph, start, goal, &mut slid, &mut |q, ends| {
             free(q, None) && ends.iter().all(|e| free(e, Some(q)))
         });
     }
@@ -191,55 +332,56 @@ fn slide(
     graph: &SiteGraph,
     start: &Point3,
     goal: &Point3,
-    mut bends: Vec<Bend>,
+    bends: &mut [Bend],
     allowed: &mut dyn FnMut(&Point3, [&Point3; 2]) -> bool,
-) -> Vec<Bend> {
+) {
+    let through = |q: &Point3, prev: &Point3, next: &Point3| (q - prev).norm() + (next - q).norm();
+    // The minimisers on the bend's parts, shortest first (length through the unpushed point,
+    // part); pushed off the surface only when tried.
+    let mut places: Vec<(f64, u32, Point3)> = Vec::new();
     for _ in 0..SLIDE_SWEEPS {
         let mut moved = false;
         for i in 0..bends.len() {
             let prev = if i == 0 { *start } else { bends[i - 1].pos };
             let next = bends.get(i + 1).map_or(*goal, |b| b.pos);
-            let cur = bends[i].pos;
-            let old = (cur - prev).norm() + (next - cur).norm();
-            // The places on the bend's parts that shorten the path, best first; the first
-            // allowed is taken.
-            let mut places: Vec<(f64, Point3, u32, Option<usize>)> = bends[i]
-                .parts
-                .iter()
-                .map(|&p| {
-                    let part = &graph.parts[p as usize];
-                    let on = closest_on_edge(&part.a, &part.b, &prev, &next);
-                    let q = push_out(&scene.obstacles()[part.obstacle].inflated, &on);
-                    let end = if on == part.a {
-                        Some(0)
-                    } else if on == part.b {
-                        Some(1)
+            let old = through(&bends[i].pos, &prev, &next);
+            let enough = old - SLIDE_MIN_GAIN * (1.0 + old);
+            places.clear();
+            places.extend(bends[i].parts(graph).iter().filter_map(|&p| {
+                let part = &graph.parts[p as usize];
+                let on = closest_on_edge(&part.a, &part.b, &prev, &next);
+                let len = through(&on, &prev, &next);
+                (len < enough).then_some((len, p, on))
+            }));
+            places.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            for &(_, p, on) in &places {
+                let part = &graph.parts[p as usize];
+                let q = push_out(&scene.obstacles()[part.obstacle].inflated, &on);
+                if through(&q, &prev, &next) >= enough || !allowed(&q, [&prev, &next]) {
+                    continue;
+                }
+                // At a vertex the bend may go on along the vertex's other edges.
+                let end = if on == part.a {
+                    part.ends[0]
+                } else if on == part.b {
+                    part.ends[1]
+                } else {
+                    NO_SITE
+                };
+                bends[i] = Bend {
+                    pos: q,
+                    on: if end == NO_SITE {
+                        On::Part(p)
                     } else {
-                        None
-                    };
-                    ((q - prev).norm() + (next - q).norm(), q, p, end)
-                })
-                .filter(|c| c.0 < old - 1e-12 * (1.0 + old))
-                .collect();
-            places.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
-            let Some((_, q, p, end)) = places
-                .into_iter()
-                .find(|(_, q, _, _)| allowed(q, [&prev, &next]))
-            else {
-                continue;
-            };
-            let part = &graph.parts[p as usize];
-            // At a vertex the bend may go on along the vertex's other edges.
-            bends[i].parts = match end.map(|k| part.ends[k]) {
-                Some(s) if s != NO_SITE => graph.sites[s as usize].parts.clone(),
-                _ => vec![p],
-            };
-            bends[i].pos = q;
-            moved = true;
+                        On::Site(end)
+                    },
+                };
+                moved = true;
+                break;
+            }
         }
         if !moved {
             break;
         }
     }
-    bends
 }
