@@ -36,7 +36,7 @@ use crate::math::Point3;
 const SLIDE_SWEEPS: usize = 32;
 /// A bend moves only when the path gets shorter by more than this fraction of its two
 /// segments (smaller gains are far below the search's 1% and cost sweeps).
-const SLIDE_MIN_GAIN: f64 = 1e-9;
+const SLIDE_MIN_GAIN: f64 = 1e-7;
 
 /// An open-list entry in 16 bytes, popped smallest `f` first, ties to the smaller `h` (the
 /// deeper site), then to the smaller id: `f` and `h` are non-negative, so their bits order as
