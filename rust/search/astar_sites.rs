@@ -385,3 +385,34 @@ fn slide(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::search::test_support::{budget, TABLE1};
+    use crate::search::{improved_astar, SearchSettings};
+
+    /// The scratch carries nothing from one query to the next: queries on other scenes in
+    /// between, and the stamp wrapping round, leave a query's result as it was.
+    #[test]
+    fn queries_do_not_see_each_others_state() {
+        let settings = SearchSettings::default();
+        let cases: Vec<(Scene, Point3, Point3)> = TABLE1
+            .iter()
+            .map(|e| (e.scene(), e.start(), e.goal()))
+            .collect();
+        let run = |(scene, s, g): &(Scene, Point3, Point3)| {
+            improved_astar(scene, s, g, &settings, &budget()).unwrap()
+        };
+        let first: Vec<SearchResult> = cases.iter().map(run).collect();
+        for stamp in [u32::MAX - 2, u32::MAX] {
+            SCRATCH.with(|s| s.borrow_mut().stamp = stamp);
+            for (case, r) in cases.iter().zip(&first).rev() {
+                let again = run(case);
+                assert_eq!(again.points, r.points);
+                assert_eq!(again.nodes_expanded, r.nodes_expanded);
+                assert_eq!(again.nodes_generated, r.nodes_generated);
+            }
+        }
+    }
+}
