@@ -20,6 +20,11 @@ use super::mesh_file::TriangleMesh;
 use crate::geometry::ConvexPolyhedron;
 use crate::math::{Isometry3, Point3, Vector3};
 
+/// Vertices closer than about this are welded into one before the closedness test: exported
+/// meshes repeat a vertex with its last bits changed (the Robotiq 2F-85 fingertips: closed
+/// when welded at 1 nm, open when welded exactly), which would leave their hulls to judge.
+const WELD_GRID_M: f64 = 1e-9;
+
 /// GJK stops within its tolerance of the true distance: subtracted so a surface distance is
 /// never above the true one.
 const GJK_TOLERANCE_M: f64 = 1e-9;
@@ -96,11 +101,12 @@ impl LinkMesh {
     /// consistently oriented), which the inside test needs.
     #[must_use]
     pub fn closed(mesh: &TriangleMesh) -> Option<Self> {
-        let mut index: HashMap<[u64; 3], u32> = HashMap::new();
+        let mut index: HashMap<[i64; 3], u32> = HashMap::new();
         let mut vertices: Vec<[f64; 3]> = Vec::new();
         let mut remap = Vec::with_capacity(mesh.vertices.len());
         for p in &mesh.vertices {
-            let key = [p.x, p.y, p.z].map(|c| (c + 0.0).to_bits());
+            #[allow(clippy::cast_possible_truncation)]
+            let key = [p.x, p.y, p.z].map(|c| (c / WELD_GRID_M).round() as i64);
             let k = *index.entry(key).or_insert_with(|| {
                 vertices.push([p.x, p.y, p.z]);
                 u32::try_from(vertices.len() - 1).unwrap_or(u32::MAX)
@@ -651,6 +657,27 @@ mod tests {
             t.swap(0, 1);
         }
         assert!(LinkMesh::closed(&m).is_some());
+        m.triangles.pop();
+        assert!(LinkMesh::closed(&m).is_none());
+    }
+
+    #[test]
+    fn a_vertex_repeated_with_its_last_bits_changed_is_welded() {
+        // One triangle refers to a copy of vertex 7 that differs by 1e-13 m, as exported meshes
+        // have (the Robotiq fingertips): still closed; a copy 1 mm off is a hole.
+        let mut m = box_mesh([0.1, 0.2, 0.3]);
+        for (offset, closed) in [(1e-13, true), (1e-3, false)] {
+            let mut copy = m.clone();
+            copy.vertices
+                .push(m.vertices[7] + Vector3::new(offset, -offset, offset));
+            let t = copy.triangles.iter().position(|t| t.contains(&7)).unwrap();
+            for v in &mut copy.triangles[t] {
+                if *v == 7 {
+                    *v = 8;
+                }
+            }
+            assert_eq!(LinkMesh::closed(&copy).is_some(), closed, "offset {offset}");
+        }
         m.triangles.pop();
         assert!(LinkMesh::closed(&m).is_none());
     }
