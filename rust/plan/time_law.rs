@@ -588,7 +588,9 @@ mod tests {
             assert!(t.times_s.windows(2).all(|w| w[1] > w[0]));
             // It slows down in the bends, never stops in them (collocation did, at sharp ones).
             let spline = ChordSpline::through(&path);
-            let shrunk = |l: &JointVector| -> JointVector { std::array::from_fn(|j| l[j] * 0.98) };
+            let shrunk = |l: &JointVector| -> JointVector {
+                std::array::from_fn(|j| l[j] * (1.0 - s.margin))
+            };
             let law = SpeedProfile::solve(
                 &spline,
                 &shrunk(&s.velocity_limits),

@@ -136,17 +136,12 @@ pub(crate) fn search(
     if !cache.segment_collides(scene, start, goal) {
         return SearchResult::success(vec![*start, *goal], stats);
     }
+    let mut run =
+        |scratch: &mut Scratch| find_chain(scene, cache, graph, start, goal, stats, scratch);
+    // A query nested in another on this thread (none today) gets a scratch of its own.
     let chain = SCRATCH.with(|s| match s.try_borrow_mut() {
-        Ok(mut scratch) => find_chain(scene, cache, graph, start, goal, stats, &mut scratch),
-        Err(_) => find_chain(
-            scene,
-            cache,
-            graph,
-            start,
-            goal,
-            stats,
-            &mut Scratch::default(),
-        ),
+        Ok(mut scratch) => run(&mut scratch),
+        Err(_) => run(&mut Scratch::default()),
     });
     match chain {
         Ok(chain) => {
