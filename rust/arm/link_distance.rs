@@ -204,30 +204,31 @@ impl<'a> ArmWorld<'a> {
     #[inline]
     pub fn sphere_obstacle_bound(
         &self,
-        placed: &PlacedSpheres,
+        placed: &mut PlacedSpheres,
         b: usize,
         j: usize,
         decide_m: f64,
     ) -> Option<f64> {
-        let (center, radius) = placed.bounding.get(b)?;
+        let &(center, radius) = placed.bounding.get(b)?;
         if self.spheres.sphere_count(b) == 0 {
             return None;
         }
         if let Some(obb) = &self.obstacle_oriented_boxes[j] {
-            let cull = obb.distance_to_point(center) - radius;
+            let cull = obb.distance_to_point(&center) - radius;
             if cull >= decide_m {
                 return Some(cull);
             }
-            let lb = distance_bound_spheres_box(&placed.spheres, self.spheres.range(b), obb);
+            let spheres = self.spheres.placed_spheres(placed, b);
+            let lb = distance_bound_spheres_box(spheres, self.spheres.range(b), obb);
             return (lb >= decide_m).then_some(lb);
         }
         let (lo, hi) = &self.obstacle_boxes[j];
-        let cull = box_box_distance(center, center, lo, hi) - radius;
+        let cull = box_box_distance(&center, &center, lo, hi) - radius;
         if cull >= decide_m {
             return Some(cull);
         }
         let lb = distance_bound_spheres_polyhedron(
-            &placed.spheres,
+            self.spheres.placed_spheres(placed, b),
             self.spheres.range(b),
             &self.obstacle_half_spaces[j],
         );
@@ -261,16 +262,8 @@ impl<'a> ArmWorld<'a> {
             let Some(faces) = self.spheres.faces(to) else {
                 continue;
             };
-            let to_from_world = placed.world_from_body[to].inverse();
-            let PlacedSpheres {
-                spheres, scratch, ..
-            } = placed;
-            scratch.clear();
-            for k in self.spheres.range(from) {
-                let c = Point3::new(spheres.x[k], spheres.y[k], spheres.z[k]);
-                scratch.push(&(to_from_world * c), spheres.r[k]);
-            }
-            let lb = faces_bound(scratch, faces, decide_m);
+            self.spheres.spheres_in_frame_of(placed, from, to);
+            let lb = faces_bound(&placed.scratch, faces, decide_m);
             best = best.max(lb);
             if best >= decide_m {
                 return Some(best);
@@ -280,8 +273,9 @@ impl<'a> ArmWorld<'a> {
             // Not worth its N x M square roots: the hull GJK follows.
             return None;
         }
+        self.spheres.placed_spheres(placed, a);
         let lb = distance_bound_spheres_spheres(
-            &placed.spheres,
+            self.spheres.placed_spheres(placed, b),
             self.spheres.range(a),
             self.spheres.range(b),
         );
@@ -604,7 +598,7 @@ pub(crate) mod tests {
                     // bound no penetration depth, only contact.
                     for decide in [hull - 0.05, hull - 0.02, hull - 0.005, 0.0] {
                         let decide = decide.max(0.0);
-                        if let Some(lb) = w.sphere_obstacle_bound(&placed, b, j, decide) {
+                        if let Some(lb) = w.sphere_obstacle_bound(&mut placed, b, j, decide) {
                             checked += 1;
                             assert!(lb <= hull + 1e-9, "body {b} obstacle {j}: {lb} > {hull}");
                             if hull < 0.1 && decide >= hull - 0.02 {

@@ -26,7 +26,7 @@ use super::validate::{relative_motion_bound, HULL_MARGIN_M};
 use super::{ArmWorld, Validator};
 use crate::geometry::{distance_bound_spheres_polyhedron, HalfSpaces, OrientedBox, SphereSoa};
 use crate::kinematics::{JointVector, RobotModel, DOF};
-use crate::math::Isometry3;
+use crate::math::{Isometry3, RigidMatrix};
 use crate::robot::{PairWitnesses, PlacedSpheres};
 
 /// Added to every clearance the screen tests: what it calls free is this much beyond the
@@ -44,19 +44,6 @@ const SELF_MESH_CAP_M: f64 = 0.002;
 /// Measured states remembered per self pair: the trees' motions are screened in bisection
 /// order, so the state nearest the next one is seldom the last.
 const REMEMBERED_STATES: usize = 8;
-
-/// A rigid motion as a row-major rotation and a translation: what the sphere placement
-/// multiplies, without nalgebra's quaternion per point.
-type Affine = ([[f64; 3]; 3], [f64; 3]);
-
-fn affine(w: &Isometry3) -> Affine {
-    let m = w.rotation.to_rotation_matrix();
-    let m = m.matrix();
-    (
-        std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)])),
-        [w.translation.x, w.translation.y, w.translation.z],
-    )
-}
 
 /// What the screen makes of one state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -289,12 +276,9 @@ impl<'a> StateScreen<'a> {
 
     /// World spheres and bounding centres at frames `f`.
     fn place(&mut self, f: &[Isometry3; DOF + 1]) {
-        let mut frames = [(
-            [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-            [0.0; 3],
-        ); DOF + 2];
+        let mut frames = [RigidMatrix::IDENTITY; DOF + 2];
         for (k, w) in f.iter().enumerate() {
-            frames[k] = affine(w);
+            frames[k] = RigidMatrix::of(w);
         }
         let len = self.local.len();
         for v in [
@@ -308,7 +292,8 @@ impl<'a> StateScreen<'a> {
         self.world.r.copy_from_slice(&self.local.r);
         self.world_bounding.clear();
         for (b, range) in self.body_range.iter().enumerate() {
-            let (m, t) = frames[self.body_frame[b]];
+            let frame = &frames[self.body_frame[b]];
+            let (m, t) = (&frame.rotation, &frame.translation);
             let (lx, ly, lz) = (
                 &self.local.x[range.clone()],
                 &self.local.y[range.clone()],
@@ -325,10 +310,8 @@ impl<'a> StateScreen<'a> {
                 wy[i] = m[1][0] * x + m[1][1] * y + m[1][2] * z + t[1];
                 wz[i] = m[2][0] * x + m[2][1] * y + m[2][2] * z + t[2];
             }
-            let ([x, y, z], _) = self.local_bounding[b];
-            self.world_bounding.push(std::array::from_fn(|r| {
-                m[r][0] * x + m[r][1] * y + m[r][2] * z + t[r]
-            }));
+            self.world_bounding
+                .push(frame.apply(self.local_bounding[b].0));
         }
     }
 

@@ -444,7 +444,7 @@ impl<'a> Validator<'a> {
     /// reaches `sphere_decide_m` (infinite: sphere layer off), the capsule bound, then the
     /// hulls of a mesh robot where the capsule's slack is below the hull margin.
     fn obstacle_distance(
-        &self,
+        &mut self,
         ci: usize,
         j: usize,
         f: &[Isometry3; DOF + 1],
@@ -453,9 +453,9 @@ impl<'a> Validator<'a> {
         sphere_decide_m: f64,
     ) -> f64 {
         if sphere_decide_m.is_finite() {
-            if let Some(lb) = self
-                .world
-                .sphere_obstacle_bound(&self.placed, ci, j, sphere_decide_m)
+            if let Some(lb) =
+                self.world
+                    .sphere_obstacle_bound(&mut self.placed, ci, j, sphere_decide_m)
             {
                 return lb;
             }

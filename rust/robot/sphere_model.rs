@@ -8,7 +8,7 @@ use super::bounds::SphereBound;
 use super::sphere_cover::{cover_capsule, enclosing_ball, PointHull, SphereCoverSettings};
 use crate::geometry::{HalfSpaces, SphereSoa, SPHERE_LANES};
 use crate::kinematics::{RobotModel, DOF};
-use crate::math::{Isometry3, Point3};
+use crate::math::{Isometry3, Point3, RigidMatrix};
 
 /// Covering spheres of every collision body of a robot.
 #[derive(Debug, Clone, PartialEq)]
@@ -95,17 +95,32 @@ impl BodyReach {
     }
 }
 
-/// A [`SphereModel`] placed at one state: world spheres, bounding spheres and poses.
+/// A [`SphereModel`] placed at one state: per body its pose and bounding sphere, and its
+/// world spheres once a caller asks for them ([`SphereModel::placed_spheres`]): most pairs
+/// are decided by the bounding spheres or by another layer, so most bodies' spheres are
+/// never moved.
 #[derive(Debug, Clone, Default)]
 pub struct PlacedSpheres {
-    /// Every body's spheres (world), at [`SphereModel::range`].
-    pub spheres: SphereSoa,
+    /// Every body's spheres (world), at [`SphereModel::range`]: body `b`'s are current only
+    /// when `placed[b]`.
+    spheres: SphereSoa,
+    placed: Vec<bool>,
     /// Per body, its bounding sphere (world centre, radius).
     pub bounding: Vec<(Point3, f64)>,
     /// Per body, `world_from_body` (its chain link's pose).
     pub world_from_body: Vec<Isometry3>,
+    /// The same poses as matrices.
+    world_from_body_matrix: Vec<RigidMatrix>,
     /// Scratch for spheres moved into another body's frame.
     pub scratch: SphereSoa,
+}
+
+impl PlacedSpheres {
+    /// `world_from_body` of body `b` as a matrix.
+    #[must_use]
+    pub fn world_from_body_matrix(&self, b: usize) -> &RigidMatrix {
+        &self.world_from_body_matrix[b]
+    }
 }
 
 impl SphereModel {
@@ -280,22 +295,58 @@ impl SphereModel {
         self.faces.get(b)?.as_deref()
     }
 
-    /// The spheres at the joint frames `f` of `robot` (the robot this model was made for).
+    /// Places the bodies at the joint frames `f` of `robot` (the robot this model was made
+    /// for): poses and bounding spheres; the spheres themselves on demand.
     pub fn place(&self, robot: &RobotModel, f: &[Isometry3; DOF + 1], out: &mut PlacedSpheres) {
-        out.spheres.clear();
         out.bounding.clear();
         out.world_from_body.clear();
+        out.world_from_body_matrix.clear();
+        out.placed.clear();
+        out.placed.resize(self.n_bodies(), false);
+        let n = self.local.len();
+        if out.spheres.r.len() != n {
+            out.spheres.x.resize(n, 0.0);
+            out.spheres.y.resize(n, 0.0);
+            out.spheres.z.resize(n, 0.0);
+            out.spheres.r.clear();
+            out.spheres.r.extend(self.local.iter().map(|s| s.radius));
+        }
         let links = robot.chain.links();
-        for (b, cap) in robot.capsules.iter().enumerate().take(self.n_bodies()) {
+        for cap in robot.capsules.iter().take(self.n_bodies()) {
             let w = links.get(cap.link).map_or_else(Isometry3::identity, |l| {
                 f[l.frame.min(DOF)] * l.frame_from_link
             });
-            for s in &self.local[self.range(b)] {
-                out.spheres.push(&(w * s.center), s.radius);
-            }
-            let bs = self.bounding[b];
-            out.bounding.push((w * bs.center, bs.radius));
+            let m = RigidMatrix::of(&w);
+            let bs = self.bounding[out.bounding.len()];
+            out.bounding
+                .push((Point3::from(m.apply(bs.center.coords.into())), bs.radius));
             out.world_from_body.push(w);
+            out.world_from_body_matrix.push(m);
+        }
+    }
+
+    /// The placed world spheres, body `b`'s among them (at [`Self::range`]`(b)`).
+    pub fn placed_spheres<'p>(&self, out: &'p mut PlacedSpheres, b: usize) -> &'p SphereSoa {
+        if !out.placed[b] {
+            let m = out.world_from_body_matrix[b];
+            let w = &mut out.spheres;
+            for k in self.range(b) {
+                let [x, y, z] = m.apply(self.local[k].center.coords.into());
+                (w.x[k], w.y[k], w.z[k]) = (x, y, z);
+            }
+            out.placed[b] = true;
+        }
+        &out.spheres
+    }
+
+    /// Body `from`'s spheres in body `to`'s frame, into `out.scratch` (padded like
+    /// [`Self::range`]`(from)`).
+    pub fn spheres_in_frame_of(&self, out: &mut PlacedSpheres, from: usize, to: usize) {
+        let m = out.world_from_body_matrix[to].inverse_times(&out.world_from_body_matrix[from]);
+        out.scratch.clear();
+        for s in &self.local[self.range(from)] {
+            out.scratch
+                .push(&Point3::from(m.apply(s.center.coords.into())), s.radius);
         }
     }
 }
