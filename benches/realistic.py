@@ -175,9 +175,9 @@ class Cell:
 
 
 def run_armplan(robot: Any, scene: ap.Scene, problem: rs.Problem, settings: Any = None,
-                timed_dt_s: float = 0.001) -> Outcome:
+                timed_dt_s: float = 0.001, planner: str = "apf") -> Outcome:
     t0 = time.perf_counter()
-    res = ap.plan(robot, scene, start=problem.start_q, goal=problem.goal_q, settings=settings)
+    res = ap.plan(robot, scene, start=problem.start_q, goal=problem.goal_q, settings=settings, planner=planner)
     dt = time.perf_counter() - t0
     ok = bool(res)
     q = np.zeros((0, 6))
@@ -268,7 +268,10 @@ def problem_planners(args: argparse.Namespace, robot: Any, peers: Any, ompl: Any
     for clearance in [float(c) for c in args.clearances.split(",")]:
         tag = f" c={clearance * 1e3:g}mm"
         settings = ap.PlannerSettings(clearance_m=clearance)
-        todo.append(("armplan" + tag, functools.partial(run_armplan, robot, scene, problem, settings, args.timed_dt)))
+        for planner in args.planners.split(","):
+            label = "armplan" if planner == "apf" else f"armplan {planner}"
+            todo.append((label + tag, functools.partial(run_armplan, robot, scene, problem, settings, args.timed_dt,
+                                                        planner)))
         if ompl is None:
             continue
         checker = peers.CoreChecker(robot, scene, clearance)
@@ -411,6 +414,8 @@ def main(argv: list[str] | None = None) -> int:
     ap_.add_argument("--ompl-timeout", type=float, default=10.0, help="seconds per OMPL solve")
     ap_.add_argument("--clearances", default=f"{ap.PlannerSettings().clearance_m:g},0",
                      help="clearance_m values for armplan and OMPL's checker (default: armplan's default, and 0)")
+    ap_.add_argument("--planners", default="apf",
+                     help="comma-separated armplan planners (apf: the paper's pipeline, the default; rrt_connect)")
     ap_.add_argument("--robot", choices=ROBOTS, default="mesh", help="armplan's robot model (default mesh)")
     ap_.add_argument("--no-ompl", action="store_true")
     ap_.add_argument("--no-vamp", action="store_true")
