@@ -8,8 +8,9 @@
 use super::allowed_contacts::AllowedContacts;
 use crate::geometry::{
     box_box_distance, distance_bound_spheres_box, distance_bound_spheres_polyhedron,
-    distance_bound_spheres_spheres, distance_capsule_capsule, distance_segment_polyhedron,
-    ConvexPolyhedron, HalfSpaces, OrientedBox, Scene, SphereSoa, SPHERE_LANES,
+    distance_bound_spheres_spheres, distance_capsule_capsule, distance_segment_box,
+    distance_segment_polyhedron, ConvexPolyhedron, HalfSpaces, OrientedBox, Scene, SphereSoa,
+    SPHERE_LANES,
 };
 use crate::kinematics::{JointVector, RobotModel, WorldCapsule, DOF};
 use crate::math::Point3;
@@ -307,8 +308,14 @@ impl<'a> ArmWorld<'a> {
                 false,
             );
         }
-        let raw: &ConvexPolyhedron = &self.scene.obstacles()[j].raw;
-        let d = distance_segment_polyhedron(&cap.0, &cap.1, raw);
+        // A box in closed form where apart; contact (and any other polytope) by GJK/EPA.
+        let d = self.obstacle_oriented_boxes[j]
+            .as_ref()
+            .and_then(|obb| distance_segment_box(&cap.0, &cap.1, obb))
+            .unwrap_or_else(|| {
+                let raw: &ConvexPolyhedron = &self.scene.obstacles()[j].raw;
+                distance_segment_polyhedron(&cap.0, &cap.1, raw)
+            });
         (
             LinkObstacleDistance {
                 capsule: c,

@@ -692,12 +692,14 @@ mod tests {
     }
 
     /// The built-in capsule robots keep the field they had before it learnt the hulls: the
-    /// fingerprints were recorded on commit ff5b6f3 (before the change).
+    /// fingerprints were recorded on commit ff5b6f3 (before the change), the AUBO's again
+    /// when its capsule–box distances became closed form (`distance_segment_box`, session
+    /// 10: the same steps, states within 2.4e-11 rad of the GJK-measured field's).
     #[test]
     fn capsule_robots_keep_the_field_recorded_before_the_hulls() {
         let recorded = [
-            ("aubo_i10", 1, 0xad2d_e01c_adbc_c3b0_u64),
-            ("aubo_i10", 2, 0xd98c_2fb3_7bc6_94a0),
+            ("aubo_i10", 1, 0x79db_43db_586b_d777_u64),
+            ("aubo_i10", 2, 0xbac8_e943_11e6_e42b),
             ("ur5", 1, 0x0f6f_e35b_a3ea_dbec),
             ("ur5", 2, 0x7782_116b_a6b0_5565),
         ];

@@ -8,6 +8,7 @@ mod convex_decomposition;
 mod distance_bound_spheres_box;
 mod distance_bound_spheres_polyhedron;
 mod distance_bound_spheres_spheres;
+mod distance_segment_box;
 mod distance_segment_polyhedron;
 mod distance_segment_segment;
 mod intersection_test_segment_polyhedron;
@@ -22,6 +23,7 @@ pub use distance_bound_spheres_polyhedron::{
     distance_bound_spheres_polyhedron, HalfSpaces, SphereSoa, SPHERE_LANES,
 };
 pub use distance_bound_spheres_spheres::distance_bound_spheres_spheres;
+pub use distance_segment_box::distance_segment_box;
 pub use distance_segment_polyhedron::{
     distance_point_polyhedron, distance_segment_polyhedron, SignedDistance,
 };
