@@ -157,6 +157,45 @@ fn bench(c: &mut Criterion) {
             black_box(m.mesh_pair_distance(poses, fa, w2, *hull, 0.05))
         })
     });
+    // Link meshes against the boxes their hulls come within 15 mm of (the validator's mesh
+    // layer on obstacles): the random states' near (link, box) pairs, full distance and the
+    // screen's yes/no query at 15 mm.
+    let near_box: Vec<_> = qs
+        .iter()
+        .flat_map(|q| {
+            let poses = m.link_poses(chain, q);
+            let scene = &scene;
+            (0..m.links().len())
+                .filter(|&li| m.has_mesh(li))
+                .flat_map(move |li| {
+                    let poses = poses.clone();
+                    scene.obstacles().iter().filter_map(move |o| {
+                        let hull = m.link_obstacle_distance(&poses, li, &o.raw, 0.05);
+                        (-0.01..0.015)
+                            .contains(&hull)
+                            .then(|| (poses.clone(), li, o.raw.clone(), hull))
+                    })
+                })
+        })
+        .take(64)
+        .collect();
+    println!("{} near (link mesh, box) pairs", near_box.len());
+    let mut g = c.benchmark_group("ur5_robotiq");
+    g.bench_function("mesh_obstacle_near_boxes", |b| {
+        b.iter(|| {
+            k = (k + 1) % near_box.len();
+            let (poses, li, obs, hull) = &near_box[k];
+            black_box(m.mesh_obstacle_distance(poses, *li, obs, *hull, None))
+        })
+    });
+    g.bench_function("mesh_obstacle_within_15mm_near_boxes", |b| {
+        b.iter(|| {
+            k = (k + 1) % near_box.len();
+            let (poses, li, obs, hull) = &near_box[k];
+            black_box(m.obstacle_distance_within(poses, *li, obs, *hull, 0.015, 0.02))
+        })
+    });
+    g.finish();
     let model = RobotModel::from_description(robot.clone(), None, None).unwrap();
     // The covering spheres, made on a robot's first plan (its first-plan latency).
     c.bench_function("ur5_robotiq/sphere_model", |b| {

@@ -11,12 +11,13 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 use parry3d_f64::partitioning::BvhNode;
-use parry3d_f64::query::ClosestPoints;
+use parry3d_f64::query::{ClosestPoints, DefaultQueryDispatcher, QueryDispatcher};
 use parry3d_f64::shape::{Shape, TriMesh, Triangle};
 use serde::{Deserialize, Serialize};
 
 use super::mesh_bvh::{MeshBvh, Nearest, Witness};
 use super::mesh_file::TriangleMesh;
+use super::obb::{triangle_gap_to_planes, Obb, Plane};
 use crate::geometry::ConvexPolyhedron;
 use crate::math::{Isometry3, Point3, Vector3};
 
@@ -202,6 +203,52 @@ impl LinkMesh {
         let local = world_from_mesh.inverse_transform_point(other_point);
         if d <= GJK_TOLERANCE_M || self.maybe_contains(&local) && self.contains_local_point(&local)
         {
+            MeshGap::Touching
+        } else {
+            MeshGap::Apart(d - GJK_TOLERANCE_M)
+        }
+    }
+
+    /// [`Self::gap_to_convex`] for the convex obstacle `obs` (world frame, its first vertex
+    /// the point tested for inside), the same value bit for bit: the mesh's own tree
+    /// descended nearest first against the obstacle's face planes, each triangle bounded by
+    /// them before parry's GJK measures it as parry's composite query would. parry's query
+    /// bounds its nodes by axis-aligned boxes in the mesh frame around the obstacle's box
+    /// there, far looser for a turned obstacle or a slanted strip of triangles.
+    #[must_use]
+    pub fn gap_to_obstacle(&self, world_from_mesh: &Isometry3, obs: &ConvexPolyhedron) -> MeshGap {
+        let Some(vertex) = obs.vertices().first() else {
+            return MeshGap::Touching;
+        };
+        let planes: Vec<Plane> = obs
+            .planes()
+            .iter()
+            .map(|p| {
+                let n = world_from_mesh.rotation.inverse_transform_vector(&p.normal);
+                Plane {
+                    normal: [n.x, n.y, n.z],
+                    offset: p.offset - p.normal.dot(&world_from_mesh.translation.vector),
+                }
+            })
+            .collect();
+        // parry's pose of the obstacle in the mesh frame, so each GJK is parry's own.
+        let mesh_from_obs = world_from_mesh.inv_mul(&Isometry3::identity());
+        let tm = &self.0.trimesh;
+        let measure = |i: u32, t: &[[f64; 3]; 3], best: f64| {
+            if triangle_gap_to_planes(t, &planes) >= best {
+                return f64::INFINITY;
+            }
+            DefaultQueryDispatcher
+                .distance(&mesh_from_obs, &tm.triangle(i), obs.parry_shape())
+                .unwrap_or(0.0)
+        };
+        let node_gap = |b: &Obb| b.gap_to_planes(&planes);
+        let d = match self.0.bvh.nearest_to(node_gap, measure, GJK_TOLERANCE_M) {
+            Nearest::Touching => return MeshGap::Touching,
+            Nearest::Apart(d) => d,
+        };
+        let local = world_from_mesh.inverse_transform_point(vertex);
+        if self.maybe_contains(&local) && self.contains_local_point(&local) {
             MeshGap::Touching
         } else {
             MeshGap::Apart(d - GJK_TOLERANCE_M)
@@ -643,6 +690,60 @@ mod tests {
         }
         eprintln!("far {far} near {near} touching {touching} witnessed {witnessed}");
         assert!(far > 100 && near > 100 && touching > 100 && witnessed > 1000);
+    }
+
+    /// The obstacle query on the mesh's own tree against parry's composite query it
+    /// replaces, on the UR5 + Robotiq's meshes and random turned boxes around them (apart,
+    /// near, crossing, holding the mesh): the same answer bit for bit.
+    #[test]
+    fn the_obstacle_descent_is_parrys_composite_query_bit_for_bit() {
+        use rand::{Rng, SeedableRng};
+        let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("python/armplan/robots/data/ur5_robotiq/ur5_robotiq.urdf");
+        let robot = crate::robot::load_urdf(&urdf, &crate::robot::UrdfOptions::default()).unwrap();
+        let meshes: Vec<LinkMesh> = robot
+            .collision
+            .links()
+            .iter()
+            .flat_map(|l| l.meshes.iter().map(|m| m.mesh.clone()))
+            .collect();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+        let (mut near, mut far, mut touching) = (0, 0, 0);
+        for n in 0..1500 {
+            let mesh = &meshes[n % meshes.len()];
+            let aabb = mesh.0.trimesh.local_aabb();
+            let at = Point3::from(Vector3::from_fn(|i, _| {
+                rng.gen_range(aabb.mins[i] - 0.1..aabb.maxs[i] + 0.1)
+            }));
+            let size = Vector3::from_fn(|_, _| rng.gen_range(0.005..0.4));
+            let rot = crate::math::Rotation3::from_euler_angles(
+                rng.gen_range(-3.0..3.0),
+                rng.gen_range(-3.0..3.0),
+                rng.gen_range(-3.0..3.0),
+            );
+            let pose = Isometry3::new(
+                Vector3::from_fn(|_, _| rng.gen_range(-0.5..0.5)),
+                Vector3::from_fn(|_, _| rng.gen_range(-3.0..3.0)),
+            );
+            let obs = ConvexPolyhedron::from_box(&(pose * at), &size, &rot).unwrap();
+            let id = Isometry3::identity();
+            let parry = mesh.gap_to_convex(&pose, obs.parry_shape(), &id, &obs.vertices()[0]);
+            let ours = mesh.gap_to_obstacle(&pose, &obs);
+            match (ours, parry) {
+                (MeshGap::Touching, MeshGap::Touching) => touching += 1,
+                (MeshGap::Apart(d), MeshGap::Apart(e)) => {
+                    assert_eq!(d.to_bits(), e.to_bits(), "{n}: {d} vs {e}");
+                    if d < 0.05 {
+                        near += 1;
+                    } else {
+                        far += 1;
+                    }
+                }
+                _ => panic!("{n}: {ours:?} vs {parry:?}"),
+            }
+        }
+        eprintln!("near {near} far {far} touching {touching}");
+        assert!(near > 200 && far > 100 && touching > 200);
     }
 
     #[test]

@@ -1,17 +1,18 @@
-//! A bounding-volume tree over a closed mesh's triangles for the mesh–mesh query: boxes in
-//! the mesh frame with a sphere about each box's centre, one triangle per leaf, the
-//! triangles stored by value in leaf order.
+//! A bounding-volume tree over a closed mesh's triangles for the mesh queries: oriented
+//! boxes on each node's principal axes with a sphere about each box's centre ([`Obb`]), one
+//! triangle per leaf, the triangles stored by value in leaf order.
 //!
 //! The query descends two trees together *nearest first* (of a node pair's two child pairs
 //! the nearer is searched first, so a near triangle pair is found early and the nearest
 //! distance so far prunes the rest), in passes at growing thresholds. Each node pair is
-//! bounded by the larger of two lower bounds (B's box turned into A's frame against A's box,
-//! and the two spheres); each leaf pair is measured by the closed-form triangle distance.
+//! bounded by [`Obb::gap`]; each leaf pair is measured by the closed-form triangle distance.
 //! parry's `leaf_pairs` visits pairs in tree order and measured triangles with GJK: a folded
-//! UR5 forearm against its wrist_2 cost 1.18 ms a query that way, 0.20 ms here (criterion
-//! `ur5_robotiq/mesh_pair_forearm_wrist2_folded`, AMD EPYC host).
+//! UR5 forearm against its wrist_2 cost 1.18 ms a query that way, 0.20 ms with this tree on
+//! axis-aligned boxes (criterion `ur5_robotiq/mesh_pair_forearm_wrist2_folded`, AMD EPYC
+//! host). The obstacle query descends one tree against a convex solid's face planes.
 
-use super::triangle_distance::{dot, sub, triangle_distance, P3};
+use super::obb::Obb;
+use super::triangle_distance::{dot, triangle_distance, P3};
 use crate::math::Isometry3;
 
 /// Growing thresholds (m; the last is the cap): a pass at `t` sees every triangle pair nearer
@@ -19,14 +20,12 @@ use crate::math::Isometry3;
 /// descent narrow before any triangle distance is known.
 const STAGES_M: [f64; 3] = [0.004, 0.016, f64::INFINITY];
 
-/// A node: an axis-aligned box (centre, half-extents) and the radius of a sphere about its
-/// centre holding its triangles. A leaf holds triangles `first..first + count`, an inner
-/// node (`count == 0`) has its children at `first` and `first + 1`.
+/// A node: the box and sphere holding its triangles. A leaf holds triangles
+/// `first..first + count`, an inner node (`count == 0`) has its children at `first` and
+/// `first + 1`.
 #[derive(Debug, Clone, Copy)]
 struct Node {
-    center: P3,
-    half: P3,
-    radius: f64,
+    bound: Obb,
     first: u32,
     count: u32,
 }
@@ -51,6 +50,8 @@ pub(crate) enum Nearest {
 pub(crate) struct MeshBvh {
     nodes: Vec<Node>,
     triangles: Vec<[P3; 3]>,
+    /// Each leaf triangle's index in the mesh it was built from.
+    source: Vec<u32>,
 }
 
 impl MeshBvh {
@@ -74,7 +75,64 @@ impl MeshBvh {
             split(&tris, &mut order, 0, &mut nodes, 0);
         }
         let triangles = order.iter().map(|&(_, i)| tris[i]).collect();
-        Self { nodes, triangles }
+        let source = order
+            .iter()
+            .map(|&(_, i)| u32::try_from(i).unwrap_or(u32::MAX))
+            .collect();
+        Self {
+            nodes,
+            triangles,
+            source,
+        }
+    }
+
+    /// The least of `measure` over the triangles of the tree whose nodes `node_gap` (a
+    /// lower bound of a node's distance to the other solid) does not put beyond the least
+    /// so far: nearest child first, each triangle measured as `measure(source index, its
+    /// vertices, least so far)` (which may answer anything at or above that least for a
+    /// triangle it can bound beyond it). `Touching` at the first at or below `touch_m`.
+    pub(crate) fn nearest_to(
+        &self,
+        node_gap: impl Fn(&Obb) -> f64,
+        mut measure: impl FnMut(u32, &[P3; 3], f64) -> f64,
+        touch_m: f64,
+    ) -> Nearest {
+        let mut best = f64::INFINITY;
+        if self.triangles.is_empty() {
+            return Nearest::Apart(best);
+        }
+        let mut stack: Vec<(u32, f64)> = Vec::with_capacity(64);
+        stack.push((0, node_gap(&self.nodes[0].bound)));
+        while let Some((i, g)) = stack.pop() {
+            if g >= best {
+                continue;
+            }
+            let node = &self.nodes[i as usize];
+            if node.count > 0 {
+                let t = node.first as usize;
+                let d = measure(self.source[t], &self.triangles[t], best);
+                if d <= touch_m {
+                    return Nearest::Touching;
+                }
+                best = best.min(d);
+                continue;
+            }
+            let (c1, c2) = (node.first, node.first + 1);
+            let g1 = node_gap(&self.nodes[c1 as usize].bound);
+            let g2 = node_gap(&self.nodes[c2 as usize].bound);
+            let ((n1, h1), (n2, h2)) = if g1 <= g2 {
+                ((c1, g1), (c2, g2))
+            } else {
+                ((c2, g2), (c1, g1))
+            };
+            if h2 < best {
+                stack.push((n2, h2));
+            }
+            if h1 < best {
+                stack.push((n1, h1));
+            }
+        }
+        Nearest::Apart(best)
     }
 
     /// The nearest triangle pair of `self` and `other` (whose frame is `a_from_b` in this
@@ -99,22 +157,8 @@ impl MeshBvh {
         let tr = a_from_b.translation.vector;
         let tr = [tr.x, tr.y, tr.z];
         let to_a = |p: &P3| -> P3 { std::array::from_fn(|r| dot(&rot[r], p) + tr[r]) };
-        let gap = |na: &Node, nb: &Node| -> f64 {
-            let cb = to_a(&nb.center);
-            let d = sub(&na.center, &cb);
-            let mut boxed = 0.0;
-            for r in 0..3 {
-                let hb = rot[r][0].abs() * nb.half[0]
-                    + rot[r][1].abs() * nb.half[1]
-                    + rot[r][2].abs() * nb.half[2];
-                let g = d[r].abs() - na.half[r] - hb;
-                if g > 0.0 {
-                    boxed += g * g;
-                }
-            }
-            let balls = dot(&d, &d).sqrt() - na.radius - nb.radius;
-            boxed.sqrt().max(balls)
-        };
+        let gap =
+            |na: &Node, nb: &Node, limit: f64| -> f64 { na.bound.gap(&nb.bound, &rot, &tr, limit) };
         let mut best = cap_m;
         let pair = |i: u32, j: u32| {
             let t = other.triangles[j as usize].map(|p| to_a(&p));
@@ -139,7 +183,7 @@ impl MeshBvh {
             }
             let mut bound = limit.min(best);
             stack.clear();
-            stack.push((0, 0, gap(&self.nodes[0], &other.nodes[0])));
+            stack.push((0, 0, gap(&self.nodes[0], &other.nodes[0], bound)));
             while let Some((i, j, g)) = stack.pop() {
                 // Pairs queued before the bound shrank are pruned here.
                 if g > bound {
@@ -161,14 +205,22 @@ impl MeshBvh {
                     continue;
                 }
                 // Split the inner node with the larger sphere (the only inner one, if one is a leaf).
-                let split_a = nb.count > 0 || (na.count == 0 && na.radius >= nb.radius);
+                let split_a = nb.count > 0 || (na.count == 0 && na.bound.radius >= nb.bound.radius);
                 let (c1, c2) = if split_a {
                     ((na.first, j), (na.first + 1, j))
                 } else {
                     ((i, nb.first), (i, nb.first + 1))
                 };
-                let g1 = gap(&self.nodes[c1.0 as usize], &other.nodes[c1.1 as usize]);
-                let g2 = gap(&self.nodes[c2.0 as usize], &other.nodes[c2.1 as usize]);
+                let g1 = gap(
+                    &self.nodes[c1.0 as usize],
+                    &other.nodes[c1.1 as usize],
+                    bound,
+                );
+                let g2 = gap(
+                    &self.nodes[c2.0 as usize],
+                    &other.nodes[c2.1 as usize],
+                    bound,
+                );
                 // The nearer pair goes on top: searched first.
                 let ((n1, h1), (n2, h2)) = if g1 <= g2 {
                     ((c1, g1), (c2, g2))
@@ -228,29 +280,14 @@ fn split(
 
 /// The node bounding the triangles of `order` as a leaf starting at triangle `start`.
 fn leaf_node(tris: &[[P3; 3]], order: &[(P3, usize)], start: usize) -> Node {
-    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-    for &(_, i) in order {
-        for p in &tris[i] {
-            for k in 0..3 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
-        }
-    }
-    if order.is_empty() {
-        (lo, hi) = ([0.0; 3], [0.0; 3]);
-    }
-    let center: P3 = std::array::from_fn(|k| 0.5 * (lo[k] + hi[k]));
-    let half: P3 = std::array::from_fn(|k| 0.5 * (hi[k] - lo[k]));
-    let radius = order
-        .iter()
-        .flat_map(|&(_, i)| tris[i].iter())
-        .map(|p| dot(&sub(p, &center), &sub(p, &center)).sqrt())
-        .fold(0.0, f64::max);
+    let points: Vec<P3> = order.iter().flat_map(|&(_, i)| tris[i]).collect();
+    let bound = if points.is_empty() {
+        Obb::fit(&[[0.0; 3]])
+    } else {
+        Obb::fit(&points)
+    };
     Node {
-        center,
-        half,
-        radius,
+        bound,
         first: u32::try_from(start).unwrap_or(u32::MAX),
         count: u32::try_from(order.len()).unwrap_or(u32::MAX),
     }

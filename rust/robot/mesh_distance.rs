@@ -179,9 +179,9 @@ impl CollisionModel {
             return hull_distance_m;
         }
         let obstacle = Posed::obstacle(obs);
-        let Some(vertex) = obs.vertices().first() else {
+        if obs.vertices().is_empty() {
             return hull_distance_m;
-        };
+        }
         if let Some(needed) = shortcut_below_m {
             if mesh_certainly_nearer(link, &poses[li], &obstacle, obs, needed) {
                 return hull_distance_m;
@@ -191,9 +191,7 @@ impl CollisionModel {
             link,
             &poses[li],
             &obstacle,
-            |mesh, pose| {
-                mesh.gap_to_convex(pose, obs.parry_shape(), &Isometry3::identity(), vertex)
-            },
+            |mesh, pose| mesh.gap_to_obstacle(pose, obs),
             f64::INFINITY,
             f64::NEG_INFINITY,
         );

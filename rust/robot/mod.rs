@@ -26,6 +26,7 @@ mod link_shape;
 mod mesh_bvh;
 mod mesh_distance;
 mod mesh_file;
+mod obb;
 mod signed_distance_convex_convex;
 mod sphere_cover;
 mod sphere_model;

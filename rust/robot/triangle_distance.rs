@@ -26,7 +26,7 @@ pub(crate) fn dot(a: &P3, b: &P3) -> f64 {
 }
 
 #[inline(always)]
-fn cross(a: &P3, b: &P3) -> P3 {
+pub(crate) fn cross(a: &P3, b: &P3) -> P3 {
     [
         a[1] * b[2] - a[2] * b[1],
         a[2] * b[0] - a[0] * b[2],
