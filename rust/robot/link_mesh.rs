@@ -214,7 +214,8 @@ impl LinkMesh {
     /// descended nearest first against the obstacle's face planes, each triangle bounded by
     /// them before parry's GJK measures it as parry's composite query would. parry's query
     /// bounds its nodes by axis-aligned boxes in the mesh frame around the obstacle's box
-    /// there, far looser for a turned obstacle or a slanted strip of triangles.
+    /// there, far looser for a turned obstacle or a slanted strip of triangles (criterion
+    /// `ur5_robotiq/mesh_obstacle_near_boxes`: 0.56-0.68 ms that way, 29 µs here).
     #[must_use]
     pub fn gap_to_obstacle(&self, world_from_mesh: &Isometry3, obs: &ConvexPolyhedron) -> MeshGap {
         let Some(vertex) = obs.vertices().first() else {

@@ -8,8 +8,11 @@
 //! bounded by [`Obb::gap`]; each leaf pair is measured by the closed-form triangle distance.
 //! parry's `leaf_pairs` visits pairs in tree order and measured triangles with GJK: a folded
 //! UR5 forearm against its wrist_2 cost 1.18 ms a query that way, 0.20 ms with this tree on
-//! axis-aligned boxes (criterion `ur5_robotiq/mesh_pair_forearm_wrist2_folded`, AMD EPYC
-//! host). The obstacle query descends one tree against a convex solid's face planes.
+//! axis-aligned boxes, half that on oriented ones (criterion
+//! `ur5_robotiq/mesh_pair_forearm_wrist2_folded`, AMD EPYC host: 219 and 300 µs against 118
+//! and 151 µs alternating with main under load; 2 945 node pairs and 697 triangle pairs a
+//! query to 1 064 and 117). The obstacle query descends one tree against a convex solid's
+//! face planes ([`MeshBvh::nearest_to`]).
 
 use super::obb::Obb;
 use super::triangle_distance::{dot, triangle_distance, P3};

@@ -93,32 +93,15 @@ impl Obb {
         let c: [[f64; 3]; 3] =
             std::array::from_fn(|i| std::array::from_fn(|k| dot(&self.axes[i], &wb[k])));
         let da: P3 = std::array::from_fn(|i| dot(&self.axes[i], &d));
-        let mut in_a = 0.0;
-        for i in 0..3 {
-            let hb = c[i][0].abs() * other.half[0]
-                + c[i][1].abs() * other.half[1]
-                + c[i][2].abs() * other.half[2];
-            let g = da[i].abs() - self.half[i] - hb;
-            if g > 0.0 {
-                in_a += g * g;
-            }
-        }
-        let in_a = in_a.sqrt() - SLACK_M;
+        let in_a = widened_gap(&da, &self.half, &c, &other.half) - SLACK_M;
         if in_a > limit {
             return in_a.max(balls);
         }
-        let mut in_b = 0.0;
-        for k in 0..3 {
-            let db = c[0][k] * da[0] + c[1][k] * da[1] + c[2][k] * da[2];
-            let ha = c[0][k].abs() * self.half[0]
-                + c[1][k].abs() * self.half[1]
-                + c[2][k].abs() * self.half[2];
-            let g = db.abs() - other.half[k] - ha;
-            if g > 0.0 {
-                in_b += g * g;
-            }
-        }
-        (in_b.sqrt() - SLACK_M).max(in_a).max(balls)
+        // The same on the other box's axes: `c` transposed turns this one onto them.
+        let ct: [[f64; 3]; 3] = std::array::from_fn(|k| std::array::from_fn(|i| c[i][k]));
+        let db: P3 = std::array::from_fn(|k| dot(&ct[k], &da));
+        let in_b = widened_gap(&db, &other.half, &ct, &self.half) - SLACK_M;
+        in_b.max(in_a).max(balls)
     }
 
     /// A lower bound of the distance between a point of `self` and the convex solid
@@ -138,6 +121,23 @@ impl Obb {
             .fold(f64::NEG_INFINITY, f64::max)
             - SLACK_M
     }
+}
+
+/// The distance between a box of half-extents `half` on its own axes at the origin and a
+/// box of half-extents `other_half` at `d` whose axis `k` is column `k` of `turn` (rows on
+/// the first box's axes), widened to a box on the first's axes: a lower bound of the two
+/// boxes' distance.
+#[inline]
+fn widened_gap(d: &P3, half: &P3, turn: &[[f64; 3]; 3], other_half: &P3) -> f64 {
+    let mut squared = 0.0;
+    for ((di, hi), row) in d.iter().zip(half).zip(turn) {
+        let spread = dot(&row.map(f64::abs), other_half);
+        let g = di.abs() - hi - spread;
+        if g > 0.0 {
+            squared += g * g;
+        }
+    }
+    squared.sqrt()
 }
 
 /// A face plane of a convex solid, `normal · x = offset` (unit normal, pointing out).
