@@ -30,10 +30,12 @@ use crate::math::{Point3, Vector3};
 pub(crate) const MAX_OBSTACLES: usize = 48;
 /// Nor do scenes whose sites would exceed this many.
 const MAX_SITES: usize = 4096;
-/// Sites inside each free edge part, evenly spaced (the slide of the path's bends along their
-/// parts does the rest). With 2 or 3, one or two of the 98 random three-box scenes of the tests
-/// ended 1.0-1.1% over the shortest path (the chain over the sites took another way round than
-/// the shortest once slid); with 4, none.
+/// Sites inside a free edge part as long as its obstacle's longest edge, evenly spaced; shorter
+/// parts get fewer ([`inner_sites`]; the slide of the path's bends along their parts does the
+/// rest). With 2 or 3, one or two of the 98 random three-box scenes of the tests ended 1.0-1.1%
+/// over the shortest path (the chain over the sites took another way round than the shortest
+/// once slid); with 4, none (worst 1.0072). Spaced 1.5 or 2.5 times wider on every obstacle,
+/// one or two again ended over 1%.
 const INNER_SITES: usize = 4;
 /// A face passes through a point when the point is this close to its plane (relative to the
 /// coordinates' magnitude).
@@ -167,6 +169,14 @@ impl SiteGraph {
     }
 }
 
+/// Inner sites of a free edge part `len` long on an obstacle whose longest edge is `longest`:
+/// [`INNER_SITES`] on a part as long as that edge, fewer on shorter parts in proportion (at
+/// least one), so the sites are about as far apart on every part of the obstacle. The spacing
+/// is what limits how far the chain over the sites can be from the path it stands for.
+fn inner_sites(len: f64, longest: f64) -> usize {
+    ((INNER_SITES as f64 * len / longest).ceil() as usize).clamp(1, INNER_SITES)
+}
+
 struct Builder<'a> {
     scene: &'a Scene,
     cache: &'a SearchCache,
@@ -179,6 +189,11 @@ impl Builder<'_> {
     fn add_obstacle(&mut self, i: usize) {
         let poly = &self.scene.obstacles()[i].inflated;
         let verts = poly.vertices();
+        let longest = poly
+            .edges()
+            .iter()
+            .map(|e| (verts[e[1] as usize] - verts[e[0] as usize]).norm())
+            .fold(0.0_f64, f64::max);
         let vertex_sites: Vec<u32> = verts.iter().map(|p| self.add_site(i, p, true)).collect();
         for e in poly.edges() {
             let (ua, ub) = (e[0] as usize, e[1] as usize);
@@ -219,8 +234,9 @@ impl Builder<'_> {
                         self.sites[s as usize].parts.push(part);
                     }
                 }
-                for k in 1..=INNER_SITES {
-                    let t = ta + (tb - ta) * (k as f64 / (INNER_SITES + 1) as f64);
+                let inner = inner_sites((tb - ta) * len, longest);
+                for k in 1..=inner {
+                    let t = ta + (tb - ta) * (k as f64 / (inner + 1) as f64);
                     let s = self.add_site(i, &(a + (b - a) * t), true);
                     if s != NO_SITE {
                         self.sites[s as usize].parts.push(part);
@@ -281,5 +297,32 @@ impl Builder<'_> {
             cone,
         });
         (self.sites.len() - 1) as u32
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every part's sites are closer together than a quarter of the obstacle's longest edge,
+    /// a part never gets more sites than [`INNER_SITES`] or fewer than one, and a longer part
+    /// never fewer than a shorter one.
+    #[test]
+    fn inner_sites_keep_the_spacing() {
+        let longest = 19.0;
+        let mut before = 0;
+        for k in 1..=1000 {
+            let len = longest * f64::from(k) / 1000.0;
+            let inner = inner_sites(len, longest);
+            assert!((1..=INNER_SITES).contains(&inner), "{len}: {inner}");
+            assert!(inner >= before, "{len}: {inner} < {before}");
+            assert!(
+                len / (inner + 1) as f64 <= longest / INNER_SITES as f64,
+                "{len}: {inner}"
+            );
+            before = inner;
+        }
+        assert_eq!(inner_sites(longest, longest), INNER_SITES);
+        assert_eq!(inner_sites(0.01 * longest, longest), 1);
     }
 }
