@@ -248,6 +248,8 @@ fn find_chain(
 struct Bend {
     pos: Point3,
     on: On,
+    /// Looked at by the slide, and neither it nor a neighbour moved since: it would not move.
+    settled: bool,
 }
 
 /// The edge parts a bend may slide on.
@@ -288,6 +290,7 @@ fn taut(
         .map(|&s| Bend {
             pos: graph.sites[s as usize].pos,
             on: On::Site(s),
+            settled: false,
         })
         .collect();
     let mut free = |a: &Point3, b: Option<&Point3>| {
@@ -321,7 +324,9 @@ fn taut(
 
 /// Slides every bend along its edge parts to the point minimising the length through its
 /// neighbours, sweeping until nothing moves; a move is made only when `allowed(q, [prev,
-/// next])`.
+/// next])`. A bend's move is a function of its place and its neighbours', so a sweep passes
+/// over the bends that are [`Bend::settled`] (the same path as looking at them again, for
+/// fewer tests: late sweeps move one or two bends of many).
 fn slide(
     scene: &Scene,
     graph: &SiteGraph,
@@ -337,6 +342,10 @@ fn slide(
     for _ in 0..SLIDE_SWEEPS {
         let mut moved = false;
         for i in 0..bends.len() {
+            if bends[i].settled {
+                continue;
+            }
+            bends[i].settled = true;
             let prev = if i == 0 { *start } else { bends[i - 1].pos };
             let next = bends.get(i + 1).map_or(*goal, |b| b.pos);
             let old = through(&bends[i].pos, &prev, &next);
@@ -370,7 +379,13 @@ fn slide(
                     } else {
                         On::Site(end)
                     },
+                    settled: false,
                 };
+                for j in [i.wrapping_sub(1), i + 1] {
+                    if let Some(b) = bends.get_mut(j) {
+                        b.settled = false;
+                    }
+                }
                 moved = true;
                 break;
             }
