@@ -3,6 +3,7 @@
 
     python benches/realistic.py --n 5 --out /tmp/rq     # writes the problems (and runs the bench)
     python benches/realistic_stages.py /tmp/rq [--robot mesh|vhacd|capsules] [--families cage,box]
+        [--planner apf|rrt_connect]
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ def main(argv: list[str] | None = None) -> int:
     ap_.add_argument("folder", type=Path)
     ap_.add_argument("--robot", choices=realistic.ROBOTS, default="mesh")
     ap_.add_argument("--families", default="", help="comma-separated subset (default: all found)")
+    ap_.add_argument("--planner", default="apf", help="armplan planner (default apf, the paper's pipeline)")
     args = ap_.parse_args(argv)
     robot = realistic.armplan_robot(args.robot)
     wanted = set(filter(None, args.families.split(",")))
@@ -39,7 +41,8 @@ def main(argv: list[str] | None = None) -> int:
         problem = json.loads(js.read_text())
         scene = realistic.armplan_scene(js.with_name(problem["scene"]), robot)
         t0 = time.perf_counter()
-        res = ap.plan(robot, scene, start=np.array(problem["start_q"]), goal=np.array(problem["goal_q"]))
+        res = ap.plan(robot, scene, start=np.array(problem["start_q"]), goal=np.array(problem["goal_q"]),
+                      planner=args.planner)
         wall_ms = (time.perf_counter() - t0) * 1e3
         stages = {k: v * 1e3 for k, v in res.stats.time_per_stage_secs.items() if v > 0}
         shown = " ".join(f"{k} {v:.1f}" for k, v in stages.items() if v >= 0.1)
