@@ -4,14 +4,17 @@
 //!
 //! The query descends two trees together *nearest first* (of a node pair's two child pairs
 //! the nearer is searched first, so a near triangle pair is found early and the nearest
-//! distance so far prunes the rest), in passes at growing thresholds. Each node pair is
-//! bounded by [`Obb::gap`]; each leaf pair is measured by the closed-form triangle distance.
+//! distance so far prunes the rest), in passes at growing thresholds, each resuming from
+//! the pairs the last left beyond its threshold. Each node pair is bounded by
+//! [`Obb::gap_to_placed`], the other tree's node placed in this one's frame once a query;
+//! each leaf pair is measured by the closed-form triangle distance.
 //! parry's `leaf_pairs` visits pairs in tree order and measured triangles with GJK: a folded
 //! UR5 forearm against its wrist_2 cost 1.18 ms a query that way, 0.20 ms with this tree on
 //! axis-aligned boxes, half that on oriented ones (criterion
 //! `ur5_robotiq/mesh_pair_forearm_wrist2_folded`, AMD EPYC host: 219 and 300 µs against 118
 //! and 151 µs alternating with main under load; 2 945 node pairs and 697 triangle pairs a
-//! query to 1 064 and 117). The obstacle query descends one tree against a convex solid's
+//! query to 1 064 and 117; placing each node once and resuming the passes took it from
+//! 89-94 to 67-69 µs alternating with main). The obstacle query descends one tree against a convex solid's
 //! face planes ([`MeshBvh::nearest_to`]).
 
 use super::obb::Obb;
@@ -160,8 +163,7 @@ impl MeshBvh {
         let tr = a_from_b.translation.vector;
         let tr = [tr.x, tr.y, tr.z];
         let to_a = |p: &P3| -> P3 { std::array::from_fn(|r| dot(&rot[r], p) + tr[r]) };
-        let gap =
-            |na: &Node, nb: &Node, limit: f64| -> f64 { na.bound.gap(&nb.bound, &rot, &tr, limit) };
+        let mut placed = Placed::new(&other.nodes, rot, tr);
         let mut best = cap_m;
         let pair = |i: u32, j: u32| {
             let t = other.triangles[j as usize].map(|p| to_a(&p));
@@ -178,6 +180,10 @@ impl MeshBvh {
         }
         let known = best < cap_m;
         let mut stack: Vec<(u32, u32, f64)> = Vec::with_capacity(64);
+        // The pairs a pass left beyond its threshold yet within the nearest so far: the next
+        // pass starts from them, not from the root (the pairs within the threshold are done).
+        let root = self.nodes[0].bound.gap_to_placed(placed.get(0), best);
+        let mut deferred: Vec<(u32, u32, f64)> = vec![(0, 0, root)];
         for stage in STAGES_M {
             let limit = stage.min(cap_m);
             if known && limit < best {
@@ -185,8 +191,19 @@ impl MeshBvh {
                 continue;
             }
             let mut bound = limit.min(best);
+            // Farthest first onto the stack: the nearest is searched first.
+            deferred.sort_unstable_by(|x, y| {
+                y.2.total_cmp(&x.2).then(y.0.cmp(&x.0)).then(y.1.cmp(&x.1))
+            });
             stack.clear();
-            stack.push((0, 0, gap(&self.nodes[0], &other.nodes[0], bound)));
+            deferred.retain(|&p| {
+                if p.2 <= bound {
+                    stack.push(p);
+                    false
+                } else {
+                    p.2 <= best
+                }
+            });
             while let Some((i, j, g)) = stack.pop() {
                 // Pairs queued before the bound shrank are pruned here.
                 if g > bound {
@@ -214,27 +231,24 @@ impl MeshBvh {
                 } else {
                     ((i, nb.first), (i, nb.first + 1))
                 };
-                let g1 = gap(
-                    &self.nodes[c1.0 as usize],
-                    &other.nodes[c1.1 as usize],
-                    bound,
-                );
-                let g2 = gap(
-                    &self.nodes[c2.0 as usize],
-                    &other.nodes[c2.1 as usize],
-                    bound,
-                );
+                let g1 = self.nodes[c1.0 as usize]
+                    .bound
+                    .gap_to_placed(placed.get(c1.1), bound);
+                let g2 = self.nodes[c2.0 as usize]
+                    .bound
+                    .gap_to_placed(placed.get(c2.1), bound);
                 // The nearer pair goes on top: searched first.
                 let ((n1, h1), (n2, h2)) = if g1 <= g2 {
                     ((c1, g1), (c2, g2))
                 } else {
                     ((c2, g2), (c1, g1))
                 };
-                if h2 <= bound {
-                    stack.push((n2.0, n2.1, h2));
-                }
-                if h1 <= bound {
-                    stack.push((n1.0, n1.1, h1));
+                for (n, h) in [(n2, h2), (n1, h1)] {
+                    if h <= bound {
+                        stack.push((n.0, n.1, h));
+                    } else if h <= best {
+                        deferred.push((n.0, n.1, h));
+                    }
                 }
             }
             if best <= limit || limit >= cap_m {
@@ -242,6 +256,44 @@ impl MeshBvh {
             }
         }
         Nearest::Apart(best)
+    }
+}
+
+/// The other tree's node bounds placed in this tree's frame as the descent first meets
+/// them: a node is in many pairs (each of its pairs with this tree's nodes down a branch),
+/// and turning its box was most of a pair's bound.
+struct Placed<'a> {
+    nodes: &'a [Node],
+    rot: [[f64; 3]; 3],
+    tr: P3,
+    /// Each node's index in `placed`, `u32::MAX` until placed.
+    slot: Vec<u32>,
+    placed: Vec<Obb>,
+}
+
+impl<'a> Placed<'a> {
+    fn new(nodes: &'a [Node], rot: [[f64; 3]; 3], tr: P3) -> Self {
+        Self {
+            nodes,
+            rot,
+            tr,
+            slot: vec![u32::MAX; nodes.len()],
+            placed: Vec::with_capacity(256),
+        }
+    }
+
+    /// Node `j`'s bound in this tree's frame.
+    #[inline]
+    fn get(&mut self, j: u32) -> &Obb {
+        let s = self.slot[j as usize];
+        if s != u32::MAX {
+            return &self.placed[s as usize];
+        }
+        let s = self.placed.len();
+        self.slot[j as usize] = u32::try_from(s).unwrap_or(u32::MAX);
+        self.placed
+            .push(self.nodes[j as usize].bound.placed(&self.rot, &self.tr));
+        &self.placed[s]
     }
 }
 

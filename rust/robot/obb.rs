@@ -73,25 +73,38 @@ impl Obb {
         h[0] * h[1] + h[1] * h[2] + h[2] * h[0]
     }
 
-    /// A lower bound of the distance between a point of `self` and one of `other`, whose
-    /// frame is `(rot, tr)` in this one's: the largest of the spheres' distance, the two
-    /// boxes' distance with `other` widened to a box on `self`'s axes, and the same the other
-    /// way round; the first of them found above `limit` is returned without the rest (a
-    /// descent pruning at `limit` needs no more, and the turned axes are most of the cost).
+    /// This box moved by `(rot, tr)` (a frame's pose in another): the same box and sphere
+    /// in that frame.
     #[inline]
     #[must_use]
-    pub(crate) fn gap(&self, other: &Obb, rot: &[[f64; 3]; 3], tr: &P3, limit: f64) -> f64 {
+    pub(crate) fn placed(&self, rot: &[[f64; 3]; 3], tr: &P3) -> Self {
         let turn = |v: &P3| -> P3 { std::array::from_fn(|r| dot(&rot[r], v)) };
-        let cb = turn(&other.center);
-        let d = sub(&[cb[0] + tr[0], cb[1] + tr[1], cb[2] + tr[2]], &self.center);
+        let c = turn(&self.center);
+        Self {
+            center: [c[0] + tr[0], c[1] + tr[1], c[2] + tr[2]],
+            axes: self.axes.map(|u| turn(&u)),
+            half: self.half,
+            radius: self.radius,
+        }
+    }
+
+    /// A lower bound of the distance between a point of `self` and one of `other` (in this
+    /// box's frame): the largest of the spheres' distance, the two boxes' distance with
+    /// `other` widened to a box on `self`'s axes, and the same the other way round; the first
+    /// of them found above `limit` is returned without the rest (a descent pruning at
+    /// `limit` needs no more, and the axes' products are most of the cost). A descent places
+    /// each node of the other tree once ([`Self::placed`]) for all the pairs it is in.
+    #[inline]
+    #[must_use]
+    pub(crate) fn gap_to_placed(&self, other: &Obb, limit: f64) -> f64 {
+        let d = sub(&other.center, &self.center);
         let balls = dot(&d, &d).sqrt() - self.radius - other.radius - SLACK_M;
         if balls > limit {
             return balls;
         }
-        // `other`'s axes in this frame, then c[i][k]: this box's axis i against its axis k.
-        let wb = other.axes.map(|u| turn(&u));
+        // c[i][k]: this box's axis i against the other's axis k.
         let c: [[f64; 3]; 3] =
-            std::array::from_fn(|i| std::array::from_fn(|k| dot(&self.axes[i], &wb[k])));
+            std::array::from_fn(|i| std::array::from_fn(|k| dot(&self.axes[i], &other.axes[k])));
         let da: P3 = std::array::from_fn(|i| dot(&self.axes[i], &d));
         let in_a = widened_gap(&da, &self.half, &c, &other.half) - SLACK_M;
         if in_a > limit {
@@ -277,8 +290,9 @@ mod tests {
                 .iter()
                 .flat_map(|s| b_in_a.iter().map(|t| triangle_distance(s, t)))
                 .fold(f64::INFINITY, f64::min);
-            let bound = oa.gap(&ob, &rot, &tr, f64::INFINITY);
-            let early = oa.gap(&ob, &rot, &tr, rng.gen_range(-0.01..0.1));
+            let ob = ob.placed(&rot, &tr);
+            let bound = oa.gap_to_placed(&ob, f64::INFINITY);
+            let early = oa.gap_to_placed(&ob, rng.gen_range(-0.01..0.1));
             assert!(early <= bound, "{n}: {early} above {bound}");
             assert!(bound <= truth, "{n}: bound {bound} above {truth}");
             tight += usize::from(truth > 0.0 && bound > 0.5 * truth);
