@@ -10,6 +10,7 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
+#[cfg(test)]
 use parry3d_f64::partitioning::BvhNode;
 use parry3d_f64::query::{ClosestPoints, DefaultQueryDispatcher, QueryDispatcher};
 use parry3d_f64::shape::{Shape, TriMesh, Triangle};
@@ -19,7 +20,7 @@ use super::mesh_bvh::{MeshBvh, Nearest, Witness};
 use super::mesh_file::TriangleMesh;
 use super::obb::{triangle_gap_to_planes, Obb, Plane};
 use crate::geometry::ConvexPolyhedron;
-use crate::math::{Isometry3, Point3, Vector3};
+use crate::math::{Isometry3, Point3};
 
 /// Vertices closer than about this are welded into one before the closedness test: exported
 /// meshes repeat a vertex with its last bits changed (the Robotiq 2F-85 fingertips: closed
@@ -221,17 +222,7 @@ impl LinkMesh {
         let Some(vertex) = obs.vertices().first() else {
             return MeshGap::Touching;
         };
-        let planes: Vec<Plane> = obs
-            .planes()
-            .iter()
-            .map(|p| {
-                let n = world_from_mesh.rotation.inverse_transform_vector(&p.normal);
-                Plane {
-                    normal: [n.x, n.y, n.z],
-                    offset: p.offset - p.normal.dot(&world_from_mesh.translation.vector),
-                }
-            })
-            .collect();
+        let planes = planes_in_mesh_frame(world_from_mesh, obs);
         // parry's pose of the obstacle in the mesh frame, so each GJK is parry's own.
         let mesh_from_obs = world_from_mesh.inv_mul(&Isometry3::identity());
         let tm = &self.0.trimesh;
@@ -244,7 +235,11 @@ impl LinkMesh {
                 .unwrap_or(0.0)
         };
         let node_gap = |b: &Obb| b.gap_to_planes(&planes);
-        let d = match self.0.bvh.nearest_to(node_gap, measure, GJK_TOLERANCE_M) {
+        let d = match self
+            .0
+            .bvh
+            .nearest_to(node_gap, measure, GJK_TOLERANCE_M, f64::NEG_INFINITY)
+        {
             Nearest::Touching => return MeshGap::Touching,
             Nearest::Apart(d) => d,
         };
@@ -260,10 +255,11 @@ impl LinkMesh {
     /// from the convex obstacle `obs` (world frame): `Apart(cap_m)` when no triangle comes
     /// within it (nor holds the obstacle), else the nearest triangle's distance (a lower
     /// bound, as there), except that the search stops at the first triangle nearer than
-    /// `stop_below_m` and gives its distance: then only "nearer than that". The screen's question is yes/no
-    /// at the clearance, and a full distance visited every triangle nearer than the nearest;
-    /// here the obstacle's face planes cull BVH nodes and triangles beyond `cap_m`, and each
-    /// GJK left stops once it proves `cap_m` (measured in benches: the screen's dearest query).
+    /// `stop_below_m` and gives its distance: then only "nearer than that". The screen's
+    /// question is yes/no at the clearance: the mesh's own tree is descended nearest first
+    /// against the obstacle's face planes (as [`Self::gap_to_obstacle`]), nodes and triangles
+    /// beyond `cap_m` or the nearest so far culled, and each GJK left stops once it proves
+    /// `cap_m`.
     #[must_use]
     pub fn gap_to_convex_within(
         &self,
@@ -275,58 +271,51 @@ impl LinkMesh {
         let Some(vertex) = obs.vertices().first() else {
             return MeshGap::Apart(cap_m);
         };
-        // The face planes in the mesh frame: a point of the mesh farther than `cap_m` in front
-        // of one of them is farther than `cap_m` from the obstacle.
-        let planes: Vec<(Vector3, Vector3, f64)> = obs
-            .planes()
-            .iter()
-            .map(|p| {
-                let n = world_from_mesh.rotation.inverse_transform_vector(&p.normal);
-                let offset = p.offset - p.normal.dot(&world_from_mesh.translation.vector);
-                (n, n.abs(), offset + cap_m)
-            })
-            .collect();
-        let node_far = |node: &BvhNode| {
-            let (c, h) = (node.center().coords, (node.maxs() - node.mins()) * 0.5);
-            planes
-                .iter()
-                .any(|(n, n_abs, beyond)| n.dot(&c) - n_abs.dot(&h) > *beyond)
-        };
+        let planes = planes_in_mesh_frame(world_from_mesh, obs);
         let tm = &self.0.trimesh;
-        let mut best = f64::INFINITY;
-        for i in tm.bvh().leaves(|node| !node_far(node)) {
-            let t = tm.triangle(i);
-            let tri_far = planes
-                .iter()
-                .any(|(n, _, beyond)| [t.a, t.b, t.c].iter().all(|v| n.dot(&v.coords) > *beyond));
-            if tri_far {
-                continue;
+        let id = Isometry3::identity();
+        // GJK failed on a triangle (not expected for two support maps): the full query decides.
+        let failed = std::cell::Cell::new(false);
+        let measure = |i: u32, t: &[[f64; 3]; 3], best: f64| {
+            let bound = triangle_gap_to_planes(t, &planes);
+            if bound > cap_m || bound >= best {
+                return f64::INFINITY;
             }
+            let t = tm.triangle(i);
             let world = Triangle::new(
                 world_from_mesh * t.a,
                 world_from_mesh * t.b,
                 world_from_mesh * t.c,
             );
-            let id = Isometry3::identity();
             match parry3d_f64::query::closest_points(&id, &world, &id, obs.parry_shape(), cap_m) {
-                Ok(ClosestPoints::Disjoint) => {}
-                Ok(ClosestPoints::WithinMargin(a, b)) => {
-                    let d = (a - b).norm();
-                    if d <= GJK_TOLERANCE_M {
-                        return MeshGap::Touching;
-                    }
-                    best = best.min(d);
-                    if best < stop_below_m {
-                        break;
-                    }
-                }
-                Ok(ClosestPoints::Intersecting) => return MeshGap::Touching,
-                // Not expected for two support maps; the full query then decides.
+                Ok(ClosestPoints::Disjoint) => f64::INFINITY,
+                Ok(ClosestPoints::WithinMargin(a, b)) => (a - b).norm(),
+                Ok(ClosestPoints::Intersecting) => 0.0,
                 Err(_) => {
-                    return self.gap_to_convex(world_from_mesh, obs.parry_shape(), &id, vertex)
+                    failed.set(true);
+                    f64::NEG_INFINITY
                 }
             }
-        }
+        };
+        let node_gap = |b: &Obb| {
+            let g = b.gap_to_planes(&planes);
+            if g > cap_m {
+                f64::INFINITY
+            } else {
+                g
+            }
+        };
+        let best = match self
+            .0
+            .bvh
+            .nearest_to(node_gap, measure, GJK_TOLERANCE_M, stop_below_m)
+        {
+            Nearest::Touching if failed.get() => {
+                return self.gap_to_convex(world_from_mesh, obs.parry_shape(), &id, vertex)
+            }
+            Nearest::Touching => return MeshGap::Touching,
+            Nearest::Apart(d) => d,
+        };
         let local = world_from_mesh.inverse_transform_point(vertex);
         if self.maybe_contains(&local) && self.contains_local_point(&local) {
             MeshGap::Touching
@@ -492,6 +481,21 @@ impl LinkMesh {
     fn first_vertex(&self) -> Point3 {
         Point3::from(self.0.spec.vertices[0])
     }
+}
+
+/// The face planes of the convex obstacle `obs` (world frame) in the frame of a mesh at
+/// `world_from_mesh`.
+fn planes_in_mesh_frame(world_from_mesh: &Isometry3, obs: &ConvexPolyhedron) -> Vec<Plane> {
+    obs.planes()
+        .iter()
+        .map(|p| {
+            let n = world_from_mesh.rotation.inverse_transform_vector(&p.normal);
+            Plane {
+                normal: [n.x, n.y, n.z],
+                offset: p.offset - p.normal.dot(&world_from_mesh.translation.vector),
+            }
+        })
+        .collect()
 }
 
 /// Distance between the box (centre `ca`, half-extents `ha`, frame A) and BVH node `nb` of

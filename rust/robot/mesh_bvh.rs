@@ -96,12 +96,14 @@ impl MeshBvh {
     /// lower bound of a node's distance to the other solid) does not put beyond the least
     /// so far: nearest child first, each triangle measured as `measure(source index, its
     /// vertices, least so far)` (which may answer anything at or above that least for a
-    /// triangle it can bound beyond it). `Touching` at the first at or below `touch_m`.
+    /// triangle it can bound beyond it). `Touching` at the first at or below `touch_m`;
+    /// `Apart` of the first below `stop_below_m` (a yes/no question needs no nearer one).
     pub(crate) fn nearest_to(
         &self,
         node_gap: impl Fn(&Obb) -> f64,
         mut measure: impl FnMut(u32, &[P3; 3], f64) -> f64,
         touch_m: f64,
+        stop_below_m: f64,
     ) -> Nearest {
         let mut best = f64::INFINITY;
         if self.triangles.is_empty() {
@@ -121,6 +123,9 @@ impl MeshBvh {
                     return Nearest::Touching;
                 }
                 best = best.min(d);
+                if best < stop_below_m {
+                    break;
+                }
                 continue;
             }
             let (c1, c2) = (node.first, node.first + 1);
