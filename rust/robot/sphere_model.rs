@@ -107,20 +107,10 @@ pub struct PlacedSpheres {
     placed: Vec<bool>,
     /// Per body, its bounding sphere (world centre, radius).
     pub bounding: Vec<(Point3, f64)>,
-    /// Per body, `world_from_body` (its chain link's pose).
-    pub world_from_body: Vec<Isometry3>,
-    /// The same poses as matrices.
+    /// Per body, `world_from_body` (its chain link's pose) as a matrix.
     world_from_body_matrix: Vec<RigidMatrix>,
     /// Scratch for spheres moved into another body's frame.
     pub scratch: SphereSoa,
-}
-
-impl PlacedSpheres {
-    /// `world_from_body` of body `b` as a matrix.
-    #[must_use]
-    pub fn world_from_body_matrix(&self, b: usize) -> &RigidMatrix {
-        &self.world_from_body_matrix[b]
-    }
 }
 
 impl SphereModel {
@@ -299,7 +289,6 @@ impl SphereModel {
     /// for): poses and bounding spheres; the spheres themselves on demand.
     pub fn place(&self, robot: &RobotModel, f: &[Isometry3; DOF + 1], out: &mut PlacedSpheres) {
         out.bounding.clear();
-        out.world_from_body.clear();
         out.world_from_body_matrix.clear();
         out.placed.clear();
         out.placed.resize(self.n_bodies(), false);
@@ -320,7 +309,6 @@ impl SphereModel {
             let bs = self.bounding[out.bounding.len()];
             out.bounding
                 .push((Point3::from(m.apply(bs.center.coords.into())), bs.radius));
-            out.world_from_body.push(w);
             out.world_from_body_matrix.push(m);
         }
     }
