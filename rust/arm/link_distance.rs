@@ -40,6 +40,14 @@ pub struct LinkObstacleDistance {
     pub point_on_obstacle: Point3,
 }
 
+/// `Σ_i |qb_i − qa_i| · reach_i` (m): how far anything within `reach_i` of each joint's
+/// axis moves along the straight joint motion `qa → qb`.
+#[must_use]
+#[inline]
+pub(crate) fn reach_motion(reach: &[f64; DOF], qa: &JointVector, qb: &JointVector) -> f64 {
+    (0..DOF).map(|i| (qb[i] - qa[i]).abs() * reach[i]).sum()
+}
+
 /// Robot + scene with the precomputed bounds every check needs. Borrowed, `Send + Sync`.
 #[derive(Debug, Clone)]
 pub struct ArmWorld<'a> {
@@ -52,6 +60,9 @@ pub struct ArmWorld<'a> {
     /// of its capsule — over all configurations (0 when the joint does not move it). A joint
     /// motion `Δq` moves body `c` by at most `Σ_i |Δq_i| reach[c][i]`.
     pub reach: Vec<[f64; DOF]>,
+    /// Per checked self pair (`self_pairs`), per joint: how far (m per rad) turning the joint
+    /// alone can change the two bodies' distance ([`Self::pair_motion_bound`]).
+    pub pair_reach: Vec<[f64; DOF]>,
     /// Capsule pairs checked for self-collision: not in the robot's ignore list (same or
     /// adjacent frames, disabled pairs, the allowed-collision matrix of a mesh robot); for
     /// capsule-only robots also at least [`SELF_CHECK_MIN_FRAME_GAP`] joint frames apart.
@@ -83,7 +94,7 @@ impl<'a> ArmWorld<'a> {
         let joints = chain.joints();
         let links = chain.links();
         let spheres = robot.sphere_model();
-        let reach = (0..robot.capsules.len())
+        let reach: Vec<[f64; DOF]> = (0..robot.capsules.len())
             .map(|c| {
                 let k = links[robot.capsules[c].link].frame; // body rides on joint frame k (0 = base)
                 let local = spheres.body_reach(c);
@@ -106,6 +117,23 @@ impl<'a> ArmWorld<'a> {
                 r
             })
             .collect();
+        let frame = |c: usize| links[robot.capsules[c].link].frame;
+        // How far joint `i` at or beyond body `c`'s frame `k` is from its points: exact about
+        // joint k's own axis (fixed in frame k), else the chain from frame k's origin to the
+        // axis plus the body's reach from that origin.
+        let reach_as_inner = |c: usize, i: usize| {
+            let k = frame(c);
+            let local = spheres.body_reach(c);
+            if i == k {
+                local.from_next_axis_m
+            } else {
+                let chain_len: f64 = joints[k..=i]
+                    .iter()
+                    .map(|j| j.origin.translation.vector.norm())
+                    .sum();
+                chain_len + local.from_origin_m
+            }
+        };
         let n = robot.capsules.len();
         let mut self_pairs = Vec::new();
         let mut apf_self_pairs = Vec::new();
@@ -127,6 +155,23 @@ impl<'a> ArmWorld<'a> {
                 }
             }
         }
+        // Turning joint i alone (axis fixed in the inner body's frame when i is the first
+        // joint between the two; in any case a rotation of one body relative to the other)
+        // moves the outer body relative to the inner by at most its reach, which is the same
+        // as the inner turning the other way: the smaller of the two bounds the distance's
+        // change. Joints below the inner body's frame carry both rigidly.
+        let pair_reach = (self_pairs.iter())
+            .map(|&(p, q)| {
+                let (inner, outer) = if frame(p) <= frame(q) { (p, q) } else { (q, p) };
+                std::array::from_fn(|i| {
+                    if i < frame(inner) {
+                        0.0
+                    } else {
+                        reach[outer][i].min(reach_as_inner(inner, i))
+                    }
+                })
+            })
+            .collect();
         let obstacle_boxes = scene.obstacles().iter().map(|o| o.raw.aabb()).collect();
         let obstacle_half_spaces = scene
             .obstacles()
@@ -142,6 +187,7 @@ impl<'a> ArmWorld<'a> {
             robot,
             scene,
             reach,
+            pair_reach,
             self_pairs,
             apf_self_pairs,
             obstacle_boxes,
@@ -171,8 +217,20 @@ impl<'a> ArmWorld<'a> {
     #[must_use]
     #[inline]
     pub fn motion_bound(&self, c: usize, qa: &JointVector, qb: &JointVector) -> f64 {
-        let r = &self.reach[c];
-        (0..DOF).map(|i| (qb[i] - qa[i]).abs() * r[i]).sum()
+        reach_motion(&self.reach[c], qa, qb)
+    }
+
+    /// Upper bound on how much the distance between the bodies of checked self pair `k`
+    /// changes along the straight motion `qa → qb` ([`Self::pair_reach`]): the joints below
+    /// the inner body's frame carry both rigidly, and each joint from there turns one body
+    /// relative to the other by at most the smaller of their reaches about it. Far below
+    /// the sum of their world motions for neighbouring links as the shoulder swings, and
+    /// below the outer body's motion for a body beside a joint it is round about (the base
+    /// beside the shoulder).
+    #[must_use]
+    #[inline]
+    pub fn pair_motion_bound(&self, k: usize, qa: &JointVector, qb: &JointVector) -> f64 {
+        reach_motion(&self.pair_reach[k], qa, qb)
     }
 
     /// World capsules at `q` into `out` (resized to the number of capsules).

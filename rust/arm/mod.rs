@@ -3,6 +3,7 @@
 
 pub mod allowed_contacts;
 pub mod link_distance;
+mod pair_memory;
 pub mod posture_apf;
 pub mod state_screen;
 pub mod validate;

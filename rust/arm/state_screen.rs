@@ -14,7 +14,7 @@
 //! prove it): clear, or *blocked* (closer than the clearance, which the validator refuses
 //! too). A self pair measured so is remembered with its state: at a later state whose
 //! joints moved the pair's bodies less, relative to each other
-//! ([`Validator::pair_motion_bound`]), than its measured distance exceeds the self clearance,
+//! ([`ArmWorld::pair_motion_bound`]), than its measured distance exceeds the self clearance,
 //! it is clear without measuring again (the meshes lie inside the hulls the bound covers);
 //! the RRT's trees grow in small steps, and in a cage's folded ways round these mesh queries
 //! were most of the search. Anything else is *undecided*, and the [`Validator`]'s
@@ -22,7 +22,8 @@
 //! "free" where the validator would refuse (tests below), and it certifies no motion: the
 //! RRT grows its trees on it, then checks the joining path with the validator.
 
-use super::validate::{relative_motion_bound, HULL_MARGIN_M};
+use super::pair_memory::PairMemory;
+use super::validate::HULL_MARGIN_M;
 use super::{ArmWorld, Validator};
 use crate::geometry::{distance_bound_spheres_polyhedron, HalfSpaces, OrientedBox, SphereSoa};
 use crate::kinematics::{JointVector, RobotModel, DOF};
@@ -40,10 +41,6 @@ pub const SCREEN_MARGIN_M: f64 = 1e-6;
 /// time. Realistic benchmark (rq4, 24 fallbacks, alternating runs): fallback sum 644 ms at
 /// 5 cm, 597 at 1 cm, 454 at 2 mm, 451 at 0.5 mm, 506 at 0.1 mm; the same paths.
 const SELF_MESH_CAP_M: f64 = 0.002;
-
-/// Measured states remembered per self pair: the trees' motions are screened in bisection
-/// order, so the state nearest the next one is seldom the last.
-const REMEMBERED_STATES: usize = 8;
 
 /// What the screen makes of one state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -112,13 +109,10 @@ pub struct StateScreen<'a> {
     world_bounding: Vec<[f64; 3]>,
     /// The sphere layer's own placement, made only when a self pair needs its face bound.
     placed: PlacedSpheres,
-    /// Per entry of `self_pairs`, its outer body and the first joint that moves the two
-    /// apart ([`Validator::pair_motion_bound`]).
-    pair_reach: Vec<(usize, usize)>,
-    /// Per entry of `self_pairs`, the last [`REMEMBERED_STATES`] states where its hull (then
-    /// mesh) distance was measured, and that distance (m); filled in turn.
-    measured_pairs: Vec<[Option<(JointVector, f64)>; REMEMBERED_STATES]>,
-    measured_next: usize,
+    /// Per entry of `self_pairs`, its [`ArmWorld::pair_reach`].
+    pair_reach: Vec<[f64; DOF]>,
+    /// Per entry of `self_pairs`, its hull (then mesh) distances at recent states.
+    measured_pairs: PairMemory,
     /// Per entry of `self_pairs`, its meshes' nearest triangles at the last query.
     pair_witnesses: Vec<PairWitnesses>,
     /// The joint state being judged, when the caller gave it (the memory needs it).
@@ -202,8 +196,8 @@ impl<'a> StateScreen<'a> {
             .collect();
         let self_pairs: Vec<(usize, usize)> =
             checked.iter().map(|&k| world.self_pairs[k]).collect();
-        let pair_reach: Vec<(usize, usize)> = checked.iter().map(|&k| v.pair_reach()[k]).collect();
-        let measured_pairs = vec![[None; REMEMBERED_STATES]; self_pairs.len()];
+        let pair_reach: Vec<[f64; DOF]> = checked.iter().map(|&k| world.pair_reach[k]).collect();
+        let measured_pairs = PairMemory::new(self_pairs.len());
         let pair_witnesses = vec![PairWitnesses::default(); self_pairs.len()];
         let empty = |b: usize| body_range[b].is_empty();
         let undecidable = n < world.n_capsules()
@@ -231,7 +225,6 @@ impl<'a> StateScreen<'a> {
             placed: PlacedSpheres::default(),
             pair_reach,
             measured_pairs,
-            measured_next: 0,
             pair_witnesses,
             state: None,
             pairs_reused: 0,
@@ -393,12 +386,8 @@ impl<'a> StateScreen<'a> {
             };
             let exact = self.exact_self_clearance_m;
             if let Some(q) = &self.state {
-                let (outer, first_joint) = self.pair_reach[k];
-                let r = &world.reach[outer];
-                let clear_from = |(q0, d0): &(JointVector, f64)| {
-                    d0 - relative_motion_bound(r, first_joint, q0, q) > exact + SCREEN_MARGIN_M
-                };
-                if self.measured_pairs[k].iter().flatten().any(clear_from) {
+                let remembered = self.measured_pairs.lower_bound(k, &self.pair_reach[k], q);
+                if remembered > exact + SCREEN_MARGIN_M {
                     self.pairs_reused += 1;
                     continue;
                 }
@@ -412,7 +401,7 @@ impl<'a> StateScreen<'a> {
             let witnesses = &mut self.pair_witnesses[k];
             let d = cm.refined_pair_distance(poses, (a, b), hull, exact, cap, witnesses);
             if let Some(q) = self.state {
-                self.measured_pairs[k][self.measured_next % REMEMBERED_STATES] = Some((q, d));
+                self.measured_pairs.remember(k, &q, d);
             }
             match Self::by_distance(d, exact) {
                 Verdict::Free => continue,
@@ -435,7 +424,7 @@ impl<'a> StateScreen<'a> {
         self.state = Some(*q);
         let verdict = self.judge(&exact.world, &f);
         self.state = None;
-        self.measured_next += 1;
+        self.measured_pairs.next_state();
         match verdict {
             Verdict::Free => (true, tool),
             Verdict::Blocked => (false, tool),

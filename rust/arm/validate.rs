@@ -37,6 +37,7 @@
 //! exactly wherever the bound certifies it.
 
 use super::link_distance::ArmWorld;
+use super::pair_memory::PairMemory;
 use crate::kinematics::{JointVector, WorldCapsule, DOF};
 use crate::math::Isometry3;
 use crate::robot::{CollisionModel, PairWitnesses, PlacedSpheres};
@@ -46,22 +47,6 @@ use crate::robot::{CollisionModel, PairWitnesses, PlacedSpheres};
 /// bounding capsule is often centimetres fatter than its hull, and a slack that small would
 /// make the bisection split motions the hulls clear easily.
 pub const HULL_MARGIN_M: f64 = 0.05;
-
-/// How far a body whose reach about each joint is `outer_reach` moves, along `qa → qb`, in
-/// the frame of joint `first_joint` (the inner body of its pair): only the joints from there
-/// on move it ([`Validator::pair_motion_bound`]).
-#[must_use]
-#[inline]
-pub(crate) fn relative_motion_bound(
-    outer_reach: &[f64; DOF],
-    first_joint: usize,
-    qa: &JointVector,
-    qb: &JointVector,
-) -> f64 {
-    (first_joint..DOF)
-        .map(|i| (qb[i] - qa[i]).abs() * outer_reach[i])
-        .sum()
-}
 
 /// Resolution and margins of validation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -169,9 +154,6 @@ pub struct Validator<'a> {
     /// Measure the mesh distance wherever the hull refuses a pair, even where a cheap test
     /// shows the mesh refuses it too (for distances reported, not decisions).
     pub mesh_distances_exact: bool,
-    /// Per checked self pair, its body on the outer joint frame and the first joint that
-    /// moves the two apart ([`Self::pair_motion_bound`]).
-    pair_reach: Vec<(usize, usize)>,
     /// Clearance added per capsule and per self pair while [`Self::path_with_margins`] runs
     /// (empty otherwise).
     margins: ClearanceMargins,
@@ -182,6 +164,9 @@ pub struct Validator<'a> {
     /// Per checked self pair, its meshes' nearest triangles at the last query (the next
     /// state asked is usually near).
     pair_witnesses: Vec<PairWitnesses>,
+    /// Per checked self pair of a mesh robot, what its layers measured at recent states: a
+    /// pair that cannot have come within the sphere layer's margin since is not measured.
+    measured_self: PairMemory,
 }
 
 /// Per capsule (against every obstacle) and per checked self pair, whether the motion bound
@@ -234,23 +219,8 @@ impl<'a> Validator<'a> {
     /// A validator for `world` at `settings`.
     #[must_use]
     pub fn new(world: ArmWorld<'a>, settings: ValidationSettings) -> Self {
-        let links = world.robot.chain.links();
-        let frame = |c: usize| links[world.robot.capsules[c].link].frame;
-        let pair_reach = world
-            .self_pairs
-            .iter()
-            .map(|&(p, q)| {
-                let (kp, kq) = (frame(p), frame(q));
-                if kp <= kq {
-                    (q, kp)
-                } else {
-                    (p, kq)
-                }
-            })
-            .collect();
         let n_pairs = world.self_pairs.len();
         Self {
-            pair_reach,
             world,
             settings,
             caps: Vec::new(),
@@ -263,6 +233,7 @@ impl<'a> Validator<'a> {
             margins: ClearanceMargins::default(),
             settle_certified: true,
             pair_witnesses: vec![PairWitnesses::default(); n_pairs],
+            measured_self: PairMemory::new(n_pairs),
         }
     }
 
@@ -403,9 +374,10 @@ impl<'a> Validator<'a> {
                     return slack;
                 }
                 let sc = self.self_clearance(k);
-                self.self_distance(k, &f, &mut link_poses, sc, sc + self_decide) - sc
+                self.self_distance(k, q, &f, &mut link_poses, sc, sc + self_decide) - sc
             })
             .collect();
+        self.measured_self.next_state();
         StateClearance {
             obstacle_slack,
             nearest_obstacle,
@@ -474,12 +446,14 @@ impl<'a> Validator<'a> {
         }
     }
 
-    /// Self pair `k` of the checked pairs, which must keep `sc` apart: the capsule distance,
-    /// then for a mesh robot whose capsules overlap within `sc`, the spheres where their
-    /// bound reaches `sphere_decide_m`, else the hulls (capsule k = collision link k).
+    /// Self pair `k` of the checked pairs at `q`, which must keep `sc` apart: the capsule
+    /// distance, then for a mesh robot whose capsules overlap within `sc`, a distance
+    /// remembered from a recent state or the spheres, where their bound reaches
+    /// `sphere_decide_m`, else the hulls (capsule k = collision link k).
     fn self_distance(
         &mut self,
         k: usize,
+        q: &JointVector,
         f: &[Isometry3; DOF + 1],
         link_poses: &mut Option<Vec<Isometry3>>,
         sc: f64,
@@ -492,10 +466,16 @@ impl<'a> Validator<'a> {
             // Bounding capsules of neighbouring links overlap by design: they decide nothing.
             Some(cm) if bound < sc => {
                 if sphere_decide_m.is_finite() {
+                    let reach = &self.world.pair_reach[k];
+                    let remembered = self.measured_self.lower_bound(k, reach, q);
+                    if remembered >= sphere_decide_m {
+                        return remembered;
+                    }
                     if let Some(lb) =
                         self.world
                             .sphere_pair_bound(&mut self.placed, a, b, sphere_decide_m)
                     {
+                        self.measured_self.remember(k, q, lb);
                         return lb;
                     }
                 }
@@ -503,7 +483,16 @@ impl<'a> Validator<'a> {
                 let hull = cm.pair_distance(poses, a, b, sc + HULL_MARGIN_M);
                 // Mesh layer: only where the hulls would refuse the pair.
                 let witnesses = &mut self.pair_witnesses[k];
-                cm.refined_pair_distance(poses, (a, b), hull, sc, sc + HULL_MARGIN_M, witnesses)
+                let d = cm.refined_pair_distance(
+                    poses,
+                    (a, b),
+                    hull,
+                    sc,
+                    sc + HULL_MARGIN_M,
+                    witnesses,
+                );
+                self.measured_self.remember(k, q, d);
+                d
             }
             _ => bound,
         }
@@ -523,23 +512,12 @@ impl<'a> Validator<'a> {
         self.state_fault(q).is_none()
     }
 
-    /// Upper bound on how far the bodies of checked self pair `k` move relative to each
-    /// other along the straight motion `qa → qb`: the distance between two bodies is the same
-    /// in the frame of either, and in the frame of the inner one (joint frame `k0`) only the
-    /// joints from `k0` on move the outer one, by at most its reach about each
-    /// ([`ArmWorld::reach`]); the joints before `k0` carry both rigidly. Far below the sum
-    /// of their world motions for neighbouring links as the shoulder swings.
+    /// [`ArmWorld::pair_motion_bound`]: how much the distance between the bodies of checked
+    /// self pair `k` can change along the straight motion `qa → qb`.
     #[must_use]
     #[inline]
     pub fn pair_motion_bound(&self, k: usize, qa: &JointVector, qb: &JointVector) -> f64 {
-        let (outer, first_joint) = self.pair_reach[k];
-        relative_motion_bound(&self.world.reach[outer], first_joint, qa, qb)
-    }
-
-    /// Per checked self pair, its outer body and the first joint that moves the two apart
-    /// (what [`Self::pair_motion_bound`] sums over).
-    pub(crate) fn pair_reach(&self) -> &[(usize, usize)] {
-        &self.pair_reach
+        self.world.pair_motion_bound(k, qa, qb)
     }
 
     /// Marks in `certified` the capsules and self pairs the motion bound certifies free along
@@ -1099,7 +1077,6 @@ mod tests {
 /// The hull layer on the UR5 + Robotiq read with its meshes.
 #[cfg(test)]
 pub(crate) mod mesh_tests {
-    use super::super::link_distance::tests::shape_vertices_in_link_frames;
     pub(crate) use super::super::link_distance::tests::ur5_robotiq;
     use super::*;
     use crate::geometry::{ConvexPolyhedron, Scene};
@@ -1245,10 +1222,13 @@ pub(crate) mod mesh_tests {
         let scene = Scene::new(Vec::new(), 0.0).unwrap();
         let v = Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
         let cm = robot.collision.as_ref().unwrap();
-        let verts = shape_vertices_in_link_frames(&robot);
         let lims = robot.chain.position_limits();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(34);
         let (mut tightest, mut loosest_ratio) = (0.0f64, 1.0f64);
+        // The hull distance (clamped at contact), judged with a cutoff far beyond the arm.
+        let distance = |poses: &[Isometry3], (a, b): (usize, usize)| {
+            cm.pair_distance(poses, a, b, 10.0).max(0.0)
+        };
         for _ in 0..60 {
             let qa: JointVector =
                 std::array::from_fn(|i| rng.gen_range(lims[i].0.max(-3.2)..lims[i].1.min(3.2)));
@@ -1260,28 +1240,40 @@ pub(crate) mod mesh_tests {
                 let pq = cm.link_poses(&robot.chain, &q);
                 for (k, &(p, o)) in v.world.self_pairs.iter().enumerate() {
                     let bound = v.pair_motion_bound(k, &qa, &q);
+                    let change = (distance(&pq, (p, o)) - distance(&pa, (p, o))).abs();
+                    assert!(change <= bound + 1e-9, "pair {p}-{o}: {change} > {bound}");
+                    tightest = tightest.max(change / bound.max(1e-12));
                     let sum = v.world.motion_bound(p, &qa, &q) + v.world.motion_bound(o, &qa, &q);
-                    let (outer, _) = v.pair_reach[k];
-                    let inner = if outer == o { p } else { o };
-                    let (rel_a, rel_q) = (
-                        pa[inner].inverse() * pa[outer],
-                        pq[inner].inverse() * pq[outer],
-                    );
-                    for x in &verts[outer] {
-                        let moved = (rel_q * x - rel_a * x).norm();
-                        assert!(moved <= bound + 1e-12, "pair {p}-{o}: {moved} > {bound}");
-                        tightest = tightest.max(moved / bound.max(1e-12));
-                    }
                     if sum > 1e-6 {
                         loosest_ratio = loosest_ratio.min(bound / sum);
                     }
                 }
             }
         }
-        assert!(tightest > 0.5, "the bound is loose everywhere: {tightest}");
+        assert!(tightest > 0.3, "the bound is loose everywhere: {tightest}");
         assert!(
             loosest_ratio < 0.2,
             "never much below the world bounds: {loosest_ratio}"
+        );
+        // The base is round about the shoulder-pan axis: turning it alone barely changes the
+        // base's distance to the upper arm, however far the upper arm swings.
+        use crate::arm::body_name;
+        let named = |n: &str| {
+            (0..cm.links().len())
+                .find(|&b| body_name(&robot, b) == n)
+                .unwrap()
+        };
+        let (base, upper) = (named("base_link"), named("upper_arm_link"));
+        let k = (v.world.self_pairs.iter())
+            .position(|&pair| pair == (base, upper) || pair == (upper, base))
+            .expect("base-upper arm is a checked pair");
+        let (qa, mut qb) = ([0.0; DOF], [0.0; DOF]);
+        qb[0] = 0.1;
+        let pan_only = v.pair_motion_bound(k, &qa, &qb);
+        assert!(
+            pan_only < 0.3 * v.world.motion_bound(upper, &qa, &qb),
+            "{pan_only} vs the upper arm's own motion {}",
+            v.world.motion_bound(upper, &qa, &qb)
         );
     }
 

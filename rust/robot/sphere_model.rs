@@ -8,7 +8,7 @@ use super::bounds::SphereBound;
 use super::sphere_cover::{cover_capsule, enclosing_ball, PointHull, SphereCoverSettings};
 use crate::geometry::{HalfSpaces, SphereSoa, SPHERE_LANES};
 use crate::kinematics::{RobotModel, DOF};
-use crate::math::{Isometry3, Point3, RigidMatrix};
+use crate::math::{Isometry3, Point3, RigidMatrix, Vector3};
 
 /// Covering spheres of every collision body of a robot.
 #[derive(Debug, Clone, PartialEq)]
@@ -75,22 +75,38 @@ pub struct BodyReach {
     /// Largest distance from the axis of the joint that turns the frame (through its origin,
     /// fixed in it); `from_origin_m` for bodies on the base.
     pub from_own_axis_m: f64,
+    /// Largest distance from the axis of the next joint, the one the frame carries (fixed in
+    /// it: a pair's outer body turning about it moves relative to this body no more than
+    /// this body would turning the other way); infinite for bodies on the last frame.
+    pub from_next_axis_m: f64,
 }
 
 impl BodyReach {
-    /// The reach of the hull of `points` grown by `rounding`, about `axis` (unit) when given.
-    fn of(points: &[Point3], rounding: f64, axis: Option<&crate::math::Vector3>) -> Self {
-        let from_origin_m = points.iter().map(|p| p.coords.norm()).fold(0.0, f64::max) + rounding;
-        let from_own_axis_m = axis.map_or(from_origin_m, |a| {
+    /// The reach of the hull of `points` grown by `rounding`, about `own_axis` (unit, through
+    /// the origin) and `next_axis` (a point on it and its unit direction) when given.
+    fn of(
+        points: &[Point3],
+        rounding: f64,
+        own_axis: Option<&Vector3>,
+        next_axis: Option<(Point3, Vector3)>,
+    ) -> Self {
+        let from_line = |origin: &Point3, a: &Vector3| {
             points
                 .iter()
-                .map(|p| (p.coords - a * a.dot(&p.coords)).norm())
+                .map(|p| {
+                    let v = p - origin;
+                    (v - a * a.dot(&v)).norm()
+                })
                 .fold(0.0, f64::max)
                 + rounding
-        });
+        };
+        let from_origin_m = points.iter().map(|p| p.coords.norm()).fold(0.0, f64::max) + rounding;
+        let from_own_axis_m = own_axis.map_or(from_origin_m, |a| from_line(&Point3::origin(), a));
+        let from_next_axis_m = next_axis.map_or(f64::INFINITY, |(o, a)| from_line(&o, &a));
         Self {
             from_origin_m,
             from_own_axis_m,
+            from_next_axis_m,
         }
     }
 }
@@ -188,10 +204,17 @@ impl SphereModel {
                 .checked_sub(1)
                 .and_then(|i| joints.get(i))
                 .map(|j| j.axis.into_inner());
+            // Joint k turns frame k + 1 about its axis through that frame's origin: in frame k
+            // a fixed line.
+            let next_axis = joints.get(k).map(|j| {
+                let through = Point3::from(j.origin.translation.vector);
+                (through, j.origin.rotation * j.axis.into_inner())
+            });
             model.reach.push(BodyReach::of(
                 &frame_points,
                 frame_rounding,
                 own_axis.as_ref(),
+                next_axis,
             ));
             model.push_body(spheres, overshoot);
             model.faces.push(faces);
