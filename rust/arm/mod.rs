@@ -5,6 +5,7 @@ pub mod allowed_contacts;
 pub mod link_distance;
 mod pair_memory;
 pub mod posture_apf;
+mod recent_states;
 pub mod state_screen;
 pub mod validate;
 

@@ -38,6 +38,7 @@
 
 use super::link_distance::ArmWorld;
 use super::pair_memory::PairMemory;
+use super::recent_states::{RecentStates, StateKey};
 use crate::kinematics::{JointVector, WorldCapsule, DOF};
 use crate::math::Isometry3;
 use crate::robot::{CollisionModel, PairWitnesses, PlacedSpheres};
@@ -167,6 +168,12 @@ pub struct Validator<'a> {
     /// Per checked self pair of a mesh robot, what its layers measured at recent states: a
     /// pair that cannot have come within the sphere layer's margin since is not measured.
     measured_self: PairMemory,
+    /// The last states [`Self::clearance`] measured, with what they were measured under.
+    recent: RecentStates,
+    /// Which margins are in force for [`Self::recent`]: 0 for none, else a number no earlier
+    /// margins had.
+    margins_epoch: u64,
+    margins_set: u64,
 }
 
 /// Per capsule (against every obstacle) and per checked self pair, whether the motion bound
@@ -234,6 +241,9 @@ impl<'a> Validator<'a> {
             settle_certified: true,
             pair_witnesses: vec![PairWitnesses::default(); n_pairs],
             measured_self: PairMemory::new(n_pairs),
+            recent: RecentStates::default(),
+            margins_epoch: 0,
+            margins_set: 0,
         }
     }
 
@@ -307,9 +317,24 @@ impl<'a> Validator<'a> {
     }
 
     /// Clearances at `q` (no limit check): per capsule its obstacle slack, per checked pair
-    /// its self slack, each from the cheapest layer that decides it.
+    /// its self slack, each from the cheapest layer that decides it. A state measured lately
+    /// under the same clearances and margins is not measured again (`recent_states`).
     pub fn clearance(&mut self, q: &JointVector) -> StateClearance {
-        self.clearance_except(q, None)
+        if self.mesh_distances_exact {
+            return self.clearance_except(q, None);
+        }
+        let key = StateKey::new(
+            q,
+            self.settings.clearance_m,
+            self.settings.self_clearance_m,
+            self.margins_epoch,
+        );
+        if let Some(c) = self.recent.get(&key) {
+            return c.clone();
+        }
+        let c = self.clearance_except(q, None);
+        self.recent.insert(key, c.clone());
+        c
     }
 
     /// [`Self::clearance`] but for the capsules and pairs `settled` holds, whose slacks are
@@ -708,8 +733,12 @@ impl<'a> Validator<'a> {
         path: &[JointVector],
         margins: ClearanceMargins,
     ) -> (PathReport, ClearanceMargins) {
+        let any = !(margins.obstacle_m.is_empty() && margins.self_m.is_empty());
+        self.margins_set += 1;
+        self.margins_epoch = if any { self.margins_set } else { 0 };
         self.margins = margins;
         let report = self.path(path);
+        self.margins_epoch = 0;
         (report, std::mem::take(&mut self.margins))
     }
 

@@ -627,7 +627,10 @@ mod tests {
         let s = RrtSettings::default();
         let budget = Budget::new(f64::INFINITY, 4000).unwrap();
         let r1 = rrt_connect(&mut v, &QA, &QB, &s, &budget);
-        let r2 = rrt_connect(&mut v, &QA, &QB, &s, &budget);
+        // A fresh validator: the first one keeps its last states measured.
+        let mut fresh =
+            Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
+        let r2 = rrt_connect(&mut fresh, &QA, &QB, &s, &budget);
         let p = r1.path.clone().expect("a path");
         assert_eq!(r1, r2);
         assert!(r1.samples > 0 && r1.states_checked > 0, "{r1:?}");
@@ -686,7 +689,6 @@ mod tests {
         // domain they go on checking.
         let robot = RobotModel::aubo_i10();
         let scene = case1();
-        let mut v = Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
         let tiny = DynamicDomain {
             domain_radius_rad: 1e-9,
             domain_alpha: 0.0,
@@ -701,16 +703,17 @@ mod tests {
         };
         let budget = Budget::unlimited();
         let run = |v: &mut Validator<'_>, st: RrtSettings| rrt_connect(v, &QA, &QB, &st, &budget);
-        let dd_a = run(&mut v, s(Some(tiny), 2000));
-        let dd_b = run(&mut v, s(Some(tiny), 4000));
+        let fresh = || Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
+        let dd_a = run(&mut fresh(), s(Some(tiny), 2000));
+        let dd_b = run(&mut fresh(), s(Some(tiny), 4000));
         assert_eq!(dd_a.path, None, "{dd_a:?}");
         assert_eq!(
             (dd_a.states_checked, dd_a.nodes),
             (dd_b.states_checked, dd_b.nodes)
         );
         assert_eq!(dd_b.samples, 4000);
-        let plain_a = run(&mut v, s(None, 20));
-        let plain_b = run(&mut v, s(None, 40));
+        let plain_a = run(&mut fresh(), s(None, 20));
+        let plain_b = run(&mut fresh(), s(None, 40));
         assert!(
             plain_b.path.is_some() || plain_b.states_checked > plain_a.states_checked,
             "{plain_a:?} {plain_b:?}"
