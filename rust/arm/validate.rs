@@ -42,6 +42,7 @@ use super::recent_states::{RecentStates, StateKey};
 use crate::kinematics::{JointVector, WorldCapsule, DOF};
 use crate::math::Isometry3;
 use crate::robot::{CollisionModel, PairWitnesses, PlacedSpheres};
+use std::rc::Rc;
 
 /// Capsule slack (m) below which a mesh robot's link–obstacle and link–link pairs are
 /// measured on the hulls. Beyond the contact decision it gives the motion bound room: a
@@ -183,6 +184,16 @@ struct Certified {
     obstacle: Vec<bool>,
     self_pairs: Vec<bool>,
 }
+
+/// A part of a motion still to check: its ends, their clearances (shared with the neighbouring
+/// part) and the pairs certified on an enclosing part.
+type Segment = (
+    JointVector,
+    JointVector,
+    Rc<StateClearance>,
+    Rc<StateClearance>,
+    Certified,
+);
 
 /// Slacks a midpoint takes without measuring, from the pairs certified on the segment it
 /// splits: `(slack, nearest obstacle)` per capsule, the slack per self pair, `None` where
@@ -576,38 +587,36 @@ impl<'a> Validator<'a> {
     }
 
     /// The slacks the midpoint of `qa → qb` (ends' clearances `a`, `b`) takes unmeasured for
-    /// the pairs `certified` marks: a pair's slack anywhere on the segment is at least an
-    /// end's slack less its motion bound from that end, half the segment's at the midpoint,
-    /// and at least 0 (certified: `a + b ≥ bound`). Only the marks certify the halves.
-    fn settled(
+    /// the pairs `certified` marks, into `out` (sized like `certified`): a pair's slack
+    /// anywhere on the segment is at least an end's slack less its motion bound from that
+    /// end, half the segment's at the midpoint, and at least 0 (certified: `a + b ≥ bound`).
+    /// Only the marks certify the halves.
+    fn settle(
         &self,
-        qa: &JointVector,
-        qb: &JointVector,
+        (qa, qb): (&JointVector, &JointVector),
         a: &StateClearance,
         b: &StateClearance,
         certified: &Certified,
-    ) -> Settled {
+        out: &mut Settled,
+    ) {
         let lower = |x: f64, y: f64, bound: f64| (x.max(y) - 0.5 * bound).max(0.0);
-        let obstacle = (certified.obstacle.iter().enumerate())
-            .map(|(c, &done)| {
-                done.then(|| {
-                    let m = self.world.motion_bound(c, qa, qb);
-                    let slack = lower(a.obstacle_slack[c], b.obstacle_slack[c], m);
-                    (slack, a.nearest_obstacle[c])
-                })
-            })
-            .collect();
-        let self_pairs = (certified.self_pairs.iter().enumerate())
-            .map(|(k, &done)| {
-                done.then(|| {
-                    let m = self.pair_motion_bound(k, qa, qb);
-                    lower(a.self_slack[k], b.self_slack[k], m)
-                })
-            })
-            .collect();
-        Settled {
-            obstacle,
-            self_pairs,
+        for (c, (&done, o)) in certified.obstacle.iter().zip(&mut out.obstacle).enumerate() {
+            *o = done.then(|| {
+                let m = self.world.motion_bound(c, qa, qb);
+                let slack = lower(a.obstacle_slack[c], b.obstacle_slack[c], m);
+                (slack, a.nearest_obstacle[c])
+            });
+        }
+        for (k, (&done, o)) in certified
+            .self_pairs
+            .iter()
+            .zip(&mut out.self_pairs)
+            .enumerate()
+        {
+            *o = done.then(|| {
+                let m = self.pair_motion_bound(k, qa, qb);
+                lower(a.self_slack[k], b.self_slack[k], m)
+            });
         }
     }
 
@@ -624,17 +633,17 @@ impl<'a> Validator<'a> {
     ) -> Result<(), StateFault> {
         // Explicit stack of (qa, qb, ca, cb, the pairs certified on an enclosing segment);
         // depth is bounded by the resolution.
+        let (n_capsules, n_pairs) = (self.world.n_capsules(), self.world.self_pairs.len());
         let none = Certified {
-            obstacle: vec![false; self.world.n_capsules()],
-            self_pairs: vec![false; self.world.self_pairs.len()],
+            obstacle: vec![false; n_capsules],
+            self_pairs: vec![false; n_pairs],
         };
-        let mut stack: Vec<(
-            JointVector,
-            JointVector,
-            StateClearance,
-            StateClearance,
-            Certified,
-        )> = vec![(*qa, *qb, ca, cb, none)];
+        // Filled anew for each midpoint; the ends' clearances shared by the two halves.
+        let mut settled = Settled {
+            obstacle: vec![None; n_capsules],
+            self_pairs: vec![None; n_pairs],
+        };
+        let mut stack: Vec<Segment> = vec![(*qa, *qb, Rc::new(ca), Rc::new(cb), none)];
         let mut guard = 0usize;
         while let Some((a, b, sa, sb, mut certified)) = stack.pop() {
             guard += 1;
@@ -659,7 +668,7 @@ impl<'a> Validator<'a> {
             }
             let m: JointVector = std::array::from_fn(|i| 0.5 * (a[i] + b[i]));
             let sm = if self.settle_certified {
-                let settled = self.settled(&a, &b, &sa, &sb, &certified);
+                self.settle((&a, &b), &sa, &sb, &certified, &mut settled);
                 self.clearance_except(&m, Some(&settled))
             } else {
                 certified.clear();
@@ -669,7 +678,8 @@ impl<'a> Validator<'a> {
             if let Some(f) = self.collision_fault(&sm) {
                 return Err(f);
             }
-            stack.push((m, b, sm.clone(), sb, certified.clone()));
+            let sm = Rc::new(sm);
+            stack.push((m, b, Rc::clone(&sm), sb, certified.clone()));
             stack.push((a, m, sa, sm, certified));
         }
         Ok(())
