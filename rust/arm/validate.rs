@@ -18,6 +18,10 @@
 //! source mesh. Obstacle pairs skip the mesh query where the hull's witness point shows the
 //! mesh nearer than the clearance anyway (the refusal stands; resolve's end distances, which
 //! set the working clearance, are always measured: [`Validator::mesh_distances_exact`]).
+//! A mesh robot's self pair measured at a recent state is not measured again while its
+//! distance then, less what the joints moved its bodies relative to each other since,
+//! stays beyond the sphere layer's margin (`pair_memory`); a state asked again under the
+//! same clearances and margins is answered from the last few measured (`recent_states`).
 //! Every slack is therefore a lower bound of (true distance − clearance) on the robot's own
 //! geometry, which is all the certification below needs: the meshes lie inside the hulls,
 //! and these inside the capsules whose motion bound it uses.
@@ -25,8 +29,9 @@
 //! A motion (straight line in joint space) is checked by bisection:
 //! a sub-segment is *certified* free when the clearances at its two ends exceed what the
 //! capsules can move in between (the per-capsule bound of [`ArmWorld::motion_bound`]; for a
-//! self pair what its two bodies can move relative to each other,
-//! [`Validator::pair_motion_bound`], which the joints below both leave out), and
+//! self pair how much their distance can change, [`Validator::pair_motion_bound`]: the
+//! joints below both leave it unchanged, each other moves it by at most the smaller of the
+//! two bodies' reaches about its axis), and
 //! otherwise split until its joint step is ≤ `joint_step_rad` and its tool step ≤
 //! `tool_step_m`, where both ends must be valid. Certification is per pair (a capsule against
 //! every obstacle, a self pair): a pair certified on a segment is free on all of it, so the

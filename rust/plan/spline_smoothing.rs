@@ -38,7 +38,8 @@
 //!   `Σ_j dev_j · reach_cj` ([`ArmWorld::motion_bound`](crate::arm::ArmWorld::motion_bound)),
 //!   and each checked self pair's by what the deviation can move its two bodies relative to
 //!   each other ([`Validator::pair_motion_bound`]: the joints from the inner body's frame on,
-//!   at the outer body's reach) ([`Validator::path_with_margins`]): no capsule of the
+//!   each at the smaller of the two bodies' reaches about it)
+//!   ([`Validator::path_with_margins`]): no capsule of the
 //!   continuous curve is farther than its margin from the same capsule on the validated
 //!   chord, nor a pair's bodies nearer by more than the pair's, so the *continuous spline*
 //!   keeps `clearance_m` (and the self clearance) wherever its chords do. A blend's `q''` is
