@@ -46,7 +46,7 @@ use super::pair_memory::PairMemory;
 use super::recent_states::{RecentStates, StateKey};
 use crate::kinematics::{JointVector, WorldCapsule, DOF};
 use crate::math::Isometry3;
-use crate::robot::{CollisionModel, PairWitnesses, PlacedSpheres};
+use crate::robot::{CollisionModel, PairWitnesses, PlacedSpheres, SphereModel};
 use std::rc::Rc;
 
 /// Capsule slack (m) below which a mesh robot's link–obstacle and link–link pairs are
@@ -367,9 +367,6 @@ impl<'a> Validator<'a> {
                 0.0,
             ),
         );
-        self.world
-            .robot
-            .capsules_world_from_frames(&f, &mut self.caps);
         let tool = (f[DOF] * self.world.robot.chain.joint6_from_flange())
             .translation
             .vector
@@ -378,12 +375,17 @@ impl<'a> Validator<'a> {
         // when some pair reaches the hull layer.
         let mut link_poses: Option<Vec<Isometry3>> = None;
         let decide = self.sphere_decides_beyond_m.min(self.lookahead);
-        if decide.is_finite() {
-            self.world
-                .spheres
-                .place(self.world.robot, &f, &mut self.placed);
-        } else {
+        let robot = self.world.robot;
+        // The capsules from the link poses the spheres are placed at, when they are.
+        let placed_capsules = decide.is_finite() && {
+            self.world.spheres.place(robot, &f, &mut self.placed);
+            SphereModel::world_capsules(robot, &self.placed, &mut self.caps)
+        };
+        if !decide.is_finite() {
             self.placed.bounding.clear();
+        }
+        if !placed_capsules {
+            robot.capsules_world_from_frames(&f, &mut self.caps);
         }
         let self_decide = decide.min(SPHERE_SELF_DECIDES_BEYOND_M);
         let mut min_distance = f64::INFINITY;

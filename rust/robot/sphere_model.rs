@@ -7,7 +7,7 @@
 use super::bounds::SphereBound;
 use super::sphere_cover::{cover_capsule, enclosing_ball, PointHull, SphereCoverSettings};
 use crate::geometry::{HalfSpaces, SphereSoa, SPHERE_LANES};
-use crate::kinematics::{RobotModel, DOF};
+use crate::kinematics::{RobotModel, WorldCapsule, DOF};
 use crate::math::{Isometry3, Point3, RigidMatrix, Vector3};
 
 /// Covering spheres of every collision body of a robot.
@@ -334,6 +334,25 @@ impl SphereModel {
                 .push((Point3::from(m.apply(bs.center.coords.into())), bs.radius));
             out.world_from_body_matrix.push(m);
         }
+    }
+
+    /// The robot's capsules in the world at the link poses [`Self::place`] put in `placed`
+    /// (one pose product per link and state, shared with the spheres), into `out`; false,
+    /// and `out` untouched, when `placed` does not hold a pose for every capsule.
+    pub fn world_capsules(
+        robot: &RobotModel,
+        placed: &PlacedSpheres,
+        out: &mut [WorldCapsule],
+    ) -> bool {
+        let m = &placed.world_from_body_matrix;
+        if m.len() != robot.capsules.len() || out.len() != m.len() {
+            return false;
+        }
+        for ((c, o), m) in robot.capsules.iter().zip(out.iter_mut()).zip(m) {
+            let at = |p: &Point3| Point3::from(m.apply(p.coords.into()));
+            *o = (at(&c.p0), at(&c.p1), c.radius);
+        }
+        true
     }
 
     /// The placed world spheres, body `b`'s among them (at [`Self::range`]`(b)`).
