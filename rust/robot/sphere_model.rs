@@ -389,6 +389,47 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     #[test]
+    fn world_capsules_from_the_placed_links_are_the_chains_capsules() {
+        let robot = RobotModel::aubo_i10();
+        let m = SphereModel::of_robot(&robot, &SphereCoverSettings::default());
+        let n = robot.capsules.len();
+        let origin = (Point3::origin(), Point3::origin(), 0.0);
+        let (mut placed_caps, mut chain_caps) = (vec![origin; n], vec![origin; n]);
+        let mut placed = PlacedSpheres::default();
+        assert!(!SphereModel::world_capsules(
+            &robot,
+            &placed,
+            &mut placed_caps
+        ));
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        for _ in 0..200 {
+            let q: crate::kinematics::JointVector =
+                std::array::from_fn(|_| rng.gen_range(-3.0..3.0));
+            let f = robot.chain.joint_frames(&q);
+            m.place(&robot, &f, &mut placed);
+            assert!(SphereModel::world_capsules(
+                &robot,
+                &placed,
+                &mut placed_caps
+            ));
+            robot.capsules_world_from_frames(&f, &mut chain_caps);
+            for (a, b) in placed_caps.iter().zip(&chain_caps) {
+                assert!(
+                    (a.0 - b.0).norm() < 1e-12 && (a.1 - b.1).norm() < 1e-12,
+                    "{a:?} {b:?}"
+                );
+                assert_eq!(a.2, b.2);
+            }
+        }
+        // Too short an output: refused, untouched.
+        assert!(!SphereModel::world_capsules(
+            &robot,
+            &placed,
+            &mut chain_caps[..n - 1]
+        ));
+    }
+
+    #[test]
     fn capsule_robot_spheres_cover_its_capsules() {
         let robot = RobotModel::aubo_i10();
         let m = SphereModel::of_robot(&robot, &SphereCoverSettings::default());
