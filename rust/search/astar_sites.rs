@@ -35,8 +35,10 @@ use crate::math::Point3;
 /// Sweeps of the bends' slide.
 const SLIDE_SWEEPS: usize = 32;
 /// A bend moves only when the path gets shorter by more than this fraction of its two
-/// segments (smaller gains are far below the search's 1% and cost sweeps).
-const SLIDE_MIN_GAIN: f64 = 1e-7;
+/// segments: smaller gains are far below the search's 1% and cost sweeps (bends on nearby
+/// edges creep towards each other). At 1e-7, case4's slide looked at bends 149 times; at 1e-5
+/// 83, the paths at most 2e-4 longer; at 1e-4, env2 0.03% longer.
+const SLIDE_MIN_GAIN: f64 = 1e-5;
 
 /// An open-list entry in 16 bytes, popped smallest `f` first, ties to the smaller `h` (the
 /// deeper site), then to the smaller id: `f` and `h` are non-negative, so their bits order as
