@@ -39,6 +39,10 @@ const SLIDE_SWEEPS: usize = 32;
 /// edges creep towards each other). At 1e-7, case4's slide looked at bends 149 times; at 1e-5
 /// 83, the paths at most 2e-4 longer; at 1e-4, env2 0.03% longer.
 const SLIDE_MIN_GAIN: f64 = 1e-5;
+/// How far past its minimiser a bend moves along the part it is on (1: to it), when that
+/// gains enough: case4's slide looked at bends 83 times at 1, 60 at 1.3, 50 at 1.5 (with more
+/// tests), 93 at 1.8; the paths as long or shorter by up to 1e-4.
+const SLIDE_OVER: f64 = 1.3;
 
 /// An open-list entry in 16 bytes, popped smallest `f` first, ties to the smaller `h` (the
 /// deeper site), then to the smaller id: `f` and `h` are non-negative, so their bits order as
@@ -362,10 +366,39 @@ fn slide(
             places.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             for &(_, p, on) in &places {
                 let part = &graph.parts[p as usize];
-                let q = push_out(&scene.obstacles()[part.obstacle].inflated, &on);
-                if through(&q, &prev, &next) >= enough || !allowed(&q, [&prev, &next]) {
-                    continue;
-                }
+                let poly = &scene.obstacles()[part.obstacle].inflated;
+                // Along the part it is on, the bend goes past the minimiser (neighbours that
+                // move towards each other creep there in many small steps), if that still
+                // gains enough; else to the minimiser.
+                let past = match bends[i].on {
+                    On::Part(cur) if cur == p => {
+                        let e = part.b - part.a;
+                        let t_of = |x: &Point3| (x - part.a).dot(&e) / e.norm_squared();
+                        let t0 = t_of(&bends[i].pos);
+                        let t = t0 + SLIDE_OVER * (t_of(&on) - t0);
+                        let past = if t <= 0.0 {
+                            part.a
+                        } else if t >= 1.0 {
+                            part.b
+                        } else {
+                            part.a + e * t
+                        };
+                        let q = push_out(poly, &past);
+                        (through(&q, &prev, &next) < enough && allowed(&q, [&prev, &next]))
+                            .then_some((past, q))
+                    }
+                    _ => None,
+                };
+                let (on, q) = match past {
+                    Some(pq) => pq,
+                    None => {
+                        let q = push_out(poly, &on);
+                        if through(&q, &prev, &next) >= enough || !allowed(&q, [&prev, &next]) {
+                            continue;
+                        }
+                        (on, q)
+                    }
+                };
                 // At a vertex the bend may go on along the vertex's other edges.
                 let end = if on == part.a {
                     part.ends[0]
