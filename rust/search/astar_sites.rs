@@ -434,8 +434,52 @@ fn slide(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::search::test_support::{budget, TABLE1};
-    use crate::search::{improved_astar, SearchSettings};
+    use crate::search::test_support::{assert_free_path, budget, random_boxes, table3, TABLE1};
+    use crate::search::{improved_astar, path_length, SearchSettings};
+
+    /// The slide (with its over-relaxed moves) only ever shortens: on Table I, Table III and
+    /// blocked random three-box scenes the taut path is free and no longer than the chain over
+    /// the sites it came from, and shorter wherever the chain bends at a site in mid-edge.
+    #[test]
+    fn taut_paths_are_free_and_no_longer_than_their_chains() {
+        let mut cases: Vec<(Scene, Point3, Point3)> = TABLE1
+            .iter()
+            .map(|e| (e.scene(), e.start(), e.goal()))
+            .collect();
+        cases.extend(table3().into_iter().map(|c| (c.scene, c.start, c.goal)));
+        for seed in 0..60u64 {
+            let scene = random_boxes(3, 8.0, seed);
+            let (s, g) = (Point3::new(-2.0, 4.0, 4.0), Point3::new(10.0, 4.0, 4.0));
+            if !scene.contains_point(&s)
+                && !scene.contains_point(&g)
+                && scene.segment_collides(&s, &g)
+            {
+                cases.push((scene, s, g));
+            }
+        }
+        let mut shorter = 0;
+        for (k, (scene, s, g)) in cases.iter().enumerate() {
+            let cache = scene.search_cache();
+            let graph = cache.site_graph(scene).unwrap();
+            let b = budget();
+            let mut stats = SearchStats::start(&b);
+            let mut scratch = Scratch::default();
+            let chain = find_chain(scene, cache, graph, s, g, &mut stats, &mut scratch).unwrap();
+            let over_sites: Vec<Point3> = std::iter::once(*s)
+                .chain(chain.iter().map(|&v| graph.sites[v as usize].pos))
+                .chain(std::iter::once(*g))
+                .collect();
+            let points = taut(scene, cache, graph, s, g, &chain, &mut stats);
+            assert_free_path(scene, &points, s, g);
+            let (len, chain_len) = (path_length(&points), path_length(&over_sites));
+            assert!(
+                len <= chain_len * (1.0 + 1e-12),
+                "case {k}: {len} > {chain_len}"
+            );
+            shorter += usize::from(len < chain_len * (1.0 - 1e-6));
+        }
+        assert!(2 * shorter > cases.len(), "{shorter} of {}", cases.len());
+    }
 
     /// The scratch carries nothing from one query to the next: queries on other scenes in
     /// between, and the stamp wrapping round, leave a query's result as it was.
