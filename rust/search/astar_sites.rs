@@ -35,8 +35,14 @@ use crate::math::Point3;
 /// Sweeps of the bends' slide.
 const SLIDE_SWEEPS: usize = 32;
 /// A bend moves only when the path gets shorter by more than this fraction of its two
-/// segments (smaller gains are far below the search's 1% and cost sweeps).
-const SLIDE_MIN_GAIN: f64 = 1e-7;
+/// segments: smaller gains are far below the search's 1% and cost sweeps (bends on nearby
+/// edges creep towards each other). At 1e-7, case4's slide looked at bends 149 times; at 1e-5
+/// 83, the paths at most 2e-4 longer; at 1e-4, env2 0.03% longer.
+const SLIDE_MIN_GAIN: f64 = 1e-5;
+/// How far past its minimiser a bend moves along the part it is on (1: to it), when that
+/// gains enough: case4's slide looked at bends 83 times at 1, 60 at 1.3, 50 at 1.5 (with more
+/// tests), 93 at 1.8; the paths as long or shorter by up to 1e-4.
+const SLIDE_OVER: f64 = 1.3;
 
 /// An open-list entry in 16 bytes, popped smallest `f` first, ties to the smaller `h` (the
 /// deeper site), then to the smaller id: `f` and `h` are non-negative, so their bits order as
@@ -360,10 +366,39 @@ fn slide(
             places.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             for &(_, p, on) in &places {
                 let part = &graph.parts[p as usize];
-                let q = push_out(&scene.obstacles()[part.obstacle].inflated, &on);
-                if through(&q, &prev, &next) >= enough || !allowed(&q, [&prev, &next]) {
-                    continue;
-                }
+                let poly = &scene.obstacles()[part.obstacle].inflated;
+                // Along the part it is on, the bend goes past the minimiser (neighbours that
+                // move towards each other creep there in many small steps), if that still
+                // gains enough; else to the minimiser.
+                let past = match bends[i].on {
+                    On::Part(cur) if cur == p => {
+                        let e = part.b - part.a;
+                        let t_of = |x: &Point3| (x - part.a).dot(&e) / e.norm_squared();
+                        let t0 = t_of(&bends[i].pos);
+                        let t = t0 + SLIDE_OVER * (t_of(&on) - t0);
+                        let past = if t <= 0.0 {
+                            part.a
+                        } else if t >= 1.0 {
+                            part.b
+                        } else {
+                            part.a + e * t
+                        };
+                        let q = push_out(poly, &past);
+                        (through(&q, &prev, &next) < enough && allowed(&q, [&prev, &next]))
+                            .then_some((past, q))
+                    }
+                    _ => None,
+                };
+                let (on, q) = match past {
+                    Some(pq) => pq,
+                    None => {
+                        let q = push_out(poly, &on);
+                        if through(&q, &prev, &next) >= enough || !allowed(&q, [&prev, &next]) {
+                            continue;
+                        }
+                        (on, q)
+                    }
+                };
                 // At a vertex the bend may go on along the vertex's other edges.
                 let end = if on == part.a {
                     part.ends[0]
@@ -399,8 +434,52 @@ fn slide(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::search::test_support::{budget, TABLE1};
-    use crate::search::{improved_astar, SearchSettings};
+    use crate::search::test_support::{assert_free_path, budget, random_boxes, table3, TABLE1};
+    use crate::search::{improved_astar, path_length, SearchSettings};
+
+    /// The slide (with its over-relaxed moves) only ever shortens: on Table I, Table III and
+    /// blocked random three-box scenes the taut path is free and no longer than the chain over
+    /// the sites it came from, and shorter wherever the chain bends at a site in mid-edge.
+    #[test]
+    fn taut_paths_are_free_and_no_longer_than_their_chains() {
+        let mut cases: Vec<(Scene, Point3, Point3)> = TABLE1
+            .iter()
+            .map(|e| (e.scene(), e.start(), e.goal()))
+            .collect();
+        cases.extend(table3().into_iter().map(|c| (c.scene, c.start, c.goal)));
+        for seed in 0..60u64 {
+            let scene = random_boxes(3, 8.0, seed);
+            let (s, g) = (Point3::new(-2.0, 4.0, 4.0), Point3::new(10.0, 4.0, 4.0));
+            if !scene.contains_point(&s)
+                && !scene.contains_point(&g)
+                && scene.segment_collides(&s, &g)
+            {
+                cases.push((scene, s, g));
+            }
+        }
+        let mut shorter = 0;
+        for (k, (scene, s, g)) in cases.iter().enumerate() {
+            let cache = scene.search_cache();
+            let graph = cache.site_graph(scene).unwrap();
+            let b = budget();
+            let mut stats = SearchStats::start(&b);
+            let mut scratch = Scratch::default();
+            let chain = find_chain(scene, cache, graph, s, g, &mut stats, &mut scratch).unwrap();
+            let over_sites: Vec<Point3> = std::iter::once(*s)
+                .chain(chain.iter().map(|&v| graph.sites[v as usize].pos))
+                .chain(std::iter::once(*g))
+                .collect();
+            let points = taut(scene, cache, graph, s, g, &chain, &mut stats);
+            assert_free_path(scene, &points, s, g);
+            let (len, chain_len) = (path_length(&points), path_length(&over_sites));
+            assert!(
+                len <= chain_len * (1.0 + 1e-12),
+                "case {k}: {len} > {chain_len}"
+            );
+            shorter += usize::from(len < chain_len * (1.0 - 1e-6));
+        }
+        assert!(2 * shorter > cases.len(), "{shorter} of {}", cases.len());
+    }
 
     /// The scratch carries nothing from one query to the next: queries on other scenes in
     /// between, and the stamp wrapping round, leave a query's result as it was.
