@@ -772,6 +772,13 @@ mod tests {
     use crate::kinematics::RobotModel;
     use crate::math::{Point3, Rotation3, Vector3};
 
+    /// Batches move a validator into a worker thread: nothing in it may tie it to one.
+    #[test]
+    fn a_validator_is_send_and_sync() {
+        fn send_sync<T: Send + Sync>() {}
+        send_sync::<Validator<'static>>();
+    }
+
     fn case1() -> Scene {
         let b = |c: [f64; 3], s: [f64; 3]| {
             ConvexPolyhedron::from_box(&Point3::from(c), &Vector3::from(s), &Rotation3::identity())
