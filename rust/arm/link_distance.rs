@@ -94,9 +94,11 @@ impl<'a> ArmWorld<'a> {
         let joints = chain.joints();
         let links = chain.links();
         let spheres = robot.sphere_model();
+        // The joint frame body `c` rides on (0 = base).
+        let frame = |c: usize| links[robot.capsules[c].link].frame;
         let reach: Vec<[f64; DOF]> = (0..robot.capsules.len())
             .map(|c| {
-                let k = links[robot.capsules[c].link].frame; // body rides on joint frame k (0 = base)
+                let k = frame(c);
                 let local = spheres.body_reach(c);
                 let mut r = [0.0; DOF];
                 // Joint i (0-based) rotates frame i+1 and everything after it. The axis passes
@@ -117,7 +119,6 @@ impl<'a> ArmWorld<'a> {
                 r
             })
             .collect();
-        let frame = |c: usize| links[robot.capsules[c].link].frame;
         // How far joint `i` at or beyond body `c`'s frame `k` is from its points: exact about
         // joint k's own axis (fixed in frame k), else the chain from frame k's origin to the
         // axis plus the body's reach from that origin.

@@ -109,8 +109,9 @@ pub struct StateScreen<'a> {
     world_bounding: Vec<[f64; 3]>,
     /// The sphere layer's own placement, made only when a self pair needs its face bound.
     placed: PlacedSpheres,
-    /// Per entry of `self_pairs`, its [`ArmWorld::pair_reach`].
-    pair_reach: Vec<[f64; DOF]>,
+    /// Per entry of `self_pairs`, its index in [`ArmWorld::self_pairs`] (for its
+    /// [`ArmWorld::pair_reach`]).
+    world_pair: Vec<usize>,
     /// Per entry of `self_pairs`, its hull (then mesh) distances at recent states.
     measured_pairs: PairMemory,
     /// Per entry of `self_pairs`, its meshes' nearest triangles at the last query.
@@ -196,7 +197,6 @@ impl<'a> StateScreen<'a> {
             .collect();
         let self_pairs: Vec<(usize, usize)> =
             checked.iter().map(|&k| world.self_pairs[k]).collect();
-        let pair_reach: Vec<[f64; DOF]> = checked.iter().map(|&k| world.pair_reach[k]).collect();
         let measured_pairs = PairMemory::new(self_pairs.len());
         let pair_witnesses = vec![PairWitnesses::default(); self_pairs.len()];
         let empty = |b: usize| body_range[b].is_empty();
@@ -223,7 +223,7 @@ impl<'a> StateScreen<'a> {
             world: SphereSoa::default(),
             world_bounding: Vec::new(),
             placed: PlacedSpheres::default(),
-            pair_reach,
+            world_pair: checked,
             measured_pairs,
             pair_witnesses,
             state: None,
@@ -386,7 +386,8 @@ impl<'a> StateScreen<'a> {
             };
             let exact = self.exact_self_clearance_m;
             if let Some(q) = &self.state {
-                let remembered = self.measured_pairs.lower_bound(k, &self.pair_reach[k], q);
+                let reach = &world.pair_reach[self.world_pair[k]];
+                let remembered = self.measured_pairs.lower_bound(k, reach, q);
                 if remembered > exact + SCREEN_MARGIN_M {
                     self.pairs_reused += 1;
                     continue;

@@ -272,6 +272,8 @@ impl<'a> Validator<'a> {
         self.hull_margin = f64::INFINITY;
         self.sphere_decides_beyond_m = f64::INFINITY;
         self.settle_certified = false;
+        // States measured before were measured otherwise.
+        self.recent = RecentStates::default();
         self
     }
 
@@ -280,6 +282,7 @@ impl<'a> Validator<'a> {
     #[must_use]
     pub fn without_spheres(mut self) -> Self {
         self.sphere_decides_beyond_m = f64::INFINITY;
+        self.recent = RecentStates::default();
         self
     }
 
@@ -377,14 +380,13 @@ impl<'a> Validator<'a> {
         let decide = self.sphere_decides_beyond_m.min(self.lookahead);
         let robot = self.world.robot;
         // The capsules from the link poses the spheres are placed at, when they are.
-        let placed_capsules = decide.is_finite() && {
+        if decide.is_finite() {
             self.world.spheres.place(robot, &f, &mut self.placed);
-            SphereModel::world_capsules(robot, &self.placed, &mut self.caps)
-        };
-        if !decide.is_finite() {
+            if !SphereModel::world_capsules(robot, &self.placed, &mut self.caps) {
+                robot.capsules_world_from_frames(&f, &mut self.caps);
+            }
+        } else {
             self.placed.bounding.clear();
-        }
-        if !placed_capsules {
             robot.capsules_world_from_frames(&f, &mut self.caps);
         }
         let self_decide = decide.min(SPHERE_SELF_DECIDES_BEYOND_M);
@@ -777,6 +779,31 @@ mod tests {
     fn a_validator_is_send_and_sync() {
         fn send_sync<T: Send + Sync>() {}
         send_sync::<Validator<'static>>();
+    }
+
+    /// A state measured before [`Validator::exact`] is measured again after it: the lower
+    /// bounds the layered check keeps for far pairs are not the exact distances asked for.
+    #[test]
+    fn an_exact_validator_does_not_answer_from_states_measured_before() {
+        let robot = RobotModel::aubo_i10();
+        let scene = case1();
+        let new = || Validator::new(ArmWorld::new(&robot, &scene), ValidationSettings::default());
+        let mut reused = 0;
+        for k in 0..20 {
+            let q: JointVector =
+                std::array::from_fn(|i| START[i] + 0.1 * f64::from(k) * (i as f64 - 2.5));
+            let mut v = new();
+            let layered = v.clearance(&q).min_distance;
+            let mut v = v.exact();
+            let after = v.clearance(&q).min_distance;
+            let fresh = new().exact().clearance(&q).min_distance;
+            assert_eq!(after.to_bits(), fresh.to_bits(), "state {k}");
+            reused += usize::from(layered != fresh);
+        }
+        assert!(
+            reused > 0,
+            "no state where the layered bound differs from the exact distance"
+        );
     }
 
     fn case1() -> Scene {
