@@ -354,6 +354,8 @@ pub fn adjust_orientation_offset(
     // `wrist_jump_rad`, which is what crossing close to the wrist singularity (q5 ≈ 0)
     // takes; the straight joint motion is validated like any other.
     let mut relaxed = false;
+    let wrist = s.node_jump_rad / s.wrist_jump_rad;
+    let jump_weight = [[1.0; DOF], [1.0, 1.0, 1.0, wrist, 1.0, wrist]];
     let eval = |o: &Vector3<f64>,
                 relaxed: bool,
                 caps: &mut Vec<WorldCapsule>|
@@ -363,25 +365,14 @@ pub fn adjust_orientation_offset(
             (*position).into(),
             UnitQuaternion::from_scaled_axis(o) * r_ref,
         );
-        let sols = chain.ik_branches(&target, Some(q_prev)).ok()?;
-        let jump = |q: &JointVector| {
-            (0..DOF)
-                .map(|i| {
-                    let d = (q[i] - q_prev[i]).abs();
-                    if relaxed && (i == 3 || i == 5) {
-                        d * s.node_jump_rad / s.wrist_jump_rad
-                    } else {
-                        d
-                    }
-                })
-                .fold(0.0, f64::max)
-        };
-        let q = sols
-            .into_iter()
-            .map(|q| (jump(&q), q))
-            .filter(|(j, _)| *j <= s.node_jump_rad)
-            .min_by(|a, b| a.0.total_cmp(&b.0))?
-            .1;
+        let q = chain
+            .ik_nearest(
+                &target,
+                q_prev,
+                &jump_weight[usize::from(relaxed)],
+                s.node_jump_rad,
+            )
+            .ok()??;
         let field = field_at(world, &q, clearance_m, s, caps);
         Some((q, field))
     };

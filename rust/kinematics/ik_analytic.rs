@@ -363,8 +363,23 @@ impl UrFamily {
         base_from_flange: &Isometry3,
         q_near: Option<&JointVector>,
     ) -> ([JointVector; 8], usize) {
-        let mut out = [[0.0; DOF]; 8];
-        let mut n = 0usize;
+        let mut all = AllBranches {
+            out: [[0.0; DOF]; 8],
+            n: 0,
+        };
+        self.solve_visit(base_from_flange, q_near, &mut all);
+        (all.out, all.n)
+    }
+
+    /// The solver proper: hands `visit` each joint of a branch as soon as the branch fixes it
+    /// (θ1, then θ5 and θ6, then θ3), so a visitor that only wants the branch nearest some
+    /// configuration prunes the others before their dearer joints are solved.
+    pub(crate) fn solve_visit(
+        &self,
+        base_from_flange: &Isometry3,
+        q_near: Option<&JointVector>,
+        visit: &mut impl BranchVisitor,
+    ) {
         let t = self.dh0_from_base * base_from_flange * self.flange_from_dh6;
         let r = t.rotation.to_rotation_matrix().into_inner();
         let p = t.translation.vector;
@@ -386,7 +401,7 @@ impl UrFamily {
         let n1;
         if rho < 1e-12 {
             if d4.abs() > 1e-12 {
-                return (out, 0); // inside the |d4| cylinder
+                return; // inside the |d4| cylinder
             }
             let th1 = theta_near.map_or(0.0, |t| t[0]);
             let (s1, c1) = th1.sin_cos();
@@ -395,7 +410,7 @@ impl UrFamily {
         } else {
             let ratio = d4 / rho;
             if ratio.abs() > 1.0 + CLAMP_SLACK {
-                return (out, 0);
+                return;
             }
             let psi = p5.y.atan2(p5.x);
             let (c_psi, s_psi) = (p5.x / rho, p5.y / rho);
@@ -426,7 +441,11 @@ impl UrFamily {
             n1 = if s_phi == 0.0 { 1 } else { 2 };
         }
 
+        let q_of = |i: usize, theta: f64| wrap(self.sign[i] * (theta - self.offset[i]));
         for &(th1, s1, c1) in &theta1s[..n1] {
+            if !visit.joint(0, q_of(0, th1)) {
+                continue;
+            }
             // θ5 from w = R06ᵀ·z1 = (s5·c6, −s5·s6, c5); w_z equals the position form
             // (p·z1 − d4)/d6 once θ1 holds, but |s5| = |(w_x, w_y)| has no cancellation near
             // the wrist singularity, unlike sqrt(1 − c5²).
@@ -471,6 +490,9 @@ impl UrFamily {
                 } else {
                     (-th5_abs, -s5_abs, th6_pos + PI, -s6_pos, -c6_pos)
                 };
+                if !(visit.joint(4, q_of(4, th5)) && visit.joint(5, q_of(5, th6))) {
+                    continue;
+                }
                 let (r14, p14) = t14(s5 / n5_norm, c5 / n5_norm, s6, c6);
                 let (x, y) = (p14.x, p14.y);
                 let c3 = (x * x + y * y - a2 * a2 - a3 * a3) / (2.0 * a2 * a3);
@@ -494,28 +516,54 @@ impl UrFamily {
                     } else {
                         (-th3_abs, psi14 + beta)
                     };
+                    if !visit.joint(2, q_of(2, th3)) {
+                        continue;
+                    }
                     let th4 = th234 - th2 - th3;
                     let theta = [th1, th2, th3, th4, th5, th6];
                     if verify && pose_error(&self.dh_fk(&theta), &t) > VERIFY_TOL {
                         continue;
                     }
                     let q = self.q_from_theta(&theta);
-                    if q.iter().all(|v| v.is_finite())
-                        && !out[..n].iter().any(|o| same_wrapped(o, &q))
-                        && n < 8
-                    {
-                        out[n] = q;
-                        n += 1;
+                    if q.iter().all(|v| v.is_finite()) {
+                        visit.solution(q);
                     }
                 }
             }
         }
-        (out, n)
+    }
+}
+
+/// What [`UrFamily::solve_visit`] hands each branch to.
+pub(crate) trait BranchVisitor {
+    /// Joint `i` of the branch being solved is `q_i` (wrapped to [−π, π)); false drops the
+    /// branch (and the branches below it) unsolved.
+    fn joint(&mut self, i: usize, q_i: f64) -> bool;
+    /// A complete solution (joints wrapped to [−π, π), finite), in the solver's order.
+    fn solution(&mut self, q: JointVector);
+}
+
+/// Every branch, deduplicated modulo 2π: [`UrFamily::solve_fixed`].
+struct AllBranches {
+    out: [JointVector; 8],
+    n: usize,
+}
+
+impl BranchVisitor for AllBranches {
+    fn joint(&mut self, _i: usize, _q_i: f64) -> bool {
+        true
+    }
+
+    fn solution(&mut self, q: JointVector) {
+        if self.n < 8 && !self.out[..self.n].iter().any(|o| same_wrapped(o, &q)) {
+            self.out[self.n] = q;
+            self.n += 1;
+        }
     }
 }
 
 /// Equal modulo 2π (both wrapped to [−π, π), so the difference is near 0 or near ±2π).
-fn same_wrapped(a: &JointVector, b: &JointVector) -> bool {
+pub(crate) fn same_wrapped(a: &JointVector, b: &JointVector) -> bool {
     a.iter().zip(b).all(|(x, y)| {
         let d = (x - y).abs();
         d < 1e-9 || (d - TAU).abs() < 1e-9

@@ -7,7 +7,7 @@
 use nalgebra::{Matrix3x6, Matrix4, Matrix6, Unit, UnitQuaternion};
 use serde::{Deserialize, Serialize};
 
-use super::ik_analytic::UrFamily;
+use super::ik_analytic::{same_wrapped, BranchVisitor, UrFamily};
 use super::ik_numeric::{self, NumericIkSettings};
 use crate::error::{CoreError, CoreResult};
 use crate::math::{Isometry3, Point3, Rotation3, Vector3};
@@ -537,6 +537,53 @@ impl SerialChain {
         Ok(sols)
     }
 
+    /// The IK branch nearest `q_near` by its weighted jump `max_i weight_i·|q_i − near_i|`
+    /// (each joint at its in-limit 2π copy nearest `q_near`), if that jump is at most
+    /// `max_jump`; ties go to the smaller Euclidean distance. The same branch as the first
+    /// of [`SerialChain::ik_branches`] with the least jump, but a UR-type arm's closed form
+    /// stops solving a branch at the first joint that jumps too far, so the path-following
+    /// callers (one call per posture step) solve about one branch instead of eight.
+    pub fn ik_nearest(
+        &self,
+        world_from_flange: &Isometry3,
+        q_near: &JointVector,
+        weight: &[f64; DOF],
+        max_jump: f64,
+    ) -> CoreResult<Option<JointVector>> {
+        check_isometry("world_from_flange", world_from_flange)?;
+        check_joint_vector("q_near", q_near)?;
+        match &self.ik_solver {
+            IkSolver::Analytic(ur) => {
+                let base_from_flange = self.world_from_base.inverse() * world_from_flange;
+                let mut nearest = NearestBranch {
+                    chain: self,
+                    near: q_near,
+                    weight,
+                    bound: max_jump,
+                    best: None,
+                    seen: [[0.0; DOF]; 8],
+                    n_seen: 0,
+                };
+                ur.solve_visit(&base_from_flange, Some(q_near), &mut nearest);
+                Ok(nearest.best.map(|(q, _)| q))
+            }
+            IkSolver::Numeric(_) => {
+                let jump = |q: &JointVector| {
+                    (0..DOF)
+                        .map(|i| (q[i] - q_near[i]).abs() * weight[i])
+                        .fold(0.0, f64::max)
+                };
+                Ok(self
+                    .ik_branches(world_from_flange, Some(q_near))?
+                    .into_iter()
+                    .map(|q| (jump(&q), q))
+                    .filter(|(j, _)| *j <= max_jump)
+                    .min_by(|a, b| a.0.total_cmp(&b.0))
+                    .map(|(_, q)| q))
+            }
+        }
+    }
+
     /// One solution per IK branch (≤ 8 for UR-type arms): each joint shifted by the multiple
     /// of 2π that brings it nearest `q_near` (0 without it) within limits; branches with no
     /// in-limit copy are dropped. Sorted nearest first. This is the path-following form of
@@ -587,44 +634,104 @@ fn nearest_copy_within_limits(
     q: &mut JointVector,
     near: &JointVector,
 ) -> bool {
-    const TAU: f64 = std::f64::consts::TAU;
-    const TOL: f64 = 1e-9;
     for i in 0..DOF {
-        let lim = &chain.joints[i].limits;
-        let inside = |v: f64| v >= lim.lower - TOL && v <= lim.upper + TOL;
-        // The copy nearest `near`, then its neighbours (nearest first), then any copy.
-        // `round` is a libm call on baseline x86-64; the common case needs none.
-        let gap = near[i] - q[i];
-        let k0 = if gap.abs() <= std::f64::consts::PI {
-            0.0
-        } else {
-            (gap / TAU).round()
-        };
-        let v0 = q[i] + k0 * TAU;
-        let (first, second) = if near[i] > v0 {
-            (1.0, -1.0)
-        } else {
-            (-1.0, 1.0)
-        };
-        let mut pick = None;
-        for dk in [0.0, first, second] {
-            let v = q[i] + (k0 + dk) * TAU;
-            if inside(v) {
-                pick = Some(v);
-                break;
-            }
-        }
-        if pick.is_none() {
-            pick = (-2i32..=2)
-                .map(|k| q[i] + f64::from(k) * TAU)
-                .find(|&v| inside(v));
-        }
-        match pick {
-            Some(v) => q[i] = v.clamp(lim.lower, lim.upper),
+        match nearest_joint_copy(chain, i, q[i], near[i]) {
+            Some(v) => q[i] = v,
             None => return false,
         }
     }
     true
+}
+
+/// Joint `i` at `v` shifted by the multiple of 2π nearest `near` that lies within its limits
+/// (clamped onto a limit within 1e-9 rad); `None` when no copy is within them.
+fn nearest_joint_copy(chain: &SerialChain, i: usize, v: f64, near: f64) -> Option<f64> {
+    const TAU: f64 = std::f64::consts::TAU;
+    const TOL: f64 = 1e-9;
+    let lim = &chain.joints[i].limits;
+    let inside = |v: f64| v >= lim.lower - TOL && v <= lim.upper + TOL;
+    // The copy nearest `near`, then its neighbours (nearest first), then any copy.
+    // `round` is a libm call on baseline x86-64; the common case needs none.
+    let gap = near - v;
+    let k0 = if gap.abs() <= std::f64::consts::PI {
+        0.0
+    } else {
+        (gap / TAU).round()
+    };
+    let v0 = v + k0 * TAU;
+    let (first, second) = if near > v0 { (1.0, -1.0) } else { (-1.0, 1.0) };
+    [0.0, first, second]
+        .into_iter()
+        .map(|dk| v + (k0 + dk) * TAU)
+        .find(|&c| inside(c))
+        .or_else(|| {
+            (-2i32..=2)
+                .map(|k| v + f64::from(k) * TAU)
+                .find(|&c| inside(c))
+        })
+        .map(|c| c.clamp(lim.lower, lim.upper))
+}
+
+/// The branch [`SerialChain::ik_nearest`] keeps: the least weighted jump, then the least
+/// Euclidean distance, then the first found.
+struct NearestBranch<'a> {
+    chain: &'a SerialChain,
+    near: &'a JointVector,
+    weight: &'a [f64; DOF],
+    /// The jump to beat (or equal): the bound, then the best branch's.
+    bound: f64,
+    /// The best branch so far with its Euclidean distance² to `near`, and the branches seen
+    /// (deduplicated as [`UrFamily::solve_fixed`] does, so a branch found twice counts once).
+    best: Option<(JointVector, f64)>,
+    seen: [JointVector; 8],
+    n_seen: usize,
+}
+
+impl NearestBranch<'_> {
+    /// Joint `i`'s in-limit copy nearest `near` and its weighted jump.
+    fn copy_and_jump(&self, i: usize, q_i: f64) -> Option<(f64, f64)> {
+        let v = nearest_joint_copy(self.chain, i, q_i, self.near[i])?;
+        Some((v, (v - self.near[i]).abs() * self.weight[i]))
+    }
+}
+
+impl BranchVisitor for NearestBranch<'_> {
+    fn joint(&mut self, i: usize, q_i: f64) -> bool {
+        // A branch's jump is the largest of its joints', so one joint beyond the bound (or
+        // without an in-limit copy) rules the whole branch out.
+        self.copy_and_jump(i, q_i)
+            .is_some_and(|(_, jump)| jump <= self.bound)
+    }
+
+    fn solution(&mut self, q: JointVector) {
+        if self.n_seen == 8 || self.seen[..self.n_seen].iter().any(|o| same_wrapped(o, &q)) {
+            return;
+        }
+        self.seen[self.n_seen] = q;
+        self.n_seen += 1;
+        let mut copy = [0.0; DOF];
+        let mut jump = 0.0f64;
+        for i in 0..DOF {
+            let Some((v, j)) = self.copy_and_jump(i, q[i]) else {
+                return;
+            };
+            copy[i] = v;
+            jump = jump.max(j);
+        }
+        let d2: f64 = copy
+            .iter()
+            .zip(self.near)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum();
+        let better = match &self.best {
+            None => jump <= self.bound,
+            Some((_, best_d2)) => jump < self.bound || (jump == self.bound && d2 < *best_d2),
+        };
+        if better {
+            self.bound = jump;
+            self.best = Some((copy, d2));
+        }
+    }
 }
 
 /// Sorts joint vectors by Euclidean distance to `q_near` (to 0 when `None`); stable, so ties

@@ -339,6 +339,69 @@ fn ik_round_trip_ur5() {
     ik_round_trip(&ur5(), 10_000, 11);
 }
 
+/// The least-jump branch picked from all of `ik_branches` (the selection `ik_nearest` prunes).
+fn least_jump_of_all(
+    chain: &SerialChain,
+    t: &Isometry3,
+    near: &JointVector,
+    weight: &[f64; 6],
+    max_jump: f64,
+) -> Option<JointVector> {
+    let jump = |q: &JointVector| {
+        (0..6)
+            .map(|i| (q[i] - near[i]).abs() * weight[i])
+            .fold(0.0, f64::max)
+    };
+    chain
+        .ik_branches(t, Some(near))
+        .unwrap()
+        .into_iter()
+        .map(|q| (jump(&q), q))
+        .filter(|(j, _)| *j <= max_jump)
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, q)| q)
+}
+
+#[test]
+fn ik_nearest_is_the_least_jump_branch() {
+    // Path following asks for the pose of a configuration near the last one; the pruned
+    // closed form must pick what the full set of branches would, bit for bit, also where
+    // branches merge (wrist, elbow) and where no branch is near enough.
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let (mut found, mut none) = (0, 0);
+    for chain in [aubo(), ur5()] {
+        for k in 0..4000 {
+            let mut q = random_q(&mut rng, &chain);
+            match k % 4 {
+                1 => q[4] = rng.gen_range(-1e-9..1e-9), // wrist singular
+                2 => q[2] = rng.gen_range(-1e-7..1e-7), // elbow stretched
+                _ => {}
+            }
+            let t = chain.fk(&q);
+            let near: JointVector = std::array::from_fn(|i| q[i] + rng.gen_range(-0.3..0.3));
+            let weight = if k % 2 == 0 {
+                [1.0; 6]
+            } else {
+                [1.0, 1.0, 1.0, 0.25, 1.0, 0.25]
+            };
+            let max_jump = [0.05, 0.5, 10.0][k % 3];
+            let want = least_jump_of_all(&chain, &t, &near, &weight, max_jump);
+            let got = chain.ik_nearest(&t, &near, &weight, max_jump).unwrap();
+            assert_eq!(got, want, "q={q:?} near={near:?} max_jump={max_jump}");
+            if got.is_some() {
+                found += 1
+            } else {
+                none += 1
+            }
+        }
+    }
+    assert!(found > 1000 && none > 1000, "found {found}, none {none}");
+    let bad = [f64::NAN; 6];
+    assert!(aubo()
+        .ik_nearest(&aubo().fk(&[0.0; 6]), &bad, &[1.0; 6], 1.0)
+        .is_err());
+}
+
 #[test]
 fn ik_respects_world_from_base() {
     let base = Isometry3::from_parts(
