@@ -25,3 +25,9 @@ pub mod search;
 mod py;
 
 pub use error::{CoreError, CoreResult};
+
+/// The extension's allocator (see Cargo.toml: small per-state buffers are the plan's hot
+/// allocations).
+#[cfg(feature = "python")]
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
