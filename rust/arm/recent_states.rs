@@ -7,6 +7,7 @@
 //! same ones is answered from here instead of measured again.
 
 use super::validate::StateClearance;
+use std::sync::Arc;
 use crate::kinematics::{JointVector, DOF};
 
 /// States kept: the walk needs one, the shortcut's start and its last end two.
@@ -42,19 +43,19 @@ impl StateKey {
 /// The last [`KEPT`] states measured, oldest overwritten first.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct RecentStates {
-    kept: Vec<(StateKey, StateClearance)>,
+    kept: Vec<(StateKey, Arc<StateClearance>)>,
     next: usize,
 }
 
 impl RecentStates {
     /// The clearance measured under `key`, if it is still kept.
     #[must_use]
-    pub fn get(&self, key: &StateKey) -> Option<&StateClearance> {
+    pub fn get(&self, key: &StateKey) -> Option<&Arc<StateClearance>> {
         self.kept.iter().find(|(k, _)| k == key).map(|(_, c)| c)
     }
 
     /// Keeps `clearance`, measured under `key`.
-    pub fn insert(&mut self, key: StateKey, clearance: StateClearance) {
+    pub fn insert(&mut self, key: StateKey, clearance: Arc<StateClearance>) {
         if self.kept.len() < KEPT {
             self.kept.push((key, clearance));
         } else {
@@ -69,14 +70,14 @@ mod tests {
     use super::*;
     use crate::math::Point3;
 
-    fn clearance(d: f64) -> StateClearance {
-        StateClearance {
+    fn clearance(d: f64) -> Arc<StateClearance> {
+        Arc::new(StateClearance {
             obstacle_slack: vec![d],
             nearest_obstacle: vec![0],
             self_slack: vec![],
             tool: Point3::origin(),
             min_distance: d,
-        }
+        })
     }
 
     #[test]

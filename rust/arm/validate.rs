@@ -47,7 +47,7 @@ use super::recent_states::{RecentStates, StateKey};
 use crate::kinematics::{JointVector, WorldCapsule, DOF};
 use crate::math::Isometry3;
 use crate::robot::{CollisionModel, PairWitnesses, PlacedSpheres, SphereModel};
-use std::rc::Rc;
+use std::sync::Arc;
 
 /// Capsule slack (m) below which a mesh robot's link–obstacle and link–link pairs are
 /// measured on the hulls. Beyond the contact decision it gives the motion bound room: a
@@ -195,8 +195,8 @@ struct Certified {
 type Segment = (
     JointVector,
     JointVector,
-    Rc<StateClearance>,
-    Rc<StateClearance>,
+    Arc<StateClearance>,
+    Arc<StateClearance>,
     Certified,
 );
 
@@ -338,9 +338,9 @@ impl<'a> Validator<'a> {
     /// Clearances at `q` (no limit check): per capsule its obstacle slack, per checked pair
     /// its self slack, each from the cheapest layer that decides it. A state measured lately
     /// under the same clearances and margins is not measured again (`recent_states`).
-    pub fn clearance(&mut self, q: &JointVector) -> StateClearance {
+    pub fn clearance(&mut self, q: &JointVector) -> Arc<StateClearance> {
         if self.mesh_distances_exact {
-            return self.clearance_except(q, None);
+            return Arc::new(self.clearance_except(q, None));
         }
         let key = StateKey::new(
             q,
@@ -349,10 +349,10 @@ impl<'a> Validator<'a> {
             self.margins_epoch,
         );
         if let Some(c) = self.recent.get(&key) {
-            return c.clone();
+            return Arc::clone(c);
         }
-        let c = self.clearance_except(q, None);
-        self.recent.insert(key, c.clone());
+        let c = Arc::new(self.clearance_except(q, None));
+        self.recent.insert(key, Arc::clone(&c));
         c
     }
 
@@ -636,8 +636,8 @@ impl<'a> Validator<'a> {
         &mut self,
         qa: &JointVector,
         qb: &JointVector,
-        ca: StateClearance,
-        cb: StateClearance,
+        ca: Arc<StateClearance>,
+        cb: Arc<StateClearance>,
         min_d: &mut f64,
     ) -> Result<(), StateFault> {
         // Explicit stack of (qa, qb, ca, cb, the pairs certified on an enclosing segment);
@@ -652,7 +652,7 @@ impl<'a> Validator<'a> {
             obstacle: vec![None; n_capsules],
             self_pairs: vec![None; n_pairs],
         };
-        let mut stack: Vec<Segment> = vec![(*qa, *qb, Rc::new(ca), Rc::new(cb), none)];
+        let mut stack: Vec<Segment> = vec![(*qa, *qb, ca, cb, none)];
         let mut guard = 0usize;
         while let Some((a, b, sa, sb, mut certified)) = stack.pop() {
             guard += 1;
@@ -678,7 +678,7 @@ impl<'a> Validator<'a> {
             let m: JointVector = std::array::from_fn(|i| 0.5 * (a[i] + b[i]));
             let sm = if self.settle_certified {
                 self.settle((&a, &b), &sa, &sb, &certified, &mut settled);
-                self.clearance_except(&m, Some(&settled))
+                Arc::new(self.clearance_except(&m, Some(&settled)))
             } else {
                 certified.clear();
                 self.clearance(&m)
@@ -687,8 +687,7 @@ impl<'a> Validator<'a> {
             if let Some(f) = self.collision_fault(&sm) {
                 return Err(f);
             }
-            let sm = Rc::new(sm);
-            stack.push((m, b, Rc::clone(&sm), sb, certified.clone()));
+            stack.push((m, b, Arc::clone(&sm), sb, certified.clone()));
             stack.push((a, m, sa, sm, certified));
         }
         Ok(())
@@ -731,7 +730,7 @@ impl<'a> Validator<'a> {
             if let Some(f) = self.collision_fault(&next) {
                 return fail(i, f, min_d, self.states_checked - start_count);
             }
-            if let Err(f) = self.motion(&w[0], &w[1], prev, next.clone(), &mut min_d) {
+            if let Err(f) = self.motion(&w[0], &w[1], prev, Arc::clone(&next), &mut min_d) {
                 return fail(i, f, min_d, self.states_checked - start_count);
             }
             prev = next;
