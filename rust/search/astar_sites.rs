@@ -3,12 +3,17 @@
 //!
 //! # A query
 //! 1. *Goal visible* from the start: the straight segment is the path.
-//! 2. A* from the start over the sites (`g + h`, Euclidean `h`, so the first chain to the goal
-//!    is the shortest over the sites). The start and the goal are linked to the sites lazily,
-//!    in A* order: every site tangent to the start is on the open list with its straight
-//!    distance, untested, and its segment is tested when it comes off; a site expanded tests
-//!    its segment to the goal (which then costs the least on the list). So a query tests the
-//!    segments of the sites it reaches, not of all.
+//! 2. A* from the start over the sites (`g + h`, `h` a consistent lower bound on the way to the
+//!    goal, so the first chain to the goal is the shortest over the sites). The start and the
+//!    goal are linked to the sites lazily, in A* order: every site tangent to the start is on
+//!    the open list with its straight distance, untested, and its segment is tested when it
+//!    comes off; a site expanded tests its segment to the goal (which then costs the least on
+//!    the list). So a query tests the segments of the sites it reaches, not of all. `h` is
+//!    the straight distance until a site first comes off the list, then the largest way round
+//!    the [`SHADOW_WALLS`] obstacles on the straight segment whose shadows seen from the goal
+//!    it lies in (rust/search/goal_shadow.rs); when that raises the site's key, it goes back on
+//!    the list with the new one. Behind walls in series this expands far fewer sites (Table I
+//!    env4 74 → 9, Table III case3 35 → 13, case4 78 → 45) for the same chains.
 //! 3. The chain is pulled taut as Eq. 5 and Fig. 4 do with key nodes: every bend slides along
 //!    its edge part to the point minimising the length through its two neighbours (the exact
 //!    1-D minimum, accepted when both new segments are free and the path gets shorter), moving
@@ -25,11 +30,12 @@ use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
 use super::astar_key_nodes::{closest_on_edge, push_out};
+use super::goal_shadow::GoalShadows;
 use super::result::{SearchResult, SearchStats, SearchStatus};
 use super::scene_cache::SearchCache;
 use super::shortcut::shortcut_by;
 use super::site_graph::{SiteGraph, NO_SITE};
-use crate::geometry::Scene;
+use crate::geometry::{segment_polyhedron_interval, Scene, SegmentSlab};
 use crate::math::Point3;
 
 /// Sweeps of the bends' slide.
@@ -44,6 +50,10 @@ const SLIDE_MIN_GAIN: f64 = 1e-5;
 /// tests), 93 at 1.8; the paths as long or shorter by up to 1e-4.
 const SLIDE_OVER: f64 = 1.3;
 
+/// The obstacles on the straight segment whose shadows (seen from the goal) raise the
+/// heuristic: the ones with the largest bound at the start.
+const SHADOW_WALLS: usize = 2;
+
 /// An open-list entry in 16 bytes, popped smallest `f` first, ties to the smaller `h` (the
 /// deeper site), then to the smaller id: `f` and `h` are non-negative, so their bits order as
 /// they do; the low 32 bits of `h`'s (a relative 1e-6 of it) make way for the id. The order is
@@ -54,8 +64,12 @@ struct Entry {
     tie: u64,
 }
 
+/// The bit of an entry's id that says its key has the site's shadow bound as `h`.
+const TIGHT: u32 = 1 << 31;
+
 impl Entry {
-    fn new(f: f64, h: f64, id: u32) -> Reverse<Self> {
+    fn new(f: f64, h: f64, id: u32, tight: bool) -> Reverse<Self> {
+        let id = if tight { id | TIGHT } else { id };
         Reverse(Self {
             f: f.to_bits(),
             tie: (h.to_bits() & !u64::from(u32::MAX)) | u64::from(id),
@@ -67,7 +81,11 @@ impl Entry {
     }
 
     fn id(&self) -> u32 {
-        self.tie as u32
+        self.tie as u32 & !TIGHT
+    }
+
+    fn tight(&self) -> bool {
+        self.tie as u32 & TIGHT != 0
     }
 }
 
@@ -76,6 +94,11 @@ impl Entry {
 struct SiteState {
     stamp: u32,
     closed: bool,
+    /// `h` is the shadow bound ([`GoalShadows::bound`]), not just the straight distance.
+    tight: bool,
+    /// The shadow bound is above the straight distance (so the site is in a shadow, and
+    /// entries keyed with the straight distance are out of date).
+    raised: bool,
     parent: u32,
     g: f64,
     h: f64,
@@ -89,6 +112,7 @@ struct Scratch {
     stamp: u32,
     sites: Vec<SiteState>,
     open: BinaryHeap<Reverse<Entry>>,
+    shadows: GoalShadows,
 }
 
 impl Scratch {
@@ -114,6 +138,8 @@ impl Scratch {
             *s = SiteState {
                 stamp: self.stamp,
                 closed: false,
+                tight: false,
+                raised: false,
                 parent: NO_SITE,
                 g: f64::INFINITY,
                 h: (goal - pos).norm(),
@@ -171,12 +197,26 @@ fn find_chain(
     let sites = &graph.sites;
     let n = sites.len();
     scratch.begin(n);
+    let slab = SegmentSlab::new(start, goal);
+    let walls = scene.obstacles().iter().enumerate().filter_map(|(i, o)| {
+        let (lo, hi) = o.inflated.aabb();
+        (slab.meets(&lo, &hi) && segment_polyhedron_interval(start, goal, &o.inflated).is_some())
+            .then_some(i)
+    });
+    scratch
+        .shadows
+        .prepare(scene, &graph.casters, start, goal, walls, SHADOW_WALLS);
     // Ids below `n` are sites reached over links, `n + v` site `v` straight from the start.
     let mut entries = std::mem::take(&mut scratch.open).into_vec();
     for (v, s) in sites.iter().enumerate() {
         if s.tangent_to(start) {
             let h = scratch.site(v, &s.pos, goal).h;
-            entries.push(Entry::new((s.pos - start).norm() + h, h, (n + v) as u32));
+            entries.push(Entry::new(
+                (s.pos - start).norm() + h,
+                h,
+                (n + v) as u32,
+                false,
+            ));
         }
     }
     stats.generated += entries.len();
@@ -189,19 +229,44 @@ fn find_chain(
         if sv.closed {
             continue;
         }
-        let (mut g, mut parent) = (sv.g, sv.parent);
+        // The entry's key has `v`'s `h` as it is now (else the straight distance, below it).
+        let key_now = e.tight() || (sv.tight && !sv.raised);
         if id >= n {
+            // Straight from the start: tested first (most are blocked), then `v` is open
+            // with that `g` if it is the best.
             stats.checks += 1;
             if cache.segment_collides(scene, start, &sites[v].pos) {
                 continue;
             }
             let gs = (sites[v].pos - start).norm();
-            if gs < g {
-                (g, parent) = (gs, NO_SITE);
+            if gs >= sv.g {
+                continue; // an entry with the better `g` is on the list
             }
-        } else if e.f() > g + sv.h {
+            let s = &mut scratch.sites[v];
+            (s.g, s.parent) = (gs, NO_SITE);
+        } else if !key_now && sv.tight {
+            continue; // keyed before the shadow bound raised `h`: its replacement is on the list
+        } else if e.f() > sv.g + sv.h {
             continue; // stale
         }
+        let sv = scratch.sites[v];
+        if !sv.tight || !key_now {
+            // The key was a lower bound: `v` goes back on the list when its shadow bound
+            // (worked out the first time it comes off) raises it.
+            let s = &mut scratch.sites[v];
+            if !s.tight {
+                let h = scratch.shadows.bound(scene, &sites[v].pos);
+                (s.tight, s.raised, s.h) = (true, h > s.h, h);
+            }
+            if s.raised {
+                let (g, h) = (s.g, s.h);
+                scratch.open.push(Entry::new(g + h, h, v as u32, true));
+                stats.generated += 1;
+                continue;
+            }
+        }
+        let sv = scratch.sites[v];
+        let (g, parent) = (sv.g, sv.parent);
         // Expand `v`: its `g` is final (it has the smallest `g + h` on the list).
         if let Some(status) = stats.limit_reached() {
             return Err(status);
@@ -214,8 +279,8 @@ fn find_chain(
         };
         stats.expanded += 1;
         // The goal straight from `v` costs `g + h` of `v`, the least on the list: when that
-        // segment is free no chain is shorter.
-        if sites[v].tangent_to(goal) {
+        // segment is free no chain is shorter (and it is not, in a shadow).
+        if !sv.raised && sites[v].tangent_to(goal) {
             stats.checks += 1;
             if !cache.segment_collides(scene, &sites[v].pos, goal) {
                 last = v as u32;
@@ -231,8 +296,8 @@ fn find_chain(
             }
             sw.g = gw;
             sw.parent = v as u32;
-            let h = sw.h;
-            scratch.open.push(Entry::new(gw + h, h, w as u32));
+            let (h, tight) = (sw.h, sw.tight);
+            scratch.open.push(Entry::new(gw + h, h, w as u32, tight));
             stats.generated += 1;
         }
     }

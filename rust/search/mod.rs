@@ -9,6 +9,7 @@
 mod astar_grid;
 mod astar_key_nodes;
 mod astar_sites;
+mod goal_shadow;
 mod result;
 mod scene_cache;
 mod shortcut;

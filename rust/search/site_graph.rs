@@ -21,6 +21,7 @@
 use std::sync::OnceLock;
 
 use super::astar_key_nodes::{push_out, KEY_NODE_PUSH};
+use super::goal_shadow::Casters;
 use super::scene_cache::SearchCache;
 use crate::geometry::{segment_polyhedron_interval, Scene};
 use crate::math::{Point3, Vector3};
@@ -104,6 +105,8 @@ pub(crate) struct Link {
 pub(crate) struct SiteGraph {
     pub sites: Vec<Site>,
     pub parts: Vec<EdgePart>,
+    /// The obstacles' edges and faces for the query's shadow bounds.
+    pub casters: Casters,
     links: Vec<OnceLock<Box<[Link]>>>,
 }
 
@@ -139,6 +142,7 @@ impl SiteGraph {
         Some(Self {
             sites: b.sites,
             parts: b.parts,
+            casters: Casters::new(scene),
             links,
         })
     }
