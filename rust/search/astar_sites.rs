@@ -54,6 +54,29 @@ const SLIDE_OVER: f64 = 1.3;
 /// heuristic: the ones with the largest bound at the start.
 const SHADOW_WALLS: usize = 2;
 
+/// The obstacles nearest the start whose shadows (seen from the start) rule out start segments
+/// without a segment test.
+const START_SHADOW_WALLS: usize = 4;
+
+/// The (at most [`START_SHADOW_WALLS`]) obstacles whose bounding boxes are nearest `x`,
+/// nearest first (ties to the lower index).
+fn nearest_obstacles(scene: &Scene, x: &Point3) -> [Option<usize>; START_SHADOW_WALLS] {
+    let mut best: [Option<(f64, usize)>; START_SHADOW_WALLS] = [None; START_SHADOW_WALLS];
+    for (i, o) in scene.obstacles().iter().enumerate() {
+        let (lo, hi) = o.inflated.aabb();
+        let d2: f64 = (0..3)
+            .map(|k| (lo[k] - x[k]).max(x[k] - hi[k]).max(0.0).powi(2))
+            .sum();
+        let mut item = Some((d2, i));
+        for slot in &mut best {
+            if slot.is_none_or(|s| item.is_some_and(|it| it.0 < s.0)) {
+                std::mem::swap(slot, &mut item);
+            }
+        }
+    }
+    best.map(|b| b.map(|(_, i)| i))
+}
+
 /// An open-list entry in 16 bytes, popped smallest `f` first, ties to the smaller `h` (the
 /// deeper site), then to the smaller id: `f` and `h` are non-negative, so their bits order as
 /// they do; the low 32 bits of `h`'s (a relative 1e-6 of it) make way for the id. The order is
@@ -113,6 +136,8 @@ struct Scratch {
     sites: Vec<SiteState>,
     open: BinaryHeap<Reverse<Entry>>,
     shadows: GoalShadows,
+    /// The shadows of the obstacles nearest the start, seen from it.
+    start_shadows: GoalShadows,
 }
 
 impl Scratch {
@@ -206,6 +231,10 @@ fn find_chain(
     scratch
         .shadows
         .prepare(scene, &graph.casters, start, goal, walls, SHADOW_WALLS);
+    let near_start = nearest_obstacles(scene, start).into_iter().flatten();
+    scratch
+        .start_shadows
+        .prepare_hiding(scene, &graph.casters, start, near_start);
     // Ids below `n` are sites reached over links, `n + v` site `v` straight from the start.
     let mut entries = std::mem::take(&mut scratch.open).into_vec();
     for (v, s) in sites.iter().enumerate() {
@@ -235,7 +264,8 @@ fn find_chain(
             // Straight from the start: tested first (most are blocked), then `v` is open
             // with that `g` if it is the best.
             stats.checks += 1;
-            if cache.segment_collides(scene, start, &sites[v].pos) {
+            let pos = &sites[v].pos;
+            if scratch.start_shadows.hides(pos) || cache.segment_collides(scene, start, pos) {
                 continue;
             }
             let gs = (sites[v].pos - start).norm();

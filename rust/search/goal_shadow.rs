@@ -26,6 +26,10 @@ use crate::math::{Point3, Vector3};
 /// A face passes through the goal when the goal is this close to its plane (relative to the
 /// coordinates' magnitude).
 const SILHOUETTE_TOL: f64 = 1e-9;
+/// [`GoalShadows::hides`] a point only this far inside a shadow (relative to the coordinates'
+/// magnitude; the half-spaces have unit normals), so that the segment test it stands for
+/// would find the segment blocked too.
+const HIDDEN_MARGIN: f64 = 1e-6;
 /// The bound is lowered by this fraction of itself, far above the rounding of the two
 /// distances it sums, so that it stays below every path length.
 const ROUNDING_MARGIN: f64 = 1e-12;
@@ -121,28 +125,7 @@ impl GoalShadows {
         walls: impl Iterator<Item = usize>,
         keep: usize,
     ) {
-        self.goal = *goal;
-        self.walls.clear();
-        self.edges.clear();
-        self.sides.clear();
-        for i in walls {
-            let (edges, sides) = (self.edges.len(), self.sides.len());
-            let poly = &scene.obstacles()[i].inflated;
-            if !silhouette(
-                poly,
-                &casters.edges[i],
-                goal,
-                &mut self.edges,
-                &mut self.sides,
-            ) {
-                self.sides.truncate(sides);
-            }
-            self.walls.push(Wall {
-                obstacle: i,
-                edges: (edges, self.edges.len()),
-                sides: (sides, self.sides.len()),
-            });
-        }
+        self.add_walls(scene, casters, goal, walls, true);
         if self.walls.len() > keep {
             let mut ranked = std::mem::take(&mut self.ranked);
             ranked.clear();
@@ -156,6 +139,56 @@ impl GoalShadows {
             self.walls.extend(ranked.iter().take(keep).map(|&(_, w)| w));
             self.ranked = ranked;
         }
+    }
+
+    /// The shadows seen from `eye` of the obstacles `walls`, for [`Self::hides`] only (no
+    /// bounds).
+    pub fn prepare_hiding(
+        &mut self,
+        scene: &Scene,
+        casters: &Casters,
+        eye: &Point3,
+        walls: impl Iterator<Item = usize>,
+    ) {
+        self.add_walls(scene, casters, eye, walls, false);
+    }
+
+    fn add_walls(
+        &mut self,
+        scene: &Scene,
+        casters: &Casters,
+        eye: &Point3,
+        walls: impl Iterator<Item = usize>,
+        bounds: bool,
+    ) {
+        self.goal = *eye;
+        self.walls.clear();
+        self.edges.clear();
+        self.sides.clear();
+        for i in walls {
+            let (edges, sides) = (self.edges.len(), self.sides.len());
+            let poly = &scene.obstacles()[i].inflated;
+            let out = bounds.then_some(&mut self.edges);
+            if !silhouette(poly, &casters.edges[i], eye, out, &mut self.sides) {
+                self.sides.truncate(sides);
+            }
+            self.walls.push(Wall {
+                obstacle: i,
+                edges: (edges, self.edges.len()),
+                sides: (sides, self.sides.len()),
+            });
+        }
+    }
+
+    /// True when `v` is inside some obstacle's shadow by [`HIDDEN_MARGIN`]: its segment to the
+    /// point the shadows are seen from surely runs through that obstacle.
+    #[must_use]
+    pub fn hides(&self, v: &Point3) -> bool {
+        let margin = HIDDEN_MARGIN * (1.0 + v.coords.amax());
+        self.walls.iter().any(|w| {
+            let sides = &self.sides[w.sides.0..w.sides.1];
+            !sides.is_empty() && sides.iter().all(|(n, c)| n.dot(&v.coords) < *c - margin)
+        })
     }
 
     /// The largest `h_W(v)` over the obstacles (module doc), at least `|v - g|`.
@@ -259,7 +292,7 @@ fn silhouette(
     poly: &ConvexPolyhedron,
     edges: &[CasterEdge],
     eye: &Point3,
-    out: &mut Vec<Edge>,
+    mut out: Option<&mut Vec<Edge>>,
     sides: &mut Vec<(Vector3, f64)>,
 ) -> bool {
     let planes = poly.planes();
@@ -290,9 +323,16 @@ fn silhouette(
             }
         };
         if taken {
-            out.push(Edge::new(e, eye));
+            if let Some(out) = out.as_mut() {
+                out.push(Edge::new(e, eye));
+            }
             let n = (e.a - eye).cross(&(e.b - eye));
-            let n = if n.dot(&inside) > 0.0 { -n } else { n };
+            let n_len = n.norm();
+            if n_len <= 1e-300 {
+                exact = false;
+                continue;
+            }
+            let n = if n.dot(&inside) > 0.0 { -n } else { n } / n_len;
             sides.push((n, n.dot(&eye.coords)));
         }
     }
@@ -324,7 +364,7 @@ mod tests {
             cube,
             &casters.edges[0],
             &Point3::new(0.0, 0.0, 5.0),
-            &mut out,
+            Some(&mut out),
             &mut sides
         ));
         assert_eq!(sides.len(), 5);
@@ -335,7 +375,7 @@ mod tests {
             cube,
             &casters.edges[0],
             &Point3::new(4.0, 5.0, 6.0),
-            &mut out,
+            Some(&mut out),
             &mut sides
         ));
         assert_eq!(out.len(), 6);
@@ -345,7 +385,7 @@ mod tests {
             cube,
             &casters.edges[0],
             &Point3::new(0.5, 0.5, 1.0),
-            &mut out,
+            Some(&mut out),
             &mut sides
         ));
         assert_eq!(out.len(), 4);
@@ -366,7 +406,7 @@ mod tests {
                 rng.gen_range(-6.0..8.0),
             )
         };
-        let (mut blocked, mut tried) = (0, 0);
+        let (mut blocked, mut tried, mut hidden) = (0, 0, 0);
         for _ in 0..40 {
             let eye = p();
             if poly.contains_point(&eye) {
@@ -377,7 +417,7 @@ mod tests {
                 poly,
                 &casters.edges[0],
                 &eye,
-                &mut edges,
+                Some(&mut edges),
                 &mut sides
             ));
             for _ in 0..200 {
@@ -388,6 +428,10 @@ mod tests {
                 let by_sides = sides.iter().all(|(n, c)| n.dot(&v.coords) < *c);
                 let by_clip = segment_polyhedron_interval(&v, &eye, poly).is_some();
                 assert_eq!(by_sides, by_clip, "eye {eye:?} v {v:?}");
+                let mut shadows = GoalShadows::default();
+                shadows.prepare_hiding(&scene, &casters, &eye, 0..1);
+                assert!(!shadows.hides(&v) || by_clip, "eye {eye:?} v {v:?}");
+                hidden += usize::from(shadows.hides(&v));
                 blocked += usize::from(by_clip);
                 tried += 1;
             }
@@ -396,6 +440,7 @@ mod tests {
             blocked > 100 && tried - blocked > 100,
             "{blocked} of {tried}"
         );
+        assert!(hidden * 10 > blocked * 9, "{hidden} of {blocked}");
     }
 
     /// An edge's way round is the least of the two distances' sum over dense samples of the
