@@ -7,8 +7,8 @@
 //! same ones is answered from here instead of measured again.
 
 use super::validate::StateClearance;
-use std::sync::Arc;
 use crate::kinematics::{JointVector, DOF};
+use std::sync::Arc;
 
 /// States kept: the walk needs one, the shortcut's start and its last end two.
 const KEPT: usize = 4;
