@@ -315,7 +315,14 @@ impl UrFamily {
     #[must_use]
     #[inline]
     pub fn q_from_theta(&self, theta: &[f64; DOF]) -> JointVector {
-        std::array::from_fn(|i| wrap(self.sign[i] * (theta[i] - self.offset[i])))
+        std::array::from_fn(|i| self.joint_from_theta(i, theta[i]))
+    }
+
+    /// Joint `i` of DH angle `theta`, wrapped to [−π, π).
+    #[must_use]
+    #[inline]
+    fn joint_from_theta(&self, i: usize, theta: f64) -> f64 {
+        wrap(self.sign[i] * (theta - self.offset[i]))
     }
 
     /// `dh0_from_dh6` for DH angles `theta`.
@@ -441,9 +448,8 @@ impl UrFamily {
             n1 = if s_phi == 0.0 { 1 } else { 2 };
         }
 
-        let q_of = |i: usize, theta: f64| wrap(self.sign[i] * (theta - self.offset[i]));
         for &(th1, s1, c1) in &theta1s[..n1] {
-            if !visit.joint(0, q_of(0, th1)) {
+            if !visit.joint(0, self.joint_from_theta(0, th1)) {
                 continue;
             }
             // θ5 from w = R06ᵀ·z1 = (s5·c6, −s5·s6, c5); w_z equals the position form
@@ -490,7 +496,9 @@ impl UrFamily {
                 } else {
                     (-th5_abs, -s5_abs, th6_pos + PI, -s6_pos, -c6_pos)
                 };
-                if !(visit.joint(4, q_of(4, th5)) && visit.joint(5, q_of(5, th6))) {
+                if !(visit.joint(4, self.joint_from_theta(4, th5))
+                    && visit.joint(5, self.joint_from_theta(5, th6)))
+                {
                     continue;
                 }
                 let (r14, p14) = t14(s5 / n5_norm, c5 / n5_norm, s6, c6);
@@ -516,7 +524,7 @@ impl UrFamily {
                     } else {
                         (-th3_abs, psi14 + beta)
                     };
-                    if !visit.joint(2, q_of(2, th3)) {
+                    if !visit.joint(2, self.joint_from_theta(2, th3)) {
                         continue;
                     }
                     let th4 = th234 - th2 - th3;

@@ -552,42 +552,36 @@ impl SerialChain {
     ) -> CoreResult<Option<JointVector>> {
         check_isometry("world_from_flange", world_from_flange)?;
         check_joint_vector("q_near", q_near)?;
+        let mut nearest = NearestBranch {
+            chain: self,
+            near: q_near,
+            weight,
+            bound: max_jump,
+            best: None,
+            seen: [[0.0; DOF]; 8],
+            n_seen: 0,
+        };
         match &self.ik_solver {
             IkSolver::Analytic(ur) => {
                 let base_from_flange = self.world_from_base.inverse() * world_from_flange;
-                let mut nearest = NearestBranch {
-                    chain: self,
-                    near: q_near,
-                    weight,
-                    bound: max_jump,
-                    best: None,
-                    seen: [[0.0; DOF]; 8],
-                    n_seen: 0,
-                };
                 ur.solve_visit(&base_from_flange, Some(q_near), &mut nearest);
-                Ok(nearest.best.map(|(q, _)| q))
             }
+            // The same choice among the numeric solver's branches (their in-limit copies
+            // nearest `q_near` already, which the visitor leaves as they are).
             IkSolver::Numeric(_) => {
-                let jump = |q: &JointVector| {
-                    (0..DOF)
-                        .map(|i| (q[i] - q_near[i]).abs() * weight[i])
-                        .fold(0.0, f64::max)
-                };
-                Ok(self
-                    .ik_branches(world_from_flange, Some(q_near))?
-                    .into_iter()
-                    .map(|q| (jump(&q), q))
-                    .filter(|(j, _)| *j <= max_jump)
-                    .min_by(|a, b| a.0.total_cmp(&b.0))
-                    .map(|(_, q)| q))
+                for q in self.ik_branches(world_from_flange, Some(q_near))? {
+                    nearest.solution(q);
+                }
             }
         }
+        Ok(nearest.best.map(|(q, _)| q))
     }
 
     /// One solution per IK branch (≤ 8 for UR-type arms): each joint shifted by the multiple
     /// of 2π that brings it nearest `q_near` (0 without it) within limits; branches with no
-    /// in-limit copy are dropped. Sorted nearest first. This is the path-following form of
-    /// [`SerialChain::ik`]: same validation, without the combinatorial ±2π copies.
+    /// in-limit copy are dropped. Sorted nearest first: [`SerialChain::ik`]'s validation without
+    /// the combinatorial ±2π copies. (Path following asks [`SerialChain::ik_nearest`] for the
+    /// one branch it continues.)
     pub fn ik_branches(
         &self,
         world_from_flange: &Isometry3,
@@ -704,11 +698,13 @@ impl BranchVisitor for NearestBranch<'_> {
     }
 
     fn solution(&mut self, q: JointVector) {
-        if self.n_seen == 8 || self.seen[..self.n_seen].iter().any(|o| same_wrapped(o, &q)) {
+        if self.seen[..self.n_seen].iter().any(|o| same_wrapped(o, &q)) {
             return;
         }
-        self.seen[self.n_seen] = q;
-        self.n_seen += 1;
+        if self.n_seen < self.seen.len() {
+            self.seen[self.n_seen] = q;
+            self.n_seen += 1;
+        }
         let mut copy = [0.0; DOF];
         let mut jump = 0.0f64;
         for i in 0..DOF {

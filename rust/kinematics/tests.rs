@@ -396,6 +396,29 @@ fn ik_nearest_is_the_least_jump_branch() {
         }
     }
     assert!(found > 1000 && none > 1000, "found {found}, none {none}");
+    // A non-UR arm: the numeric solver's branches, chosen by the same rule.
+    let numeric = SerialChain::from_urdf_str(&non_ur_urdf(), "base_link", "wrist3_Link").unwrap();
+    assert!(matches!(numeric.ik_solver(), IkSolver::Numeric(_)));
+    let mut numeric_found = 0;
+    for k in 0..12 {
+        let q = random_q(&mut rng, &numeric);
+        let t = numeric.fk(&q);
+        let near: JointVector = std::array::from_fn(|i| q[i] + rng.gen_range(-0.2..0.2));
+        let weight = if k % 2 == 0 {
+            [1.0; 6]
+        } else {
+            [1.0, 1.0, 1.0, 0.25, 1.0, 0.25]
+        };
+        let max_jump = [0.05, 0.5, 10.0][k % 3];
+        let want = least_jump_of_all(&numeric, &t, &near, &weight, max_jump);
+        let got = numeric.ik_nearest(&t, &near, &weight, max_jump).unwrap();
+        assert_eq!(
+            got, want,
+            "numeric: q={q:?} near={near:?} max_jump={max_jump}"
+        );
+        numeric_found += usize::from(got.is_some());
+    }
+    assert!(numeric_found >= 4, "numeric found {numeric_found} of 12");
     let bad = [f64::NAN; 6];
     assert!(aubo()
         .ik_nearest(&aubo().fk(&[0.0; 6]), &bad, &[1.0; 6], 1.0)

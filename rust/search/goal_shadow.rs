@@ -358,36 +358,24 @@ mod tests {
         let scene = Scene::new(vec![aa_box([0.0, 0.0, 0.0], [2.0, 2.0, 2.0])], 0.0).unwrap();
         let (cube, casters) = (&scene.obstacles()[0].inflated, Casters::new(&scene));
         assert!(casters.edges[0].iter().all(|e| e.faces[0] != NO_FACE));
-        let mut out = Vec::new();
-        let mut sides = Vec::new();
-        assert!(silhouette(
-            cube,
-            &casters.edges[0],
-            &Point3::new(0.0, 0.0, 5.0),
-            Some(&mut out),
-            &mut sides
-        ));
+        // (exact, silhouette edges, shadow sides) seen from `goal`.
+        let seen_from = |goal: [f64; 3]| {
+            let (mut out, mut sides) = (Vec::new(), Vec::new());
+            let goal = Point3::new(goal[0], goal[1], goal[2]);
+            let exact = silhouette(cube, &casters.edges[0], &goal, Some(&mut out), &mut sides);
+            (exact, out, sides)
+        };
+        let (exact, out, sides) = seen_from([0.0, 0.0, 5.0]);
+        assert!(exact);
         assert_eq!(sides.len(), 5);
         assert_eq!(out.len(), 4);
         assert!(out.iter().all(|e| e.a.z == 1.0 && e.b.z == 1.0));
-        out.clear();
-        assert!(silhouette(
-            cube,
-            &casters.edges[0],
-            &Point3::new(4.0, 5.0, 6.0),
-            Some(&mut out),
-            &mut sides
-        ));
+        let (exact, out, _) = seen_from([4.0, 5.0, 6.0]);
+        assert!(exact);
         assert_eq!(out.len(), 6);
         // In a face's plane: the four edges of that (border) face.
-        out.clear();
-        assert!(!silhouette(
-            cube,
-            &casters.edges[0],
-            &Point3::new(0.5, 0.5, 1.0),
-            Some(&mut out),
-            &mut sides
-        ));
+        let (exact, out, _) = seen_from([0.5, 0.5, 1.0]);
+        assert!(!exact);
         assert_eq!(out.len(), 4);
         assert!(out.iter().all(|e| e.a.z == 1.0 && e.b.z == 1.0));
     }
