@@ -6,6 +6,7 @@
 //! A cheap AABB lower bound skips GJK whenever it already exceeds the cutoff of interest.
 
 use super::allowed_contacts::AllowedContacts;
+use super::pair_distance_map::PairDistanceMap;
 use crate::geometry::{
     box_box_distance, distance_bound_spheres_box, distance_bound_spheres_polyhedron,
     distance_bound_spheres_spheres, distance_capsule_capsule, distance_segment_box,
@@ -67,6 +68,9 @@ pub struct ArmWorld<'a> {
     /// adjacent frames, disabled pairs, the allowed-collision matrix of a mesh robot); for
     /// capsule-only robots also at least [`SELF_CHECK_MIN_FRAME_GAP`] joint frames apart.
     pub self_pairs: Vec<(usize, usize)>,
+    /// Per checked self pair, its distance map where one or two joints move it
+    /// ([`RobotModel::pair_distance_maps`]).
+    pub pair_maps: Vec<Option<&'a PairDistanceMap>>,
     /// The pairs of `self_pairs` at least [`SELF_CHECK_MIN_FRAME_GAP`] frames apart: the
     /// potential field's self-collision terms.
     pub apf_self_pairs: Vec<(usize, usize)>,
@@ -89,6 +93,17 @@ impl<'a> ArmWorld<'a> {
     /// matrix the robot does not know are kept in `allowed.unknown` (the planner refuses them).
     #[must_use]
     pub fn new(robot: &'a RobotModel, scene: &'a Scene) -> Self {
+        let mut world = Self::without_pair_maps(robot, scene);
+        let maps = robot.pair_distance_maps();
+        world.pair_maps = (world.self_pairs.iter())
+            .map(|pair| maps.iter().find(|m| m.pair == *pair))
+            .collect();
+        world
+    }
+
+    /// [`Self::new`] without the pairs' distance maps (what the maps are made from).
+    #[must_use]
+    pub(crate) fn without_pair_maps(robot: &'a RobotModel, scene: &'a Scene) -> Self {
         let allowed = AllowedContacts::resolve(robot, scene);
         let chain = &robot.chain;
         let joints = chain.joints();
@@ -189,6 +204,7 @@ impl<'a> ArmWorld<'a> {
             scene,
             reach,
             pair_reach,
+            pair_maps: vec![None; self_pairs.len()],
             self_pairs,
             apf_self_pairs,
             obstacle_boxes,
@@ -219,6 +235,14 @@ impl<'a> ArmWorld<'a> {
     #[inline]
     pub fn motion_bound(&self, c: usize, qa: &JointVector, qb: &JointVector) -> f64 {
         reach_motion(&self.reach[c], qa, qb)
+    }
+
+    /// A lower bound (m) on checked self pair `k`'s hull distance at `q` from its distance
+    /// map, −∞ without one.
+    #[must_use]
+    #[inline]
+    pub fn pair_map_bound(&self, k: usize, q: &JointVector) -> f64 {
+        self.pair_maps[k].map_or(f64::NEG_INFINITY, |m| m.lower_bound(self.robot, q))
     }
 
     /// Upper bound on how much the distance between the bodies of checked self pair `k`

@@ -3,6 +3,7 @@
 
 pub mod allowed_contacts;
 pub mod link_distance;
+pub mod pair_distance_map;
 mod pair_memory;
 pub mod posture_apf;
 mod recent_states;

@@ -367,6 +367,13 @@ impl<'a> StateScreen<'a> {
             if d2 > reach * reach {
                 continue;
             }
+            // A pair one or two joints move: its distance map before the spheres, which
+            // seldom clear such neighbours.
+            if let (Some(q), Some(_)) = (&self.state, world.pair_maps[self.world_pair[k]]) {
+                if world.pair_map_bound(self.world_pair[k], q) > sc {
+                    continue;
+                }
+            }
             let (ra, rb) = (self.body_range[a].clone(), self.body_range[b].clone());
             if spheres_apart(&self.world, ra, rb, sc) {
                 continue;

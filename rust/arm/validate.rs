@@ -512,7 +512,8 @@ impl<'a> Validator<'a> {
             Some(cm) if bound < sc => {
                 if sphere_decide_m.is_finite() {
                     let reach = &self.world.pair_reach[k];
-                    let remembered = self.measured_self.lower_bound(k, reach, q);
+                    let remembered = (self.measured_self.lower_bound(k, reach, q))
+                        .max(self.world.pair_map_bound(k, q));
                     if remembered >= sphere_decide_m {
                         return remembered;
                     }
@@ -982,6 +983,64 @@ mod tests {
         boxes.push(b([0.4, 0.75, 1.1], [0.02, 0.3, 1.0]));
         boxes.push(b([0.75, -0.1, 0.37], [0.6, 0.9, 0.74]));
         Scene::new(boxes, 0.0).unwrap()
+    }
+
+    /// The self pairs' distance maps change no verdict: random states and motions of the
+    /// UR5 with its Robotiq gripper among shelves, judged with the maps and without them
+    /// (every pair measured), get the same faults and verdicts, and the sphere screen with
+    /// them never calls free a state the validator without them refuses.
+    #[test]
+    fn pair_distance_maps_change_no_verdict() {
+        use crate::arm::state_screen::StateScreen;
+        use rand::{Rng, SeedableRng};
+        let robot = super::super::link_distance::tests::ur5_robotiq();
+        let scene = shelf_scene();
+        let settings = ValidationSettings {
+            clearance_m: 0.015,
+            ..ValidationSettings::default()
+        };
+        let mapped_world = ArmWorld::new(&robot, &scene);
+        assert!(mapped_world.pair_maps.iter().any(Option::is_some));
+        let mut mapped = Validator::new(mapped_world, settings);
+        let mut measured = Validator::new(ArmWorld::without_pair_maps(&robot, &scene), settings);
+        let mut screen = StateScreen::new(&mapped, 0.1, 0.05);
+        let lim = robot.chain.position_limits();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(23);
+        let (mut refused, mut self_faults) = (0, 0);
+        for s in 0..600 {
+            // Half anywhere, half folded about the shoulder and wrists, where the mapped
+            // pairs come near.
+            let q: JointVector = std::array::from_fn(|i| {
+                if s % 2 == 0 || i == 0 || i == 5 {
+                    rng.gen_range(lim[i].0.max(-3.2)..=lim[i].1.min(3.2))
+                } else {
+                    rng.gen_range(-2.6..2.6)
+                }
+            });
+            let (a, b) = (mapped.state_fault(&q), measured.state_fault(&q));
+            assert_eq!(a.is_some(), b.is_some(), "{q:?}: {a:?} vs {b:?}");
+            refused += usize::from(b.is_some());
+            self_faults += usize::from(matches!(b, Some(StateFault::SelfCollision { .. })));
+            if b.is_some() {
+                // The screen with the maps; what it leaves undecided, the validator without.
+                assert!(!screen.motion_free(&mut measured, &q, &q), "{q:?}");
+            }
+            let qb: JointVector = std::array::from_fn(|i| {
+                (q[i] + rng.gen_range(-0.3..0.3)).clamp(lim[i].0, lim[i].1)
+            });
+            if a.is_none() && s % 4 == 1 {
+                assert_eq!(
+                    mapped.motion_valid(&q, &qb),
+                    measured.motion_valid(&q, &qb),
+                    "{q:?} -> {qb:?}"
+                );
+            }
+        }
+        assert!(refused > 50 && self_faults > 5, "{refused} {self_faults}");
+        let used: usize = (mapped.world.pair_maps.iter().flatten())
+            .map(|m| m.measured_cells())
+            .sum();
+        assert!(used > 100, "{used}");
     }
 
     #[test]

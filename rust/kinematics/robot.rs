@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::serial_chain::{JointVector, SerialChain, DOF};
+use crate::arm::pair_distance_map::PairDistanceMap;
 use crate::error::{CoreError, CoreResult};
 use crate::math::{Isometry3, Point3};
 use crate::robot::{CollisionModel, LinkShape, LoadedRobot, SphereCoverSettings, SphereModel};
@@ -44,17 +45,22 @@ pub struct RobotModel {
     /// When present, `capsules` are its per-link bounding capsules (one per collision link,
     /// same order) and `self_collision_ignore` is its matrix.
     pub collision: Option<CollisionModel>,
-    /// The covering spheres, made on first use ([`RobotModel::sphere_model`]).
+    /// The covering spheres and the self pairs' distance maps, made on first use
+    /// ([`RobotModel::sphere_model`], [`RobotModel::pair_distance_maps`]).
     #[serde(skip)]
-    spheres: SphereCache,
+    derived: DerivedCache,
 }
 
-/// A lazily made [`SphereModel`]: not part of a robot's identity (equal robots compare equal
-/// whether or not theirs was made yet) nor of its serialised form (rebuilt after loading).
+/// What is made lazily from the bodies: not part of a robot's identity (equal robots compare
+/// equal whether or not theirs was made yet) nor of its serialised form (rebuilt after
+/// loading).
 #[derive(Debug, Clone, Default)]
-struct SphereCache(std::sync::OnceLock<SphereModel>);
+struct DerivedCache {
+    spheres: std::sync::OnceLock<SphereModel>,
+    pair_maps: std::sync::OnceLock<Vec<PairDistanceMap>>,
+}
 
-impl PartialEq for SphereCache {
+impl PartialEq for DerivedCache {
     fn eq(&self, _: &Self) -> bool {
         true
     }
@@ -186,7 +192,7 @@ impl RobotModel {
             velocity_limits,
             acceleration_limits,
             collision: None,
-            spheres: SphereCache::default(),
+            derived: DerivedCache::default(),
         })
     }
 
@@ -275,8 +281,8 @@ impl RobotModel {
             capsules,
             self_collision_ignore: ignore,
             collision: Some(collision),
-            // The spheres cover the bodies as they were: made anew for the new body.
-            spheres: SphereCache::default(),
+            // The spheres and maps describe the bodies as they were: made anew.
+            derived: DerivedCache::default(),
             ..self.clone()
         })
     }
@@ -437,9 +443,25 @@ impl RobotModel {
     /// from the bodies as they are then: edit `capsules` or `collision` before checking.
     #[must_use]
     pub fn sphere_model(&self) -> &SphereModel {
-        self.spheres
-            .0
+        self.derived
+            .spheres
             .get_or_init(|| SphereModel::of_robot(self, &SphereCoverSettings::default()))
+    }
+
+    /// The distance maps of the self pairs (checked in an empty scene) that one or two joints
+    /// move, for a robot read with its meshes ([`crate::arm::pair_distance_map`]); made
+    /// empty on the first call, their cells measured as plans ask and kept with the robot.
+    #[must_use]
+    pub fn pair_distance_maps(&self) -> &[PairDistanceMap] {
+        self.derived.pair_maps.get_or_init(|| {
+            let Ok(empty) = crate::geometry::Scene::new(Vec::new(), 0.0) else {
+                return Vec::new();
+            };
+            let world = crate::arm::ArmWorld::without_pair_maps(self, &empty);
+            (world.self_pairs.iter().zip(&world.pair_reach))
+                .filter_map(|(&pair, reach)| PairDistanceMap::new(self, pair, reach))
+                .collect()
+        })
     }
 
     /// The radii of [`RobotModel::capsules`] (m).
