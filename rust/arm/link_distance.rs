@@ -238,11 +238,14 @@ impl<'a> ArmWorld<'a> {
     }
 
     /// A lower bound (m) on checked self pair `k`'s hull distance at `q` from its distance
-    /// map, −∞ without one.
+    /// map (its fine cells only where the coarse ones give less than `wanted_m`), −∞
+    /// without one.
     #[must_use]
     #[inline]
-    pub fn pair_map_bound(&self, k: usize, q: &JointVector) -> f64 {
-        self.pair_maps[k].map_or(f64::NEG_INFINITY, |m| m.lower_bound(self.robot, q))
+    pub fn pair_map_bound(&self, k: usize, q: &JointVector, wanted_m: f64) -> f64 {
+        self.pair_maps[k].map_or(f64::NEG_INFINITY, |m| {
+            m.lower_bound(self.robot, q, wanted_m)
+        })
     }
 
     /// Upper bound on how much the distance between the bodies of checked self pair `k`

@@ -4,25 +4,33 @@
 //!
 //! Such a pair's distance is a function of those joints alone, and it changes by at most
 //! `Σ_i pair_reach_i |Δq_i|` ([`ArmWorld::pair_motion_bound`]), so the distance at a grid
-//! cell's centre less that bound over the offset to `q` bounds it below at `q`. A cell is
-//! measured once, the first time a state in it asks (one hull query, as the validator would
-//! have made), and kept with the robot for every later plan: the RRT's trees and the
+//! cell's centre less that bound over the offset to `q` bounds it below at `q`. There are
+//! two grids, coarse cells asked first and fine ones only where those do not decide. A cell
+//! is measured once, the first time a state in it asks (one hull query, as the validator
+//! would have made), and kept with the robot for every later plan: the RRT's trees and the
 //! smoothing come back to the same cells again and again, and the pair memory keeps only
-//! the last few states. The value of a cell is a function of the cell alone, so which plan
-//! or thread measured it first changes no result. On the realistic benchmark the UR5 +
-//! Robotiq's base–upper-arm pair, 11–15 mm apart wherever the RRT went and beyond the
-//! reach of its spheres, was a sixth of the planning time.
+//! the last few states. The value of a cell is a function of the cell alone (measured at
+//! its centre, the other joints at fixed values), so which plan or thread measured it first
+//! changes no result. On the realistic benchmark the UR5 + Robotiq's base–upper-arm pair,
+//! 11–15 mm apart wherever the RRT went and beyond the reach of its spheres, was a sixth of
+//! the planning time.
 
 use std::f64::consts::TAU;
 use std::sync::OnceLock;
 
 use crate::kinematics::{JointVector, RobotModel, DOF};
 
-/// Largest bound lost per joint at a cell's edge (m): the cells are `2 CELL_SLACK_M /
+/// Largest bound lost per joint at a fine cell's edge (m): the cells are `2 CELL_SLACK_M /
 /// reach_i` wide. Realistic benchmark (rq4, rrt_connect, 35 plans, first round / later
-/// rounds in one process): 1 mm 0.43 / 0.30 s, 2 mm 0.39 / 0.29 s, 4 mm 0.38-0.40 /
-/// 0.29-0.32 s; finer cells are measured more often, coarser ones decide less.
+/// rounds in one process, one level): 1 mm 0.43 / 0.30 s, 2 mm 0.39 / 0.29 s, 4 mm
+/// 0.38-0.40 / 0.29-0.32 s; finer cells are measured more often, coarser ones decide less.
 pub const CELL_SLACK_M: f64 = 0.002;
+
+/// The coarse cells' slack (m), asked first: a pair well clear (the UR5's base and upper arm
+/// at 11-15 mm, beside a 5 mm threshold) is decided by a ninth as many cells. Instructions of
+/// the 35 plans (callgrind), first round / later rounds: one 2 mm level 3.09 / 2.17 G;
+/// 6 mm then 2 mm 2.86 / 2.17 G; 8 mm then 2 mm 2.85 G; 4 mm then 1.5 mm 2.93 G.
+pub const COARSE_CELL_SLACK_M: f64 = 0.006;
 
 /// Most cells per joint (a joint the pair's bodies barely reach from gets no finer cells).
 const MAX_CELLS_PER_JOINT: usize = 1024;
@@ -61,30 +69,24 @@ impl Axis {
     }
 }
 
-/// The map of one self pair.
+/// The cells of one resolution: each joint's axis and the hull distance (m) at each cell's
+/// centre, row-major over the axes, measured on demand.
 #[derive(Debug, Clone)]
-pub struct PairDistanceMap {
-    /// Collision-link (capsule) indices of the pair.
-    pub pair: (usize, usize),
+struct Grid {
     axes: Vec<Axis>,
-    /// Hull distance (m) at each cell's centre, row-major over `axes`, measured on demand.
     cells: Vec<OnceLock<f64>>,
 }
 
-impl PairDistanceMap {
-    /// The map of `pair` whose per-joint distance rates are `pair_reach`, when one or two
-    /// joints move it and the robot has hulls.
-    #[must_use]
-    pub fn new(robot: &RobotModel, pair: (usize, usize), pair_reach: &[f64; DOF]) -> Option<Self> {
-        robot.collision.as_ref()?;
-        let limits = robot.chain.position_limits();
+impl Grid {
+    /// Cells `2 slack_m / reach_i` wide over the pair's joints (`pair_reach[i] > 0`).
+    fn new(limits: &[(f64, f64); DOF], pair_reach: &[f64; DOF], slack_m: f64) -> Self {
         let axes: Vec<Axis> = (0..DOF)
             .filter(|&i| pair_reach[i] > 0.0)
             .map(|i| {
                 let (lo, hi) = limits[i];
                 let periodic = hi - lo >= TAU;
                 let span = if periodic { TAU } else { hi - lo };
-                let wanted = 2.0 * CELL_SLACK_M / pair_reach[i];
+                let wanted = 2.0 * slack_m / pair_reach[i];
                 let cells = ((span / wanted).ceil() as usize).clamp(1, MAX_CELLS_PER_JOINT);
                 Axis {
                     joint: i,
@@ -96,28 +98,66 @@ impl PairDistanceMap {
                 }
             })
             .collect();
-        if axes.is_empty() || axes.len() > 2 {
-            return None;
-        }
         let n: usize = axes.iter().map(|a| a.cells).product();
-        Some(Self {
-            pair,
+        Self {
             axes,
             cells: (0..n).map(|_| OnceLock::new()).collect(),
+        }
+    }
+}
+
+/// The map of one self pair.
+#[derive(Debug, Clone)]
+pub struct PairDistanceMap {
+    /// Collision-link (capsule) indices of the pair.
+    pub pair: (usize, usize),
+    /// The joints the map does not read, at a value within their limits.
+    base_q: JointVector,
+    /// Coarse cells first (few to measure); the fine ones where those do not decide.
+    levels: [Grid; 2],
+}
+
+impl PairDistanceMap {
+    /// The map of `pair` whose per-joint distance rates are `pair_reach`, when one or two
+    /// joints move it and the robot has hulls.
+    #[must_use]
+    pub fn new(robot: &RobotModel, pair: (usize, usize), pair_reach: &[f64; DOF]) -> Option<Self> {
+        robot.collision.as_ref()?;
+        let moving = pair_reach.iter().filter(|&&r| r > 0.0).count();
+        if moving == 0 || moving > 2 {
+            return None;
+        }
+        let limits = robot.chain.position_limits();
+        Some(Self {
+            pair,
+            base_q: std::array::from_fn(|i| 0.0_f64.clamp(limits[i].0, limits[i].1)),
+            levels: [
+                Grid::new(&limits, pair_reach, COARSE_CELL_SLACK_M),
+                Grid::new(&limits, pair_reach, CELL_SLACK_M),
+            ],
         })
     }
 
     /// A lower bound (m) on the pair's hull distance at `q` (−∞ outside the map), measuring
-    /// `q`'s cell first if no state asked for it before.
+    /// `q`'s cell first if no state asked for it before: the coarse cell's, and where that is
+    /// below `wanted_m` (what the caller needs to decide the pair) the better of it and the
+    /// fine cell's.
     #[must_use]
-    pub fn lower_bound(&self, robot: &RobotModel, q: &JointVector) -> f64 {
+    pub fn lower_bound(&self, robot: &RobotModel, q: &JointVector, wanted_m: f64) -> f64 {
+        let coarse = self.level_bound(robot, 0, q);
+        if coarse >= wanted_m || coarse == f64::NEG_INFINITY {
+            return coarse;
+        }
+        coarse.max(self.level_bound(robot, 1, q))
+    }
+
+    /// The bound of level `l`'s cell of `q`.
+    fn level_bound(&self, robot: &RobotModel, l: usize, q: &JointVector) -> f64 {
+        let grid = &self.levels[l];
         let mut index = 0usize;
         let mut offset_motion = 0.0;
-        let mut centre_q: JointVector = std::array::from_fn(|i| {
-            let (lo, hi) = robot.chain.position_limits()[i];
-            0.0_f64.clamp(lo, hi)
-        });
-        for a in &self.axes {
+        let mut centre_q = self.base_q;
+        for a in &grid.axes {
             let Some((i, offset, centre)) = a.cell(q[a.joint]) else {
                 return f64::NEG_INFINITY;
             };
@@ -125,8 +165,16 @@ impl PairDistanceMap {
             offset_motion += a.reach_m_per_rad * offset.abs();
             centre_q[a.joint] = centre;
         }
-        let d = *self.cells[index].get_or_init(|| self.measure(robot, &centre_q));
+        let d = *grid.cells[index].get_or_init(|| self.measure(robot, &centre_q));
         d - offset_motion
+    }
+
+    /// Cells measured so far.
+    #[must_use]
+    pub fn measured_cells(&self) -> usize {
+        (self.levels.iter())
+            .map(|g| g.cells.iter().filter(|c| c.get().is_some()).count())
+            .sum()
     }
 
     /// The hull distance at `q` (only the map's joints matter).
@@ -136,12 +184,6 @@ impl PairDistanceMap {
         };
         let poses = cm.link_poses(&robot.chain, q);
         cm.pair_distance(&poses, self.pair.0, self.pair.1, MEASURED_UP_TO_M)
-    }
-
-    /// Cells measured so far.
-    #[must_use]
-    pub fn measured_cells(&self) -> usize {
-        self.cells.iter().filter(|c| c.get().is_some()).count()
     }
 }
 
@@ -200,18 +242,45 @@ mod tests {
             let poses = cm.link_poses(&robot.chain, &q);
             for m in &maps {
                 let d = cm.pair_distance(&poses, m.pair.0, m.pair.1, MEASURED_UP_TO_M);
-                let b = m.lower_bound(&robot, &q);
+                let b = m.lower_bound(&robot, &q, f64::INFINITY);
                 assert!(b <= d + 1e-9, "{:?} at {q:?}: bound {b} > {d}", m.pair);
                 if d < MEASURED_UP_TO_M - 0.01 {
-                    let slack: f64 = m.axes.iter().map(|a| a.reach_m_per_rad * a.width).sum();
+                    let fine = &m.levels[1].axes;
+                    let slack: f64 = fine.iter().map(|a| a.reach_m_per_rad * a.width).sum();
                     assert!(d - b <= slack + 1e-9, "{:?} at {q:?}: {b} vs {d}", m.pair);
                     tight += 1;
                 }
             }
         }
         assert!(tight > 1000, "{tight}");
+        // A caller content with the coarse cells never has fine ones measured.
+        let coarse_only = PairDistanceMap::new(&robot, maps[0].pair, &{
+            let k = world
+                .self_pairs
+                .iter()
+                .position(|p| *p == maps[0].pair)
+                .unwrap();
+            world.pair_reach[k]
+        })
+        .unwrap();
+        for _ in 0..200 {
+            let q: JointVector = std::array::from_fn(|i| rng.gen_range(lim[i].0..=lim[i].1));
+            let _ = coarse_only.lower_bound(&robot, &q, f64::NEG_INFINITY);
+        }
+        assert!(coarse_only.levels[1]
+            .cells
+            .iter()
+            .all(|c| c.get().is_none()));
+        assert!(coarse_only.measured_cells() > 0);
         // The near states shared cells.
-        assert!(maps.iter().all(|m| m.measured_cells() < 4000));
+        let fine_measured = |m: &PairDistanceMap| {
+            m.levels[1]
+                .cells
+                .iter()
+                .filter(|c| c.get().is_some())
+                .count()
+        };
+        assert!(maps.iter().all(|m| fine_measured(m) < 4000));
     }
 
     /// A bounded joint's map gives nothing outside its limits; a full turn repeats.

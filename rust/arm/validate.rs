@@ -513,7 +513,7 @@ impl<'a> Validator<'a> {
                 if sphere_decide_m.is_finite() {
                     let reach = &self.world.pair_reach[k];
                     let remembered = (self.measured_self.lower_bound(k, reach, q))
-                        .max(self.world.pair_map_bound(k, q));
+                        .max(self.world.pair_map_bound(k, q, sphere_decide_m));
                     if remembered >= sphere_decide_m {
                         return remembered;
                     }
