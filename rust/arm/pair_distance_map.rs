@@ -26,10 +26,11 @@ use crate::kinematics::{JointVector, RobotModel, DOF};
 /// 0.38-0.40 / 0.29-0.32 s; finer cells are measured more often, coarser ones decide less.
 pub const CELL_SLACK_M: f64 = 0.002;
 
-/// The coarse cells' slack (m), asked first: a pair well clear (the UR5's base and upper arm
-/// at 11-15 mm, beside a 5 mm threshold) is decided by a ninth as many cells. Instructions of
-/// the 35 plans (callgrind), first round / later rounds: one 2 mm level 3.09 / 2.17 G;
-/// 6 mm then 2 mm 2.86 / 2.17 G; 8 mm then 2 mm 2.85 G; 4 mm then 1.5 mm 2.93 G.
+/// The coarse cells' slack (m), asked first by a caller that needs only a yes or no (the
+/// sphere screen): a pair well clear (the UR5's base and upper arm at 11-15 mm) is decided by
+/// a ninth as many cells. Instructions of the 35 plans (callgrind), first round / later
+/// rounds: one 2 mm level 3.09 / 2.17 G; 6 mm then 2 mm 2.86 / 2.17 G (validator too) and
+/// 2.93 / 2.17 G (screen only); 8 mm then 2 mm 2.85 G; 4 mm then 1.5 mm 2.93 G.
 pub const COARSE_CELL_SLACK_M: f64 = 0.006;
 
 /// Most cells per joint (a joint the pair's bodies barely reach from gets no finer cells).

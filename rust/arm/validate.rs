@@ -512,8 +512,10 @@ impl<'a> Validator<'a> {
             Some(cm) if bound < sc => {
                 if sphere_decide_m.is_finite() {
                     let reach = &self.world.pair_reach[k];
+                    // The map's fine cells too, not just enough to decide: the slack sizes
+                    // the motion certificates, and the coarse cells' would shorten them.
                     let remembered = (self.measured_self.lower_bound(k, reach, q))
-                        .max(self.world.pair_map_bound(k, q, sphere_decide_m));
+                        .max(self.world.pair_map_bound(k, q, f64::INFINITY));
                     if remembered >= sphere_decide_m {
                         return remembered;
                     }
@@ -985,6 +987,19 @@ mod tests {
         Scene::new(boxes, 0.0).unwrap()
     }
 
+    /// The UR5 + Robotiq, [`shelf_scene`], a 15 mm clearance.
+    fn ur5_robotiq_on_shelves() -> (RobotModel, Scene, ValidationSettings) {
+        let settings = ValidationSettings {
+            clearance_m: 0.015,
+            ..ValidationSettings::default()
+        };
+        (
+            super::super::link_distance::tests::ur5_robotiq(),
+            shelf_scene(),
+            settings,
+        )
+    }
+
     /// The self pairs' distance maps change no verdict: random states and motions of the
     /// UR5 with its Robotiq gripper among shelves, judged with the maps and without them
     /// (every pair measured), get the same faults and verdicts, and the sphere screen with
@@ -993,12 +1008,7 @@ mod tests {
     fn pair_distance_maps_change_no_verdict() {
         use crate::arm::state_screen::StateScreen;
         use rand::{Rng, SeedableRng};
-        let robot = super::super::link_distance::tests::ur5_robotiq();
-        let scene = shelf_scene();
-        let settings = ValidationSettings {
-            clearance_m: 0.015,
-            ..ValidationSettings::default()
-        };
+        let (robot, scene, settings) = ur5_robotiq_on_shelves();
         let mapped_world = ArmWorld::new(&robot, &scene);
         assert!(mapped_world.pair_maps.iter().any(Option::is_some));
         let mut mapped = Validator::new(mapped_world, settings);
@@ -1048,12 +1058,7 @@ mod tests {
         // The same motions checked with every pair measured at every midpoint: the same
         // verdicts and faults, never more states.
         use rand::{Rng, SeedableRng};
-        let robot = super::super::link_distance::tests::ur5_robotiq();
-        let scene = shelf_scene();
-        let settings = ValidationSettings {
-            clearance_m: 0.015,
-            ..ValidationSettings::default()
-        };
+        let (robot, scene, settings) = ur5_robotiq_on_shelves();
         let mut settling = Validator::new(ArmWorld::new(&robot, &scene), settings);
         let mut measuring = Validator::new(ArmWorld::new(&robot, &scene), settings);
         measuring.settle_certified = false;
