@@ -278,12 +278,15 @@ impl RobotModel {
         let collision = collision.with_attached(link, placement, name, shapes, touch_links)?;
         let (capsules, ignore) = bound_capsules(&self.chain, &collision)?;
         Ok(RobotModel {
+            chain: self.chain.clone(),
             capsules,
             self_collision_ignore: ignore,
+            velocity_limits: self.velocity_limits,
+            acceleration_limits: self.acceleration_limits,
             collision: Some(collision),
-            // The spheres and maps describe the bodies as they were: made anew.
+            // The spheres and maps describe the bodies as they were: made anew (and not
+            // copied first: a used robot's maps hold megabytes).
             derived: DerivedCache::default(),
-            ..self.clone()
         })
     }
 
