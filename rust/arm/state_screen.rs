@@ -369,7 +369,7 @@ impl<'a> StateScreen<'a> {
             }
             // A pair one or two joints move: its distance map before the spheres, which
             // seldom clear such neighbours.
-            if let (Some(q), Some(_)) = (&self.state, world.pair_maps[self.world_pair[k]]) {
+            if let Some(q) = &self.state {
                 if world.pair_map_bound(self.world_pair[k], q, sc) > sc {
                     continue;
                 }

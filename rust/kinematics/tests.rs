@@ -362,6 +362,27 @@ fn least_jump_of_all(
         .map(|(_, q)| q)
 }
 
+/// Asserts that `ik_nearest` at `q`'s pose from `near` (weights and jump bound varied with
+/// `k`) is the least-jump branch of all; true when there is one.
+fn nearest_matches_all_branches(
+    chain: &SerialChain,
+    q: &JointVector,
+    near: &JointVector,
+    k: usize,
+) -> bool {
+    let t = chain.fk(q);
+    let weight = if k % 2 == 0 {
+        [1.0; 6]
+    } else {
+        [1.0, 1.0, 1.0, 0.25, 1.0, 0.25]
+    };
+    let max_jump = [0.05, 0.5, 10.0][k % 3];
+    let want = least_jump_of_all(chain, &t, near, &weight, max_jump);
+    let got = chain.ik_nearest(&t, near, &weight, max_jump).unwrap();
+    assert_eq!(got, want, "q={q:?} near={near:?} max_jump={max_jump}");
+    got.is_some()
+}
+
 #[test]
 fn ik_nearest_is_the_least_jump_branch() {
     // Path following asks for the pose of a configuration near the last one; the pruned
@@ -377,18 +398,8 @@ fn ik_nearest_is_the_least_jump_branch() {
                 2 => q[2] = rng.gen_range(-1e-7..1e-7), // elbow stretched
                 _ => {}
             }
-            let t = chain.fk(&q);
             let near: JointVector = std::array::from_fn(|i| q[i] + rng.gen_range(-0.3..0.3));
-            let weight = if k % 2 == 0 {
-                [1.0; 6]
-            } else {
-                [1.0, 1.0, 1.0, 0.25, 1.0, 0.25]
-            };
-            let max_jump = [0.05, 0.5, 10.0][k % 3];
-            let want = least_jump_of_all(&chain, &t, &near, &weight, max_jump);
-            let got = chain.ik_nearest(&t, &near, &weight, max_jump).unwrap();
-            assert_eq!(got, want, "q={q:?} near={near:?} max_jump={max_jump}");
-            if got.is_some() {
+            if nearest_matches_all_branches(&chain, &q, &near, k) {
                 found += 1
             } else {
                 none += 1
@@ -402,21 +413,8 @@ fn ik_nearest_is_the_least_jump_branch() {
     let mut numeric_found = 0;
     for k in 0..12 {
         let q = random_q(&mut rng, &numeric);
-        let t = numeric.fk(&q);
         let near: JointVector = std::array::from_fn(|i| q[i] + rng.gen_range(-0.2..0.2));
-        let weight = if k % 2 == 0 {
-            [1.0; 6]
-        } else {
-            [1.0, 1.0, 1.0, 0.25, 1.0, 0.25]
-        };
-        let max_jump = [0.05, 0.5, 10.0][k % 3];
-        let want = least_jump_of_all(&numeric, &t, &near, &weight, max_jump);
-        let got = numeric.ik_nearest(&t, &near, &weight, max_jump).unwrap();
-        assert_eq!(
-            got, want,
-            "numeric: q={q:?} near={near:?} max_jump={max_jump}"
-        );
-        numeric_found += usize::from(got.is_some());
+        numeric_found += usize::from(nearest_matches_all_branches(&numeric, &q, &near, k));
     }
     assert!(numeric_found >= 4, "numeric found {numeric_found} of 12");
     let bad = [f64::NAN; 6];

@@ -347,7 +347,7 @@ fn silhouette(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::search::test_support::{aa_box, random_boxes, visibility_reference};
+    use crate::search::test_support::{aa_box, random_boxes, random_point, visibility_reference};
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -387,13 +387,7 @@ mod tests {
         let scene = Scene::new(vec![aa_box([1.0, 2.0, 3.0], [3.0, 1.0, 2.0])], 0.0).unwrap();
         let (poly, casters) = (&scene.obstacles()[0].inflated, Casters::new(&scene));
         let mut rng = ChaCha8Rng::seed_from_u64(4);
-        let mut p = || {
-            Point3::new(
-                rng.gen_range(-6.0..8.0),
-                rng.gen_range(-6.0..8.0),
-                rng.gen_range(-6.0..8.0),
-            )
-        };
+        let mut p = || random_point(&mut rng, -6.0..8.0);
         let (mut blocked, mut tried, mut hidden) = (0, 0, 0);
         for _ in 0..40 {
             let eye = p();
@@ -408,6 +402,8 @@ mod tests {
                 Some(&mut edges),
                 &mut sides
             ));
+            let mut shadows = GoalShadows::default();
+            shadows.prepare_hiding(&scene, &casters, &eye, 0..1);
             for _ in 0..200 {
                 let v = p();
                 if poly.contains_point(&v) {
@@ -416,8 +412,6 @@ mod tests {
                 let by_sides = sides.iter().all(|(n, c)| n.dot(&v.coords) < *c);
                 let by_clip = segment_polyhedron_interval(&v, &eye, poly).is_some();
                 assert_eq!(by_sides, by_clip, "eye {eye:?} v {v:?}");
-                let mut shadows = GoalShadows::default();
-                shadows.prepare_hiding(&scene, &casters, &eye, 0..1);
                 assert!(!shadows.hides(&v) || by_clip, "eye {eye:?} v {v:?}");
                 hidden += usize::from(shadows.hides(&v));
                 blocked += usize::from(by_clip);
@@ -436,13 +430,7 @@ mod tests {
     #[test]
     fn the_way_round_an_edge_matches_dense_sampling() {
         let mut rng = ChaCha8Rng::seed_from_u64(8);
-        let mut p = || {
-            Point3::new(
-                rng.gen_range(-5.0..5.0),
-                rng.gen_range(-5.0..5.0),
-                rng.gen_range(-5.0..5.0),
-            )
-        };
+        let mut p = || random_point(&mut rng, -5.0..5.0);
         for _ in 0..500 {
             let (a, b, v, g) = (p(), p(), p(), p());
             let len = (b - a).norm();

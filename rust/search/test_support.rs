@@ -69,6 +69,15 @@ pub const TABLE1: [PaperEnv; 4] = [
 /// The paper's collision margin for Table I.
 pub const MARGIN: f64 = 0.5;
 
+/// A point with every coordinate drawn uniformly from `range`.
+pub fn random_point(rng: &mut impl Rng, range: std::ops::Range<f64>) -> Point3 {
+    Point3::new(
+        rng.gen_range(range.clone()),
+        rng.gen_range(range.clone()),
+        rng.gen_range(range),
+    )
+}
+
 pub fn aa_box(c: [f64; 3], s: [f64; 3]) -> ConvexPolyhedron {
     ConvexPolyhedron::from_box(&Point3::from(c), &Vector3::from(s), &Rotation3::identity()).unwrap()
 }
